@@ -1,0 +1,276 @@
+#pragma once
+/// @file
+/// The guide: state index, Q-table, sampler and learning rule composed into what a path tracer
+/// calls at each vertex.
+///
+/// Frames. A row holds directions in the local frame of the *querying* point, built from its
+/// shading normal by Frame<float>::from_normal. sample(), pdf() and update() all take that
+/// frame, so for a given frame they agree on every direction's patch, and the hemisphere of a
+/// row is exactly the hemisphere above the surface being shaded: a sample never falls below it,
+/// and with uniform_floor > 0 the pdf is positive wherever a reflecting BSDF is.
+///
+/// Passes. sample(), pdf() and bounce_value() read a snapshot of the table (a CDF, the cosine
+/// integral and the maximum per state), which refresh() rebuilds for the rows that changed.
+/// Within a pass the sampling distribution is therefore fixed, which keeps the pdf that MIS
+/// evaluates equal to the one that was sampled, makes results independent of thread timing
+/// within a pass, and turns the cold 128-entry prefix sum into a per-pass cost. Learning itself
+/// is online: every update() lands in the table at once.
+///
+/// Concurrency: lookup(), sample(), pdf(), bounce_value() and update() may run concurrently
+/// from any number of threads. refresh() and refresh_range() may run concurrently with update()
+/// but not with sample(), pdf() or bounce_value(); refresh_range() calls on disjoint ranges may
+/// run concurrently with each other. statistics(), validate() and bytes_used() may run at any
+/// time; during updates they see some recent state.
+
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "rlpg/assert.hpp"
+#include "rlpg/frame.hpp"
+#include "rlpg/patches.hpp"
+#include "rlpg/points.hpp"
+#include "rlpg/q_table.hpp"
+#include "rlpg/sampler.hpp"
+#include "rlpg/state_index.hpp"
+#include "rlpg/update.hpp"
+
+namespace rlpg {
+
+struct GuideSettings {
+    UpdateRule rule = UpdateRule::expected_sarsa;
+    LearningRate learning_rate = LearningRate::harmonic();
+    /// Share of the uniform distribution mixed into every sampling distribution.
+    float uniform_floor = 0.1f;
+    /// Finite targets above this are clamped to it.
+    float max_target = std::numeric_limits<float>::max();
+    /// Q of every entry before its first visit.
+    float initial_value = 0.0f;
+    StateIndexSettings index{};
+};
+
+/// A direction drawn by the guide; pdf with respect to solid angle.
+struct DirectionSample {
+    glm::vec3 direction;
+    float pdf;
+    unsigned patch;
+};
+
+enum class UpdateStatus { stored, clamped, rejected, outside_domain };
+
+struct GuideStatistics {
+    std::uint64_t updates = 0;          ///< entries' visit counts, summed
+    std::uint64_t rejected_targets = 0; ///< NaN, infinite or negative targets
+    std::uint64_t clamped_targets = 0;  ///< targets above max_target
+    std::uint64_t outside_domain = 0;   ///< updates whose direction lay below the hemisphere
+    std::size_t states = 0;
+    std::size_t visited_states = 0; ///< states with at least one update
+    std::size_t refreshed_rows = 0; ///< rows rebuilt by refresh, over all refreshes
+    std::size_t cached_cells = 0;   ///< cells in the lookup cache
+};
+
+/// @tparam Patches a patch layout (see is_patch_layout_v), e.g. HemispherePatches<8, 16>.
+template <class Patches = DefaultPatches>
+class Guide {
+    static_assert(is_patch_layout_v<Patches>, "Guide<Patches> needs a patch layout");
+
+  public:
+    using PatchLayout = Patches;
+    static constexpr unsigned patch_count = Patches::count;
+
+    /// Throws std::invalid_argument for an empty or non-finite point set or bad settings.
+    explicit Guide(std::vector<StatePoint> states, const GuideSettings& settings = {})
+        : settings_(checked(settings)), index_(std::move(states), settings.index),
+          table_(index_.size(), settings.initial_value),
+          snapshots_(new Snapshot[index_.size()]) {
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            rebuild_snapshot(s);
+        }
+    }
+
+    /// The state a surface point (position, shading normal) learns and samples in.
+    [[nodiscard]] StateId lookup(const glm::vec3& position, const glm::vec3& normal) const {
+        return index_.nearest(position, normal);
+    }
+
+    /// A world direction from the state's distribution, in the hemisphere of `frame.n`; u in
+    /// [0, 1)^2. Density with respect to solid angle.
+    [[nodiscard]] DirectionSample sample(StateId state, const Frame<float>& frame,
+                                         const glm::vec2& u) const {
+        const DiscreteSample pick = snapshot(state).cdf.sample(u.x);
+        const glm::vec3 local = Patches::direction(pick.index, glm::vec2(pick.remapped, u.y));
+        return {frame.to_world(local), pick.probability * inverse_solid_angle, pick.index};
+    }
+
+    /// Density of sample() for a unit world direction, with respect to solid angle; 0 below the
+    /// hemisphere. Equals sample().pdf except on patch borders, a set of measure zero.
+    [[nodiscard]] float pdf(StateId state, const Frame<float>& frame,
+                            const glm::vec3& direction) const {
+        const glm::vec3 local = frame.to_local(direction);
+        if (!Patches::contains(local)) {
+            return 0.0f;
+        }
+        return snapshot(state).cdf.probability(Patches::index(local)) * inverse_solid_angle;
+    }
+
+    /// The bounce term of the update target for a segment ending at state y, from the snapshot:
+    /// expected SARSA: albedo / pi * integral of cos+ Q(y, .); max rule: albedo * max Q(y, .).
+    /// `albedo` is the diffuse reflectance at y (or, for the max rule, any attenuation).
+    [[nodiscard]] float bounce_value(StateId y, float albedo) const {
+        const Snapshot& s = snapshot(y);
+        return settings_.rule == UpdateRule::expected_sarsa
+                   ? albedo * s.cosine_integral * float(1.0 / Patches::pi)
+                   : albedo * s.max_value;
+    }
+
+    /// Expected-SARSA bounce term for any BSDF at y, from the live row: sum over patches of
+    /// bsdf(w_k) cos_k Q(y, w_k) dw, where bsdf(world_direction) -> scalar f_s. Costs
+    /// patch_count BSDF calls; prefer bounce_value(y, albedo) for diffuse surfaces.
+    template <class Bsdf>
+    [[nodiscard]] float bounce_value(StateId y, const Frame<float>& frame_y, Bsdf&& bsdf) const {
+        float row[patch_count];
+        table_.read_row(y, row);
+        return bsdf_integral<Patches>(row, frame_y, bsdf);
+    }
+
+    /// Teaches Q(x, direction) the target Le(y, -direction) + bounce term at y (0 when the ray
+    /// left the scene). Bad targets are counted and never stored.
+    UpdateStatus update(StateId x, const Frame<float>& frame_x, const glm::vec3& direction,
+                        float target) {
+        const ScreenedTarget screened = screen_target(target, settings_.max_target);
+        if (screened.status == TargetStatus::rejected) {
+            rejected_.fetch_add(1, std::memory_order_relaxed);
+            return UpdateStatus::rejected;
+        }
+        const glm::vec3 local = frame_x.to_local(direction);
+        if (!Patches::contains(local)) {
+            outside_domain_.fetch_add(1, std::memory_order_relaxed);
+            return UpdateStatus::outside_domain;
+        }
+        table_.update(x, Patches::index(local), screened.value, settings_.learning_rate);
+        if (screened.status == TargetStatus::clamped) {
+            clamped_.fetch_add(1, std::memory_order_relaxed);
+            return UpdateStatus::clamped;
+        }
+        return UpdateStatus::stored;
+    }
+
+    /// Rebuilds the snapshot of every row that changed since its last refresh.
+    void refresh() { refresh_range(0, index_.size()); }
+    /// The same for states [first, last): split the states among threads.
+    void refresh_range(std::size_t first, std::size_t last) {
+        RLPG_ASSERT(first <= last && last <= index_.size(), "refresh range out of bounds");
+        std::size_t rebuilt = 0;
+        for (std::size_t s = first; s < last; ++s) {
+            if (table_.take_changed(s)) {
+                rebuild_snapshot(s);
+                ++rebuilt;
+            }
+        }
+        refreshed_.fetch_add(rebuilt, std::memory_order_relaxed);
+    }
+
+    /// True if every table entry is finite and >= 0 and every snapshot is a valid
+    /// distribution. Costs a pass over the whole table.
+    [[nodiscard]] bool validate() const {
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            float row[patch_count];
+            table_.read_row(s, row);
+            const Snapshot& snap = snapshots_[s];
+            float previous = 0.0f;
+            for (unsigned k = 0; k < patch_count; ++k) {
+                const float c = snap.cdf.data()[k];
+                if (!(row[k] >= 0.0f) || !std::isfinite(row[k]) || !(c >= previous)) {
+                    return false;
+                }
+                previous = c;
+            }
+            if (previous != 1.0f || !std::isfinite(snap.cosine_integral) ||
+                !std::isfinite(snap.max_value)) {
+                return false;
+            }
+        }
+        return true;
+    }
+
+    [[nodiscard]] GuideStatistics statistics() const {
+        GuideStatistics stats;
+        stats.states = index_.size();
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            std::uint64_t row_visits = 0;
+            for (unsigned k = 0; k < patch_count; ++k) {
+                row_visits += table_.visits(s, k);
+            }
+            stats.updates += row_visits;
+            stats.visited_states += row_visits > 0;
+        }
+        stats.rejected_targets = rejected_.load(std::memory_order_relaxed);
+        stats.clamped_targets = clamped_.load(std::memory_order_relaxed);
+        stats.outside_domain = outside_domain_.load(std::memory_order_relaxed);
+        stats.refreshed_rows = refreshed_.load(std::memory_order_relaxed);
+        stats.cached_cells = index_.cached_cells();
+        return stats;
+    }
+
+    [[nodiscard]] std::size_t bytes_used() const {
+        return sizeof(*this) + index_.bytes_used() + table_.bytes_used() +
+               index_.size() * sizeof(Snapshot);
+    }
+
+    [[nodiscard]] const GuideSettings& settings() const { return settings_; }
+    [[nodiscard]] const StateIndex& index() const { return index_; }
+    [[nodiscard]] const QTable<patch_count>& table() const { return table_; }
+    /// Direct table access, for loading a saved table and for tests; call refresh() after.
+    [[nodiscard]] QTable<patch_count>& table() { return table_; }
+
+  private:
+    struct alignas(64) Snapshot {
+        Cdf<patch_count> cdf;
+        float cosine_integral = 0.0f;
+        float max_value = 0.0f;
+    };
+
+    static constexpr float inverse_solid_angle = float(1.0 / Patches::solid_angle);
+
+    static const GuideSettings& checked(const GuideSettings& s) {
+        if (!s.learning_rate.valid() || !(s.uniform_floor >= 0.0f && s.uniform_floor <= 1.0f) ||
+            !(s.max_target > 0.0f) || std::isnan(s.max_target)) {
+            throw std::invalid_argument("rlpg::Guide: settings out of range");
+        }
+        return s;
+    }
+
+    const Snapshot& snapshot(StateId state) const {
+        RLPG_ASSERT(state < index_.size(), "state out of range");
+        return snapshots_[state];
+    }
+
+    void rebuild_snapshot(std::size_t state) {
+        float row[patch_count];
+        table_.read_row(state, row);
+        Snapshot& s = snapshots_[state];
+        s.cdf.build(row, settings_.uniform_floor);
+        s.cosine_integral = cosine_integral<Patches>(row);
+        s.max_value = row_max(row, patch_count);
+    }
+
+    GuideSettings settings_;
+    StateIndex index_;
+    QTable<patch_count> table_;
+    std::unique_ptr<Snapshot[]> snapshots_;
+    std::atomic<std::uint64_t> rejected_{0};
+    std::atomic<std::uint64_t> clamped_{0};
+    std::atomic<std::uint64_t> outside_domain_{0};
+    std::atomic<std::size_t> refreshed_{0};
+};
+
+} // namespace rlpg

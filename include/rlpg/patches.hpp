@@ -1,0 +1,109 @@
+#pragma once
+/// @file
+/// Equal-area direction patches: the cylindrical equal-area map z = cos(theta), phi = 2 pi v cut
+/// into CosCount x PhiCount cells. Equal steps in z and phi enclose equal solid angle, so each
+/// patch covers exactly solid_angle = (2 pi or 4 pi) / count steradians, and a direction uniform
+/// in (z, phi) inside a patch is uniform in solid angle there.
+///
+/// Directions are in the local frame (z along the normal). Patch k = cos_index * PhiCount +
+/// phi_index; z and phi are closed below and open above, except that the top row and the last
+/// phi column also hold their upper edge (z = 1, phi = 2 pi).
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "rlpg/assert.hpp"
+
+namespace rlpg {
+
+/// @tparam CosCount  number of bands in z = cos(theta)
+/// @tparam PhiCount  number of sectors in phi
+/// @tparam FullSphere false: the hemisphere z >= 0 (reflection); true: the whole sphere
+///                    (surfaces that transmit)
+template <unsigned CosCount, unsigned PhiCount, bool FullSphere = false>
+struct PatchGrid {
+    static_assert(CosCount > 0 && PhiCount > 0, "a patch grid needs at least one patch");
+    static_assert(std::uint64_t(CosCount) * PhiCount <= (1u << 20), "too many patches");
+
+    static constexpr unsigned cos_count = CosCount;
+    static constexpr unsigned phi_count = PhiCount;
+    static constexpr unsigned count = CosCount * PhiCount;
+    static constexpr bool full_sphere = FullSphere;
+    static constexpr double pi = 3.14159265358979323846;
+    static constexpr double z_min = FullSphere ? -1.0 : 0.0;
+    static constexpr double z_extent = 1.0 - z_min;
+    /// Solid angle of every patch, in steradians.
+    static constexpr double solid_angle = 2.0 * pi * z_extent / count;
+
+    /// True if the local direction lies in the grid's domain (z >= 0 for the hemisphere).
+    template <class Float>
+    [[nodiscard]] static constexpr bool contains(const glm::vec<3, Float>& local) {
+        return FullSphere || local.z >= 0;
+    }
+
+    /// The patch holding a unit local direction inside the domain.
+    template <class Float>
+    [[nodiscard]] static unsigned index(const glm::vec<3, Float>& local) {
+        RLPG_ASSERT(contains(local), "direction below the hemisphere");
+        RLPG_ASSERT(std::isfinite(local.x) && std::isfinite(local.y) && std::isfinite(local.z),
+                    "non-finite direction");
+        const Float z = std::clamp(local.z, Float(z_min), Float(1));
+        const auto band = static_cast<unsigned>((z - Float(z_min)) * Float(CosCount / z_extent));
+        Float v = std::atan2(local.y, local.x) * Float(0.5 / pi);
+        v += v < 0 ? Float(1) : Float(0);
+        const auto sector = static_cast<unsigned>(v * Float(PhiCount));
+        return std::min(band, CosCount - 1) * PhiCount + std::min(sector, PhiCount - 1);
+    }
+
+    /// A unit local direction uniform in solid angle inside `patch`, for u in [0,1)^2.
+    template <class Float>
+    [[nodiscard]] static glm::vec<3, Float> direction(unsigned patch, const glm::vec<2, Float>& u) {
+        RLPG_ASSERT(patch < count, "patch index out of range");
+        const unsigned band = patch / PhiCount;
+        const unsigned sector = patch % PhiCount;
+        const Float z = Float(z_min) + (Float(band) + u.x) * Float(z_extent / CosCount);
+        const Float phi = (Float(sector) + u.y) * Float(2.0 * pi / PhiCount);
+        const Float r = std::sqrt(std::max(Float(0), Float(1) - z * z));
+        return {r * std::cos(phi), r * std::sin(phi), z};
+    }
+
+    /// The direction at the patch's centre in (z, phi).
+    template <class Float>
+    [[nodiscard]] static glm::vec<3, Float> centre(unsigned patch) {
+        return direction<Float>(patch, glm::vec<2, Float>(Float(0.5)));
+    }
+
+    /// Mean of max(0, cos theta) over the patch: the exact cosine weight of a patch in a
+    /// reflection integral, since z is uniform inside a patch.
+    [[nodiscard]] static constexpr double mean_positive_cos(unsigned patch) {
+        const unsigned band = patch / PhiCount;
+        const double z0 = z_min + band * (z_extent / CosCount);
+        const double z1 = z_min + (band + 1) * (z_extent / CosCount);
+        const double lo = z0 > 0 ? z0 : 0.0;
+        const double hi = z1 > 0 ? z1 : 0.0;
+        return 0.5 * (hi * hi - lo * lo) / (z1 - z0);
+    }
+};
+
+template <unsigned CosCount, unsigned PhiCount>
+using HemispherePatches = PatchGrid<CosCount, PhiCount, false>;
+template <unsigned CosCount, unsigned PhiCount>
+using SpherePatches = PatchGrid<CosCount, PhiCount, true>;
+
+/// The default: 8 bands x 16 sectors = 128 patches of 0.049 sr each.
+using DefaultPatches = HemispherePatches<8, 16>;
+
+/// Requirements of a patch layout, as used by the sampler and the guide.
+template <class P>
+inline constexpr bool is_patch_layout_v =
+    std::is_same_v<decltype(P::count), const unsigned> &&
+    std::is_same_v<decltype(P::solid_angle), const double> &&
+    std::is_same_v<decltype(P::template index<float>(glm::vec3())), unsigned> &&
+    std::is_same_v<decltype(P::template direction<float>(0u, glm::vec2())), glm::vec3>;
+
+} // namespace rlpg

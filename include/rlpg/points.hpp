@@ -1,0 +1,138 @@
+#pragma once
+/// @file
+/// Low-discrepancy state points: radical inverse, Hammersley and Halton sequences, points in a
+/// box, and points on triangle meshes placed in proportion to area, so that states lie only on
+/// the scene's surfaces.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <stdexcept>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+
+#include "rlpg/assert.hpp"
+
+namespace rlpg {
+
+/// A state's position and the normal of the surface it lies on; a zero normal means "any
+/// orientation" (points in a volume), and such a state matches every query normal.
+struct StatePoint {
+    glm::vec3 position{0.0f};
+    glm::vec3 normal{0.0f};
+};
+
+/// The radical inverse of `index` in a prime `base`: its digits mirrored about the point.
+[[nodiscard]] inline double radical_inverse(unsigned base, std::uint64_t index) {
+    RLPG_ASSERT(base >= 2, "radical inverse needs a base of at least 2");
+    const double inverse_base = 1.0 / base;
+    double factor = inverse_base;
+    double result = 0.0;
+    for (; index > 0; index /= base, factor *= inverse_base) {
+        result += double(index % base) * factor;
+    }
+    return result < 1.0 ? result : std::nextafter(1.0, 0.0);
+}
+
+/// Component `dimension` (0-based, up to 15) of the Halton point `index`.
+[[nodiscard]] inline double halton(unsigned dimension, std::uint64_t index) {
+    static constexpr std::array<unsigned, 16> primes{2,  3,  5,  7,  11, 13, 17, 19,
+                                                     23, 29, 31, 37, 41, 43, 47, 53};
+    RLPG_ASSERT(dimension < primes.size(), "Halton dimension out of range");
+    return radical_inverse(primes[dimension], index);
+}
+
+/// Component `dimension` of point `index` of the `count`-point Hammersley set: (i + 0.5) / count
+/// first, then the Halton radical inverses in bases 2, 3, ...
+[[nodiscard]] inline double hammersley(unsigned dimension, std::uint64_t index,
+                                       std::uint64_t count) {
+    RLPG_ASSERT(index < count, "Hammersley index out of range");
+    return dimension == 0 ? (double(index) + 0.5) / double(count) : halton(dimension - 1, index);
+}
+
+enum class Sequence { hammersley, halton };
+
+namespace detail {
+inline double sequence_value(Sequence sequence, unsigned dimension, std::uint64_t index,
+                             std::uint64_t count) {
+    return sequence == Sequence::hammersley ? hammersley(dimension, index, count)
+                                            : halton(dimension, index + 1);
+}
+} // namespace detail
+
+/// `count` points filling the box [lo, hi] (the paper's original placement); their normals are
+/// zero. Prefer points_on_mesh: a box puts most states in empty space.
+[[nodiscard]] inline std::vector<StatePoint> points_in_box(const glm::vec3& lo, const glm::vec3& hi,
+                                                           std::size_t count,
+                                                           Sequence sequence = Sequence::halton) {
+    std::vector<StatePoint> points(count);
+    for (std::size_t i = 0; i < count; ++i) {
+        glm::vec3 t;
+        for (unsigned axis = 0; axis < 3; ++axis) {
+            t[axis] = float(detail::sequence_value(sequence, axis, i, count));
+        }
+        points[i].position = lo + (hi - lo) * t;
+    }
+    return points;
+}
+
+/// `count` points on a triangle mesh, each triangle receiving points in proportion to its area,
+/// with the triangle's geometric normal (winding order: counter-clockwise faces the normal).
+/// Throws std::invalid_argument on an index out of range, a non-finite vertex or a mesh of zero
+/// area; degenerate triangles simply receive no points.
+[[nodiscard]] inline std::vector<StatePoint>
+points_on_mesh(const std::vector<glm::vec3>& vertices, const std::vector<std::uint32_t>& indices,
+               std::size_t count, Sequence sequence = Sequence::hammersley) {
+    if (indices.size() % 3 != 0) {
+        throw std::invalid_argument("rlpg::points_on_mesh: index count is not a multiple of 3");
+    }
+    const std::size_t triangles = indices.size() / 3;
+    std::vector<double> area_cdf(triangles + 1, 0.0);
+    for (std::size_t t = 0; t < triangles; ++t) {
+        std::array<glm::dvec3, 3> v;
+        for (unsigned c = 0; c < 3; ++c) {
+            const std::uint32_t i = indices[3 * t + c];
+            if (i >= vertices.size()) {
+                throw std::invalid_argument("rlpg::points_on_mesh: vertex index out of range");
+            }
+            v[c] = glm::dvec3(vertices[i]);
+            if (!std::isfinite(v[c].x + v[c].y + v[c].z)) {
+                throw std::invalid_argument("rlpg::points_on_mesh: non-finite vertex");
+            }
+        }
+        area_cdf[t + 1] = area_cdf[t] + 0.5 * glm::length(glm::cross(v[1] - v[0], v[2] - v[0]));
+    }
+    const double total = area_cdf.back();
+    if (!(total > 0.0) || !std::isfinite(total)) {
+        throw std::invalid_argument("rlpg::points_on_mesh: the mesh has no area");
+    }
+
+    std::vector<StatePoint> points(count);
+    for (std::size_t i = 0; i < count; ++i) {
+        // The first coordinate picks the triangle and, remapped, is reused inside it, so
+        // the strata of the sequence carry over onto the surface.
+        const double target = std::min(detail::sequence_value(sequence, 0, i, count) * total,
+                                       std::nextafter(total, 0.0));
+        const auto above = std::upper_bound(area_cdf.begin() + 1, area_cdf.end(), target);
+        const std::size_t t = std::size_t(above - area_cdf.begin()) - 1;
+        const double u0 = std::clamp((target - area_cdf[t]) / (area_cdf[t + 1] - area_cdf[t]),
+                                     0.0, 1.0);
+        const double u1 = detail::sequence_value(sequence, 1, i, count);
+        // Uniform on the triangle: fold the unit square along its diagonal.
+        const double root = std::sqrt(u0);
+        const double b0 = 1.0 - root;
+        const double b1 = u1 * root;
+        const glm::dvec3 a(vertices[indices[3 * t]]);
+        const glm::dvec3 b(vertices[indices[3 * t + 1]]);
+        const glm::dvec3 c(vertices[indices[3 * t + 2]]);
+        points[i].position = glm::vec3(b0 * a + b1 * b + (1.0 - b0 - b1) * c);
+        points[i].normal = glm::vec3(glm::normalize(glm::cross(b - a, c - a)));
+    }
+    return points;
+}
+
+} // namespace rlpg

@@ -1,0 +1,15 @@
+#pragma once
+/// @file
+/// rlpg: path guiding by reinforcement learning (Dahm and Keller, "Learning Light Transport the
+/// Reinforced Way", 2017). Include this for everything.
+
+#include "rlpg/assert.hpp"
+#include "rlpg/frame.hpp"
+#include "rlpg/guide.hpp"
+#include "rlpg/patches.hpp"
+#include "rlpg/points.hpp"
+#include "rlpg/q_table.hpp"
+#include "rlpg/sampler.hpp"
+#include "rlpg/state_index.hpp"
+#include "rlpg/update.hpp"
+#include "rlpg/version.hpp"

@@ -1,0 +1,376 @@
+#pragma once
+/// @file
+/// The state index: which state point a surface point belongs to.
+///
+/// A query (position p, normal n) belongs to the nearest state, by Euclidean distance, among
+/// the *compatible* states: those whose normal m has dot(m, n) >= min_normal_cos, or whose normal
+/// or query normal is zero. Only if no state at all is compatible does the nearest state win.
+/// This keeps a point on one side of a thin wall, or on the floor next to a wall, from learning
+/// in the row of a state that faces the other way.
+///
+/// Two structures answer a query, with the same result:
+/// - a nanoflann k-d tree over the 3D positions (exact, ~0.4-2.5 us a query on this machine);
+/// - in front of it, a sparse grid cache whose cells are filled lazily, by the first query that
+///   lands in them, with every state that can be a cell's answer. A cell's candidates are the
+///   states within d + 2h of its centre (d: distance from the centre to its nearest state, h: half
+///   the cell's diagonal); a query in the cell whose best compatible candidate is nearer than
+///   d + h provably has no better state outside the list, so the cache is exact. Otherwise the
+///   tree answers. Memory follows the cells that paths visit, not the scene's bounding box.
+///
+/// Concurrency: nearest() and every const member may run concurrently from any number of
+/// threads (the cache is filled lock-free, insert-only). Construction, move and destruction are
+/// exclusive.
+///
+/// Tree search uses a 3D tree and filters by normal rather than a 6D (position + weighted
+/// normal) tree: on this machine 6D queries cost 3-5x more, and on axis-aligned walls, whose
+/// normals take few discrete values, up to 40 us (../shared/perf-notes.md).
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+#include <glm/common.hpp>
+#include <glm/geometric.hpp>
+#include <glm/vec3.hpp>
+#include <nanoflann.hpp>
+
+#include "rlpg/assert.hpp"
+#include "rlpg/points.hpp"
+
+namespace rlpg {
+
+using StateId = std::uint32_t;
+
+struct StateIndexSettings {
+    /// A state is compatible with a query when the cosine between their normals is at least
+    /// this. 0.5 (60 degrees) accepts the spread of normals over one state's cell on curved
+    /// surfaces and rejects perpendicular and opposite surfaces.
+    float min_normal_cos = 0.5f;
+    /// Edge of a cache cell, in units of the median nearest-neighbour spacing of the states.
+    float cell_size_factor = 1.0f;
+    /// Upper bound on cached cells; 0 means 8 per state. Past it, queries in new cells go to the
+    /// tree.
+    std::size_t max_cached_cells = 0;
+};
+
+namespace detail {
+
+#if defined(NANOFLANN_VERSION) && NANOFLANN_VERSION >= 0x150
+using NanoflannSearchParams = nanoflann::SearchParameters;
+using NanoflannMatch = nanoflann::ResultItem<std::uint32_t, float>;
+#else
+using NanoflannSearchParams = nanoflann::SearchParams;
+using NanoflannMatch = std::pair<std::uint32_t, float>;
+#endif
+
+/// nanoflann's dataset concept over our own points.
+struct StatePointCloud {
+    const std::vector<StatePoint>* points;
+    [[nodiscard]] std::size_t kdtree_get_point_count() const { return points->size(); }
+    [[nodiscard]] float kdtree_get_pt(std::size_t i, std::size_t axis) const {
+        return (*points)[i].position[int(axis)];
+    }
+    template <class Box>
+    bool kdtree_get_bbox(Box&) const {
+        return false;
+    }
+};
+
+using StateTree =
+    nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, StatePointCloud>,
+                                        StatePointCloud, 3, std::uint32_t>;
+
+inline float distance2(const glm::vec3& a, const glm::vec3& b) {
+    const glm::vec3 d = a - b;
+    return glm::dot(d, d);
+}
+
+} // namespace detail
+
+class StateIndex {
+  public:
+    /// Throws std::invalid_argument for an empty set, a non-finite position or normal, more
+    /// than 2^32 - 1 states, or settings out of range.
+    explicit StateIndex(std::vector<StatePoint> points, const StateIndexSettings& settings = {})
+        : impl_(std::make_unique<Impl>(std::move(points), settings)) {}
+
+    /// The state a surface point belongs to (see the file comment); cached, exact.
+    [[nodiscard]] StateId nearest(const glm::vec3& position, const glm::vec3& normal) const {
+        return impl_->nearest(position, normal);
+    }
+    /// The same answer from the k-d tree alone: the reference the cache is tested against.
+    [[nodiscard]] StateId nearest_uncached(const glm::vec3& position,
+                                           const glm::vec3& normal) const {
+        return impl_->nearest_in_tree(position, normal);
+    }
+
+    [[nodiscard]] std::size_t size() const { return impl_->points.size(); }
+    [[nodiscard]] const StatePoint& point(StateId id) const { return impl_->points[id]; }
+    [[nodiscard]] const StateIndexSettings& settings() const { return impl_->settings; }
+    [[nodiscard]] float cell_size() const { return impl_->cell_size; }
+    [[nodiscard]] std::size_t cached_cells() const {
+        return impl_->cells_used.load(std::memory_order_relaxed);
+    }
+    /// Bytes held: points, tree nodes, cache table and cached cells.
+    [[nodiscard]] std::size_t bytes_used() const { return impl_->bytes_used(); }
+
+  private:
+    struct Candidate {
+        glm::vec3 position;
+        glm::vec3 normal;
+        StateId id;
+    };
+    struct Cell {
+        float exact_within2; // a compatible candidate this near (squared) is the answer
+        std::vector<Candidate> candidates;
+    };
+    struct Slot {
+        std::atomic<std::uint64_t> key{0};
+        std::atomic<const Cell*> cell{nullptr};
+    };
+    static constexpr std::uint64_t no_key = 0;
+    static constexpr int key_bits = 21;
+    static constexpr std::int64_t key_offset = std::int64_t(1) << (key_bits - 1);
+
+    struct Impl {
+        std::vector<StatePoint> points;
+        StateIndexSettings settings;
+        detail::StatePointCloud cloud{&points};
+        detail::StateTree tree;
+        glm::vec3 origin{0.0f};
+        float cell_size = 1.0f;
+        float half_diagonal = 0.0f;
+        std::size_t max_cells = 0;
+        std::size_t slot_mask = 0;
+        std::unique_ptr<Slot[]> slots;
+        mutable std::atomic<std::size_t> cells_used{0};
+        mutable std::atomic<std::size_t> cached_candidates{0};
+
+        Impl(std::vector<StatePoint> input, const StateIndexSettings& s)
+            : points(check(std::move(input), s)), settings(s),
+              tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10)) {
+            glm::vec3 lo = points[0].position;
+            glm::vec3 hi = lo;
+            for (const StatePoint& p : points) {
+                lo = glm::min(lo, p.position);
+                hi = glm::max(hi, p.position);
+            }
+            cell_size = settings.cell_size_factor * typical_spacing(lo, hi);
+            origin = lo;
+            // Slack for the rounding of a query's cell coordinates, in the scene's own scale.
+            const float magnitude = glm::max(glm::length(lo), glm::length(hi)) + cell_size;
+            const float slack = 8.0f * magnitude * std::numeric_limits<float>::epsilon();
+            half_diagonal = 0.5f * std::sqrt(3.0f) * cell_size * 1.001f + slack;
+            max_cells = settings.max_cached_cells ? settings.max_cached_cells : 8 * points.size();
+            std::size_t capacity = 64;
+            while (capacity < 2 * max_cells + 64) {
+                capacity *= 2;
+            }
+            slot_mask = capacity - 1;
+            slots = std::make_unique<Slot[]>(capacity);
+        }
+        Impl(const Impl&) = delete;
+        Impl& operator=(const Impl&) = delete;
+        ~Impl() {
+            for (std::size_t i = 0; i <= slot_mask; ++i) {
+                delete slots[i].cell.load(std::memory_order_relaxed);
+            }
+        }
+
+        static std::vector<StatePoint> check(std::vector<StatePoint> points,
+                                             const StateIndexSettings& s) {
+            if (points.empty()) {
+                throw std::invalid_argument("rlpg::StateIndex: the point set is empty");
+            }
+            if (points.size() >= std::numeric_limits<StateId>::max()) {
+                throw std::invalid_argument("rlpg::StateIndex: more than 2^32 - 1 states");
+            }
+            for (const StatePoint& p : points) {
+                const float sum = p.position.x + p.position.y + p.position.z + p.normal.x +
+                                  p.normal.y + p.normal.z;
+                if (!std::isfinite(sum)) {
+                    throw std::invalid_argument("rlpg::StateIndex: a state point is not finite");
+                }
+            }
+            if (!(s.min_normal_cos >= -1.0f && s.min_normal_cos <= 1.0f) ||
+                !(s.cell_size_factor > 0.0f) || !std::isfinite(s.cell_size_factor)) {
+                throw std::invalid_argument("rlpg::StateIndex: settings out of range");
+            }
+            return points;
+        }
+
+        /// Median nearest-neighbour distance over up to 1024 states; scale-free.
+        float typical_spacing(const glm::vec3& lo, const glm::vec3& hi) const {
+            const std::size_t n = points.size();
+            const std::size_t probes = std::min<std::size_t>(n, 1024);
+            std::vector<float> spacing;
+            spacing.reserve(probes);
+            for (std::size_t j = 0; j < probes && n > 1; ++j) {
+                const glm::vec3& p = points[j * n / probes].position;
+                std::uint32_t ids[2];
+                float d2[2];
+                if (tree.knnSearch(&p.x, 2, ids, d2) == 2 && d2[1] > 0.0f) {
+                    spacing.push_back(std::sqrt(d2[1]));
+                }
+            }
+            if (!spacing.empty()) {
+                std::nth_element(spacing.begin(), spacing.begin() + spacing.size() / 2,
+                                 spacing.end());
+                return spacing[spacing.size() / 2];
+            }
+            const float extent = glm::length(hi - lo);
+            return extent > 0.0f ? extent / std::cbrt(float(n)) : 1.0f;
+        }
+
+        bool compatible(const glm::vec3& state_normal, const glm::vec3& query_normal) const {
+            return glm::dot(state_normal, query_normal) >= settings.min_normal_cos ||
+                   state_normal == glm::vec3(0.0f) || query_normal == glm::vec3(0.0f);
+        }
+
+        /// nanoflann's result-set concept, keeping the nearest compatible state only: the
+        /// tree prunes by the best compatible distance so far, so one traversal is exact.
+        struct NearestCompatible {
+            const Impl& impl;
+            const glm::vec3& normal;
+            float best2 = std::numeric_limits<float>::infinity();
+            StateId best = std::numeric_limits<StateId>::max();
+            [[nodiscard]] float worstDist() const { return best2; }
+            [[nodiscard]] bool full() const { return best2 < std::numeric_limits<float>::infinity(); }
+            void sort() const {}
+            bool addPoint(float d2, std::uint32_t id) {
+                if (d2 < best2 && impl.compatible(impl.points[id].normal, normal)) {
+                    best2 = d2;
+                    best = id;
+                }
+                return true;
+            }
+        };
+
+        StateId nearest_in_tree(const glm::vec3& position, const glm::vec3& normal) const {
+            RLPG_ASSERT(std::isfinite(position.x + position.y + position.z),
+                        "non-finite query position");
+            NearestCompatible result{*this, normal};
+            (void)tree.findNeighbors(result, &position.x, detail::NanoflannSearchParams());
+            if (result.full()) {
+                return result.best;
+            }
+            StateId id = 0;
+            float d2;
+            (void)tree.knnSearch(&position.x, 1, &id, &d2);
+            return id;
+        }
+
+        bool cell_key(const glm::vec3& position, std::uint64_t& key) const {
+            const glm::vec3 c = glm::floor((position - origin) / cell_size);
+            key = 0;
+            for (int axis = 0; axis < 3; ++axis) {
+                const float shifted = c[axis] + float(key_offset);
+                if (!(shifted >= 0.0f && shifted < float(std::int64_t(1) << key_bits))) {
+                    return false;
+                }
+                key = (key << key_bits) | std::uint64_t(shifted);
+            }
+            key += 1; // 0 marks an empty slot
+            return true;
+        }
+
+        glm::vec3 cell_centre(std::uint64_t key) const {
+            key -= 1;
+            glm::vec3 c;
+            for (int axis = 2; axis >= 0; --axis, key >>= key_bits) {
+                c[axis] = float(std::int64_t(key & ((1u << key_bits) - 1)) - key_offset);
+            }
+            return origin + (c + 0.5f) * cell_size;
+        }
+
+        const Cell* build_cell(std::uint64_t key) const {
+            const glm::vec3 centre = cell_centre(key);
+            std::uint32_t id;
+            float d2;
+            (void)tree.knnSearch(&centre.x, 1, &id, &d2);
+            const float reach = std::sqrt(d2) + 2.0f * half_diagonal;
+            std::vector<detail::NanoflannMatch> matches;
+            (void)tree.radiusSearch(&centre.x, reach * reach * 1.0001f, matches,
+                                    detail::NanoflannSearchParams());
+            auto* cell = new Cell;
+            const float exact_within = reach - half_diagonal;
+            cell->exact_within2 = exact_within * exact_within;
+            cell->candidates.reserve(matches.size());
+            for (const auto& match : matches) {
+                const StatePoint& p = points[match.first];
+                cell->candidates.push_back({p.position, p.normal, match.first});
+            }
+            cached_candidates.fetch_add(matches.size(), std::memory_order_relaxed);
+            return cell;
+        }
+
+        /// The cell for `key`, built if this thread is first to claim it; null when it is being
+        /// built by another thread or the cache is full.
+        const Cell* find_cell(std::uint64_t key) const {
+            std::size_t slot = (key * 0x9E3779B97F4A7C15ull) >> 20 & slot_mask;
+            for (;; slot = (slot + 1) & slot_mask) {
+                Slot& s = slots[slot];
+                std::uint64_t seen = s.key.load(std::memory_order_acquire);
+                if (seen == key) {
+                    return s.cell.load(std::memory_order_acquire);
+                }
+                if (seen != no_key) {
+                    continue;
+                }
+                if (cells_used.load(std::memory_order_relaxed) >= max_cells) {
+                    return nullptr;
+                }
+                if (s.key.compare_exchange_strong(seen, key, std::memory_order_acq_rel)) {
+                    cells_used.fetch_add(1, std::memory_order_relaxed);
+                    const Cell* cell = build_cell(key);
+                    s.cell.store(cell, std::memory_order_release);
+                    return cell;
+                }
+                if (seen == key) {
+                    return s.cell.load(std::memory_order_acquire);
+                }
+            }
+        }
+
+        StateId nearest(const glm::vec3& position, const glm::vec3& normal) const {
+            std::uint64_t key;
+            const Cell* cell = cell_key(position, key) ? find_cell(key) : nullptr;
+            if (cell) {
+                float best2 = std::numeric_limits<float>::infinity();
+                StateId best = 0;
+                for (const Candidate& c : cell->candidates) {
+                    const float d2 = detail::distance2(position, c.position);
+                    if (d2 < best2 && compatible(c.normal, normal)) {
+                        best2 = d2;
+                        best = c.id;
+                    }
+                }
+                if (best2 <= cell->exact_within2) {
+                    return best;
+                }
+            }
+            return nearest_in_tree(position, normal);
+        }
+
+        std::size_t bytes_used() const {
+            const std::size_t cells = cells_used.load(std::memory_order_relaxed);
+            // nanoflann 1.4 declares usedMemory non-const; it only reads.
+            auto& tree_view = const_cast<detail::StateTree&>(tree);
+            return sizeof(*this) + points.capacity() * sizeof(StatePoint) +
+                   tree_view.usedMemory(tree_view) +
+                   (slot_mask + 1) * sizeof(Slot) + cells * sizeof(Cell) +
+                   cached_candidates.load(std::memory_order_relaxed) * sizeof(Candidate);
+        }
+    };
+
+    std::unique_ptr<Impl> impl_;
+};
+
+} // namespace rlpg

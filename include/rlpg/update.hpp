@@ -1,0 +1,87 @@
+#pragma once
+/// @file
+/// The learning rule: what a path segment x -> y teaches the entry Q(x, w).
+///
+/// Expected SARSA (the paper's rendering-equation form):
+///   Q(x, w) <- (1 - a) Q(x, w) + a (Le(y, -w) + (2 pi / n) sum_k f_s(w_k, y, -w) cos_k Q(y, w_k))
+/// Max rule (the paper's pseudo code):
+///   Q(x, w) <- (1 - a) Q(x, w) + a (Le(y, -w) + attenuation * max_k Q(y, w_k))
+/// The functions here compute the bounce term from a row of Q(y, .); the table applies the
+/// rate. Values are scalar radiance: reduce RGB with the same function (luminance, mean or max)
+/// for Le, albedo and attenuation alike.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "rlpg/frame.hpp"
+#include "rlpg/patches.hpp"
+
+namespace rlpg {
+
+enum class UpdateRule { expected_sarsa, max };
+
+enum class TargetStatus { accepted, clamped, rejected };
+
+struct ScreenedTarget {
+    float value;
+    TargetStatus status;
+};
+
+/// NaN, infinite and negative targets are rejected; finite targets above `max_target` are
+/// clamped to it (a firefly must not own a row).
+[[nodiscard]] inline ScreenedTarget screen_target(float target, float max_target) {
+    if (!(target >= 0.0f) || !std::isfinite(target)) {
+        return {0.0f, TargetStatus::rejected};
+    }
+    if (target > max_target) {
+        return {max_target, TargetStatus::clamped};
+    }
+    return {target, TargetStatus::accepted};
+}
+
+/// Per-patch weights of the reflection integral: solid angle times the mean of max(0, cos)
+/// over the patch, so that sum_k weight_k q_k = integral of cos+ Q over the domain.
+template <class Patches>
+inline constexpr std::array<float, Patches::count> cosine_weights = [] {
+    std::array<float, Patches::count> weights{};
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        weights[k] = float(Patches::solid_angle * Patches::mean_positive_cos(k));
+    }
+    return weights;
+}();
+
+/// Integral of cos+ Q over the domain; times albedo / pi it is a Lambertian surface's bounce
+/// term. One dot product with a constant table.
+template <class Patches>
+[[nodiscard]] float cosine_integral(const float* q_row) {
+    float sum = 0.0f;
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        sum += cosine_weights<Patches>[k] * q_row[k];
+    }
+    return sum;
+}
+
+/// The expected-SARSA bounce term for any BSDF: sum_k bsdf(w_k) cos_k Q_k times the patch
+/// solid angle, with w_k the world direction of patch k's centre at y. `bsdf(world_direction)`
+/// returns the scalar f_s for the fixed outgoing direction. Costs Patches::count calls.
+template <class Patches, class Bsdf>
+[[nodiscard]] float bsdf_integral(const float* q_row, const Frame<float>& frame_y, Bsdf&& bsdf) {
+    float sum = 0.0f;
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        const float f = bsdf(frame_y.to_world(Patches::template centre<float>(k)));
+        sum += cosine_weights<Patches>[k] * f * q_row[k];
+    }
+    return sum;
+}
+
+[[nodiscard]] inline float row_max(const float* q_row, unsigned count) {
+    float best = 0.0f;
+    for (unsigned k = 0; k < count; ++k) {
+        best = std::max(best, q_row[k]);
+    }
+    return best;
+}
+
+} // namespace rlpg

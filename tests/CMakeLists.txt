@@ -1,0 +1,62 @@
+# Catch2 v3 where it is found, else v2 (Debian 12's catch2 package).
+find_package(Catch2 3 QUIET CONFIG)
+if(NOT Catch2_FOUND)
+  find_package(Catch2 2 REQUIRED CONFIG)
+endif()
+include(Catch)
+
+set(RLPG_TEST_SOURCES
+  test_assert.cpp
+  test_version.cpp
+  test_frame.cpp
+  test_patches.cpp
+  test_points.cpp
+  test_state_index.cpp
+  test_q_table.cpp
+  test_sampler.cpp
+  test_update.cpp
+  test_guide.cpp
+  test_umbrella.cpp)
+
+add_executable(rlpg-tests ${RLPG_TEST_SOURCES})
+target_link_libraries(rlpg-tests PRIVATE rlpg::rlpg rlpg_project_options Catch2::Catch2WithMain)
+target_compile_definitions(rlpg-tests PRIVATE
+  RLPG_EXPECTED_VERSION="${PROJECT_VERSION}"
+  $<$<VERSION_GREATER_EQUAL:${Catch2_VERSION},3>:RLPG_CATCH2_V3>)
+find_package(Threads REQUIRED)
+target_link_libraries(rlpg-tests PRIVATE Threads::Threads)
+catch_discover_tests(rlpg-tests PROPERTIES LABELS unit)
+
+# The integration snippet of docs/integration.md, compiled as it stands and run.
+add_custom_command(
+  OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/integration_snippet.inc
+  COMMAND ${CMAKE_COMMAND} -DINPUT=${PROJECT_SOURCE_DIR}/docs/integration.md
+          -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/integration_snippet.inc
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/extract_snippet.cmake
+  DEPENDS ${PROJECT_SOURCE_DIR}/docs/integration.md ${CMAKE_CURRENT_SOURCE_DIR}/extract_snippet.cmake)
+add_executable(rlpg-integration-test integration_test.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/integration_snippet.inc)
+target_include_directories(rlpg-integration-test PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(rlpg-integration-test PRIVATE rlpg::rlpg rlpg_project_options)
+add_test(NAME integration-snippet COMMAND rlpg-integration-test)
+set_tests_properties(integration-snippet PROPERTIES LABELS unit)
+
+# Consumer projects: the three ways to take rlpg. Slow-ish (each configures a project), and
+# meaningless under sanitizers, so they run in the plain build only.
+if(NOT RLPG_SANITIZE)
+  set(consumer_dir ${CMAKE_CURRENT_BINARY_DIR}/consumers)
+  add_test(NAME consumer-install
+    COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${consumer_dir}/prefix)
+  foreach(mode find_package add_subdirectory fetch_content)
+    add_test(NAME consumer-${mode}
+      COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test
+        ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${consumer_dir}/${mode}
+        --build-generator ${CMAKE_GENERATOR}
+        --build-options -DRLPG_CONSUME=${mode} -DRLPG_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+                        -DCMAKE_PREFIX_PATH=${consumer_dir}/prefix
+                        -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+        --test-command rlpg-consumer)
+    set_tests_properties(consumer-${mode} PROPERTIES LABELS consumer)
+  endforeach()
+  set_tests_properties(consumer-find_package PROPERTIES DEPENDS consumer-install)
+endif()

@@ -1,0 +1,246 @@
+#include "support.hpp"
+
+#include <rlpg/guide.hpp>
+
+#include <cmath>
+#include <limits>
+#include <thread>
+#include <vector>
+
+namespace {
+constexpr float pi = 3.14159265358979f;
+using Patches = rlpg::HemispherePatches<8, 16>;
+using Guide = rlpg::Guide<Patches>;
+
+std::vector<rlpg::StatePoint> floor_states(std::size_t count) {
+    const std::vector<glm::vec3> v{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}};
+    return rlpg::points_on_mesh(v, {0, 1, 2, 0, 2, 3}, count);
+}
+
+/// Radiance 10 from a cone of half-angle 0.3 rad around `axis`, as a small light would send.
+float cone_light(const glm::vec3& direction, const glm::vec3& axis) {
+    return glm::dot(direction, axis) > std::cos(0.3f) ? 10.0f : 0.0f;
+}
+
+/// A world direction uniform over the frame's hemisphere.
+glm::vec3 uniform_direction(const rlpg::Frame<float>& frame, rlpg_test::Random& random) {
+    const float z = random.uniform();
+    const float phi = 2 * pi * random.uniform();
+    const float r = std::sqrt(1 - z * z);
+    return frame.to_world(glm::vec3(r * std::cos(phi), r * std::sin(phi), z));
+}
+
+/// Teaches one state the cone light with uniformly chosen directions, then refreshes.
+void learn_cone(Guide& guide, rlpg::StateId state, const rlpg::Frame<float>& frame,
+                const glm::vec3& axis, rlpg_test::Random& random) {
+    for (int i = 0; i < 40000; ++i) {
+        const glm::vec3 w = uniform_direction(frame, random);
+        guide.update(state, frame, w, cone_light(w, axis));
+    }
+    guide.refresh();
+}
+
+struct Scene {
+    glm::vec3 normal = glm::normalize(glm::vec3(0.3f, -0.2f, 1.0f));
+    rlpg::Frame<float> frame = rlpg::Frame<float>::from_normal(normal);
+    glm::vec3 axis = glm::normalize(normal + glm::vec3(0.5f, 0.4f, 0.0f));
+};
+} // namespace
+
+TEST_CASE("sample() and pdf() agree (chi-square on cells finer than the patches)", "[guide]") {
+    const Scene scene;
+    rlpg_test::Random random(41);
+    const float floors[] = {0.0f, 0.1f};
+    for (const float floor : floors) {
+        rlpg::GuideSettings settings;
+        settings.uniform_floor = floor;
+        Guide guide(floor_states(16), settings);
+        const rlpg::StateId state = guide.lookup(glm::vec3(0.5f, 0.5f, 0.0f), scene.normal);
+        learn_cone(guide, state, scene.frame, scene.axis, random);
+
+        using Fine = rlpg::HemispherePatches<16, 32>; // each fine cell inside one patch
+        const int samples = 200000;
+        std::vector<double> observed(Fine::count, 0.0);
+        for (int i = 0; i < samples; ++i) {
+            const auto s = guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+            const glm::vec3 local = scene.frame.to_local(s.direction);
+            REQUIRE(local.z >= -1e-6f);
+            REQUIRE(std::abs(glm::length(s.direction) - 1.0f) < 1e-5f);
+            REQUIRE(s.pdf > 0.0f);
+            observed[Fine::index(glm::vec3(local.x, local.y, std::max(local.z, 0.0f)))] += 1;
+        }
+        std::vector<double> expected(Fine::count);
+        for (unsigned c = 0; c < Fine::count; ++c) {
+            const glm::vec3 centre = scene.frame.to_world(Fine::centre<float>(c));
+            expected[c] = samples * guide.pdf(state, scene.frame, centre) * Fine::solid_angle;
+        }
+        const auto result =
+            rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 2));
+        INFO("floor " << floor << ": p = " << result.p_value << " " << result.reason);
+        CHECK(result.passed);
+        // Learned: towards the light the pdf is many times the uniform 1 / (2 pi).
+        CHECK(guide.pdf(state, scene.frame, scene.axis) > 2.0f);
+    }
+}
+
+TEST_CASE("pdf() is zero below the surface and positive above it with a floor", "[guide]") {
+    const Scene scene;
+    rlpg_test::Random random(43);
+    Guide guide(floor_states(4));
+    const rlpg::StateId state = guide.lookup(glm::vec3(0.2f, 0.2f, 0.0f), scene.normal);
+    learn_cone(guide, state, scene.frame, scene.axis, random);
+    for (int i = 0; i < 1000; ++i) {
+        const glm::vec3 w = uniform_direction(scene.frame, random);
+        CHECK(guide.pdf(state, scene.frame, w) >= 0.1f / (2 * pi) * 0.999f);
+        CHECK(guide.pdf(state, scene.frame, -w) == 0.0f);
+    }
+}
+
+TEST_CASE("guided estimates are unbiased", "[guide]") {
+    // The irradiance from the cone light: 10 * integral of cos over the cone.
+    const Scene scene;
+    rlpg_test::Random random(47);
+    Guide guide(floor_states(4));
+    const rlpg::StateId state = guide.lookup(glm::vec3(0.8f, 0.8f, 0.0f), scene.normal);
+    learn_cone(guide, state, scene.frame, scene.axis, random);
+    double reference = 0.0;
+    double second_moment = 0.0; // of f / p for uniform sampling, p = 1 / (2 pi)
+    const int grid = 2000;
+    for (int i = 0; i < grid; ++i) { // midpoint rule in (z, phi) over the hemisphere
+        for (int j = 0; j < grid; ++j) {
+            const float z = (float(i) + 0.5f) / float(grid);
+            const float phi = 2 * pi * (float(j) + 0.5f) / float(grid);
+            const float r = std::sqrt(1 - z * z);
+            const glm::vec3 w =
+                scene.frame.to_world(glm::vec3(r * std::cos(phi), r * std::sin(phi), z));
+            const double f = cone_light(w, scene.axis) * z;
+            reference += f * (2 * pi) / (double(grid) * grid);
+            second_moment += f * f * (2 * pi) * (2 * pi) / (double(grid) * grid);
+        }
+    }
+    double sum = 0.0;
+    double sum2 = 0.0;
+    const int samples = 100000;
+    for (int i = 0; i < samples; ++i) {
+        const auto s = guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+        const double f = cone_light(s.direction, scene.axis) *
+                         std::max(0.0f, glm::dot(s.direction, scene.normal)) / s.pdf;
+        sum += f;
+        sum2 += f * f;
+    }
+    const double mean = sum / samples;
+    const double standard_error = std::sqrt((sum2 / samples - mean * mean) / samples);
+    INFO("estimate " << mean << " +- " << standard_error << ", reference " << reference);
+    CHECK(std::abs(mean - reference) < 4 * standard_error + 1e-3 * reference);
+    // And it beats uniform sampling, whose variance is known in closed form here.
+    const double uniform_variance = second_moment - reference * reference;
+    CHECK(standard_error * standard_error * samples < 0.5 * uniform_variance);
+}
+
+TEST_CASE("learning a furnace converges to Le / (1 - albedo)", "[guide]") {
+    for (const auto rule : {rlpg::UpdateRule::expected_sarsa, rlpg::UpdateRule::max}) {
+        rlpg::GuideSettings settings;
+        settings.rule = rule;
+        settings.learning_rate = rlpg::LearningRate::fixed(0.5f);
+        Guide guide(floor_states(1), settings);
+        const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
+        const float emitted = 1.0f;
+        const float albedo = 0.5f;
+        for (int pass = 0; pass < 40; ++pass) {
+            for (unsigned k = 0; k < Guide::patch_count; ++k) {
+                const glm::vec3 w = Patches::centre<float>(k);
+                guide.update(0, frame, w, emitted + guide.bounce_value(0, albedo));
+            }
+            guide.refresh();
+        }
+        for (unsigned k = 0; k < Guide::patch_count; ++k) {
+            CHECK(guide.table().value(0, k) == Approx(emitted / (1 - albedo)).epsilon(1e-4));
+        }
+        CHECK(guide.validate());
+    }
+}
+
+TEST_CASE("the general BSDF path equals the diffuse path for a Lambertian BSDF", "[guide]") {
+    const Scene scene;
+    rlpg_test::Random random(53);
+    Guide guide(floor_states(4));
+    const rlpg::StateId state = guide.lookup(glm::vec3(0.5f, 0.5f, 0.0f), scene.normal);
+    learn_cone(guide, state, scene.frame, scene.axis, random);
+    const float albedo = 0.7f;
+    const float general =
+        guide.bounce_value(state, scene.frame, [&](const glm::vec3&) { return albedo / pi; });
+    CHECK(general == Approx(guide.bounce_value(state, albedo)).epsilon(1e-5));
+}
+
+TEST_CASE("bad targets are counted and never stored", "[guide]") {
+    rlpg::GuideSettings settings;
+    settings.max_target = 100.0f;
+    Guide guide(floor_states(4), settings);
+    const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
+    const glm::vec3 up(0, 0, 1);
+    const float inf = std::numeric_limits<float>::infinity();
+    CHECK(guide.update(0, frame, up, NAN) == rlpg::UpdateStatus::rejected);
+    CHECK(guide.update(0, frame, up, inf) == rlpg::UpdateStatus::rejected);
+    CHECK(guide.update(0, frame, up, -1.0f) == rlpg::UpdateStatus::rejected);
+    CHECK(guide.update(0, frame, up, 1e30f) == rlpg::UpdateStatus::clamped);
+    CHECK(guide.update(0, frame, -up, 1.0f) == rlpg::UpdateStatus::outside_domain);
+    CHECK(guide.update(0, frame, up, 2.0f) == rlpg::UpdateStatus::stored);
+    guide.refresh();
+    const auto stats = guide.statistics();
+    CHECK(stats.rejected_targets == 3);
+    CHECK(stats.clamped_targets == 1);
+    CHECK(stats.outside_domain == 1);
+    CHECK(stats.updates == 2);
+    CHECK(stats.visited_states == 1);
+    CHECK(stats.refreshed_rows == 1);
+    CHECK(guide.table().value(0, Patches::index(up)) == 51.0f); // the mean of 100 (clamped) and 2
+    CHECK(guide.validate());
+    CHECK(guide.bytes_used() > guide.table().bytes_used());
+
+    guide.table().store(1, 3, NAN, 1); // a buggy caller writes the table directly
+    guide.refresh();
+    CHECK_FALSE(guide.validate());
+}
+
+TEST_CASE("settings out of range are refused", "[guide]") {
+    rlpg::GuideSettings bad;
+    bad.uniform_floor = 2.0f;
+    CHECK_THROWS_AS(Guide(floor_states(4), bad), std::invalid_argument);
+    bad = {};
+    bad.learning_rate = rlpg::LearningRate::fixed(-0.5f);
+    CHECK_THROWS_AS(Guide(floor_states(4), bad), std::invalid_argument);
+    bad = {};
+    bad.max_target = NAN;
+    CHECK_THROWS_AS(Guide(floor_states(4), bad), std::invalid_argument);
+    CHECK_THROWS_AS(Guide({}), std::invalid_argument);
+}
+
+TEST_CASE("threads learn and sample concurrently without losing updates", "[guide][threads]") {
+    const Scene scene;
+    Guide guide(floor_states(64));
+    constexpr int threads = 4;
+    constexpr int vertices = 20000;
+    std::vector<std::thread> workers;
+    for (int t = 0; t < threads; ++t) {
+        workers.emplace_back([&, t] {
+            rlpg_test::Random random(std::uint64_t(60 + t));
+            for (int i = 0; i < vertices; ++i) {
+                const glm::vec3 p(random.uniform(), random.uniform(), 0.0f);
+                const rlpg::StateId state = guide.lookup(p, scene.normal);
+                const auto s =
+                    guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+                const float target = cone_light(s.direction, scene.axis) +
+                                     guide.bounce_value(state, 0.5f);
+                guide.update(state, scene.frame, s.direction, target);
+            }
+        });
+    }
+    for (auto& w : workers) {
+        w.join();
+    }
+    const auto stats = guide.statistics();
+    CHECK(stats.updates == std::uint64_t(threads * vertices));
+    CHECK(stats.visited_states == 64);
+    guide.refresh();
+    CHECK(guide.validate());
+}

@@ -1,0 +1,155 @@
+#include "support.hpp"
+
+#include <rlpg/patches.hpp>
+
+#include <glm/geometric.hpp>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace {
+constexpr double pi = 3.14159265358979323846;
+
+template <class Patches>
+glm::vec3 uniform_direction(rlpg_test::Random& random) {
+    const float z = float(Patches::z_min + Patches::z_extent * random.uniform_double());
+    const float phi = float(2.0 * pi * random.uniform_double());
+    const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+    return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+/// Lat-long cells unrelated to the patch grid: 7 bands in theta, 11 sectors in phi, with
+/// analytic solid angles.
+struct LatLong {
+    static constexpr int bands = 7;
+    static constexpr int sectors = 11;
+    double theta_max;
+    int cell(const glm::vec3& d) const {
+        const double theta = std::acos(std::clamp(double(d.z), -1.0, 1.0));
+        double phi = std::atan2(double(d.y), double(d.x));
+        phi += phi < 0 ? 2 * pi : 0;
+        const int b = std::min(bands - 1, int(theta / theta_max * bands));
+        const int s = std::min(sectors - 1, int(phi / (2 * pi) * sectors));
+        return b * sectors + s;
+    }
+    double solid_angle(int c) const {
+        const int b = c / sectors;
+        const double t0 = theta_max * b / bands;
+        const double t1 = theta_max * (b + 1) / bands;
+        return 2 * pi / sectors * (std::cos(t0) - std::cos(t1));
+    }
+};
+} // namespace
+
+TEMPLATE_TEST_CASE("patches tile the domain with equal solid angles", "[patches]",
+                   (rlpg::HemispherePatches<8, 16>), (rlpg::HemispherePatches<4, 8>),
+                   (rlpg::SpherePatches<8, 16>), (rlpg::HemispherePatches<3, 5>)) {
+    using P = TestType;
+    CHECK(P::solid_angle * P::count == Approx(P::full_sphere ? 4 * pi : 2 * pi));
+
+    // Directions uniform over the domain land uniformly over the patches.
+    rlpg_test::Random random(3);
+    const int samples = 200000;
+    std::vector<double> observed(P::count, 0.0);
+    for (int i = 0; i < samples; ++i) {
+        observed[P::index(uniform_direction<P>(random))] += 1;
+    }
+    const std::vector<double> expected(P::count, double(samples) / P::count);
+    const auto result = rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 4));
+    INFO("p = " << result.p_value);
+    CHECK(result.passed);
+}
+
+TEMPLATE_TEST_CASE("direction() is uniform in solid angle over each patch", "[patches]",
+                   (rlpg::HemispherePatches<8, 16>), (rlpg::SpherePatches<4, 8>)) {
+    using P = TestType;
+    const LatLong grid{P::full_sphere ? pi : pi / 2};
+    rlpg_test::Random random(5);
+    const int samples = 300000;
+    std::vector<double> observed(LatLong::bands * LatLong::sectors, 0.0);
+    for (int i = 0; i < samples; ++i) {
+        const unsigned patch = unsigned(random.next() % P::count);
+        const glm::vec3 d = P::direction(patch, glm::vec2(random.uniform(), random.uniform()));
+        REQUIRE(std::abs(glm::length(d) - 1.0f) < 1e-5f);
+        observed[grid.cell(d)] += 1;
+    }
+    std::vector<double> expected(observed.size());
+    for (std::size_t c = 0; c < expected.size(); ++c) {
+        expected[c] = samples * grid.solid_angle(int(c)) / (P::solid_angle * P::count);
+    }
+    const auto result = rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 2));
+    INFO("p = " << result.p_value);
+    CHECK(result.passed);
+}
+
+TEST_CASE("index() inverts direction() inside every patch", "[patches]") {
+    using P = rlpg::HemispherePatches<8, 16>;
+    const float margin = 1e-3f;
+    const float us[] = {margin, 0.25f, 0.5f, 0.75f, 1.0f - margin};
+    for (unsigned patch = 0; patch < P::count; ++patch) {
+        for (const float u : us) {
+            for (const float v : us) {
+                CHECK(P::index(P::direction(patch, glm::vec2(u, v))) == patch);
+            }
+        }
+    }
+}
+
+TEST_CASE("samples on a patch's edge land in it or in a neighbour", "[patches]") {
+    using P = rlpg::HemispherePatches<8, 16>;
+    const float edge = std::nextafter(1.0f, 0.0f);
+    for (unsigned patch = 0; patch < P::count; ++patch) {
+        for (const float u : {0.0f, edge}) {
+            for (const float v : {0.0f, edge}) {
+                const glm::vec3 d = P::direction(patch, glm::vec2(u, v));
+                const unsigned found = P::index(d);
+                if (d.z == 1.0f) { // the pole, where every sector of the top band meets
+                    CHECK(found / P::phi_count == P::cos_count - 1);
+                    continue;
+                }
+                const int band_step = int(found / P::phi_count) - int(patch / P::phi_count);
+                const int sector_step =
+                    (int(found % P::phi_count) - int(patch % P::phi_count) + int(P::phi_count)) %
+                    int(P::phi_count);
+                CHECK(std::abs(band_step) <= 1);
+                CHECK((sector_step == 0 || sector_step == 1 ||
+                       sector_step == int(P::phi_count) - 1));
+            }
+        }
+    }
+}
+
+TEST_CASE("seams and poles map to defined patches", "[patches]") {
+    using H = rlpg::HemispherePatches<8, 16>;
+    using S = rlpg::SpherePatches<8, 16>;
+    CHECK(H::index(glm::vec3(0, 0, 1)) == 7 * 16);             // pole: top band, sector 0
+    CHECK(H::index(glm::vec3(1, 0, 0)) == 0);                  // horizon, phi = 0
+    CHECK(H::index(glm::vec3(1, -0.0f, 0)) == 0);              // phi = -0 is phi = 0
+    CHECK(H::index(glm::vec3(-1, 0, 0)) == 8);                 // phi = pi starts sector 8
+    CHECK(H::index(glm::vec3(-1, -0.0f, 0)) == 8);             // phi = -pi wraps to pi
+    CHECK(H::index(glm::vec3(1, -1e-7f, 0)) == 15);            // just below 2 pi: last sector
+    CHECK(H::index(glm::vec3(0, 0, 1.0000001f)) == 7 * 16);    // slightly long: clamped
+    CHECK(S::index(glm::vec3(0, 0, -1)) == 0);                 // south pole
+    CHECK(S::index(glm::vec3(1, 0, 0)) == 4 * 16);             // equator starts band 4
+    CHECK_FALSE(H::contains(glm::vec3(0, 0, -1e-7f)));
+    CHECK(S::contains(glm::vec3(0, 0, -1)));
+    CHECK_THROWS_AS(H::index(glm::vec3(0, 0, -0.5f)), rlpg_test::AssertionFailure);
+    CHECK_THROWS_AS(H::index(glm::vec3(NAN, 0, 1)), rlpg_test::AssertionFailure);
+    CHECK_THROWS_AS(H::direction(H::count, glm::vec2(0.5f)), rlpg_test::AssertionFailure);
+}
+
+TEST_CASE("mean_positive_cos is the patch average of max(0, cos)", "[patches]") {
+    using H = rlpg::HemispherePatches<8, 16>;
+    using S = rlpg::SpherePatches<3, 4>; // the middle band straddles the horizon
+    CHECK(H::mean_positive_cos(0) == Approx(1.0 / 16));
+    CHECK(H::mean_positive_cos(127) == Approx(15.0 / 16));
+    CHECK(S::mean_positive_cos(0) == 0.0);
+    // Band 1 covers z in [-1/3, 1/3]: the mean of max(0, z) is (1/18) / (2/3) = 1/12.
+    CHECK(S::mean_positive_cos(4) == Approx(1.0 / 12));
+    double integral = 0.0;
+    for (unsigned k = 0; k < H::count; ++k) {
+        integral += H::solid_angle * H::mean_positive_cos(k);
+    }
+    CHECK(integral == Approx(pi)); // the integral of cos over the hemisphere
+}

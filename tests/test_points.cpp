@@ -1,0 +1,77 @@
+#include "support.hpp"
+
+#include <rlpg/points.hpp>
+
+#include <glm/vector_relational.hpp>
+
+#include <cmath>
+#include <vector>
+
+TEST_CASE("radical inverse mirrors the digits", "[points]") {
+    CHECK(rlpg::radical_inverse(2, 0) == 0.0);
+    CHECK(rlpg::radical_inverse(2, 1) == 0.5);
+    CHECK(rlpg::radical_inverse(2, 6) == 0.375);       // 110 -> 0.011
+    CHECK(rlpg::radical_inverse(3, 5) == Approx(7.0 / 9)); // 12 -> 0.21
+    CHECK(rlpg::radical_inverse(2, ~0ull) < 1.0);
+    CHECK(rlpg::halton(1, 1) == Approx(1.0 / 3));
+    CHECK(rlpg::hammersley(0, 3, 8) == 3.5 / 8);
+    CHECK(rlpg::hammersley(1, 3, 8) == 0.75);
+    CHECK_THROWS_AS(rlpg::radical_inverse(1, 3), rlpg_test::AssertionFailure);
+    CHECK_THROWS_AS(rlpg::hammersley(0, 8, 8), rlpg_test::AssertionFailure);
+}
+
+TEST_CASE("box points fill the box evenly", "[points]") {
+    for (const auto sequence : {rlpg::Sequence::halton, rlpg::Sequence::hammersley}) {
+        const glm::vec3 lo(-1, 2, 3);
+        const glm::vec3 hi(1, 3, 7);
+        const auto points = rlpg::points_in_box(lo, hi, 4096, sequence);
+        REQUIRE(points.size() == 4096);
+        int octant[8] = {};
+        for (const auto& p : points) {
+            REQUIRE(glm::all(glm::greaterThanEqual(p.position, lo)));
+            REQUIRE(glm::all(glm::lessThanEqual(p.position, hi)));
+            CHECK(p.normal == glm::vec3(0.0f));
+            const glm::vec3 t = (p.position - lo) / (hi - lo);
+            octant[int(t.x >= 0.5f) + 2 * int(t.y >= 0.5f) + 4 * int(t.z >= 0.5f)]++;
+        }
+        // Low discrepancy: each octant within a few points of 512, far tighter than random.
+        for (const int count : octant) {
+            CHECK(std::abs(count - 512) <= 8);
+        }
+    }
+}
+
+TEST_CASE("mesh points lie on the triangles in proportion to area", "[points]") {
+    // A unit floor square (two triangles, area 1) and a wall of area 3 facing -x.
+    const std::vector<glm::vec3> vertices{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
+                                          {2, 0, 0}, {2, 0, 3}, {2, 1, 3}, {2, 1, 0}};
+    const std::vector<std::uint32_t> indices{0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7,
+                                             0, 0, 1}; // the last triangle is degenerate
+    const auto points = rlpg::points_on_mesh(vertices, indices, 4000);
+    int floor = 0;
+    for (const auto& p : points) {
+        if (p.position.z == 0.0f && p.position.x <= 1.0f) {
+            ++floor;
+            CHECK(p.normal == glm::vec3(0, 0, 1));
+            CHECK(p.position.y >= 0.0f);
+            CHECK(p.position.y <= 1.0f);
+        } else {
+            CHECK(p.position.x == Approx(2.0f));
+            CHECK(p.normal.x == Approx(-1.0f));
+        }
+    }
+    CHECK(std::abs(floor - 1000) <= 2);
+}
+
+TEST_CASE("bad meshes are refused with a clear error", "[points]") {
+    const std::vector<glm::vec3> vertices{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    CHECK_THROWS_WITH(rlpg::points_on_mesh(vertices, {0, 1}, 10),
+                      Catch::Matchers::Contains("multiple of 3"));
+    CHECK_THROWS_WITH(rlpg::points_on_mesh(vertices, {0, 1, 3}, 10),
+                      Catch::Matchers::Contains("out of range"));
+    CHECK_THROWS_WITH(rlpg::points_on_mesh(vertices, {0, 0, 0}, 10),
+                      Catch::Matchers::Contains("no area"));
+    CHECK_THROWS_WITH(rlpg::points_on_mesh({{0, 0, 0}, {1, 0, 0}, {0, NAN, 0}}, {0, 1, 2}, 10),
+                      Catch::Matchers::Contains("non-finite"));
+    CHECK(rlpg::points_on_mesh(vertices, {0, 1, 2}, 0).empty());
+}

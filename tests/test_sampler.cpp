@@ -1,0 +1,138 @@
+#include "support.hpp"
+
+#include <rlpg/sampler.hpp>
+
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace {
+template <unsigned N>
+void check_distribution(const rlpg::Cdf<N>& cdf, const std::vector<double>& expected_p,
+                        rlpg_test::Random& random, double significance) {
+    const int samples = 50000;
+    std::vector<double> observed(N, 0.0);
+    for (int i = 0; i < samples; ++i) {
+        const auto s = cdf.sample(random.uniform());
+        REQUIRE(s.index < N);
+        REQUIRE(s.probability == cdf.probability(s.index));
+        REQUIRE(s.probability > 0.0f);
+        observed[s.index] += 1;
+    }
+    std::vector<double> expected(N);
+    for (unsigned k = 0; k < N; ++k) {
+        expected[k] = expected_p[k] * samples;
+    }
+    const auto result = rlpg_test::chi_square(observed, expected, significance);
+    INFO("p = " << result.p_value << " " << result.reason);
+    REQUIRE(result.passed);
+}
+} // namespace
+
+TEST_CASE("sample() follows the row's probabilities (chi-square, Sidak over all rows)",
+          "[sampler]") {
+    constexpr unsigned N = 128;
+    constexpr int rows = 60;
+    const double significance = rlpg_test::sidak_alpha(0.01, rows);
+    rlpg_test::Random random(23);
+    for (int r = 0; r < rows; ++r) {
+        std::vector<float> w(N);
+        for (unsigned k = 0; k < N; ++k) {
+            // A mix of dense, sparse (many exact zeros) and peaked rows.
+            const float u = random.uniform();
+            w[k] = r % 3 == 0 ? u : (r % 3 == 1 ? (u < 0.8f ? 0.0f : u) : 1.0f);
+        }
+        if (r % 3 == 2) {
+            w[random.next() % N] = 1e6f; // one patch a million times the rest
+        }
+        const float floor = r % 2 ? 0.0f : 0.1f;
+        rlpg::Cdf<N> cdf;
+        REQUIRE(cdf.build(w.data(), floor));
+        double total = 0.0;
+        for (const float x : w) {
+            total += x;
+        }
+        std::vector<double> p(N);
+        for (unsigned k = 0; k < N; ++k) {
+            p[k] = (1.0 - floor) * w[k] / total + floor / N;
+            CHECK(cdf.probability(k) == Approx(p[k]).margin(1e-6));
+        }
+        check_distribution(cdf, p, random, significance);
+    }
+}
+
+TEST_CASE("zero-probability entries are never chosen, at any u", "[sampler]") {
+    const float w[8] = {0, 0, 3, 0, 0, 1, 0, 0};
+    rlpg::Cdf<8> cdf;
+    REQUIRE(cdf.build(w, 0.0f));
+    const float edge = std::nextafter(1.0f, 0.0f);
+    CHECK(cdf.sample(0.0f).index == 2);
+    CHECK(cdf.sample(edge).index == 5);
+    CHECK(cdf.sample(0.75f).index == 5); // u on a boundary belongs to the upper entry
+    CHECK(cdf.sample(std::nextafter(0.75f, 0.0f)).index == 2);
+    CHECK(cdf.sample(1.0f).index == 5);  // clamped into [0, 1)
+    CHECK(cdf.sample(-3.0f).index == 2);
+    CHECK(cdf.sample(NAN).index < 8);
+    for (int i = 0; i <= 1000; ++i) {
+        const auto s = cdf.sample(std::min(float(i) / 1000.0f, edge));
+        CHECK((s.index == 2 || s.index == 5));
+        CHECK(s.remapped >= 0.0f);
+        CHECK(s.remapped < 1.0f);
+    }
+}
+
+TEST_CASE("remapped u is uniform within the chosen entry", "[sampler]") {
+    const float w[4] = {1, 2, 3, 4};
+    rlpg::Cdf<4> cdf;
+    REQUIRE(cdf.build(w, 0.0f));
+    rlpg_test::Random random(29);
+    std::vector<double> observed(10, 0.0);
+    int chosen = 0;
+    for (int i = 0; i < 100000; ++i) {
+        const auto s = cdf.sample(random.uniform());
+        if (s.index == 2) {
+            observed[std::min(9, int(s.remapped * 10))] += 1;
+            ++chosen;
+        }
+    }
+    const std::vector<double> expected(10, chosen / 10.0);
+    CHECK(rlpg_test::chi_square(observed, expected, 0.01).passed);
+}
+
+TEST_CASE("invalid rows fall back to uniform", "[sampler]") {
+    const float inf = std::numeric_limits<float>::infinity();
+    const std::vector<std::vector<float>> rows{
+        {0, 0, 0, 0}, {1, NAN, 1, 1}, {1, inf, 1, 1}, {1, -1, 1, 1}, {1e38f, 1e38f, 1e38f, 1e38f}};
+    for (const auto& row : rows) {
+        rlpg::Cdf<4> cdf;
+        cdf.build(row.data(), 0.0f);
+        for (unsigned k = 0; k < 4; ++k) {
+            CHECK(cdf.probability(k) == Approx(0.25));
+        }
+    }
+    rlpg::Cdf<4> cdf;
+    CHECK_FALSE(cdf.build(rows[1].data(), 0.1f));
+    CHECK(cdf.build(rows[4].data(), 0.1f)); // huge but finite: the double sum copes
+}
+
+TEST_CASE("denormal and tiny weights stay well defined", "[sampler]") {
+    const float tiny = std::numeric_limits<float>::denorm_min();
+    const float w[4] = {tiny, 0, tiny, 3 * tiny};
+    rlpg::Cdf<4> cdf;
+    REQUIRE(cdf.build(w, 0.0f));
+    CHECK(cdf.probability(0) == Approx(0.2));
+    CHECK(cdf.probability(1) == 0.0f);
+    CHECK(cdf.probability(3) == Approx(0.6));
+    rlpg_test::Random random(31);
+    check_distribution(cdf, {0.2, 0.0, 0.2, 0.6}, random, 0.01);
+}
+
+TEST_CASE("a one-entry distribution always answers 0", "[sampler]") {
+    const float w[1] = {5};
+    rlpg::Cdf<1> cdf;
+    REQUIRE(cdf.build(w, 0.5f));
+    CHECK(cdf.sample(0.7f).index == 0);
+    CHECK(cdf.sample(0.7f).probability == 1.0f);
+    CHECK(cdf.sample(0.7f).remapped == Approx(0.7f));
+    CHECK_THROWS_AS(cdf.build(w, 1.5f), rlpg_test::AssertionFailure);
+}

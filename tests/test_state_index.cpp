@@ -1,0 +1,139 @@
+#include "support.hpp"
+
+#include <rlpg/points.hpp>
+#include <rlpg/state_index.hpp>
+
+#include <cmath>
+#include <limits>
+#include <thread>
+#include <vector>
+
+namespace {
+/// The definition, by brute force: the squared distance of the nearest compatible state, or of
+/// the nearest state when none is compatible.
+float brute_force_distance2(const std::vector<rlpg::StatePoint>& points, const glm::vec3& p,
+                            const glm::vec3& n, float min_cos) {
+    float best = std::numeric_limits<float>::infinity();
+    float best_any = best;
+    for (const auto& s : points) {
+        const glm::vec3 d = s.position - p;
+        const float d2 = glm::dot(d, d);
+        best_any = std::min(best_any, d2);
+        if (glm::dot(s.normal, n) >= min_cos || s.normal == glm::vec3(0.0f) ||
+            n == glm::vec3(0.0f)) {
+            best = std::min(best, d2);
+        }
+    }
+    return std::isfinite(best) ? best : best_any;
+}
+
+float distance2(const rlpg::StateIndex& index, rlpg::StateId id, const glm::vec3& p) {
+    const glm::vec3 d = index.point(id).position - p;
+    return glm::dot(d, d);
+}
+
+/// The inside of a box, as six walls of two triangles each, facing inwards.
+std::vector<rlpg::StatePoint> box_walls(std::size_t count, glm::vec3 offset) {
+    std::vector<glm::vec3> v;
+    for (int i = 0; i < 8; ++i) {
+        v.push_back(offset + glm::vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1));
+    }
+    const std::vector<std::uint32_t> indices{0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5,
+                                             0, 4, 5, 0, 5, 1, 2, 3, 7, 2, 7, 6,
+                                             0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
+    return rlpg::points_on_mesh(v, indices, count);
+}
+
+void check_against_brute_force(const std::vector<rlpg::StatePoint>& points,
+                               const glm::vec3& centre, float extent, bool with_normals) {
+    const rlpg::StateIndex index(points);
+    rlpg_test::Random random(17);
+    for (int i = 0; i < 3000; ++i) {
+        const glm::vec3 p = centre + extent * glm::vec3(random.uniform() - 0.5f,
+                                                        random.uniform() - 0.5f,
+                                                        random.uniform() - 0.5f);
+        const glm::vec3 n =
+            with_normals ? points[random.next() % points.size()].normal : glm::vec3(0.0f);
+        const float expected =
+            brute_force_distance2(points, p, n, index.settings().min_normal_cos);
+        const rlpg::StateId cached = index.nearest(p, n);
+        const rlpg::StateId uncached = index.nearest_uncached(p, n);
+        REQUIRE(distance2(index, uncached, p) == Approx(expected).epsilon(1e-5));
+        REQUIRE(distance2(index, cached, p) == Approx(expected).epsilon(1e-5));
+    }
+    CHECK(index.cached_cells() > 0);
+}
+} // namespace
+
+TEST_CASE("lookups match brute force", "[state_index]") {
+    SECTION("points in a box, position only") {
+        check_against_brute_force(rlpg::points_in_box(glm::vec3(0), glm::vec3(1), 2000),
+                                  glm::vec3(0.5f), 1.2f, false);
+    }
+    SECTION("states on the walls of a box, normal-aware") {
+        check_against_brute_force(box_walls(3000, glm::vec3(0)), glm::vec3(0.5f), 1.0f, true);
+    }
+    SECTION("1e5 units from the origin") {
+        check_against_brute_force(box_walls(3000, glm::vec3(1e5f, -1e5f, 1e5f)),
+                                  glm::vec3(1e5f + 0.5f, -1e5f + 0.5f, 1e5f + 0.5f), 1.0f, true);
+    }
+}
+
+TEST_CASE("the normal decides between states on either side of a corner", "[state_index]") {
+    // A floor state and a wall state; the query on the floor is nearer the wall's state.
+    const rlpg::StateIndex index({{{0.0f, 0.0f, 0.0f}, {0, 0, 1}}, {{1.0f, 0.0f, 0.2f}, {-1, 0, 0}}});
+    const glm::vec3 near_wall(0.9f, 0.0f, 0.0f);
+    CHECK(index.nearest(near_wall, glm::vec3(0, 0, 1)) == 0);
+    CHECK(index.nearest(near_wall, glm::vec3(-1, 0, 0)) == 1);
+    CHECK(index.nearest(near_wall, glm::vec3(0.0f)) == 1); // no normal: nearest
+    // A ceiling normal matches neither: the nearest state answers.
+    CHECK(index.nearest(near_wall, glm::vec3(0, 0, -1)) == 1);
+}
+
+TEST_CASE("degenerate point sets", "[state_index]") {
+    CHECK_THROWS_WITH(rlpg::StateIndex({}), Catch::Matchers::Contains("empty"));
+    CHECK_THROWS_WITH(rlpg::StateIndex({{{NAN, 0, 0}, {0, 0, 1}}}),
+                      Catch::Matchers::Contains("not finite"));
+    rlpg::StateIndexSettings bad;
+    bad.cell_size_factor = 0.0f;
+    CHECK_THROWS_WITH(rlpg::StateIndex({{{0, 0, 0}, {0, 0, 1}}}, bad),
+                      Catch::Matchers::Contains("settings"));
+
+    const rlpg::StateIndex one({{{1, 2, 3}, {0, 0, 1}}});
+    CHECK(one.nearest(glm::vec3(100, -5, 7), glm::vec3(0, 0, -1)) == 0);
+    CHECK(one.nearest(glm::vec3(1e30f, 0, 0), glm::vec3(0, 0, 1)) == 0); // beyond the grid
+
+    const std::vector<rlpg::StatePoint> same(50, {{4, 4, 4}, {0, 1, 0}});
+    const rlpg::StateIndex duplicates(same);
+    CHECK(duplicates.nearest(glm::vec3(0.0f), glm::vec3(0, 1, 0)) < 50);
+    CHECK(duplicates.cell_size() > 0.0f);
+
+    auto pairs = rlpg::points_in_box(glm::vec3(0), glm::vec3(1), 300);
+    pairs.insert(pairs.end(), pairs.begin(), pairs.end());
+    check_against_brute_force(pairs, glm::vec3(0.5f), 1.0f, false);
+}
+
+TEST_CASE("concurrent lookups fill the cache and agree with the tree", "[state_index][threads]") {
+    const auto points = box_walls(5000, glm::vec3(0));
+    const rlpg::StateIndex index(points);
+    std::vector<int> mismatches(4, 0);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t) {
+        threads.emplace_back([&, t] {
+            rlpg_test::Random random(100); // same queries on every thread: they race per cell
+            for (int i = 0; i < 4000; ++i) {
+                const glm::vec3 p(random.uniform(), random.uniform(), random.uniform());
+                const glm::vec3 n = points[random.next() % points.size()].normal;
+                mismatches[t] += distance2(index, index.nearest(p, n), p) !=
+                                 distance2(index, index.nearest_uncached(p, n), p);
+            }
+        });
+    }
+    for (auto& thread : threads) {
+        thread.join();
+    }
+    for (const int m : mismatches) {
+        CHECK(m == 0);
+    }
+    CHECK(index.bytes_used() > points.size() * sizeof(rlpg::StatePoint));
+}
