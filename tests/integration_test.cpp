@@ -38,8 +38,8 @@ int main() {
         guide.refresh();
     }
     const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
-    const float towards_sun = guide.pdf(guide.lookup({0.5f, 0.5f, 0.0f}, frame.n), frame,
-                                        renderer::sun);
+    const float towards_sun =
+        guide.pdf(guide.lookup({0.5f, 0.5f, 0.0f}, frame.n), frame, renderer::sun);
     std::printf("pdf towards the sun %.2f (uniform %.2f)\n", towards_sun, 1.0 / (2 * 3.14159));
     return guide.validate() && towards_sun > 2.0f ? 0 : 1;
 }

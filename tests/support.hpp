@@ -11,14 +11,25 @@ struct AssertionFailure : std::logic_error {
 };
 } // namespace rlpg_test
 
-#define RLPG_ASSERT(condition, message)                                                        \
-    ((condition) ? static_cast<void>(0)                                                        \
+#define RLPG_ASSERT(condition, message)                                                            \
+    ((condition) ? static_cast<void>(0)                                                            \
                  : throw ::rlpg_test::AssertionFailure(std::string(#condition) + ": " + message))
 
 #if defined(RLPG_CATCH2_V3)
 #include <catch2/catch_all.hpp>
+using Catch::Approx;
+namespace rlpg_test {
+inline auto contains(const std::string& text) {
+    return Catch::Matchers::ContainsSubstring(text);
+}
+} // namespace rlpg_test
 #else
 #include <catch2/catch.hpp>
+namespace rlpg_test {
+inline auto contains(const std::string& text) {
+    return Catch::Matchers::Contains(text);
+}
+} // namespace rlpg_test
 #endif
 
 #include <algorithm>

@@ -11,8 +11,8 @@ template <class Float>
 std::vector<glm::vec<3, Float>> hard_normals() {
     using V = glm::vec<3, Float>;
     const Float tiny = std::numeric_limits<Float>::epsilon();
-    std::vector<V> normals{V(0, 0, 1),  V(0, 0, -1),     V(1, 0, 0),         V(0, 1, 0),
-                           V(-1, 0, 0), V(0, -1, 0),     V(tiny, 0, -1),     V(0, tiny, -1),
+    std::vector<V> normals{V(0, 0, 1),     V(0, 0, -1),   V(1, 0, 0),     V(0, 1, 0),
+                           V(-1, 0, 0),    V(0, -1, 0),   V(tiny, 0, -1), V(0, tiny, -1),
                            V(1, 0, -0.0f), V(1, 0, tiny), V(1, 0, -tiny), V(tiny, tiny, -1)};
     rlpg_test::Random random(7);
     for (int i = 0; i < 2000; ++i) {
@@ -70,8 +70,7 @@ TEST_CASE("a nearly unit normal is renormalized; a bad one asserts", "[frame]") 
     CHECK(frame.n == glm::vec3(0, 0, 1));
     CHECK_THROWS_AS(rlpg::Frame<float>::from_normal(glm::vec3(0.0f, 0.0f, 2.0f)),
                     rlpg_test::AssertionFailure);
-    CHECK_THROWS_AS(rlpg::Frame<float>::from_normal(glm::vec3(0.0f)),
-                    rlpg_test::AssertionFailure);
+    CHECK_THROWS_AS(rlpg::Frame<float>::from_normal(glm::vec3(0.0f)), rlpg_test::AssertionFailure);
     CHECK_THROWS_AS(rlpg::Frame<float>::from_normal(glm::vec3(NAN, 0.0f, 1.0f)),
                     rlpg_test::AssertionFailure);
 }

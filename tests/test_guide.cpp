@@ -62,7 +62,8 @@ TEST_CASE("sample() and pdf() agree (chi-square on cells finer than the patches)
         const int samples = 200000;
         std::vector<double> observed(Fine::count, 0.0);
         for (int i = 0; i < samples; ++i) {
-            const auto s = guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+            const auto s =
+                guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
             const glm::vec3 local = scene.frame.to_local(s.direction);
             REQUIRE(local.z >= -1e-6f);
             REQUIRE(std::abs(glm::length(s.direction) - 1.0f) < 1e-5f);
@@ -122,7 +123,8 @@ TEST_CASE("guided estimates are unbiased", "[guide]") {
     double sum2 = 0.0;
     const int samples = 100000;
     for (int i = 0; i < samples; ++i) {
-        const auto s = guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+        const auto s =
+            guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
         const double f = cone_light(s.direction, scene.axis) *
                          std::max(0.0f, glm::dot(s.direction, scene.normal)) / s.pdf;
         sum += f;
@@ -229,8 +231,8 @@ TEST_CASE("threads learn and sample concurrently without losing updates", "[guid
                 const rlpg::StateId state = guide.lookup(p, scene.normal);
                 const auto s =
                     guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
-                const float target = cone_light(s.direction, scene.axis) +
-                                     guide.bounce_value(state, 0.5f);
+                const float target =
+                    cone_light(s.direction, scene.axis) + guide.bounce_value(state, 0.5f);
                 guide.update(state, scene.frame, s.direction, target);
             }
         });

@@ -113,8 +113,8 @@ TEST_CASE("samples on a patch's edge land in it or in a neighbour", "[patches]")
                     (int(found % P::phi_count) - int(patch % P::phi_count) + int(P::phi_count)) %
                     int(P::phi_count);
                 CHECK(std::abs(band_step) <= 1);
-                CHECK((sector_step == 0 || sector_step == 1 ||
-                       sector_step == int(P::phi_count) - 1));
+                CHECK(
+                    (sector_step == 0 || sector_step == 1 || sector_step == int(P::phi_count) - 1));
             }
         }
     }
@@ -123,15 +123,15 @@ TEST_CASE("samples on a patch's edge land in it or in a neighbour", "[patches]")
 TEST_CASE("seams and poles map to defined patches", "[patches]") {
     using H = rlpg::HemispherePatches<8, 16>;
     using S = rlpg::SpherePatches<8, 16>;
-    CHECK(H::index(glm::vec3(0, 0, 1)) == 7 * 16);             // pole: top band, sector 0
-    CHECK(H::index(glm::vec3(1, 0, 0)) == 0);                  // horizon, phi = 0
-    CHECK(H::index(glm::vec3(1, -0.0f, 0)) == 0);              // phi = -0 is phi = 0
-    CHECK(H::index(glm::vec3(-1, 0, 0)) == 8);                 // phi = pi starts sector 8
-    CHECK(H::index(glm::vec3(-1, -0.0f, 0)) == 8);             // phi = -pi wraps to pi
-    CHECK(H::index(glm::vec3(1, -1e-7f, 0)) == 15);            // just below 2 pi: last sector
-    CHECK(H::index(glm::vec3(0, 0, 1.0000001f)) == 7 * 16);    // slightly long: clamped
-    CHECK(S::index(glm::vec3(0, 0, -1)) == 0);                 // south pole
-    CHECK(S::index(glm::vec3(1, 0, 0)) == 4 * 16);             // equator starts band 4
+    CHECK(H::index(glm::vec3(0, 0, 1)) == 7 * 16);          // pole: top band, sector 0
+    CHECK(H::index(glm::vec3(1, 0, 0)) == 0);               // horizon, phi = 0
+    CHECK(H::index(glm::vec3(1, -0.0f, 0)) == 0);           // phi = -0 is phi = 0
+    CHECK(H::index(glm::vec3(-1, 0, 0)) == 8);              // phi = pi starts sector 8
+    CHECK(H::index(glm::vec3(-1, -0.0f, 0)) == 8);          // phi = -pi wraps to pi
+    CHECK(H::index(glm::vec3(1, -1e-7f, 0)) == 15);         // just below 2 pi: last sector
+    CHECK(H::index(glm::vec3(0, 0, 1.0000001f)) == 7 * 16); // slightly long: clamped
+    CHECK(S::index(glm::vec3(0, 0, -1)) == 0);              // south pole
+    CHECK(S::index(glm::vec3(1, 0, 0)) == 4 * 16);          // equator starts band 4
     CHECK_FALSE(H::contains(glm::vec3(0, 0, -1e-7f)));
     CHECK(S::contains(glm::vec3(0, 0, -1)));
     CHECK_THROWS_AS(H::index(glm::vec3(0, 0, -0.5f)), rlpg_test::AssertionFailure);

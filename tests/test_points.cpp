@@ -10,7 +10,7 @@
 TEST_CASE("radical inverse mirrors the digits", "[points]") {
     CHECK(rlpg::radical_inverse(2, 0) == 0.0);
     CHECK(rlpg::radical_inverse(2, 1) == 0.5);
-    CHECK(rlpg::radical_inverse(2, 6) == 0.375);       // 110 -> 0.011
+    CHECK(rlpg::radical_inverse(2, 6) == 0.375);           // 110 -> 0.011
     CHECK(rlpg::radical_inverse(3, 5) == Approx(7.0 / 9)); // 12 -> 0.21
     CHECK(rlpg::radical_inverse(2, ~0ull) < 1.0);
     CHECK(rlpg::halton(1, 1) == Approx(1.0 / 3));
@@ -45,8 +45,8 @@ TEST_CASE("mesh points lie on the triangles in proportion to area", "[points]") 
     // A unit floor square (two triangles, area 1) and a wall of area 3 facing -x.
     const std::vector<glm::vec3> vertices{{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0},
                                           {2, 0, 0}, {2, 0, 3}, {2, 1, 3}, {2, 1, 0}};
-    const std::vector<std::uint32_t> indices{0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7,
-                                             0, 0, 1}; // the last triangle is degenerate
+    const std::vector<std::uint32_t> indices{
+        0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7, 0, 0, 1}; // the last triangle is degenerate
     const auto points = rlpg::points_on_mesh(vertices, indices, 4000);
     int floor = 0;
     for (const auto& p : points) {
@@ -66,12 +66,12 @@ TEST_CASE("mesh points lie on the triangles in proportion to area", "[points]") 
 TEST_CASE("bad meshes are refused with a clear error", "[points]") {
     const std::vector<glm::vec3> vertices{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
     CHECK_THROWS_WITH(rlpg::points_on_mesh(vertices, {0, 1}, 10),
-                      Catch::Matchers::Contains("multiple of 3"));
+                      rlpg_test::contains("multiple of 3"));
     CHECK_THROWS_WITH(rlpg::points_on_mesh(vertices, {0, 1, 3}, 10),
-                      Catch::Matchers::Contains("out of range"));
+                      rlpg_test::contains("out of range"));
     CHECK_THROWS_WITH(rlpg::points_on_mesh(vertices, {0, 0, 0}, 10),
-                      Catch::Matchers::Contains("no area"));
+                      rlpg_test::contains("no area"));
     CHECK_THROWS_WITH(rlpg::points_on_mesh({{0, 0, 0}, {1, 0, 0}, {0, NAN, 0}}, {0, 1, 2}, 10),
-                      Catch::Matchers::Contains("non-finite"));
+                      rlpg_test::contains("non-finite"));
     CHECK(rlpg::points_on_mesh(vertices, {0, 1, 2}, 0).empty());
 }

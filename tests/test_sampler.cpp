@@ -70,7 +70,7 @@ TEST_CASE("zero-probability entries are never chosen, at any u", "[sampler]") {
     CHECK(cdf.sample(edge).index == 5);
     CHECK(cdf.sample(0.75f).index == 5); // u on a boundary belongs to the upper entry
     CHECK(cdf.sample(std::nextafter(0.75f, 0.0f)).index == 2);
-    CHECK(cdf.sample(1.0f).index == 5);  // clamped into [0, 1)
+    CHECK(cdf.sample(1.0f).index == 5); // clamped into [0, 1)
     CHECK(cdf.sample(-3.0f).index == 2);
     CHECK(cdf.sample(NAN).index < 8);
     for (int i = 0; i <= 1000; ++i) {

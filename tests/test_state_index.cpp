@@ -38,24 +38,22 @@ std::vector<rlpg::StatePoint> box_walls(std::size_t count, glm::vec3 offset) {
     for (int i = 0; i < 8; ++i) {
         v.push_back(offset + glm::vec3(i & 1, (i >> 1) & 1, (i >> 2) & 1));
     }
-    const std::vector<std::uint32_t> indices{0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5,
-                                             0, 4, 5, 0, 5, 1, 2, 3, 7, 2, 7, 6,
-                                             0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
+    const std::vector<std::uint32_t> indices{0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1,
+                                             2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
     return rlpg::points_on_mesh(v, indices, count);
 }
 
-void check_against_brute_force(const std::vector<rlpg::StatePoint>& points,
-                               const glm::vec3& centre, float extent, bool with_normals) {
+void check_against_brute_force(const std::vector<rlpg::StatePoint>& points, const glm::vec3& centre,
+                               float extent, bool with_normals) {
     const rlpg::StateIndex index(points);
     rlpg_test::Random random(17);
     for (int i = 0; i < 3000; ++i) {
-        const glm::vec3 p = centre + extent * glm::vec3(random.uniform() - 0.5f,
-                                                        random.uniform() - 0.5f,
-                                                        random.uniform() - 0.5f);
+        const glm::vec3 p =
+            centre + extent * glm::vec3(random.uniform() - 0.5f, random.uniform() - 0.5f,
+                                        random.uniform() - 0.5f);
         const glm::vec3 n =
             with_normals ? points[random.next() % points.size()].normal : glm::vec3(0.0f);
-        const float expected =
-            brute_force_distance2(points, p, n, index.settings().min_normal_cos);
+        const float expected = brute_force_distance2(points, p, n, index.settings().min_normal_cos);
         const rlpg::StateId cached = index.nearest(p, n);
         const rlpg::StateId uncached = index.nearest_uncached(p, n);
         REQUIRE(distance2(index, uncached, p) == Approx(expected).epsilon(1e-5));
@@ -81,7 +79,8 @@ TEST_CASE("lookups match brute force", "[state_index]") {
 
 TEST_CASE("the normal decides between states on either side of a corner", "[state_index]") {
     // A floor state and a wall state; the query on the floor is nearer the wall's state.
-    const rlpg::StateIndex index({{{0.0f, 0.0f, 0.0f}, {0, 0, 1}}, {{1.0f, 0.0f, 0.2f}, {-1, 0, 0}}});
+    const rlpg::StateIndex index(
+        {{{0.0f, 0.0f, 0.0f}, {0, 0, 1}}, {{1.0f, 0.0f, 0.2f}, {-1, 0, 0}}});
     const glm::vec3 near_wall(0.9f, 0.0f, 0.0f);
     CHECK(index.nearest(near_wall, glm::vec3(0, 0, 1)) == 0);
     CHECK(index.nearest(near_wall, glm::vec3(-1, 0, 0)) == 1);
@@ -91,13 +90,13 @@ TEST_CASE("the normal decides between states on either side of a corner", "[stat
 }
 
 TEST_CASE("degenerate point sets", "[state_index]") {
-    CHECK_THROWS_WITH(rlpg::StateIndex({}), Catch::Matchers::Contains("empty"));
+    CHECK_THROWS_WITH(rlpg::StateIndex({}), rlpg_test::contains("empty"));
     CHECK_THROWS_WITH(rlpg::StateIndex({{{NAN, 0, 0}, {0, 0, 1}}}),
-                      Catch::Matchers::Contains("not finite"));
+                      rlpg_test::contains("not finite"));
     rlpg::StateIndexSettings bad;
     bad.cell_size_factor = 0.0f;
     CHECK_THROWS_WITH(rlpg::StateIndex({{{0, 0, 0}, {0, 0, 1}}}, bad),
-                      Catch::Matchers::Contains("settings"));
+                      rlpg_test::contains("settings"));
 
     const rlpg::StateIndex one({{{1, 2, 3}, {0, 0, 1}}});
     CHECK(one.nearest(glm::vec3(100, -5, 7), glm::vec3(0, 0, -1)) == 0);

@@ -17,14 +17,13 @@
 namespace rlpg::detail {
 [[noreturn]] inline void assertion_failed(const char* condition, const char* message,
                                           const char* file, int line) {
-    std::fprintf(stderr, "%s:%d: rlpg assertion '%s' failed: %s\n", file, line, condition,
-                 message);
+    std::fprintf(stderr, "%s:%d: rlpg assertion '%s' failed: %s\n", file, line, condition, message);
     std::abort();
 }
 } // namespace rlpg::detail
 
-#define RLPG_ASSERT(condition, message)                                                        \
-    ((condition) ? static_cast<void>(0)                                                        \
+#define RLPG_ASSERT(condition, message)                                                            \
+    ((condition) ? static_cast<void>(0)                                                            \
                  : ::rlpg::detail::assertion_failed(#condition, message, __FILE__, __LINE__))
 #endif
 #endif

@@ -90,8 +90,7 @@ class Guide {
     /// Throws std::invalid_argument for an empty or non-finite point set or bad settings.
     explicit Guide(std::vector<StatePoint> states, const GuideSettings& settings = {})
         : settings_(checked(settings)), index_(std::move(states), settings.index),
-          table_(index_.size(), settings.initial_value),
-          snapshots_(new Snapshot[index_.size()]) {
+          table_(index_.size(), settings.initial_value), snapshots_(new Snapshot[index_.size()]) {
         for (std::size_t s = 0; s < index_.size(); ++s) {
             rebuild_snapshot(s);
         }

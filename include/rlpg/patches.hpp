@@ -100,10 +100,10 @@ using DefaultPatches = HemispherePatches<8, 16>;
 
 /// Requirements of a patch layout, as used by the sampler and the guide.
 template <class P>
-inline constexpr bool is_patch_layout_v =
-    std::is_same_v<decltype(P::count), const unsigned> &&
-    std::is_same_v<decltype(P::solid_angle), const double> &&
-    std::is_same_v<decltype(P::template index<float>(glm::vec3())), unsigned> &&
-    std::is_same_v<decltype(P::template direction<float>(0u, glm::vec2())), glm::vec3>;
+inline constexpr bool is_patch_layout_v = std::conjunction_v<
+    std::is_same<decltype(P::count), const unsigned>,
+    std::is_same<decltype(P::solid_angle), const double>,
+    std::is_same<decltype(P::template index<float>(glm::vec3())), unsigned>,
+    std::is_same<decltype(P::template direction<float>(0u, glm::vec2())), glm::vec3>>;
 
 } // namespace rlpg

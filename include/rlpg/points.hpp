@@ -119,8 +119,8 @@ points_on_mesh(const std::vector<glm::vec3>& vertices, const std::vector<std::ui
                                        std::nextafter(total, 0.0));
         const auto above = std::upper_bound(area_cdf.begin() + 1, area_cdf.end(), target);
         const std::size_t t = std::size_t(above - area_cdf.begin()) - 1;
-        const double u0 = std::clamp((target - area_cdf[t]) / (area_cdf[t + 1] - area_cdf[t]),
-                                     0.0, 1.0);
+        const double u0 =
+            std::clamp((target - area_cdf[t]) / (area_cdf[t + 1] - area_cdf[t]), 0.0, 1.0);
         const double u1 = detail::sequence_value(sequence, 1, i, count);
         // Uniform on the triangle: fold the unit square along its diagonal.
         const double root = std::sqrt(u0);

@@ -237,12 +237,17 @@ class StateIndex {
         /// nanoflann's result-set concept, keeping the nearest compatible state only: the
         /// tree prunes by the best compatible distance so far, so one traversal is exact.
         struct NearestCompatible {
+            // Newer nanoflann asks a result set for its types.
+            using DistanceType = float;
+            using IndexType = std::uint32_t;
             const Impl& impl;
             const glm::vec3& normal;
             float best2 = std::numeric_limits<float>::infinity();
             StateId best = std::numeric_limits<StateId>::max();
             [[nodiscard]] float worstDist() const { return best2; }
-            [[nodiscard]] bool full() const { return best2 < std::numeric_limits<float>::infinity(); }
+            [[nodiscard]] bool full() const {
+                return best2 < std::numeric_limits<float>::infinity();
+            }
             void sort() const {}
             bool addPoint(float d2, std::uint32_t id) {
                 if (d2 < best2 && impl.compatible(impl.points[id].normal, normal)) {
@@ -364,8 +369,8 @@ class StateIndex {
             // nanoflann 1.4 declares usedMemory non-const; it only reads.
             auto& tree_view = const_cast<detail::StateTree&>(tree);
             return sizeof(*this) + points.capacity() * sizeof(StatePoint) +
-                   tree_view.usedMemory(tree_view) +
-                   (slot_mask + 1) * sizeof(Slot) + cells * sizeof(Cell) +
+                   tree_view.usedMemory(tree_view) + (slot_mask + 1) * sizeof(Slot) +
+                   cells * sizeof(Cell) +
                    cached_candidates.load(std::memory_order_relaxed) * sizeof(Candidate);
         }
     };

@@ -1,0 +1,67 @@
+#pragma once
+// The scene as the tracer sees it: triangles with a material each, emitters, a camera and a
+// film. Built-in scenes fill it in code; a file loader only has to fill the same struct.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "math.hpp"
+
+namespace pt {
+
+struct Material {
+    Colour albedo{0.8f};   ///< diffuse reflectance, two-sided
+    Colour emission{0.0f}; ///< radiance leaving the front face (the winding's normal side)
+};
+
+struct Camera {
+    glm::vec3 position{0.0f, 0.0f, 5.0f};
+    glm::vec3 target{0.0f};
+    glm::vec3 up{0.0f, 1.0f, 0.0f};
+    float vertical_fov_degrees = 40.0f;
+};
+
+struct Scene {
+    std::string name;
+    std::vector<glm::vec3> vertices;
+    std::vector<std::uint32_t> indices;     ///< three per triangle
+    std::vector<std::uint32_t> material_of; ///< one per triangle
+    std::vector<Material> materials;
+    Camera camera;
+    int width = 256;
+    int height = 256;
+
+    [[nodiscard]] std::size_t triangle_count() const { return material_of.size(); }
+    [[nodiscard]] glm::vec3 vertex(std::size_t triangle, int corner) const {
+        return vertices[indices[3 * triangle + std::size_t(corner)]];
+    }
+
+    std::uint32_t add_material(const Material& m) {
+        materials.push_back(m);
+        return std::uint32_t(materials.size() - 1);
+    }
+    /// A parallelogram from `corner` spanned by a and b; its front faces along cross(a, b).
+    void add_quad(const glm::vec3& corner, const glm::vec3& a, const glm::vec3& b,
+                  std::uint32_t material);
+    /// A parallelepiped from `corner` spanned by three edges (a right-handed triple), faces
+    /// pointing outwards.
+    void add_block(const glm::vec3& corner, const glm::vec3& a, const glm::vec3& b,
+                   const glm::vec3& c, std::uint32_t material);
+    /// An axis-aligned box [lo, hi] turned by `angle` radians about the vertical through its
+    /// centre, faces pointing outwards.
+    void add_box(const glm::vec3& lo, const glm::vec3& hi, std::uint32_t material,
+                 float angle = 0.0f);
+};
+
+/// The built-in scenes: "cornell", "door", "furnace". Throws std::invalid_argument otherwise.
+[[nodiscard]] Scene builtin_scene(const std::string& name);
+[[nodiscard]] const std::vector<std::string>& builtin_scene_names();
+
+/// The furnace's analytic answer: every pixel sees Le / (1 - albedo).
+inline constexpr float furnace_albedo = 0.5f;
+inline constexpr float furnace_emission = 0.5f;
+
+} // namespace pt
