@@ -1,4 +1,17 @@
-add_executable(rlpg-demo demo.cpp)
-target_link_libraries(rlpg-demo PRIVATE rlpg::rlpg rlpg_project_options)
 find_package(Threads REQUIRED)
-target_link_libraries(rlpg-demo PRIVATE Threads::Threads)
+find_package(tinyexr CONFIG REQUIRED)
+find_library(RLPG_STB_LIBRARY stb REQUIRED)
+find_path(RLPG_STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
+
+# The reference path tracer, as a library for its tests and the rlpg-render executable.
+add_library(rlpg-pathtracer STATIC
+  pathtracer/bvh.cpp
+  pathtracer/image.cpp
+  pathtracer/render.cpp
+  pathtracer/scenes.cpp)
+target_include_directories(rlpg-pathtracer PUBLIC pathtracer ${RLPG_STB_INCLUDE_DIR})
+target_link_libraries(rlpg-pathtracer PUBLIC rlpg::rlpg Threads::Threads tinyexr::tinyexr
+  ${RLPG_STB_LIBRARY} PRIVATE rlpg_project_options)
+
+add_executable(rlpg-render pathtracer/main.cpp)
+target_link_libraries(rlpg-render PRIVATE rlpg-pathtracer rlpg_project_options)

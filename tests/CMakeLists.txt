@@ -60,3 +60,26 @@ if(NOT RLPG_SANITIZE)
   endforeach()
   set_tests_properties(consumer-find_package PROPERTIES DEPENDS consumer-install)
 endif()
+
+# The example renderer.
+if(TARGET rlpg-pathtracer)
+  add_executable(rlpg-pathtracer-tests test_pathtracer.cpp)
+  target_link_libraries(rlpg-pathtracer-tests PRIVATE rlpg-pathtracer rlpg_project_options
+    Catch2::Catch2WithMain)
+  target_compile_definitions(rlpg-pathtracer-tests PRIVATE
+    $<$<VERSION_GREATER_EQUAL:${Catch2_VERSION},3>:RLPG_CATCH2_V3>)
+  catch_discover_tests(rlpg-pathtracer-tests PROPERTIES LABELS pathtracer)
+
+  add_test(NAME render-cli-rejects-bad-input
+    COMMAND rlpg-render --scene furnace --strategy magic)
+  set_tests_properties(render-cli-rejects-bad-input PROPERTIES WILL_FAIL ON LABELS pathtracer)
+  add_test(NAME render-cli-explains-bad-input
+    COMMAND rlpg-render --scene furnace --strategy magic)
+  set_tests_properties(render-cli-explains-bad-input PROPERTIES
+    PASS_REGULAR_EXPRESSION "rlpg-render: unknown strategy 'magic'" LABELS pathtracer)
+  add_test(NAME render-cli-compare
+    COMMAND rlpg-render --scene furnace --compare nee,nee-guided --spp 4 --width 16 --height 16
+            --out ${CMAKE_CURRENT_BINARY_DIR}/cli/furnace)
+  set_tests_properties(render-cli-compare PROPERTIES
+    PASS_REGULAR_EXPRESSION "nee-guided +[0-9.]+ +4 " LABELS pathtracer)
+endif()

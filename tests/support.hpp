@@ -1,6 +1,6 @@
 #pragma once
-// Included first by every test file: rlpg assertions throw here, so tests can check that a
-// broken precondition is caught, and Catch2 v2 and v3 look the same.
+// Included first by every test file of the library: rlpg assertions throw here, so tests can
+// check that a broken precondition is caught. Also the statistics the tests share.
 
 #include <stdexcept>
 #include <string>
@@ -15,22 +15,7 @@ struct AssertionFailure : std::logic_error {
     ((condition) ? static_cast<void>(0)                                                            \
                  : throw ::rlpg_test::AssertionFailure(std::string(#condition) + ": " + message))
 
-#if defined(RLPG_CATCH2_V3)
-#include <catch2/catch_all.hpp>
-using Catch::Approx;
-namespace rlpg_test {
-inline auto contains(const std::string& text) {
-    return Catch::Matchers::ContainsSubstring(text);
-}
-} // namespace rlpg_test
-#else
-#include <catch2/catch.hpp>
-namespace rlpg_test {
-inline auto contains(const std::string& text) {
-    return Catch::Matchers::Contains(text);
-}
-} // namespace rlpg_test
-#endif
+#include "catch.hpp"
 
 #include <algorithm>
 #include <cmath>

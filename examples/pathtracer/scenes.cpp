@@ -1,4 +1,5 @@
 // The built-in scenes, defined here in code so that a fresh clone renders without files.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -72,7 +73,7 @@ Scene cornell() {
     s.add_quad({0.39f, 0.998f, 0.39f}, {0.22f, 0, 0}, {0, 0, 0.22f}, light);
     s.add_box({0.13f, 0.0f, 0.55f}, {0.43f, 0.3f, 0.85f}, white, -0.29f);
     s.add_box({0.53f, 0.0f, 0.2f}, {0.83f, 0.6f, 0.5f}, white, 0.29f);
-    s.camera = {{0.5f, 0.5f, 2.35f}, {0.5f, 0.5f, 0.0f}, {0, 1, 0}, 28.0f};
+    s.camera = {{0.5f, 0.5f, 2.6f}, {0.5f, 0.5f, 0.0f}, {0, 1, 0}, 30.0f};
     s.width = 128;
     s.height = 128;
     return s;
@@ -87,7 +88,7 @@ Scene door() {
     const auto floor = s.add_material({{0.45f, 0.35f, 0.25f}, {}});
     const auto ceiling = s.add_material({{0.8f, 0.8f, 0.8f}, {}});
     const auto wood = s.add_material({{0.5f, 0.32f, 0.2f}, {}});
-    const auto light = s.add_material({{0.8f, 0.8f, 0.8f}, {60.0f, 55.0f, 45.0f}});
+    const auto light = s.add_material({{0.8f, 0.8f, 0.8f}, {400.0f, 370.0f, 300.0f}});
     const float height = 2.5f;
     add_room(s, {0, 0, 0}, {4, height, 4}, floor, wall, ceiling, x_hi);   // the camera's room
     add_room(s, {4.2f, 0, 0}, {8, height, 4}, floor, wall, ceiling, x_lo); // the lit room

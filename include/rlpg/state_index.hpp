@@ -206,18 +206,22 @@ class StateIndex {
             return points;
         }
 
-        /// Median nearest-neighbour distance over up to 1024 states; scale-free.
+        /// Median distance to the nearest distinct position, over up to 1024 states; scale-free.
+        /// Coincident states (one per side of a two-sided surface) do not count.
         float typical_spacing(const glm::vec3& lo, const glm::vec3& hi) const {
             const std::size_t n = points.size();
             const std::size_t probes = std::min<std::size_t>(n, 1024);
+            constexpr std::size_t k = 16;
             std::vector<float> spacing;
             spacing.reserve(probes);
             for (std::size_t j = 0; j < probes && n > 1; ++j) {
                 const glm::vec3& p = points[j * n / probes].position;
-                std::uint32_t ids[2];
-                float d2[2];
-                if (tree.knnSearch(&p.x, 2, ids, d2) == 2 && d2[1] > 0.0f) {
-                    spacing.push_back(std::sqrt(d2[1]));
+                std::uint32_t ids[k];
+                float d2[k];
+                const std::size_t found = tree.knnSearch(&p.x, k, ids, d2);
+                const float* distinct = std::find_if(d2, d2 + found, [](float d) { return d > 0.0f; });
+                if (distinct != d2 + found) {
+                    spacing.push_back(std::sqrt(*distinct));
                 }
             }
             if (!spacing.empty()) {

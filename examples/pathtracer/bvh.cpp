@@ -1,0 +1,232 @@
+#include "bvh.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include <glm/common.hpp>
+
+namespace pt {
+namespace {
+
+struct Box {
+    glm::vec3 lo{std::numeric_limits<float>::infinity()};
+    glm::vec3 hi{-std::numeric_limits<float>::infinity()};
+    void grow(const glm::vec3& p) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    void grow(const Box& b) {
+        lo = glm::min(lo, b.lo);
+        hi = glm::max(hi, b.hi);
+    }
+    [[nodiscard]] float area() const {
+        const glm::vec3 d = hi - lo;
+        return d.x < 0.0f ? 0.0f : 2.0f * (d.x * d.y + d.y * d.z + d.z * d.x);
+    }
+};
+
+struct Primitive {
+    Box box;
+    glm::vec3 centre;
+    std::uint32_t id;
+};
+
+constexpr int bin_count = 16;
+constexpr std::uint32_t max_leaf = 4;
+constexpr std::uint32_t inner_flag = 0x80000000u;
+
+} // namespace
+
+Bvh::Bvh(const Scene& scene) {
+    std::vector<Primitive> prims(scene.triangle_count());
+    for (std::uint32_t i = 0; i < prims.size(); ++i) {
+        for (int c = 0; c < 3; ++c) {
+            prims[i].box.grow(scene.vertex(i, c));
+        }
+        prims[i].centre = 0.5f * (prims[i].box.lo + prims[i].box.hi);
+        prims[i].id = i;
+    }
+    nodes_.reserve(2 * prims.size() + 1);
+
+    struct Task {
+        std::uint32_t node, begin, end;
+    };
+    std::vector<Task> stack;
+    nodes_.push_back({});
+    stack.push_back({0, 0, std::uint32_t(prims.size())});
+    while (!stack.empty()) {
+        const Task task = stack.back();
+        stack.pop_back();
+        Box bounds;
+        Box centres;
+        for (std::uint32_t i = task.begin; i < task.end; ++i) {
+            bounds.grow(prims[i].box);
+            centres.grow(prims[i].centre);
+        }
+        Node& node = nodes_[task.node];
+        node.lo = bounds.lo;
+        node.hi = bounds.hi;
+        const std::uint32_t count = task.end - task.begin;
+
+        // Binned SAH: the best of bin_count - 1 planes on each axis.
+        float best_cost = std::numeric_limits<float>::infinity();
+        int best_axis = -1;
+        int best_plane = 0;
+        for (int axis = 0; axis < 3; ++axis) {
+            const float extent = centres.hi[axis] - centres.lo[axis];
+            if (!(extent > 0.0f)) {
+                continue;
+            }
+            std::array<Box, bin_count> bins;
+            std::array<std::uint32_t, bin_count> counts{};
+            const float scale = bin_count / extent;
+            for (std::uint32_t i = task.begin; i < task.end; ++i) {
+                const int b = std::min(
+                    bin_count - 1, int((prims[i].centre[axis] - centres.lo[axis]) * scale));
+                bins[b].grow(prims[i].box);
+                counts[b]++;
+            }
+            std::array<float, bin_count> left_cost{};
+            Box left;
+            std::uint32_t left_count = 0;
+            for (int b = 0; b < bin_count - 1; ++b) {
+                left.grow(bins[b]);
+                left_count += counts[b];
+                left_cost[b] = left.area() * float(left_count);
+            }
+            Box right;
+            std::uint32_t right_count = 0;
+            for (int b = bin_count - 1; b > 0; --b) {
+                right.grow(bins[b]);
+                right_count += counts[b];
+                const float cost = left_cost[b - 1] + right.area() * float(right_count);
+                if (cost < best_cost) {
+                    best_cost = cost;
+                    best_axis = axis;
+                    best_plane = b;
+                }
+            }
+        }
+        // Leaf when small, or when no split beats intersecting everything here.
+        const float leaf_cost = bounds.area() * float(count);
+        if (count <= max_leaf && (best_axis < 0 || best_cost >= leaf_cost)) {
+            best_axis = -1;
+        }
+        std::uint32_t middle = task.begin;
+        if (best_axis >= 0) {
+            const float extent = centres.hi[best_axis] - centres.lo[best_axis];
+            const float scale = bin_count / extent;
+            middle = std::uint32_t(
+                std::partition(prims.begin() + task.begin, prims.begin() + task.end,
+                               [&](const Primitive& p) {
+                                   const int b = std::min(
+                                       bin_count - 1,
+                                       int((p.centre[best_axis] - centres.lo[best_axis]) * scale));
+                                   return b < best_plane;
+                               }) -
+                prims.begin());
+        } else if (count > max_leaf) { // all centres coincide: split in the middle
+            middle = task.begin + count / 2;
+        }
+        if (middle == task.begin || middle == task.end) {
+            node.offset = task.begin;
+            node.count = count;
+            continue;
+        }
+        const auto left = std::uint32_t(nodes_.size());
+        nodes_.push_back({});
+        nodes_.push_back({});
+        nodes_[task.node].offset = left;
+        nodes_[task.node].count = inner_flag | std::uint32_t(std::max(best_axis, 0));
+        stack.push_back({left, task.begin, middle});
+        stack.push_back({left + 1, middle, task.end});
+    }
+
+    triangles_.resize(prims.size());
+    for (std::size_t i = 0; i < prims.size(); ++i) {
+        const std::uint32_t id = prims[i].id;
+        const glm::vec3 v0 = scene.vertex(id, 0);
+        triangles_[i] = {v0, scene.vertex(id, 1) - v0, scene.vertex(id, 2) - v0, id};
+    }
+}
+
+template <bool AnyHit>
+bool Bvh::traverse(const Ray& ray, float t_max, Hit* hit) const {
+    if (nodes_.empty() || triangles_.empty()) {
+        return false;
+    }
+    // A zero component would give 0 * inf = NaN in the slab test; a huge finite reciprocal
+    // gives the same intervals without it.
+    glm::vec3 inverse;
+    for (int axis = 0; axis < 3; ++axis) {
+        const float d = ray.direction[axis];
+        inverse[axis] = 1.0f / (d != 0.0f ? d : std::copysign(1e-30f, d));
+    }
+    bool found = false;
+    std::uint32_t stack[64];
+    int top = 0;
+    stack[top++] = 0;
+    while (top > 0) {
+        const Node& node = nodes_[stack[--top]];
+        const glm::vec3 t0 = (node.lo - ray.origin) * inverse;
+        const glm::vec3 t1 = (node.hi - ray.origin) * inverse;
+        const glm::vec3 near = glm::min(t0, t1);
+        const glm::vec3 far = glm::max(t0, t1);
+        const float enter = std::max(std::max(near.x, near.y), std::max(near.z, 0.0f));
+        const float exit = std::min(std::min(far.x, far.y), std::min(far.z, t_max));
+        // Exit scaled up slightly so that rounding never culls a box the ray grazes.
+        if (!(enter <= exit * 1.00000024f)) {
+            continue;
+        }
+        if (node.count & inner_flag) {
+            // The children are adjacent, the first below the split; visit the nearer first.
+            const std::uint32_t first = node.offset;
+            const bool backwards = ray.direction[int(node.count & ~inner_flag)] < 0.0f;
+            stack[top++] = backwards ? first : first + 1;
+            stack[top++] = backwards ? first + 1 : first;
+            continue;
+        }
+        for (std::uint32_t i = node.offset; i < node.offset + node.count; ++i) {
+            const Triangle& tri = triangles_[i];
+            const glm::vec3 p = glm::cross(ray.direction, tri.e2);
+            const float det = glm::dot(tri.e1, p);
+            if (det == 0.0f) {
+                continue;
+            }
+            const float inv_det = 1.0f / det;
+            const glm::vec3 s = ray.origin - tri.v0;
+            const float u = glm::dot(s, p) * inv_det;
+            if (u < 0.0f || u > 1.0f) {
+                continue;
+            }
+            const glm::vec3 q = glm::cross(s, tri.e1);
+            const float v = glm::dot(ray.direction, q) * inv_det;
+            if (v < 0.0f || u + v > 1.0f) {
+                continue;
+            }
+            const float t = glm::dot(tri.e2, q) * inv_det;
+            if (t > 0.0f && t < t_max) {
+                if constexpr (AnyHit) {
+                    return true;
+                }
+                t_max = t;
+                hit->t = t;
+                hit->triangle = tri.id;
+                found = true;
+            }
+        }
+    }
+    return found;
+}
+
+bool Bvh::intersect(const Ray& ray, float t_max, Hit& hit) const {
+    return traverse<false>(ray, t_max, &hit);
+}
+
+bool Bvh::occluded(const Ray& ray, float t_max) const {
+    return traverse<true>(ray, t_max, nullptr);
+}
+
+} // namespace pt

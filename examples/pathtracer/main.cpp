@@ -1,0 +1,242 @@
+// rlpg-render: the reference path tracer's command line.
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "image.hpp"
+#include "render.hpp"
+#include "scene.hpp"
+
+namespace {
+
+constexpr const char* usage = R"(usage: rlpg-render [options]
+
+  --scene NAME          built-in scene: cornell, door, furnace (default door)
+  --strategy NAME       bsdf, guided, guided-pure, nee, nee-guided, nee-guided-pure
+                        (default nee-guided)
+  --compare S1,S2,...   render each strategy for the same time or spp, print a table and
+                        write a side-by-side PNG
+  --spp N               samples per pixel (default 16)
+  --time SECONDS        render for this long instead (per strategy when comparing)
+  --threads N           worker threads (default: all cores)
+  --width W --height H  override the scene's film
+  --seed N              random seed (default 1)
+  --rule sarsa|max      rlpg's update: expected SARSA (default) or the paper's max rule
+  --states N            rlpg state points (default 20000)
+  --max-depth N         path vertices at most (default 32)
+  --out PREFIX          writes PREFIX.exr and PREFIX.png (default out/SCENE-STRATEGY)
+  --reference FILE      EXR or PFM to measure error against after every pass
+  --csv FILE            per-pass statistics as CSV
+  --help                this text
+)";
+
+struct Options {
+    std::string scene = "door";
+    std::vector<std::string> strategies{"nee-guided"};
+    bool compare = false;
+    int spp = 16;
+    double seconds = 0.0;
+    int threads = 0;
+    int width = 0;
+    int height = 0;
+    std::uint64_t seed = 1;
+    std::string rule = "sarsa";
+    std::size_t states = 20000;
+    int max_depth = 32;
+    std::string out;
+    std::string reference;
+    std::string csv;
+};
+
+std::vector<std::string> split(const std::string& list) {
+    std::vector<std::string> parts;
+    std::stringstream in(list);
+    for (std::string part; std::getline(in, part, ',');) {
+        if (!part.empty()) {
+            parts.push_back(part);
+        }
+    }
+    return parts;
+}
+
+template <class T>
+T number(const std::string& option, const std::string& text) {
+    std::istringstream in(text);
+    T value{};
+    if (!(in >> value) || !in.eof()) {
+        throw std::invalid_argument(option + " needs a number, not '" + text + "'");
+    }
+    return value;
+}
+
+Options parse(int argc, char** argv) {
+    Options o;
+    for (int i = 1; i < argc; ++i) {
+        const std::string arg = argv[i];
+        if (arg == "--help" || arg == "-h") {
+            std::fputs(usage, stdout);
+            std::exit(0);
+        }
+        if (i + 1 >= argc) {
+            throw std::invalid_argument("unknown option or missing value: " + arg);
+        }
+        const std::string value = argv[++i];
+        if (arg == "--scene") o.scene = value;
+        else if (arg == "--strategy") o.strategies = {value};
+        else if (arg == "--compare") { o.strategies = split(value); o.compare = true; }
+        else if (arg == "--spp") o.spp = number<int>(arg, value);
+        else if (arg == "--time") o.seconds = number<double>(arg, value);
+        else if (arg == "--threads") o.threads = number<int>(arg, value);
+        else if (arg == "--width") o.width = number<int>(arg, value);
+        else if (arg == "--height") o.height = number<int>(arg, value);
+        else if (arg == "--seed") o.seed = number<std::uint64_t>(arg, value);
+        else if (arg == "--rule") o.rule = value;
+        else if (arg == "--states") o.states = number<std::size_t>(arg, value);
+        else if (arg == "--max-depth") o.max_depth = number<int>(arg, value);
+        else if (arg == "--out") o.out = value;
+        else if (arg == "--reference") o.reference = value;
+        else if (arg == "--csv") o.csv = value;
+        else throw std::invalid_argument("unknown option: " + arg);
+    }
+    if (o.strategies.empty() || o.spp <= 0 || o.seconds < 0.0 || o.threads < 0 ||
+        o.width < 0 || o.height < 0 || o.states == 0 || o.max_depth < 1) {
+        throw std::invalid_argument("an option is out of range (see --help)");
+    }
+    if (o.rule != "sarsa" && o.rule != "max") {
+        throw std::invalid_argument("--rule must be sarsa or max");
+    }
+    return o;
+}
+
+pt::Scene load_scene(const Options& o) {
+    if (std::filesystem::exists(o.scene)) {
+        throw std::invalid_argument("scene files are not supported yet: " + o.scene +
+                                    " (built-in: cornell, door, furnace)");
+    }
+    pt::Scene scene = pt::builtin_scene(o.scene);
+    scene.width = o.width ? o.width : scene.width;
+    scene.height = o.height ? o.height : scene.height;
+    return scene;
+}
+
+void write_images(const pt::Image& image, const std::string& prefix) {
+    const std::filesystem::path parent = std::filesystem::path(prefix).parent_path();
+    if (!parent.empty()) {
+        std::filesystem::create_directories(parent);
+    }
+    pt::save_hdr(image, prefix + ".exr");
+    pt::save_png(image, prefix + ".png");
+}
+
+int run(int argc, char** argv) {
+    const Options o = parse(argc, argv);
+    const pt::Scene scene = load_scene(o);
+    pt::Image reference;
+    if (!o.reference.empty()) {
+        reference = pt::load_hdr(o.reference);
+        if (reference.width != scene.width || reference.height != scene.height) {
+            throw std::invalid_argument(o.reference + " is " + std::to_string(reference.width) +
+                                        "x" + std::to_string(reference.height) +
+                                        " but the film is " + std::to_string(scene.width) + "x" +
+                                        std::to_string(scene.height));
+        }
+    }
+    std::ofstream csv;
+    if (!o.csv.empty()) {
+        csv.open(o.csv);
+        if (!csv) {
+            throw std::runtime_error("cannot write " + o.csv);
+        }
+        csv << "strategy,pass,spp,seconds,relmse,mean_path_length,zero_fraction,guiding_share\n";
+    }
+
+    struct Row {
+        std::string strategy;
+        pt::RenderResult result;
+        double relmse;
+    };
+    std::vector<Row> rows;
+    for (const std::string& name : o.strategies) {
+        pt::RenderSettings settings;
+        settings.strategy = pt::parse_strategy(name);
+        settings.spp = o.spp;
+        settings.seconds = o.seconds;
+        settings.threads = o.threads;
+        settings.seed = o.seed;
+        settings.states = o.states;
+        settings.max_depth = o.max_depth;
+        settings.guide.rule = o.rule == "max" ? rlpg::UpdateRule::max : rlpg::UpdateRule::expected_sarsa;
+        settings.progress = true;
+        settings.reference = o.reference.empty() ? nullptr : &reference;
+        settings.on_pass = [&](const pt::PassReport& r) {
+            if (csv) {
+                csv << name << "," << r.pass << "," << r.spp << "," << r.seconds << "," << r.relmse
+                    << "," << r.mean_path_length << "," << r.zero_fraction << ","
+                    << r.guiding_share << "\n";
+            }
+        };
+        pt::RenderResult result = pt::render(scene, settings);
+        const std::string prefix = o.out.empty() ? "out/" + scene.name + "-" + name
+                                                 : (o.compare ? o.out + "-" + name : o.out);
+        write_images(result.image, prefix);
+        const double relmse =
+            o.reference.empty() ? std::nan("") : pt::compare(result.image, reference).relmse;
+        std::printf("%s: %d spp in %.2f s, %.2f Mrays/s, zero-contribution paths %.1f%%, "
+                    "mean path length %.2f, guiding %.1f%% of thread time",
+                    name.c_str(), result.spp, result.seconds,
+                    double(result.rays) / result.seconds * 1e-6, 100.0 * result.last.zero_fraction,
+                    result.last.mean_path_length, 100.0 * result.last.guiding_share);
+        if (result.states) {
+            std::printf(", states %zu of %zu visited, %.1f MiB", result.guide_statistics.visited_states,
+                        result.states, double(result.guide_bytes) / (1 << 20));
+        }
+        if (!o.reference.empty()) {
+            std::printf(", relMSE %.5f", relmse);
+        }
+        std::printf("\n  wrote %s.exr and %s.png\n", prefix.c_str(), prefix.c_str());
+        rows.push_back({name, std::move(result), relmse});
+    }
+
+    if (o.compare) {
+        std::printf("\n%-16s %8s %8s %10s %10s %9s\n", "strategy", "time s", "spp", "relMSE",
+                    "efficiency", "speed-up");
+        const Row& base = rows.front();
+        for (const Row& row : rows) {
+            // Efficiency 1 / (error x time); the speed-up is relative to the first strategy.
+            const double efficiency = 1.0 / (row.relmse * row.result.seconds);
+            const double base_efficiency = 1.0 / (base.relmse * base.result.seconds);
+            std::printf("%-16s %8.2f %8d %10.5f %10.2f %8.2fx\n", row.strategy.c_str(),
+                        row.result.seconds, row.result.spp, row.relmse, efficiency,
+                        efficiency / base_efficiency);
+        }
+        std::vector<pt::Image> images;
+        for (const Row& row : rows) {
+            images.push_back(row.result.image);
+        }
+        const std::string prefix = o.out.empty() ? "out/" + scene.name + "-compare" : o.out + "-compare";
+        write_images(pt::side_by_side(images), prefix);
+        std::printf("side by side (%s): %s.png\n", o.strategies.size() > 1 ? "left to right as listed" : "one", prefix.c_str());
+        if (o.reference.empty()) {
+            std::printf("(no --reference: relMSE and speed-up need one)\n");
+        }
+    }
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(argc, argv);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "rlpg-render: %s\n", e.what());
+        return 1;
+    }
+}

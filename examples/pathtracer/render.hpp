@@ -1,0 +1,72 @@
+#pragma once
+// The renderer: progressive passes of one sample per pixel over tiles on all threads, with
+// rlpg learning from every path of every thread and refreshed between passes.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <rlpg/guide.hpp>
+
+#include "image.hpp"
+#include "scene.hpp"
+
+namespace pt {
+
+/// How a path picks its next direction and whether it samples lights.
+struct Strategy {
+    std::string name;
+    bool light_sampling = false;
+    /// Probability of sampling the guide rather than the BSDF (one-sample MIS of the two);
+    /// 0 never uses the guide, 1 is the paper's pure guided sampling.
+    float guide_fraction = 0.0f;
+};
+
+/// bsdf, guided, guided-pure, nee, nee-guided, nee-guided-pure. Throws std::invalid_argument.
+[[nodiscard]] Strategy parse_strategy(const std::string& name);
+[[nodiscard]] const std::vector<std::string>& strategy_names();
+
+struct PassReport {
+    int pass;
+    int spp;
+    double seconds;
+    double relmse; ///< NaN without a reference
+    double mean_path_length;
+    double zero_fraction; ///< of paths that brought no light
+    double guiding_share; ///< of thread time spent in rlpg calls (sampled)
+};
+
+struct RenderSettings {
+    Strategy strategy = parse_strategy("nee");
+    int spp = 16;          ///< passes to render, when seconds is 0
+    double seconds = 0.0;  ///< if > 0: render passes until this much time has passed
+    int threads = 0;       ///< 0: every core
+    std::uint64_t seed = 1;
+    int max_depth = 32;    ///< vertices after the camera at most
+    int roulette_depth = 3;///< Russian roulette from this bounce on
+    std::size_t states = 20000;
+    rlpg::GuideSettings guide{};
+    bool progress = false; ///< a progress line on stderr
+    const Image* reference = nullptr;
+    std::function<void(const PassReport&)> on_pass;
+};
+
+struct RenderResult {
+    Image image;
+    int spp = 0;
+    double seconds = 0.0;
+    std::uint64_t rays = 0;
+    PassReport last{};
+    /// Mean luminance over the image and its standard error, from per-pixel sample variance.
+    double mean_luminance = 0.0;
+    double mean_standard_error = 0.0;
+    std::size_t states = 0;
+    std::size_t guide_bytes = 0;
+    rlpg::GuideStatistics guide_statistics{};
+};
+
+/// Throws std::invalid_argument for bad settings or a scene without triangles.
+[[nodiscard]] RenderResult render(const Scene& scene, const RenderSettings& settings);
+
+} // namespace pt

@@ -1,0 +1,137 @@
+// The reference path tracer: analytic answers, unbiased guiding, every scene in every strategy.
+#include "catch.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <limits>
+
+#include "bvh.hpp"
+#include "image.hpp"
+#include "render.hpp"
+#include "scene.hpp"
+
+namespace {
+
+pt::RenderResult tiny_render(pt::Scene scene, const std::string& strategy, int spp, int width,
+                             int height) {
+    scene.width = width;
+    scene.height = height;
+    pt::RenderSettings settings;
+    settings.strategy = pt::parse_strategy(strategy);
+    settings.spp = spp;
+    settings.threads = 2;
+    settings.states = 2000;
+    return pt::render(scene, settings);
+}
+
+} // namespace
+
+TEST_CASE("the furnace: every strategy sees Le / (1 - albedo) within 3 standard errors",
+          "[pathtracer]") {
+    const double expected = pt::furnace_emission / (1.0 - pt::furnace_albedo);
+    for (const std::string& strategy : pt::strategy_names()) {
+        const pt::RenderResult r = tiny_render(pt::builtin_scene("furnace"), strategy, 24, 32, 32);
+        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error);
+        CHECK(r.mean_standard_error > 0.0);
+        CHECK(r.mean_standard_error < 0.01);
+        CHECK(std::abs(r.mean_luminance - expected) < 3.0 * r.mean_standard_error);
+    }
+}
+
+TEST_CASE("guiding adds no bias: nee-guided and nee agree on the door scene", "[pathtracer]") {
+    const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
+    const pt::RenderResult guided = tiny_render(pt::builtin_scene("door"), "nee-guided", 96, 64, 48);
+    const double combined = std::hypot(nee.mean_standard_error, guided.mean_standard_error);
+    INFO("nee " << nee.mean_luminance << " +- " << nee.mean_standard_error << ", nee-guided "
+                << guided.mean_luminance << " +- " << guided.mean_standard_error);
+    CHECK(combined < 0.1 * nee.mean_luminance);
+    CHECK(std::abs(nee.mean_luminance - guided.mean_luminance) < 3.0 * combined);
+    CHECK(guided.guide_statistics.updates > 0);
+    CHECK(guided.guide_statistics.rejected_targets == 0);
+}
+
+TEST_CASE("every built-in scene renders finite and lit in every strategy", "[pathtracer]") {
+    for (const std::string& name : pt::builtin_scene_names()) {
+        for (const std::string& strategy : pt::strategy_names()) {
+            const pt::RenderResult r = tiny_render(pt::builtin_scene(name), strategy, 2, 24, 18);
+            INFO(name << " / " << strategy);
+            REQUIRE(r.image.width == 24);
+            REQUIRE(r.image.height == 18);
+            for (const pt::Colour& c : r.image.pixels) {
+                REQUIRE(std::isfinite(c.r + c.g + c.b));
+                REQUIRE(c.r >= 0.0f);
+            }
+            CHECK(pt::luminance(r.image.mean()) > 0.0f);
+            CHECK(r.rays > 0);
+        }
+    }
+}
+
+TEST_CASE("the BVH finds the same closest hits as testing every triangle", "[pathtracer]") {
+    const pt::Scene scene = pt::builtin_scene("door");
+    const pt::Bvh bvh(scene);
+    pt::Rng rng(5);
+    int hits = 0;
+    for (int i = 0; i < 2000; ++i) {
+        const pt::Ray ray{{8 * rng.uniform(), 2.5f * rng.uniform(), 4 * rng.uniform()},
+                          glm::normalize(glm::vec3(rng.uniform() - 0.5f, rng.uniform() - 0.5f,
+                                                   rng.uniform() - 0.5f))};
+        float best = std::numeric_limits<float>::infinity();
+        for (std::uint32_t t = 0; t < scene.triangle_count(); ++t) {
+            const glm::vec3 v0 = scene.vertex(t, 0);
+            const glm::vec3 e1 = scene.vertex(t, 1) - v0;
+            const glm::vec3 e2 = scene.vertex(t, 2) - v0;
+            const glm::vec3 p = glm::cross(ray.direction, e2);
+            const float det = glm::dot(e1, p);
+            const glm::vec3 s = ray.origin - v0;
+            const float u = glm::dot(s, p) / det;
+            const glm::vec3 q = glm::cross(s, e1);
+            const float v = glm::dot(ray.direction, q) / det;
+            const float d = glm::dot(e2, q) / det;
+            if (det != 0.0f && u >= 0 && v >= 0 && u + v <= 1 && d > 0 && d < best) {
+                best = d;
+            }
+        }
+        pt::Hit hit{};
+        const bool found = bvh.intersect(ray, std::numeric_limits<float>::infinity(), hit);
+        REQUIRE(found == std::isfinite(best));
+        if (found) {
+            ++hits;
+            CHECK(hit.t == Approx(best).epsilon(1e-5));
+            CHECK(bvh.occluded(ray, best * 1.001f));
+            CHECK_FALSE(bvh.occluded(ray, best * 0.999f));
+        }
+    }
+    CHECK(hits > 1000);
+}
+
+TEST_CASE("HDR images survive a round trip; sizes are checked", "[pathtracer]") {
+    pt::Image image(5, 3);
+    for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+        image.pixels[i] = pt::Colour(float(i), 0.5f, 1e-3f * float(i));
+    }
+    const auto dir = std::filesystem::temp_directory_path();
+    for (const std::string ext : {".pfm", ".exr"}) {
+        const std::string path = (dir / ("rlpg-roundtrip" + ext)).string();
+        pt::save_hdr(image, path);
+        const pt::Image back = pt::load_hdr(path);
+        REQUIRE(back.width == 5);
+        REQUIRE(back.height == 3);
+        CHECK(pt::compare(back, image).relmse < 1e-6); // half floats: ~1e-3 relative
+        std::filesystem::remove(path);
+    }
+    CHECK_THROWS_AS(pt::compare(image, pt::Image(3, 5)), std::invalid_argument);
+    CHECK_THROWS_WITH(pt::load_hdr((dir / "rlpg-missing.exr").string()),
+                      rlpg_test::contains("rlpg-missing.exr"));
+    CHECK_THROWS_AS(pt::save_hdr(image, (dir / "x.bmp").string()), std::runtime_error);
+}
+
+TEST_CASE("bad names and settings are refused", "[pathtracer]") {
+    CHECK_THROWS_WITH(pt::parse_strategy("magic"), rlpg_test::contains("unknown strategy"));
+    CHECK_THROWS_WITH(pt::builtin_scene("moon"), rlpg_test::contains("unknown scene"));
+    pt::RenderSettings settings;
+    settings.spp = 0;
+    CHECK_THROWS_AS(pt::render(pt::builtin_scene("furnace"), settings), std::invalid_argument);
+    CHECK_THROWS_AS(pt::render(pt::Scene{}, pt::RenderSettings{}), std::invalid_argument);
+}
