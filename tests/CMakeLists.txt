@@ -31,9 +31,11 @@ catch_discover_tests(rlpg-tests PROPERTIES LABELS unit)
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/integration_snippet.inc
   COMMAND ${CMAKE_COMMAND} -DINPUT=${PROJECT_SOURCE_DIR}/docs/integration.md
+          -DSAME_AS=${PROJECT_SOURCE_DIR}/README.md
           -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/integration_snippet.inc
           -P ${CMAKE_CURRENT_SOURCE_DIR}/extract_snippet.cmake
-  DEPENDS ${PROJECT_SOURCE_DIR}/docs/integration.md ${CMAKE_CURRENT_SOURCE_DIR}/extract_snippet.cmake)
+  DEPENDS ${PROJECT_SOURCE_DIR}/docs/integration.md ${PROJECT_SOURCE_DIR}/README.md
+          ${CMAKE_CURRENT_SOURCE_DIR}/extract_snippet.cmake)
 add_executable(rlpg-integration-test integration_test.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/integration_snippet.inc)
 target_include_directories(rlpg-integration-test PRIVATE ${CMAKE_CURRENT_BINARY_DIR})

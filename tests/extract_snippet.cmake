@@ -1,9 +1,21 @@
-# Copies the first ```cpp block of INPUT into OUTPUT, so the documented code is the tested code.
-file(READ ${INPUT} text)
-string(REGEX MATCH "```cpp\n(.*)" _ "${text}")
-string(FIND "${CMAKE_MATCH_1}" "```" end)
-if(end LESS 0)
-  message(FATAL_ERROR "${INPUT} has no ```cpp block")
+# Copies the first ```cpp block of INPUT into OUTPUT, so the documented code is the tested
+# code. With SAME_AS, that file's first ```cpp block must be the same text.
+function(first_cpp_block file out)
+  file(READ ${file} text)
+  string(REGEX MATCH "```cpp\n(.*)" _ "${text}")
+  string(FIND "${CMAKE_MATCH_1}" "```" end)
+  if(end LESS 0)
+    message(FATAL_ERROR "${file} has no ```cpp block")
+  endif()
+  string(SUBSTRING "${CMAKE_MATCH_1}" 0 ${end} block)
+  set(${out} "${block}" PARENT_SCOPE)
+endfunction()
+
+first_cpp_block(${INPUT} snippet)
+if(SAME_AS)
+  first_cpp_block(${SAME_AS} other)
+  if(NOT snippet STREQUAL other)
+    message(FATAL_ERROR "the integration example in ${SAME_AS} differs from ${INPUT}")
+  endif()
 endif()
-string(SUBSTRING "${CMAKE_MATCH_1}" 0 ${end} snippet)
 file(WRITE ${OUTPUT} "${snippet}")

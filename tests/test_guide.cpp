@@ -45,18 +45,30 @@ struct Scene {
     rlpg::Frame<float> frame = rlpg::Frame<float>::from_normal(normal);
     glm::vec3 axis = glm::normalize(normal + glm::vec3(0.5f, 0.4f, 0.0f));
 };
+
+/// A guide whose state at `position` has learned the cone light of the scene.
+struct LearnedCone : Scene {
+    rlpg_test::Random random;
+    Guide guide;
+    rlpg::StateId state;
+    LearnedCone(std::uint64_t seed, const glm::vec3& position,
+                const rlpg::GuideSettings& settings = {})
+        : random(seed), guide(floor_states(4), settings), state(guide.lookup(position, normal)) {
+        learn_cone(guide, state, frame, axis, random);
+    }
+};
 } // namespace
 
 TEST_CASE("sample() and pdf() agree (chi-square on cells finer than the patches)", "[guide]") {
-    const Scene scene;
-    rlpg_test::Random random(41);
     const float floors[] = {0.0f, 0.1f};
     for (const float floor : floors) {
         rlpg::GuideSettings settings;
         settings.uniform_floor = floor;
-        Guide guide(floor_states(16), settings);
-        const rlpg::StateId state = guide.lookup(glm::vec3(0.5f, 0.5f, 0.0f), scene.normal);
-        learn_cone(guide, state, scene.frame, scene.axis, random);
+        LearnedCone c(41, glm::vec3(0.5f, 0.5f, 0.0f), settings);
+        const Scene& scene = c;
+        Guide& guide = c.guide;
+        const rlpg::StateId state = c.state;
+        rlpg_test::Random& random = c.random;
 
         using Fine = rlpg::HemispherePatches<16, 32>; // each fine cell inside one patch
         const int samples = 200000;
@@ -71,9 +83,9 @@ TEST_CASE("sample() and pdf() agree (chi-square on cells finer than the patches)
             observed[Fine::index(glm::vec3(local.x, local.y, std::max(local.z, 0.0f)))] += 1;
         }
         std::vector<double> expected(Fine::count);
-        for (unsigned c = 0; c < Fine::count; ++c) {
-            const glm::vec3 centre = scene.frame.to_world(Fine::centre<float>(c));
-            expected[c] = samples * guide.pdf(state, scene.frame, centre) * Fine::solid_angle;
+        for (unsigned cell = 0; cell < Fine::count; ++cell) {
+            const glm::vec3 centre = scene.frame.to_world(Fine::centre<float>(cell));
+            expected[cell] = samples * guide.pdf(state, scene.frame, centre) * Fine::solid_angle;
         }
         const auto result =
             rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 2));
@@ -85,11 +97,11 @@ TEST_CASE("sample() and pdf() agree (chi-square on cells finer than the patches)
 }
 
 TEST_CASE("pdf() is zero below the surface and positive above it with a floor", "[guide]") {
-    const Scene scene;
-    rlpg_test::Random random(43);
-    Guide guide(floor_states(4));
-    const rlpg::StateId state = guide.lookup(glm::vec3(0.2f, 0.2f, 0.0f), scene.normal);
-    learn_cone(guide, state, scene.frame, scene.axis, random);
+    LearnedCone c(43, glm::vec3(0.2f, 0.2f, 0.0f));
+    const Scene& scene = c;
+    const Guide& guide = c.guide;
+    const rlpg::StateId state = c.state;
+    rlpg_test::Random& random = c.random;
     for (int i = 0; i < 1000; ++i) {
         const glm::vec3 w = uniform_direction(scene.frame, random);
         CHECK(guide.pdf(state, scene.frame, w) >= 0.1f / (2 * pi) * 0.999f);
@@ -99,11 +111,11 @@ TEST_CASE("pdf() is zero below the surface and positive above it with a floor", 
 
 TEST_CASE("guided estimates are unbiased", "[guide]") {
     // The irradiance from the cone light: 10 * integral of cos over the cone.
-    const Scene scene;
-    rlpg_test::Random random(47);
-    Guide guide(floor_states(4));
-    const rlpg::StateId state = guide.lookup(glm::vec3(0.8f, 0.8f, 0.0f), scene.normal);
-    learn_cone(guide, state, scene.frame, scene.axis, random);
+    LearnedCone c(47, glm::vec3(0.8f, 0.8f, 0.0f));
+    const Scene& scene = c;
+    const Guide& guide = c.guide;
+    const rlpg::StateId state = c.state;
+    rlpg_test::Random& random = c.random;
     double reference = 0.0;
     double second_moment = 0.0; // of f / p for uniform sampling, p = 1 / (2 pi)
     const int grid = 2000;
@@ -163,11 +175,10 @@ TEST_CASE("learning a furnace converges to Le / (1 - albedo)", "[guide]") {
 }
 
 TEST_CASE("the general BSDF path equals the diffuse path for a Lambertian BSDF", "[guide]") {
-    const Scene scene;
-    rlpg_test::Random random(53);
-    Guide guide(floor_states(4));
-    const rlpg::StateId state = guide.lookup(glm::vec3(0.5f, 0.5f, 0.0f), scene.normal);
-    learn_cone(guide, state, scene.frame, scene.axis, random);
+    const LearnedCone c(53, glm::vec3(0.5f, 0.5f, 0.0f));
+    const Scene& scene = c;
+    const Guide& guide = c.guide;
+    const rlpg::StateId state = c.state;
     const float albedo = 0.7f;
     const float general =
         guide.bounce_value(state, scene.frame, [&](const glm::vec3&) { return albedo / pi; });

@@ -21,7 +21,6 @@ pt::RenderResult tiny_render(pt::Scene scene, const std::string& strategy, int s
     settings.strategy = pt::parse_strategy(strategy);
     settings.spp = spp;
     settings.threads = 2;
-    settings.states = 2000;
     return pt::render(scene, settings);
 }
 
@@ -41,7 +40,8 @@ TEST_CASE("the furnace: every strategy sees Le / (1 - albedo) within 3 standard 
 
 TEST_CASE("guiding adds no bias: nee-guided and nee agree on the door scene", "[pathtracer]") {
     const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
-    const pt::RenderResult guided = tiny_render(pt::builtin_scene("door"), "nee-guided", 96, 64, 48);
+    const pt::RenderResult guided =
+        tiny_render(pt::builtin_scene("door"), "nee-guided", 96, 64, 48);
     const double combined = std::hypot(nee.mean_standard_error, guided.mean_standard_error);
     INFO("nee " << nee.mean_luminance << " +- " << nee.mean_standard_error << ", nee-guided "
                 << guided.mean_luminance << " +- " << guided.mean_standard_error);
@@ -54,10 +54,11 @@ TEST_CASE("guiding adds no bias: nee-guided and nee agree on the door scene", "[
 TEST_CASE("every built-in scene renders finite and lit in every strategy", "[pathtracer]") {
     for (const std::string& name : pt::builtin_scene_names()) {
         for (const std::string& strategy : pt::strategy_names()) {
-            const pt::RenderResult r = tiny_render(pt::builtin_scene(name), strategy, 2, 24, 18);
+            // Enough paths that even BSDF sampling finds the door scene's light.
+            const pt::RenderResult r = tiny_render(pt::builtin_scene(name), strategy, 16, 32, 24);
             INFO(name << " / " << strategy);
-            REQUIRE(r.image.width == 24);
-            REQUIRE(r.image.height == 18);
+            REQUIRE(r.image.width == 32);
+            REQUIRE(r.image.height == 24);
             for (const pt::Colour& c : r.image.pixels) {
                 REQUIRE(std::isfinite(c.r + c.g + c.b));
                 REQUIRE(c.r >= 0.0f);

@@ -83,8 +83,8 @@ Bvh::Bvh(const Scene& scene) {
             std::array<std::uint32_t, bin_count> counts{};
             const float scale = bin_count / extent;
             for (std::uint32_t i = task.begin; i < task.end; ++i) {
-                const int b = std::min(
-                    bin_count - 1, int((prims[i].centre[axis] - centres.lo[axis]) * scale));
+                const int b = std::min(bin_count - 1,
+                                       int((prims[i].centre[axis] - centres.lo[axis]) * scale));
                 bins[b].grow(prims[i].box);
                 counts[b]++;
             }

@@ -33,7 +33,7 @@ class Bvh {
         glm::vec3 lo;
         std::uint32_t offset; ///< first triangle (leaf) or second child (inner)
         glm::vec3 hi;
-        std::uint32_t count;  ///< triangles in a leaf; the high bit and split axis if inner
+        std::uint32_t count; ///< triangles in a leaf; the high bit and split axis if inner
     };
     /// Triangle in the form the Moeller-Trumbore test wants.
     struct Triangle {

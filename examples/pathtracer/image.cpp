@@ -37,8 +37,8 @@ Image load_pfm(const std::string& path) {
     int width = 0;
     int height = 0;
     float scale = 0.0f;
-    if (!(in >> magic >> width >> height >> scale) || magic != "PF" || width <= 0 ||
-        height <= 0 || scale >= 0.0f) {
+    if (!(in >> magic >> width >> height >> scale) || magic != "PF" || width <= 0 || height <= 0 ||
+        scale >= 0.0f) {
         throw std::runtime_error(path + ": not a little-endian RGB PFM file");
     }
     in.get();

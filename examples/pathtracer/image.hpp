@@ -16,7 +16,9 @@ struct Image {
 
     Image() = default;
     Image(int w, int h) : width(w), height(h), pixels(std::size_t(w) * std::size_t(h)) {}
-    Colour& at(int x, int y) { return pixels[std::size_t(y) * std::size_t(width) + std::size_t(x)]; }
+    Colour& at(int x, int y) {
+        return pixels[std::size_t(y) * std::size_t(width) + std::size_t(x)];
+    }
     [[nodiscard]] const Colour& at(int x, int y) const {
         return pixels[std::size_t(y) * std::size_t(width) + std::size_t(x)];
     }
@@ -36,7 +38,7 @@ void save_png(const Image& image, const std::string& path, float exposure = 1.0f
 struct ErrorMetrics {
     double relmse; ///< mean of (x - r)^2 / (r^2 + 0.01), over pixels and channels
     double rmse;
-    double mape;   ///< mean of |x - r| / (r + 0.01)
+    double mape; ///< mean of |x - r| / (r + 0.01)
 };
 /// Throws std::invalid_argument when the sizes differ.
 [[nodiscard]] ErrorMetrics compare(const Image& image, const Image& reference);

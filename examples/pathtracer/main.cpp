@@ -29,7 +29,8 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --width W --height H  override the scene's film
   --seed N              random seed (default 1)
   --rule sarsa|max      rlpg's update: expected SARSA (default) or the paper's max rule
-  --states N            rlpg state points (default 20000)
+  --states N            rlpg state points (default: one per 16 pixels, at least 256)
+  --prior-visits X      rlpg's pseudo-visits of a row's mean in each entry (default 4)
   --max-depth N         path vertices at most (default 32)
   --out PREFIX          writes PREFIX.exr and PREFIX.png (default out/SCENE-STRATEGY)
   --reference FILE      EXR or PFM to measure error against after every pass
@@ -48,7 +49,8 @@ struct Options {
     int height = 0;
     std::uint64_t seed = 1;
     std::string rule = "sarsa";
-    std::size_t states = 20000;
+    std::size_t states = 0;
+    float prior_visits = rlpg::GuideSettings{}.prior_visits;
     int max_depth = 32;
     std::string out;
     std::string reference;
@@ -88,25 +90,44 @@ Options parse(int argc, char** argv) {
             throw std::invalid_argument("unknown option or missing value: " + arg);
         }
         const std::string value = argv[++i];
-        if (arg == "--scene") o.scene = value;
-        else if (arg == "--strategy") o.strategies = {value};
-        else if (arg == "--compare") { o.strategies = split(value); o.compare = true; }
-        else if (arg == "--spp") o.spp = number<int>(arg, value);
-        else if (arg == "--time") o.seconds = number<double>(arg, value);
-        else if (arg == "--threads") o.threads = number<int>(arg, value);
-        else if (arg == "--width") o.width = number<int>(arg, value);
-        else if (arg == "--height") o.height = number<int>(arg, value);
-        else if (arg == "--seed") o.seed = number<std::uint64_t>(arg, value);
-        else if (arg == "--rule") o.rule = value;
-        else if (arg == "--states") o.states = number<std::size_t>(arg, value);
-        else if (arg == "--max-depth") o.max_depth = number<int>(arg, value);
-        else if (arg == "--out") o.out = value;
-        else if (arg == "--reference") o.reference = value;
-        else if (arg == "--csv") o.csv = value;
-        else throw std::invalid_argument("unknown option: " + arg);
+        if (arg == "--scene")
+            o.scene = value;
+        else if (arg == "--strategy")
+            o.strategies = {value};
+        else if (arg == "--compare") {
+            o.strategies = split(value);
+            o.compare = true;
+        } else if (arg == "--spp")
+            o.spp = number<int>(arg, value);
+        else if (arg == "--time")
+            o.seconds = number<double>(arg, value);
+        else if (arg == "--threads")
+            o.threads = number<int>(arg, value);
+        else if (arg == "--width")
+            o.width = number<int>(arg, value);
+        else if (arg == "--height")
+            o.height = number<int>(arg, value);
+        else if (arg == "--seed")
+            o.seed = number<std::uint64_t>(arg, value);
+        else if (arg == "--rule")
+            o.rule = value;
+        else if (arg == "--states")
+            o.states = number<std::size_t>(arg, value);
+        else if (arg == "--max-depth")
+            o.max_depth = number<int>(arg, value);
+        else if (arg == "--prior-visits")
+            o.prior_visits = number<float>(arg, value);
+        else if (arg == "--out")
+            o.out = value;
+        else if (arg == "--reference")
+            o.reference = value;
+        else if (arg == "--csv")
+            o.csv = value;
+        else
+            throw std::invalid_argument("unknown option: " + arg);
     }
-    if (o.strategies.empty() || o.spp <= 0 || o.seconds < 0.0 || o.threads < 0 ||
-        o.width < 0 || o.height < 0 || o.states == 0 || o.max_depth < 1) {
+    if (o.strategies.empty() || o.spp <= 0 || o.seconds < 0.0 || o.threads < 0 || o.width < 0 ||
+        o.height < 0 || o.max_depth < 1 || !(o.prior_visits >= 0.0f)) {
         throw std::invalid_argument("an option is out of range (see --help)");
     }
     if (o.rule != "sarsa" && o.rule != "max") {
@@ -172,14 +193,16 @@ int run(int argc, char** argv) {
         settings.seed = o.seed;
         settings.states = o.states;
         settings.max_depth = o.max_depth;
-        settings.guide.rule = o.rule == "max" ? rlpg::UpdateRule::max : rlpg::UpdateRule::expected_sarsa;
+        settings.guide.prior_visits = o.prior_visits;
+        settings.guide.rule =
+            o.rule == "max" ? rlpg::UpdateRule::max : rlpg::UpdateRule::expected_sarsa;
         settings.progress = true;
         settings.reference = o.reference.empty() ? nullptr : &reference;
         settings.on_pass = [&](const pt::PassReport& r) {
             if (csv) {
                 csv << name << "," << r.pass << "," << r.spp << "," << r.seconds << "," << r.relmse
-                    << "," << r.mean_path_length << "," << r.zero_fraction << ","
-                    << r.guiding_share << "\n";
+                    << "," << r.mean_path_length << "," << r.zero_fraction << "," << r.guiding_share
+                    << "\n";
             }
         };
         pt::RenderResult result = pt::render(scene, settings);
@@ -194,8 +217,9 @@ int run(int argc, char** argv) {
                     double(result.rays) / result.seconds * 1e-6, 100.0 * result.last.zero_fraction,
                     result.last.mean_path_length, 100.0 * result.last.guiding_share);
         if (result.states) {
-            std::printf(", states %zu of %zu visited, %.1f MiB", result.guide_statistics.visited_states,
-                        result.states, double(result.guide_bytes) / (1 << 20));
+            std::printf(", states %zu of %zu visited, %.1f MiB",
+                        result.guide_statistics.visited_states, result.states,
+                        double(result.guide_bytes) / (1 << 20));
         }
         if (!o.reference.empty()) {
             std::printf(", relMSE %.5f", relmse);
@@ -220,9 +244,11 @@ int run(int argc, char** argv) {
         for (const Row& row : rows) {
             images.push_back(row.result.image);
         }
-        const std::string prefix = o.out.empty() ? "out/" + scene.name + "-compare" : o.out + "-compare";
+        const std::string prefix =
+            o.out.empty() ? "out/" + scene.name + "-compare" : o.out + "-compare";
         write_images(pt::side_by_side(images), prefix);
-        std::printf("side by side (%s): %s.png\n", o.strategies.size() > 1 ? "left to right as listed" : "one", prefix.c_str());
+        std::printf("side by side (%s): %s.png\n",
+                    o.strategies.size() > 1 ? "left to right as listed" : "one", prefix.c_str());
         if (o.reference.empty()) {
             std::printf("(no --reference: relMSE and speed-up need one)\n");
         }

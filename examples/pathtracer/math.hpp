@@ -21,7 +21,9 @@ struct Ray {
 [[nodiscard]] inline float luminance(const Colour& c) {
     return 0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b;
 }
-[[nodiscard]] inline float max_component(const Colour& c) { return std::max(c.r, std::max(c.g, c.b)); }
+[[nodiscard]] inline float max_component(const Colour& c) {
+    return std::max(c.r, std::max(c.g, c.b));
+}
 
 /// PCG32 (O'Neill): small state, good statistics, one stream per pixel and pass.
 class Rng {

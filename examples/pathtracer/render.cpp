@@ -17,19 +17,25 @@
 namespace pt {
 
 const std::vector<std::string>& strategy_names() {
-    static const std::vector<std::string> names{"bsdf", "guided", "guided-pure",
+    static const std::vector<std::string> names{"bsdf", "guided",     "guided-pure",
                                                 "nee",  "nee-guided", "nee-guided-pure"};
     return names;
 }
 
 Strategy parse_strategy(const std::string& name) {
     // The guided strategies mix guide and BSDF half and half; "-pure" samples the guide only.
-    if (name == "bsdf") return {name, false, 0.0f};
-    if (name == "guided") return {name, false, 0.5f};
-    if (name == "guided-pure") return {name, false, 1.0f};
-    if (name == "nee") return {name, true, 0.0f};
-    if (name == "nee-guided") return {name, true, 0.5f};
-    if (name == "nee-guided-pure") return {name, true, 1.0f};
+    if (name == "bsdf")
+        return {name, false, 0.0f};
+    if (name == "guided")
+        return {name, false, 0.5f};
+    if (name == "guided-pure")
+        return {name, false, 1.0f};
+    if (name == "nee")
+        return {name, true, 0.0f};
+    if (name == "nee-guided")
+        return {name, true, 0.5f};
+    if (name == "nee-guided-pure")
+        return {name, true, 1.0f};
     throw std::invalid_argument("unknown strategy '" + name +
                                 "' (bsdf, guided, guided-pure, nee, nee-guided, nee-guided-pure)");
 }
@@ -145,7 +151,9 @@ class Tracer {
             ++tally.rays;
             if (!bvh_.intersect(ray, std::numeric_limits<float>::infinity(), hit)) {
                 if (learning) { // the ray left the scene: nothing arrives from there
-                    time([&] { return guide_->update(last_state, last_frame, last_direction, 0.0f); });
+                    time([&] {
+                        return guide_->update(last_state, last_frame, last_direction, 0.0f);
+                    });
                 }
                 break;
             }
@@ -173,17 +181,17 @@ class Tracer {
             // Q(x, w) learns all the radiance arriving along w: what y emits and what it
             // reflects. Light sampling's contributions never enter it, so nothing counts twice.
             const float albedo = luminance(material.albedo);
+            const Frame frame = Frame::from_normal(n);
             rlpg::StateId state = 0;
-            Frame frame;
             if (guided_) {
-                frame = Frame::from_normal(n);
                 state = time([&] { return guide_->lookup(p, n); });
+                guide_->prefetch(state);
                 if (learning) {
                     const float target = luminance(emitted) + guide_->bounce_value(state, albedo);
-                    time([&] { return guide_->update(last_state, last_frame, last_direction, target); });
+                    time([&] {
+                        return guide_->update(last_state, last_frame, last_direction, target);
+                    });
                 }
-            } else {
-                frame = Frame::from_normal(n);
             }
             if (depth + 1 >= settings_.max_depth) {
                 break;
@@ -212,19 +220,24 @@ class Tracer {
                     if (visible(p, n, light.position, light.normal)) {
                         const float light_pdf = light.pdf_area * distance2 / cos_light;
                         const float weight = power_heuristic(light_pdf, direction_pdf(wi));
-                        radiance += throughput * f * light.emission * (cos_surface * weight / light_pdf);
+                        radiance +=
+                            throughput * f * light.emission * (cos_surface * weight / light_pdf);
                     }
                 }
             }
 
             glm::vec3 wi;
+            float pdf;
             if (rng.uniform() < c) {
                 const glm::vec2 u = rng.uniform2();
-                wi = time([&] { return guide_->sample(state, frame, u); }).direction;
+                const rlpg::DirectionSample s =
+                    time([&] { return guide_->sample(state, frame, u); });
+                wi = s.direction;
+                pdf = c * s.pdf + (1.0f - c) * std::max(0.0f, glm::dot(n, wi)) / pi;
             } else {
                 wi = frame.to_world(cosine_hemisphere(rng.uniform2()));
+                pdf = direction_pdf(wi);
             }
-            const float pdf = direction_pdf(wi);
             const float cos_theta = glm::dot(n, wi);
             if (!(pdf > 0.0f) || !(cos_theta > 0.0f)) {
                 break;
@@ -288,19 +301,24 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
         throw std::invalid_argument("the scene has no triangles");
     }
     if (scene.width <= 0 || scene.height <= 0 || (settings.spp <= 0 && settings.seconds <= 0.0) ||
-        settings.max_depth < 1 || settings.states == 0) {
+        settings.max_depth < 1) {
         throw std::invalid_argument("render settings out of range");
     }
     const bool guided = settings.strategy.guide_fraction > 0.0f;
     const auto start = Clock::now();
     std::unique_ptr<Guide> guide;
     if (guided) {
-        guide = std::make_unique<Guide>(scene_states(scene, settings.states), settings.guide);
+        const std::size_t states =
+            settings.states ? settings.states
+                            : std::max<std::size_t>(256, std::size_t(scene.width) *
+                                                             std::size_t(scene.height) / 16);
+        guide = std::make_unique<Guide>(scene_states(scene, states), settings.guide);
     }
     const Tracer tracer(scene, settings, guide.get());
     const Lens camera(scene);
-    const int threads = settings.threads > 0 ? settings.threads
-                                             : int(std::max(1u, std::thread::hardware_concurrency()));
+    const int threads = settings.threads > 0
+                            ? settings.threads
+                            : int(std::max(1u, std::thread::hardware_concurrency()));
     const std::size_t pixel_count = std::size_t(scene.width) * std::size_t(scene.height);
     std::vector<glm::dvec3> sum(pixel_count, glm::dvec3(0.0));
     std::vector<double> sum_luminance2(pixel_count, 0.0);
@@ -312,10 +330,12 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
     RenderResult result;
     Tally total;
     double thread_seconds = 0.0;
+    double total_refresh_seconds = 0.0;
     for (int pass = 0;; ++pass) {
         std::atomic<int> next_tile{0};
         std::vector<Tally> tallies(std::size_t(threads), Tally{});
         std::vector<double> busy(std::size_t(threads), 0.0);
+        std::vector<double> refresh_seconds(std::size_t(threads), 0.0);
         std::vector<std::thread> workers;
         for (int t = 0; t < threads; ++t) {
             workers.emplace_back([&, t] {
@@ -326,10 +346,14 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
                     const int y0 = (k / tiles_x) * tile;
                     for (int y = y0; y < std::min(y0 + tile, scene.height); ++y) {
                         for (int x = x0; x < std::min(x0 + tile, scene.width); ++x) {
-                            const std::size_t i = std::size_t(y) * std::size_t(scene.width) + std::size_t(x);
-                            Rng rng(mix(settings.seed * 0x9E3779B97F4A7C15ull + std::uint64_t(pass)), i);
+                            const std::size_t i =
+                                std::size_t(y) * std::size_t(scene.width) + std::size_t(x);
+                            Rng rng(
+                                mix(settings.seed * 0x9E3779B97F4A7C15ull + std::uint64_t(pass)),
+                                i);
                             const glm::vec2 jitter = rng.uniform2();
-                            const Ray ray = camera.ray(float(x) + jitter.x, float(y) + jitter.y, scene);
+                            const Ray ray =
+                                camera.ray(float(x) + jitter.x, float(y) + jitter.y, scene);
                             const bool timed = (i + std::size_t(pass)) % timing_stride == 0;
                             const Colour l = tracer.trace(ray, rng, tally, timed);
                             tally.timed_paths += timed;
@@ -344,21 +368,41 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
         for (std::thread& w : workers) {
             w.join();
         }
-        if (guide) {
-            guide->refresh();
+        workers.clear();
+        if (guide) { // the snapshot takes in this pass's learning, split over the threads
+            const std::size_t states = guide->index().size();
+            for (int t = 0; t < threads; ++t) {
+                workers.emplace_back([&, t] {
+                    const auto refresh_start = Clock::now();
+                    guide->refresh_range(states * std::size_t(t) / std::size_t(threads),
+                                         states * std::size_t(t + 1) / std::size_t(threads));
+                    const double spent = seconds_since(refresh_start);
+                    busy[std::size_t(t)] += spent;
+                    refresh_seconds[std::size_t(t)] = spent;
+                });
+            }
+            for (std::thread& w : workers) {
+                w.join();
+            }
         }
         for (int t = 0; t < threads; ++t) {
             total.add(tallies[std::size_t(t)]);
             thread_seconds += busy[std::size_t(t)];
+            total_refresh_seconds += refresh_seconds[std::size_t(t)];
         }
         result.spp = pass + 1;
         result.seconds = seconds_since(start);
 
-        PassReport report{pass, result.spp, result.seconds, std::nan(""),
+        PassReport report{pass,
+                          result.spp,
+                          result.seconds,
+                          std::nan(""),
                           double(total.vertices) / double(total.paths),
                           double(total.dark_paths) / double(total.paths),
-                          total.timed_paths ? total.guide_seconds * double(total.paths) /
-                                                  double(total.timed_paths) / thread_seconds
+                          total.timed_paths ? (total.guide_seconds * double(total.paths) /
+                                                   double(total.timed_paths) +
+                                               total_refresh_seconds) /
+                                                  thread_seconds
                                             : 0.0};
         const bool done = settings.seconds > 0.0 ? result.seconds >= settings.seconds
                                                  : result.spp >= settings.spp;

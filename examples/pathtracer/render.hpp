@@ -39,13 +39,16 @@ struct PassReport {
 
 struct RenderSettings {
     Strategy strategy = parse_strategy("nee");
-    int spp = 16;          ///< passes to render, when seconds is 0
-    double seconds = 0.0;  ///< if > 0: render passes until this much time has passed
-    int threads = 0;       ///< 0: every core
+    int spp = 16;         ///< passes to render, when seconds is 0
+    double seconds = 0.0; ///< if > 0: render passes until this much time has passed
+    int threads = 0;      ///< 0: every core
     std::uint64_t seed = 1;
-    int max_depth = 32;    ///< vertices after the camera at most
-    int roulette_depth = 3;///< Russian roulette from this bounce on
-    std::size_t states = 20000;
+    int max_depth = 32;     ///< vertices after the camera at most
+    int roulette_depth = 3; ///< Russian roulette from this bounce on
+    /// rlpg state points; 0: one per 16 pixels, at least 256. The table must not outgrow
+    /// the samples that fill it: on the built-in scenes at a few hundred spp, thousands of
+    /// states learn faster and cost less memory than tens of thousands.
+    std::size_t states = 0;
     rlpg::GuideSettings guide{};
     bool progress = false; ///< a progress line on stderr
     const Image* reference = nullptr;

@@ -20,21 +20,21 @@ void Scene::add_quad(const glm::vec3& corner, const glm::vec3& a, const glm::vec
 void Scene::add_block(const glm::vec3& corner, const glm::vec3& a, const glm::vec3& b,
                       const glm::vec3& c, std::uint32_t material) {
     const glm::vec3 far = corner + a + b + c;
-    add_quad(corner, b, a, material);  // faces -c
-    add_quad(corner, a, c, material);  // faces -b
-    add_quad(corner, c, b, material);  // faces -a
-    add_quad(far, -a, -b, material);   // faces +c
-    add_quad(far, -c, -a, material);   // faces +b
-    add_quad(far, -b, -c, material);   // faces +a
+    add_quad(corner, b, a, material); // faces -c
+    add_quad(corner, a, c, material); // faces -b
+    add_quad(corner, c, b, material); // faces -a
+    add_quad(far, -a, -b, material);  // faces +c
+    add_quad(far, -c, -a, material);  // faces +b
+    add_quad(far, -b, -c, material);  // faces +a
 }
 
-void Scene::add_box(const glm::vec3& lo, const glm::vec3& hi, std::uint32_t material,
-                    float angle) {
+void Scene::add_box(const glm::vec3& lo, const glm::vec3& hi, std::uint32_t material, float angle) {
     const glm::vec3 size = hi - lo;
     const glm::vec3 x(std::cos(angle), 0.0f, -std::sin(angle));
     const glm::vec3 z(std::sin(angle), 0.0f, std::cos(angle));
     const glm::vec3 centre = 0.5f * (lo + hi);
-    const glm::vec3 corner = centre - 0.5f * (size.x * x + size.y * glm::vec3(0, 1, 0) + size.z * z);
+    const glm::vec3 corner =
+        centre - 0.5f * (size.x * x + size.y * glm::vec3(0, 1, 0) + size.z * z);
     add_block(corner, size.x * x, glm::vec3(0.0f, size.y, 0.0f), size.z * z, material);
 }
 
@@ -65,11 +65,11 @@ Scene cornell() {
     const auto red = s.add_material({{0.63f, 0.065f, 0.05f}, {}});
     const auto green = s.add_material({{0.14f, 0.45f, 0.091f}, {}});
     const auto light = s.add_material({{0.78f, 0.78f, 0.78f}, {17.0f, 12.0f, 4.0f}});
-    s.add_quad({0, 0, 0}, {0, 0, 1}, {1, 0, 0}, white);  // floor
-    s.add_quad({0, 1, 0}, {1, 0, 0}, {0, 0, 1}, white);  // ceiling
-    s.add_quad({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, white);  // back
-    s.add_quad({0, 0, 0}, {0, 1, 0}, {0, 0, 1}, red);    // left
-    s.add_quad({1, 0, 0}, {0, 0, 1}, {0, 1, 0}, green);  // right
+    s.add_quad({0, 0, 0}, {0, 0, 1}, {1, 0, 0}, white); // floor
+    s.add_quad({0, 1, 0}, {1, 0, 0}, {0, 0, 1}, white); // ceiling
+    s.add_quad({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, white); // back
+    s.add_quad({0, 0, 0}, {0, 1, 0}, {0, 0, 1}, red);   // left
+    s.add_quad({1, 0, 0}, {0, 0, 1}, {0, 1, 0}, green); // right
     s.add_quad({0.39f, 0.998f, 0.39f}, {0.22f, 0, 0}, {0, 0, 0.22f}, light);
     s.add_box({0.13f, 0.0f, 0.55f}, {0.43f, 0.3f, 0.85f}, white, -0.29f);
     s.add_box({0.53f, 0.0f, 0.2f}, {0.83f, 0.6f, 0.5f}, white, 0.29f);
@@ -90,7 +90,7 @@ Scene door() {
     const auto wood = s.add_material({{0.5f, 0.32f, 0.2f}, {}});
     const auto light = s.add_material({{0.8f, 0.8f, 0.8f}, {400.0f, 370.0f, 300.0f}});
     const float height = 2.5f;
-    add_room(s, {0, 0, 0}, {4, height, 4}, floor, wall, ceiling, x_hi);   // the camera's room
+    add_room(s, {0, 0, 0}, {4, height, 4}, floor, wall, ceiling, x_hi);    // the camera's room
     add_room(s, {4.2f, 0, 0}, {8, height, 4}, floor, wall, ceiling, x_lo); // the lit room
     // The wall between them, x in [4, 4.2], with a doorway z in [1.6, 2.4], y in [0, 2].
     const float t = 0.2f;
@@ -101,8 +101,8 @@ Scene door() {
     const float ajar = 9.0f * pi / 180.0f;
     const glm::vec3 along(-std::sin(ajar), 0, std::cos(ajar));
     const glm::vec3 across(std::cos(ajar), 0, std::sin(ajar));
-    s.add_block(glm::vec3(4.0f, 0.0f, 1.6f) - 0.05f * across, 0.05f * across,
-                {0, 1.98f, 0}, 0.78f * along, wood);
+    s.add_block(glm::vec3(4.0f, 0.0f, 1.6f) - 0.05f * across, 0.05f * across, {0, 1.98f, 0},
+                0.78f * along, wood);
     s.add_quad({5.6f, height - 0.01f, 1.4f}, {1.0f, 0, 0}, {0, 0, 1.2f}, light);
     s.add_box({0.8f, 0.0f, 0.6f}, {1.6f, 0.8f, 1.4f}, wood, 0.4f); // a crate in the dark room
     s.camera = {{0.5f, 1.4f, 3.7f}, {4.0f, 1.0f, 1.4f}, {0, 1, 0}, 55.0f};
@@ -115,16 +115,16 @@ Scene door() {
 Scene furnace() {
     Scene s;
     s.name = "furnace";
-    const auto inside = s.add_material(
-        {Colour(furnace_albedo), Colour(furnace_emission)});
+    const auto inside = s.add_material({Colour(furnace_albedo), Colour(furnace_emission)});
     // An icosahedron subdivided twice, projected onto the unit sphere.
     const float g = (1.0f + std::sqrt(5.0f)) / 2.0f;
-    std::vector<glm::vec3> v{{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-                             {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+    std::vector<glm::vec3> v{{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0},
+                             {0, -1, g}, {0, 1, g}, {0, -1, -g}, {0, 1, -g},
+                             {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
     std::vector<std::array<std::uint32_t, 3>> faces{
-        {0, 11, 5}, {0, 5, 1}, {0, 1, 7}, {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
-        {11, 10, 2}, {10, 7, 6}, {7, 1, 8}, {3, 9, 4}, {3, 4, 2}, {3, 2, 6}, {3, 6, 8},
-        {3, 8, 9}, {4, 9, 5}, {2, 4, 11}, {6, 2, 10}, {8, 6, 7}, {9, 8, 1}};
+        {0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+        {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
+        {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
     for (int level = 0; level < 2; ++level) {
         std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> midpoints;
         const auto midpoint = [&](std::uint32_t a, std::uint32_t b) {
@@ -141,7 +141,8 @@ Scene furnace() {
             const std::uint32_t ab = midpoint(f[0], f[1]);
             const std::uint32_t bc = midpoint(f[1], f[2]);
             const std::uint32_t ca = midpoint(f[2], f[0]);
-            finer.insert(finer.end(), {{f[0], ab, ca}, {f[1], bc, ab}, {f[2], ca, bc}, {ab, bc, ca}});
+            finer.insert(finer.end(),
+                         {{f[0], ab, ca}, {f[1], bc, ab}, {f[2], ca, bc}, {ab, bc, ca}});
         }
         faces = std::move(finer);
     }

@@ -55,6 +55,12 @@ struct GuideSettings {
     float max_target = std::numeric_limits<float>::max();
     /// Q of every entry before its first visit.
     float initial_value = 0.0f;
+    /// Pseudo-visits of the row's mean in each entry's estimate, for sampling and the bounce
+    /// term: an entry seen n times counts as (n Q + prior_visits mean) / (n + prior_visits),
+    /// where mean is the row's visit-weighted mean. An entry no path has tried yet thus
+    /// weighs as much as the row's average, not zero: a few lucky or unlucky samples do not
+    /// lock a direction out, and rarely tried directions keep a pdf that matches their light.
+    float prior_visits = 4.0f;
     StateIndexSettings index{};
 };
 
@@ -101,6 +107,20 @@ class Guide {
         return index_.nearest(position, normal);
     }
 
+    /// Starts loading the state's sampling data into cache. Call it as soon as the state is
+    /// known and do other work (a shadow ray) before sample() or pdf(): a cold snapshot is
+    /// several dependent cache misses otherwise.
+    void prefetch(StateId state) const {
+#if defined(__GNUC__) || defined(__clang__)
+        const char* begin = reinterpret_cast<const char*>(&snapshot(state));
+        for (std::size_t offset = 0; offset < sizeof(Snapshot); offset += 64) {
+            __builtin_prefetch(begin + offset);
+        }
+#else
+        (void)state;
+#endif
+    }
+
     /// A world direction from the state's distribution, in the hemisphere of `frame.n`; u in
     /// [0, 1)^2. Density with respect to solid angle.
     [[nodiscard]] DirectionSample sample(StateId state, const Frame<float>& frame,
@@ -131,13 +151,16 @@ class Guide {
                    : albedo * s.max_value;
     }
 
-    /// Expected-SARSA bounce term for any BSDF at y, from the live row: sum over patches of
-    /// bsdf(w_k) cos_k Q(y, w_k) dw, where bsdf(world_direction) -> scalar f_s. Costs
-    /// patch_count BSDF calls; prefer bounce_value(y, albedo) for diffuse surfaces.
+    /// Expected-SARSA bounce term for any BSDF at y, from the live row (with the same prior
+    /// as the snapshot): sum over patches of bsdf(w_k) cos_k Q(y, w_k) dw, where
+    /// bsdf(world_direction) -> scalar f_s. Costs patch_count BSDF calls; prefer
+    /// bounce_value(y, albedo) for diffuse surfaces.
     template <class Bsdf>
     [[nodiscard]] float bounce_value(StateId y, const Frame<float>& frame_y, Bsdf&& bsdf) const {
         float row[patch_count];
-        table_.read_row(y, row);
+        std::uint32_t visits[patch_count];
+        table_.read_row(y, row, visits);
+        shrink_towards_mean(row, visits);
         return bsdf_integral<Patches>(row, frame_y, bsdf);
     }
 
@@ -164,7 +187,9 @@ class Guide {
     }
 
     /// Rebuilds the snapshot of every row that changed since its last refresh.
-    void refresh() { refresh_range(0, index_.size()); }
+    void refresh() {
+        refresh_range(0, index_.size());
+    }
     /// The same for states [first, last): split the states among threads.
     void refresh_range(std::size_t first, std::size_t last) {
         RLPG_ASSERT(first <= last && last <= index_.size(), "refresh range out of bounds");
@@ -225,11 +250,19 @@ class Guide {
                index_.size() * sizeof(Snapshot);
     }
 
-    [[nodiscard]] const GuideSettings& settings() const { return settings_; }
-    [[nodiscard]] const StateIndex& index() const { return index_; }
-    [[nodiscard]] const QTable<patch_count>& table() const { return table_; }
+    [[nodiscard]] const GuideSettings& settings() const {
+        return settings_;
+    }
+    [[nodiscard]] const StateIndex& index() const {
+        return index_;
+    }
+    [[nodiscard]] const QTable<patch_count>& table() const {
+        return table_;
+    }
     /// Direct table access, for loading a saved table and for tests; call refresh() after.
-    [[nodiscard]] QTable<patch_count>& table() { return table_; }
+    [[nodiscard]] QTable<patch_count>& table() {
+        return table_;
+    }
 
   private:
     struct alignas(64) Snapshot {
@@ -242,7 +275,8 @@ class Guide {
 
     static const GuideSettings& checked(const GuideSettings& s) {
         if (!s.learning_rate.valid() || !(s.uniform_floor >= 0.0f && s.uniform_floor <= 1.0f) ||
-            !(s.max_target > 0.0f) || std::isnan(s.max_target)) {
+            !(s.prior_visits >= 0.0f) || !std::isfinite(s.prior_visits) || !(s.max_target > 0.0f) ||
+            std::isnan(s.max_target)) {
             throw std::invalid_argument("rlpg::Guide: settings out of range");
         }
         return s;
@@ -255,11 +289,32 @@ class Guide {
 
     void rebuild_snapshot(std::size_t state) {
         float row[patch_count];
-        table_.read_row(state, row);
+        std::uint32_t visits[patch_count];
+        table_.read_row(state, row, visits);
         Snapshot& s = snapshots_[state];
+        s.max_value = row_max(row, patch_count);
+        shrink_towards_mean(row, visits);
         s.cdf.build(row, settings_.uniform_floor);
         s.cosine_integral = cosine_integral<Patches>(row);
-        s.max_value = row_max(row, patch_count);
+    }
+
+    /// The row's estimates with prior_visits of the row's mean mixed into each entry (see
+    /// GuideSettings::prior_visits); a row no one visited keeps its values.
+    void shrink_towards_mean(float* row, const std::uint32_t* visits) const {
+        double weighted = 0.0;
+        double total = 0.0;
+        for (unsigned k = 0; k < patch_count; ++k) {
+            weighted += double(visits[k]) * row[k];
+            total += visits[k];
+        }
+        if (total == 0.0 || settings_.prior_visits == 0.0f) {
+            return;
+        }
+        const double prior = settings_.prior_visits;
+        const double mean = weighted / total;
+        for (unsigned k = 0; k < patch_count; ++k) {
+            row[k] = float((visits[k] * double(row[k]) + prior * mean) / (visits[k] + prior));
+        }
     }
 
     GuideSettings settings_;

@@ -77,11 +77,16 @@ class QTable {
     [[nodiscard]] std::uint32_t visits(std::size_t state, unsigned column) const {
         return unpack_visits(entry(state, column).load(std::memory_order_relaxed));
     }
-    /// Copies the row's values into out[0 .. Columns).
-    void read_row(std::size_t state, float* out) const {
+    /// Copies the row's values into values[0 .. Columns), and its visit counts into visits
+    /// unless that is null.
+    void read_row(std::size_t state, float* values, std::uint32_t* visits = nullptr) const {
         RLPG_ASSERT(state < states_, "state out of range");
         for (unsigned k = 0; k < Columns; ++k) {
-            out[k] = unpack_value(rows_[state].entries[k].load(std::memory_order_relaxed));
+            const std::uint64_t packed = rows_[state].entries[k].load(std::memory_order_relaxed);
+            values[k] = unpack_value(packed);
+            if (visits) {
+                visits[k] = unpack_visits(packed);
+            }
         }
     }
 

@@ -219,7 +219,8 @@ class StateIndex {
                 std::uint32_t ids[k];
                 float d2[k];
                 const std::size_t found = tree.knnSearch(&p.x, k, ids, d2);
-                const float* distinct = std::find_if(d2, d2 + found, [](float d) { return d > 0.0f; });
+                const float* distinct =
+                    std::find_if(d2, d2 + found, [](float d) { return d > 0.0f; });
                 if (distinct != d2 + found) {
                     spacing.push_back(std::sqrt(*distinct));
                 }

@@ -2,16 +2,22 @@
 
 #include <cstdio>
 
-// Learns one direction of one state and checks that the guide now samples it more often.
+// Teaches one state that light comes from above and not from the side, and checks that the
+// guide now samples up more often than sideways.
 int main() {
     rlpg::Guide<> guide(rlpg::points_in_box(glm::vec3(0.0f), glm::vec3(1.0f), 64));
     const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0.0f, 0.0f, 1.0f));
     const rlpg::StateId state = guide.lookup(glm::vec3(0.5f), frame.n);
     const glm::vec3 up(0.0f, 0.0f, 1.0f);
-    guide.update(state, frame, up, 1.0f);
+    const glm::vec3 side(1.0f, 0.0f, 0.0f);
+    for (int i = 0; i < 10; ++i) {
+        guide.update(state, frame, up, 1.0f);
+        guide.update(state, frame, side, 0.0f);
+    }
     guide.refresh();
-    const float learned = guide.pdf(state, frame, up);
-    std::printf("rlpg %d.%d.%d: pdf towards the learned direction %.2f (uniform 0.16)\n",
-                rlpg::version_major, rlpg::version_minor, rlpg::version_patch, learned);
-    return learned > 1.0f ? 0 : 1;
+    const float towards_light = guide.pdf(state, frame, up);
+    const float towards_dark = guide.pdf(state, frame, side);
+    std::printf("rlpg %d.%d.%d: pdf up %.3f, sideways %.3f\n", rlpg::version_major,
+                rlpg::version_minor, rlpg::version_patch, towards_light, towards_dark);
+    return towards_light > 2.0f * towards_dark ? 0 : 1;
 }
