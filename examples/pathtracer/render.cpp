@@ -242,6 +242,9 @@ class Tracer {
             if (!(pdf > 0.0f) || !(cos_theta > 0.0f)) {
                 break;
             }
+            // Russian roulette looks at the throughput BSDF sampling would have: a guided
+            // sample heads where light is, and its smaller weight must not get it killed.
+            const float roulette_weight = max_component(throughput * material.albedo);
             throughput *= f * (cos_theta / pdf);
             last_pdf = pdf;
             if (guided_) {
@@ -251,7 +254,7 @@ class Tracer {
                 last_direction = wi;
             }
             if (depth + 1 >= settings_.roulette_depth) {
-                const float survive = std::min(0.95f, max_component(throughput));
+                const float survive = std::min(0.95f, roulette_weight);
                 if (rng.uniform() >= survive) {
                     break;
                 }
