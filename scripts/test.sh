@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it: a C++17 g++ build (with the consumer projects), a C++20
-# clang build, then ASan+UBSan and TSan builds, and the formatting check.
+# clang build, then ASan+UBSan and TSan builds, the fuzzers for a bounded time each, and the
+# formatting check.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
 jobs=$(nproc)
-for preset in dev cxx20 asan tsan; do
+for preset in dev cxx20 asan tsan fuzz; do
   echo "== $preset" >&2
   cmake --preset "$preset" >/dev/null
   cmake --build --preset "$preset" -j "$jobs"

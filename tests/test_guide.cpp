@@ -257,3 +257,82 @@ TEST_CASE("threads learn and sample concurrently without losing updates", "[guid
     guide.refresh();
     CHECK(guide.validate());
 }
+
+TEST_CASE("a tiny, very bright light: finite, peaked, and still unbiased", "[guide][hard]") {
+    // A cone of half-angle 0.05 rad (0.008 sr, a sixth of a patch) of radiance 1e6.
+    const Scene scene;
+    const float half_angle = 0.05f;
+    const float radiance = 1e6f;
+    const auto light = [&](const glm::vec3& w) {
+        return glm::dot(w, scene.axis) > std::cos(half_angle) ? radiance : 0.0f;
+    };
+    Guide guide(floor_states(4));
+    const rlpg::StateId state = guide.lookup(glm::vec3(0.5f, 0.5f, 0.0f), scene.normal);
+    rlpg_test::Random random(59);
+    for (unsigned k = 0; k < Guide::patch_count; ++k) { // stratified over every patch
+        for (int i = 0; i < 400; ++i) {
+            const glm::vec3 w = scene.frame.to_world(
+                Patches::direction(k, glm::vec2(random.uniform(), random.uniform())));
+            guide.update(state, scene.frame, w, light(w));
+        }
+    }
+    guide.refresh();
+    REQUIRE(guide.validate());
+    CHECK(guide.pdf(state, scene.frame, scene.axis) > 10.0f); // uniform is 0.16
+
+    // The projected solid angle of a cap above the horizon is exactly pi sin^2 cos(axis).
+    const double exact = radiance * 3.14159265358979 * std::pow(std::sin(half_angle), 2) *
+                         glm::dot(scene.axis, scene.normal);
+    double sum = 0.0;
+    double sum2 = 0.0;
+    const int samples = 200000;
+    for (int i = 0; i < samples; ++i) {
+        const auto s =
+            guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+        REQUIRE(std::isfinite(s.pdf));
+        const double f = light(s.direction) * glm::dot(s.direction, scene.normal) / s.pdf;
+        sum += f;
+        sum2 += f * f;
+    }
+    const double mean = sum / samples;
+    const double standard_error = std::sqrt((sum2 / samples - mean * mean) / samples);
+    INFO("estimate " << mean << " +- " << standard_error << ", exact " << exact);
+    CHECK(std::abs(mean - exact) < 4 * standard_error);
+    CHECK(standard_error < 0.05 * exact);
+}
+
+TEST_CASE("rows a buggy caller filled with NaN or infinity still sample safely", "[guide][hard]") {
+    const Scene scene;
+    Guide guide(floor_states(4));
+    guide.table().store(1, 5, NAN, 1);
+    guide.table().store(2, 7, std::numeric_limits<float>::infinity(), 3);
+    guide.table().store(3, 9, -2.0f, 3);
+    guide.refresh();
+    CHECK_FALSE(guide.validate());
+    rlpg_test::Random random(61);
+    for (rlpg::StateId state = 1; state <= 3; ++state) {
+        for (int i = 0; i < 200; ++i) {
+            const auto s =
+                guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+            CHECK(s.patch < Guide::patch_count);
+            CHECK(glm::dot(s.direction, scene.normal) >= -1e-6f);
+            CHECK(s.pdf == Approx(1.0 / (2 * pi))); // the uniform fallback
+            CHECK(guide.pdf(state, scene.frame, s.direction) == Approx(1.0 / (2 * pi)));
+        }
+        CHECK(guide.bounce_value(state, 0.5f) == 0.0f);
+    }
+}
+
+TEST_CASE("samples on the horizon keep their pdf (found by fuzz_guide)", "[guide][hard]") {
+    Guide guide(floor_states(4));
+    rlpg_test::Random random(67);
+    for (int i = 0; i < 2000; ++i) {
+        const float z = 2 * random.uniform() - 1;
+        const float phi = 2 * pi * random.uniform();
+        const float r = std::sqrt(1 - z * z);
+        const glm::vec3 normal = glm::normalize(glm::vec3(r * std::cos(phi), r * std::sin(phi), z));
+        const auto frame = rlpg::Frame<float>::from_normal(normal);
+        const auto s = guide.sample(0, frame, glm::vec2(0.0f, random.uniform()));
+        CHECK(guide.pdf(0, frame, s.direction) == s.pdf);
+    }
+}

@@ -136,3 +136,77 @@ TEST_CASE("bad names and settings are refused", "[pathtracer]") {
     CHECK_THROWS_AS(pt::render(pt::builtin_scene("furnace"), settings), std::invalid_argument);
     CHECK_THROWS_AS(pt::render(pt::Scene{}, pt::RenderSettings{}), std::invalid_argument);
 }
+
+namespace {
+/// A closed unit room whose wall x = 1 has a 0.1 x 0.1 opening (1% of it), with the only light
+/// outside, facing the opening; the camera looks at the wall with the opening from inside.
+pt::Scene room_with_opening() {
+    pt::Scene s;
+    s.name = "opening";
+    const auto white = s.add_material({pt::Colour(0.7f), {}});
+    const auto light = s.add_material({pt::Colour(0.0f), pt::Colour(500.0f)});
+    s.add_quad({0, 0, 0}, {0, 0, 1}, {1, 0, 0}, white); // floor
+    s.add_quad({0, 1, 0}, {1, 0, 0}, {0, 0, 1}, white); // ceiling
+    s.add_quad({0, 0, 0}, {1, 0, 0}, {0, 1, 0}, white); // z = 0
+    s.add_quad({0, 0, 1}, {0, 1, 0}, {1, 0, 0}, white); // z = 1
+    s.add_quad({0, 0, 0}, {0, 1, 0}, {0, 0, 1}, white); // x = 0
+    // x = 1 in four pieces around the opening y, z in [0.45, 0.55].
+    s.add_quad({1, 0, 0}, {0, 0, 1}, {0, 0.45f, 0}, white);
+    s.add_quad({1, 0.55f, 0}, {0, 0, 1}, {0, 0.45f, 0}, white);
+    s.add_quad({1, 0.45f, 0}, {0, 0, 0.45f}, {0, 0.1f, 0}, white);
+    s.add_quad({1, 0.45f, 0.55f}, {0, 0, 0.45f}, {0, 0.1f, 0}, white);
+    s.add_quad({1.5f, -1, -1}, {0, 0, 3}, {0, 3, 0}, light); // outside, facing -x
+    s.camera = {{0.05f, 0.5f, 0.5f}, {1.0f, 0.5f, 0.5f}, {0, 1, 0}, 80.0f};
+    return s;
+}
+} // namespace
+
+TEST_CASE("a scene without light renders exactly black", "[pathtracer][hard]") {
+    pt::Scene scene = pt::builtin_scene("door");
+    for (pt::Material& m : scene.materials) {
+        m.emission = pt::Colour(0.0f);
+    }
+    for (const std::string& strategy : pt::strategy_names()) {
+        const pt::RenderResult r = tiny_render(scene, strategy, 4, 24, 18);
+        INFO(strategy);
+        for (const pt::Colour& c : r.image.pixels) {
+            REQUIRE(c == pt::Colour(0.0f));
+        }
+        CHECK(r.guide_statistics.rejected_targets == 0);
+    }
+}
+
+TEST_CASE("a room lit through a 1% opening: finite, lit and unbiased", "[pathtracer][hard]") {
+    const pt::RenderResult nee = tiny_render(room_with_opening(), "nee", 128, 32, 24);
+    for (const std::string& strategy : pt::strategy_names()) {
+        const pt::RenderResult r = tiny_render(room_with_opening(), strategy, 128, 32, 24);
+        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error
+                      << ", nee " << nee.mean_luminance << " +- " << nee.mean_standard_error);
+        for (const pt::Colour& c : r.image.pixels) {
+            REQUIRE(std::isfinite(c.r + c.g + c.b));
+        }
+        CHECK(r.mean_luminance > 0.0);
+        const double combined = std::hypot(r.mean_standard_error, nee.mean_standard_error);
+        CHECK(std::abs(r.mean_luminance - nee.mean_luminance) < 3.0 * combined);
+    }
+}
+
+TEST_CASE("renders are bitwise reproducible", "[pathtracer][determinism]") {
+    const auto render = [](int threads, bool deterministic) {
+        pt::Scene scene = pt::builtin_scene("cornell");
+        scene.width = 32;
+        scene.height = 32;
+        pt::RenderSettings settings;
+        settings.strategy = pt::parse_strategy("nee-guided");
+        settings.spp = 6;
+        settings.threads = threads;
+        settings.deterministic = deterministic;
+        return pt::render(scene, settings).image.pixels;
+    };
+    // One thread, fixed seed: the same image every time.
+    CHECK(render(1, false) == render(1, false));
+    // Deterministic mode: the same image for any number of threads.
+    const auto single = render(1, true);
+    CHECK(render(2, true) == single);
+    CHECK(render(3, true) == single);
+}

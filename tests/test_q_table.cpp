@@ -43,6 +43,20 @@ TEST_CASE("visit counts saturate instead of wrapping", "[q_table]") {
     CHECK(rlpg::LearningRate::harmonic()(Table::max_visits) > 0.0f);
 }
 
+TEST_CASE("a billion visits keep the count exact and the rate sane", "[q_table][hard]") {
+    using Table = rlpg::QTable<4>;
+    Table table(1);
+    const std::uint32_t billion = 1'000'000'000u;
+    table.store(0, 1, 2.0f, billion);
+    for (int i = 0; i < 1000; ++i) {
+        table.update(0, 1, 4.0f, rlpg::LearningRate::harmonic());
+    }
+    CHECK(table.visits(0, 1) == billion + 1000);
+    // 1000 more targets among a billion move the running mean by about 2e-6.
+    CHECK(table.value(0, 1) == Approx(2.0f + 2.0f * 1000.0f / float(billion)).epsilon(1e-6));
+    CHECK(rlpg::LearningRate::harmonic()(billion) == Approx(1e-9f));
+}
+
 TEST_CASE("rows are cache-line aligned and changes are tracked", "[q_table]") {
     rlpg::QTable<10> table(4);
     CHECK(rlpg::QTable<10>::row_bytes() % 64 == 0);

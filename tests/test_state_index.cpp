@@ -136,3 +136,18 @@ TEST_CASE("concurrent lookups fill the cache and agree with the tree", "[state_i
     }
     CHECK(index.bytes_used() > points.size() * sizeof(rlpg::StatePoint));
 }
+
+TEST_CASE("a million states: exact answers, cached or not", "[state_index][hard]") {
+    const auto points = box_walls(1000000, glm::vec3(-3.0f, 7.0f, 2.0f));
+    const rlpg::StateIndex index(points);
+    rlpg_test::Random random(71);
+    for (int i = 0; i < 40; ++i) {
+        const glm::vec3 p = glm::vec3(-3.0f, 7.0f, 2.0f) +
+                            glm::vec3(random.uniform(), random.uniform(), random.uniform());
+        const glm::vec3 n = points[random.next() % points.size()].normal;
+        const float expected = brute_force_distance2(points, p, n, index.settings().min_normal_cos);
+        CHECK(distance2(index, index.nearest(p, n), p) == Approx(expected).epsilon(1e-5));
+        CHECK(distance2(index, index.nearest_uncached(p, n), p) ==
+              Approx(expected).epsilon(1e-5));
+    }
+}

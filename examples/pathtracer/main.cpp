@@ -32,6 +32,7 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --states N            rlpg state points (default: one per 16 pixels, at least 256)
   --prior-visits X      rlpg's pseudo-visits of a row's mean in each entry (default 4)
   --max-depth N         path vertices at most (default 32)
+  --deterministic       the same image for any thread count (updates applied per pass)
   --out PREFIX          writes PREFIX.exr and PREFIX.png (default out/SCENE-STRATEGY)
   --reference FILE      EXR or PFM to measure error against after every pass
   --csv FILE            per-pass statistics as CSV
@@ -52,6 +53,7 @@ struct Options {
     std::size_t states = 0;
     float prior_visits = rlpg::GuideSettings{}.prior_visits;
     int max_depth = 32;
+    bool deterministic = false;
     std::string out;
     std::string reference;
     std::string csv;
@@ -85,6 +87,10 @@ Options parse(int argc, char** argv) {
         if (arg == "--help" || arg == "-h") {
             std::fputs(usage, stdout);
             std::exit(0);
+        }
+        if (arg == "--deterministic") {
+            o.deterministic = true;
+            continue;
         }
         if (i + 1 >= argc) {
             throw std::invalid_argument("unknown option or missing value: " + arg);
@@ -193,6 +199,7 @@ int run(int argc, char** argv) {
         settings.seed = o.seed;
         settings.states = o.states;
         settings.max_depth = o.max_depth;
+        settings.deterministic = o.deterministic;
         settings.guide.prior_visits = o.prior_visits;
         settings.guide.rule =
             o.rule == "max" ? rlpg::UpdateRule::max : rlpg::UpdateRule::expected_sarsa;

@@ -96,6 +96,14 @@ struct Tally {
     }
 };
 
+/// An update held back until the end of the pass, in deterministic mode.
+struct DeferredUpdate {
+    rlpg::StateId state;
+    glm::vec3 normal;
+    glm::vec3 direction;
+    float target;
+};
+
 /// Times the rlpg calls of a path when asked to: every 16th path, so that the clock itself
 /// costs little and the share is still estimated without bias.
 class GuideTimer {
@@ -132,9 +140,19 @@ class Tracer {
         extent_ = glm::length(hi - lo);
     }
 
-    /// One path's radiance estimate; learns along the way when guided.
-    Colour trace(Ray ray, Rng& rng, Tally& tally, bool timed) const {
+    /// One path's radiance estimate; learns along the way when guided, at once or, given
+    /// `deferred`, by appending the updates there.
+    Colour trace(Ray ray, Rng& rng, Tally& tally, bool timed,
+                 std::vector<DeferredUpdate>* deferred) const {
         GuideTimer time(timed, tally.guide_seconds);
+        const auto learn = [&](rlpg::StateId state, const Frame& frame, const glm::vec3& w,
+                               float target) {
+            if (deferred) {
+                deferred->push_back({state, frame.n, w, target});
+            } else {
+                time([&] { return guide_->update(state, frame, w, target); });
+            }
+        };
         const Strategy& strategy = settings_.strategy;
         const float c = strategy.guide_fraction;
         Colour radiance(0.0f);
@@ -151,9 +169,7 @@ class Tracer {
             ++tally.rays;
             if (!bvh_.intersect(ray, std::numeric_limits<float>::infinity(), hit)) {
                 if (learning) { // the ray left the scene: nothing arrives from there
-                    time([&] {
-                        return guide_->update(last_state, last_frame, last_direction, 0.0f);
-                    });
+                    learn(last_state, last_frame, last_direction, 0.0f);
                 }
                 break;
             }
@@ -187,10 +203,8 @@ class Tracer {
                 state = time([&] { return guide_->lookup(p, n); });
                 guide_->prefetch(state);
                 if (learning) {
-                    const float target = luminance(emitted) + guide_->bounce_value(state, albedo);
-                    time([&] {
-                        return guide_->update(last_state, last_frame, last_direction, target);
-                    });
+                    learn(last_state, last_frame, last_direction,
+                          luminance(emitted) + guide_->bounce_value(state, albedo));
                 }
             }
             if (depth + 1 >= settings_.max_depth) {
@@ -334,6 +348,7 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
     Tally total;
     double thread_seconds = 0.0;
     double total_refresh_seconds = 0.0;
+    std::vector<std::vector<DeferredUpdate>> deferred(settings.deterministic ? tiles : 0);
     for (int pass = 0;; ++pass) {
         std::atomic<int> next_tile{0};
         std::vector<Tally> tallies(std::size_t(threads), Tally{});
@@ -358,7 +373,9 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
                             const Ray ray =
                                 camera.ray(float(x) + jitter.x, float(y) + jitter.y, scene);
                             const bool timed = (i + std::size_t(pass)) % timing_stride == 0;
-                            const Colour l = tracer.trace(ray, rng, tally, timed);
+                            const Colour l = tracer.trace(
+                                ray, rng, tally, timed,
+                                settings.deterministic ? &deferred[std::size_t(k)] : nullptr);
                             tally.timed_paths += timed;
                             sum[i] += glm::dvec3(l);
                             sum_luminance2[i] += double(luminance(l)) * double(luminance(l));
@@ -372,6 +389,18 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
             w.join();
         }
         workers.clear();
+        if (guide && settings.deterministic) { // in tile order, whichever thread traced them
+            const auto apply_start = Clock::now();
+            for (std::vector<DeferredUpdate>& updates : deferred) {
+                for (const DeferredUpdate& u : updates) {
+                    guide->update(u.state, Frame::from_normal(u.normal), u.direction, u.target);
+                }
+                updates.clear();
+            }
+            const double spent = seconds_since(apply_start);
+            busy[0] += spent;
+            refresh_seconds[0] += spent;
+        }
         if (guide) { // the snapshot takes in this pass's learning, split over the threads
             const std::size_t states = guide->index().size();
             for (int t = 0; t < threads; ++t) {
@@ -381,7 +410,7 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
                                          states * std::size_t(t + 1) / std::size_t(threads));
                     const double spent = seconds_since(refresh_start);
                     busy[std::size_t(t)] += spent;
-                    refresh_seconds[std::size_t(t)] = spent;
+                    refresh_seconds[std::size_t(t)] += spent;
                 });
             }
             for (std::thread& w : workers) {

@@ -50,6 +50,10 @@ struct RenderSettings {
     /// states learn faster and cost less memory than tens of thousands.
     std::size_t states = 0;
     rlpg::GuideSettings guide{};
+    /// Bitwise-reproducible images whatever the thread count: updates wait until the end of
+    /// each pass and are applied in tile order (the table would otherwise depend on the order
+    /// in which threads' updates land). With one thread a render is reproducible either way.
+    bool deterministic = false;
     bool progress = false; ///< a progress line on stderr
     const Image* reference = nullptr;
     std::function<void(const PassReport&)> on_pass;

@@ -294,8 +294,13 @@ class Guide {
         Snapshot& s = snapshots_[state];
         s.max_value = row_max(row, patch_count);
         shrink_towards_mean(row, visits);
-        s.cdf.build(row, settings_.uniform_floor);
         s.cosine_integral = cosine_integral<Patches>(row);
+        if (!s.cdf.build(row, settings_.uniform_floor)) {
+            // All zero, or corrupted by a caller writing the table directly (NaN, infinite or
+            // negative entries): sample uniformly and reflect nothing until overwritten.
+            s.max_value = 0.0f;
+            s.cosine_integral = 0.0f;
+        }
     }
 
     /// The row's estimates with prior_visits of the row's mean mixed into each entry (see

@@ -40,10 +40,16 @@ struct PatchGrid {
     /// Solid angle of every patch, in steradians.
     static constexpr double solid_angle = 2.0 * pi * z_extent / count;
 
-    /// True if the local direction lies in the grid's domain (z >= 0 for the hemisphere).
+    /// How far below the horizon a direction may dip and still count as on it: a direction
+    /// sampled exactly on the horizon comes back from a world-frame round trip a few ulps
+    /// below it, and must keep the pdf it was sampled with.
+    static constexpr double horizon_tolerance = 1e-6;
+
+    /// True if the local direction lies in the grid's domain (z >= 0 for the hemisphere, up
+    /// to horizon_tolerance).
     template <class Float>
     [[nodiscard]] static constexpr bool contains(const glm::vec<3, Float>& local) {
-        return FullSphere || local.z >= 0;
+        return FullSphere || local.z >= Float(-horizon_tolerance);
     }
 
     /// The patch holding a unit local direction inside the domain.
