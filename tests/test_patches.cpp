@@ -132,7 +132,7 @@ TEST_CASE("seams and poles map to defined patches", "[patches]") {
     CHECK(H::index(glm::vec3(0, 0, 1.0000001f)) == 7 * 16); // slightly long: clamped
     CHECK(S::index(glm::vec3(0, 0, -1)) == 0);              // south pole
     CHECK(S::index(glm::vec3(1, 0, 0)) == 4 * 16);          // equator starts band 4
-    CHECK(H::contains(glm::vec3(1, 0, -1e-7f))); // rounding below the horizon is on it
+    CHECK(H::contains(glm::vec3(1, 0, -1e-7f)));            // rounding below the horizon is on it
     CHECK(H::index(glm::vec3(1, 0, -1e-7f)) == 0);
     CHECK_FALSE(H::contains(glm::vec3(1, 0, -1e-5f)));
     CHECK(S::contains(glm::vec3(0, 0, -1)));

@@ -180,8 +180,8 @@ TEST_CASE("a room lit through a 1% opening: finite, lit and unbiased", "[pathtra
     const pt::RenderResult nee = tiny_render(room_with_opening(), "nee", 128, 32, 24);
     for (const std::string& strategy : pt::strategy_names()) {
         const pt::RenderResult r = tiny_render(room_with_opening(), strategy, 128, 32, 24);
-        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error
-                      << ", nee " << nee.mean_luminance << " +- " << nee.mean_standard_error);
+        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error << ", nee "
+                      << nee.mean_luminance << " +- " << nee.mean_standard_error);
         for (const pt::Colour& c : r.image.pixels) {
             REQUIRE(std::isfinite(c.r + c.g + c.b));
         }

@@ -147,7 +147,6 @@ TEST_CASE("a million states: exact answers, cached or not", "[state_index][hard]
         const glm::vec3 n = points[random.next() % points.size()].normal;
         const float expected = brute_force_distance2(points, p, n, index.settings().min_normal_cos);
         CHECK(distance2(index, index.nearest(p, n), p) == Approx(expected).epsilon(1e-5));
-        CHECK(distance2(index, index.nearest_uncached(p, n), p) ==
-              Approx(expected).epsilon(1e-5));
+        CHECK(distance2(index, index.nearest_uncached(p, n), p) == Approx(expected).epsilon(1e-5));
     }
 }

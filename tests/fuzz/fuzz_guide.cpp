@@ -9,9 +9,9 @@ namespace {
 rlpg::Guide<rlpg::HemispherePatches<4, 8>>& guide() {
     static rlpg::Guide<rlpg::HemispherePatches<4, 8>> instance([] {
         // Two walls meeting at a corner, states on both sides.
-        std::vector<rlpg::StatePoint> states = rlpg::points_on_mesh(
-            {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {0, 1, 1}},
-            {0, 1, 2, 0, 2, 3, 0, 3, 5, 0, 5, 4}, 24);
+        std::vector<rlpg::StatePoint> states =
+            rlpg::points_on_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {0, 1, 1}},
+                                 {0, 1, 2, 0, 2, 3, 0, 3, 5, 0, 5, 4}, 24);
         const std::size_t one_side = states.size();
         for (std::size_t i = 0; i < one_side; ++i) {
             states.push_back({states[i].position, -states[i].normal});
@@ -38,7 +38,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             rlpg_fuzz::require(std::abs(glm::length(s.direction) - 1.0f) < 1e-4f, "unit sample");
             rlpg_fuzz::require(glm::dot(s.direction, normal) >= -1e-5f, "sample above surface");
             rlpg_fuzz::require(std::isfinite(s.pdf) && s.pdf > 0.0f, "positive finite pdf");
-            rlpg_fuzz::require(g.pdf(state, frame, s.direction) > 0.0f, "pdf() agrees it is possible");
+            rlpg_fuzz::require(g.pdf(state, frame, s.direction) > 0.0f,
+                               "pdf() agrees it is possible");
             break;
         }
         case 1: {

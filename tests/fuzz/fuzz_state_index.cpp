@@ -18,9 +18,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     const rlpg::StateIndex index(points);
     for (int q = 0; q < 16 && !in.empty(); ++q) {
-        const glm::vec3 p = offset + scale * glm::vec3(2.0f * in.unit() - 0.5f,
-                                                       2.0f * in.unit() - 0.5f,
-                                                       2.0f * in.unit() - 0.5f);
+        const glm::vec3 p =
+            offset + scale * glm::vec3(2.0f * in.unit() - 0.5f, 2.0f * in.unit() - 0.5f,
+                                       2.0f * in.unit() - 0.5f);
         const glm::vec3 n = in.byte() % 4 ? in.direction() : glm::vec3(0.0f);
         const auto distance2 = [&](rlpg::StateId id) {
             const glm::vec3 d = index.point(id).position - p;

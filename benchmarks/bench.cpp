@@ -1,0 +1,484 @@
+// rlpg-bench: throughput of lookup, sampling, the direction map, updates and a whole guided
+// vertex, each beside its baseline measured in the same binary and run.
+//
+// Queries come from points on the states' surfaces, in random order (the worst case) or
+// sorted along a Morton curve (coherent, as neighbouring pixels' paths are).
+#include <rlpg/rlpg.hpp>
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <random>
+#include <unordered_map>
+#include <vector>
+
+namespace {
+
+constexpr float pi = 3.14159265358979f;
+
+/// The inside of a unit box: six walls, twelve triangles, facing inwards.
+const std::vector<glm::vec3> box_vertices{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0},
+                                          {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {1, 1, 1}};
+const std::vector<std::uint32_t> box_indices{0, 1, 3, 0, 3, 2, 4, 6, 7, 4, 7, 5, 0, 4, 5, 0, 5, 1,
+                                             2, 3, 7, 2, 7, 6, 0, 2, 6, 0, 6, 4, 1, 5, 7, 1, 7, 3};
+
+std::vector<rlpg::StatePoint> box_states(std::size_t count, bool with_normals) {
+    auto states = rlpg::points_on_mesh(box_vertices, box_indices, count);
+    if (!with_normals) {
+        for (auto& s : states) {
+            s.normal = glm::vec3(0.0f);
+        }
+    }
+    return states;
+}
+
+struct Query {
+    glm::vec3 position;
+    glm::vec3 normal;
+};
+
+std::uint64_t morton(const glm::vec3& p) {
+    std::uint64_t code = 0;
+    for (int bit = 20; bit >= 0; --bit) {
+        for (int axis = 0; axis < 3; ++axis) {
+            code = code << 1 | ((std::uint64_t(p[axis] * 2097151.0f) >> bit) & 1);
+        }
+    }
+    return code;
+}
+
+/// Points on the box's surfaces (with their normals), in random or Morton order.
+std::vector<Query> surface_queries(std::size_t count, bool coherent) {
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    const auto on_surface =
+        rlpg::points_on_mesh(box_vertices, box_indices, count, rlpg::Sequence::halton);
+    std::vector<Query> queries;
+    for (const auto& p : on_surface) {
+        queries.push_back({p.position, p.normal});
+    }
+    if (coherent) {
+        std::sort(queries.begin(), queries.end(), [](const Query& a, const Query& b) {
+            return morton(a.position) < morton(b.position);
+        });
+    } else {
+        std::shuffle(queries.begin(), queries.end(), rng);
+    }
+    return queries;
+}
+
+constexpr std::size_t query_count = 1 << 16;
+
+/// Shared per-size fixtures, built once.
+template <class T, class Make>
+const T& cached(std::size_t key, Make&& make) {
+    static std::mutex mutex;
+    static std::map<std::size_t, std::unique_ptr<T>> store;
+    std::lock_guard<std::mutex> lock(mutex);
+    auto& slot = store[key];
+    if (!slot) {
+        slot = std::make_unique<T>(make());
+    }
+    return *slot;
+}
+
+const rlpg::StateIndex& index_for(std::size_t states, bool normals) {
+    return cached<rlpg::StateIndex>(states * 2 + normals,
+                                    [&] { return rlpg::StateIndex(box_states(states, normals)); });
+}
+
+const std::vector<Query>& queries_for(bool coherent) {
+    return cached<std::vector<Query>>(coherent,
+                                      [&] { return surface_queries(query_count, coherent); });
+}
+
+/// Every benchmark's iteration is one item: report items/s and ns/item.
+void set_rate(benchmark::State& state) {
+    state.SetItemsProcessed(state.iterations());
+    state.counters["ns_per_item"] =
+        benchmark::Counter(double(state.iterations()) * 1e-9,
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+// ---- lookup ---------------------------------------------------------------------------------
+
+template <bool Cached>
+void Lookup(benchmark::State& state) {
+    const auto states = std::size_t(state.range(0));
+    const bool normals = state.range(1) != 0;
+    const bool coherent = state.range(2) != 0;
+    const auto& index = index_for(states, normals);
+    const auto& queries = queries_for(coherent);
+    std::size_t i = 0;
+    for (auto _ : state) {
+        const Query& q = queries[i++ & (query_count - 1)];
+        const glm::vec3 n = normals ? q.normal : glm::vec3(0.0f);
+        benchmark::DoNotOptimize(Cached ? index.nearest(q.position, n)
+                                        : index.nearest_uncached(q.position, n));
+    }
+    set_rate(state);
+}
+
+void LookupBruteForce(benchmark::State& state) {
+    const auto states = box_states(std::size_t(state.range(0)), true);
+    const auto& queries = queries_for(false);
+    std::size_t i = 0;
+    for (auto _ : state) {
+        const Query& q = queries[i++ & (query_count - 1)];
+        float best = 1e30f;
+        std::uint32_t id = 0;
+        for (std::uint32_t s = 0; s < states.size(); ++s) {
+            const glm::vec3 d = states[s].position - q.position;
+            const float d2 = glm::dot(d, d);
+            if (d2 < best && glm::dot(states[s].normal, q.normal) >= 0.5f) {
+                best = d2;
+                id = s;
+            }
+        }
+        benchmark::DoNotOptimize(id);
+    }
+    set_rate(state);
+}
+
+/// The lower bound: a hashed uniform grid returning one state per cell, not exact.
+void LookupHashGrid(benchmark::State& state) {
+    const auto states = box_states(std::size_t(state.range(0)), false);
+    const float cell = 1.0f / std::sqrt(float(states.size()) / 6.0f);
+    std::unordered_map<std::uint64_t, std::uint32_t> grid;
+    const auto key = [&](const glm::vec3& p) {
+        const auto x = std::uint64_t(p.x / cell), y = std::uint64_t(p.y / cell),
+                   z = std::uint64_t(p.z / cell);
+        return x << 42 | y << 21 | z;
+    };
+    for (std::uint32_t s = 0; s < states.size(); ++s) {
+        grid.emplace(key(states[s].position), s);
+    }
+    const bool coherent = state.range(1) != 0;
+    const auto& queries = queries_for(coherent);
+    std::size_t i = 0;
+    for (auto _ : state) {
+        const auto found = grid.find(key(queries[i++ & (query_count - 1)].position));
+        benchmark::DoNotOptimize(found == grid.end() ? 0u : found->second);
+    }
+    set_rate(state);
+}
+
+// ---- sampling -------------------------------------------------------------------------------
+
+template <unsigned N>
+std::vector<float> random_row(unsigned seed) {
+    std::mt19937 rng(seed);
+    std::exponential_distribution<float> e(1.0f);
+    std::vector<float> row(N);
+    for (float& w : row) {
+        w = e(rng);
+    }
+    return row;
+}
+
+/// Vose's alias table: the O(1) sampling baseline.
+template <unsigned N>
+struct AliasTable {
+    float threshold[N];
+    std::uint32_t alias[N];
+    explicit AliasTable(const float* w) {
+        double total = 0.0;
+        for (unsigned k = 0; k < N; ++k) {
+            total += w[k];
+        }
+        std::vector<double> scaled(N);
+        std::vector<unsigned> small, large;
+        for (unsigned k = 0; k < N; ++k) {
+            scaled[k] = w[k] * N / total;
+            (scaled[k] < 1.0 ? small : large).push_back(k);
+        }
+        while (!small.empty() && !large.empty()) {
+            const unsigned s = small.back();
+            const unsigned l = large.back();
+            small.pop_back();
+            threshold[s] = float(scaled[s]);
+            alias[s] = l;
+            scaled[l] -= 1.0 - scaled[s];
+            if (scaled[l] < 1.0) {
+                large.pop_back();
+                small.push_back(l);
+            }
+        }
+        for (const unsigned k : small) {
+            threshold[k] = 1.0f;
+            alias[k] = k;
+        }
+        for (const unsigned k : large) {
+            threshold[k] = 1.0f;
+            alias[k] = k;
+        }
+    }
+    [[nodiscard]] unsigned sample(float u) const {
+        const float scaled = u * N;
+        const auto k = std::min(unsigned(scaled), N - 1);
+        return scaled - float(k) < threshold[k] ? k : alias[k];
+    }
+};
+
+/// Many rows, so that a sampled row is cold as in rendering, or one hot row.
+constexpr unsigned row_count = 4096;
+
+template <unsigned N>
+void CdfBuild(benchmark::State& state) {
+    const auto row = random_row<N>(1);
+    rlpg::Cdf<N> cdf;
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(cdf.build(row.data(), 0.1f));
+        benchmark::ClobberMemory();
+    }
+    set_rate(state);
+}
+
+template <unsigned N>
+void AliasBuild(benchmark::State& state) {
+    const auto row = random_row<N>(1);
+    for (auto _ : state) {
+        AliasTable<N> table(row.data());
+        benchmark::DoNotOptimize(table);
+    }
+    set_rate(state);
+}
+
+template <unsigned N>
+const std::vector<rlpg::Cdf<N>>& cdf_rows() {
+    static const auto rows = [] {
+        std::vector<rlpg::Cdf<N>> r(row_count);
+        for (unsigned i = 0; i < row_count; ++i) {
+            r[i].build(random_row<N>(i).data(), 0.1f);
+        }
+        return r;
+    }();
+    return rows;
+}
+
+template <unsigned N>
+const std::vector<AliasTable<N>>& alias_rows() {
+    static const auto rows = [] {
+        std::vector<AliasTable<N>> r;
+        for (unsigned i = 0; i < row_count; ++i) {
+            r.emplace_back(random_row<N>(i).data());
+        }
+        return r;
+    }();
+    return rows;
+}
+
+template <unsigned N>
+void CdfSample(benchmark::State& state) {
+    const auto& rows = cdf_rows<N>();
+    std::mt19937 rng(3);
+    const bool cold = state.range(0) != 0;
+    for (auto _ : state) {
+        const auto& cdf = rows[cold ? rng() % row_count : 0];
+        benchmark::DoNotOptimize(cdf.sample(float(rng() >> 8) * 0x1.0p-24f));
+    }
+    set_rate(state);
+}
+
+template <unsigned N>
+void AliasSample(benchmark::State& state) {
+    const auto& rows = alias_rows<N>();
+    std::mt19937 rng(3);
+    const bool cold = state.range(0) != 0;
+    for (auto _ : state) {
+        const auto& table = rows[cold ? rng() % row_count : 0];
+        benchmark::DoNotOptimize(table.sample(float(rng() >> 8) * 0x1.0p-24f));
+    }
+    set_rate(state);
+}
+
+template <unsigned N>
+void CdfPdf(benchmark::State& state) {
+    const auto& rows = cdf_rows<N>();
+    std::mt19937 rng(3);
+    const bool cold = state.range(0) != 0;
+    for (auto _ : state) {
+        const auto& cdf = rows[cold ? rng() % row_count : 0];
+        benchmark::DoNotOptimize(cdf.probability(rng() % N));
+    }
+    set_rate(state);
+}
+
+// ---- direction map --------------------------------------------------------------------------
+
+void DirectionToPatch(benchmark::State& state) {
+    std::vector<glm::vec3> dirs(4096);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (auto& d : dirs) {
+        const float z = u(rng), phi = 2 * pi * u(rng), r = std::sqrt(1 - z * z);
+        d = {r * std::cos(phi), r * std::sin(phi), z};
+    }
+    std::size_t i = 0;
+    for (auto _ : state) {
+        benchmark::DoNotOptimize(rlpg::DefaultPatches::index(dirs[i++ & 4095]));
+    }
+    set_rate(state);
+}
+
+void PatchToDirection(benchmark::State& state) {
+    std::mt19937 rng(5);
+    for (auto _ : state) {
+        const unsigned patch = rng() & 127;
+        const glm::vec2 u(float(rng() >> 8) * 0x1.0p-24f, float(rng() >> 8) * 0x1.0p-24f);
+        benchmark::DoNotOptimize(rlpg::DefaultPatches::direction(patch, u));
+    }
+    set_rate(state);
+}
+
+// ---- update ---------------------------------------------------------------------------------
+
+constexpr std::size_t table_states = 100000;
+
+rlpg::QTable<128>& shared_table() {
+    static rlpg::QTable<128> table(table_states);
+    return table;
+}
+
+/// range(0): 0 random rows over a 100k-state table, 1 one row per thread, 2 the same row for all.
+void Update(benchmark::State& state) {
+    auto& table = shared_table();
+    std::mt19937 rng(unsigned(11 + state.thread_index()));
+    const int mode = int(state.range(0));
+    const std::size_t own_row = std::size_t(state.thread_index()) * 64 + 1;
+    for (auto _ : state) {
+        const std::size_t row = mode == 0 ? rng() % table_states : (mode == 1 ? own_row : 0);
+        benchmark::DoNotOptimize(
+            table.update(row, rng() & 127, float(rng() & 1023), rlpg::LearningRate::harmonic()));
+    }
+    set_rate(state);
+}
+
+/// The lower bound: the same arithmetic on a plain array, no atomics (single thread only).
+void UpdatePlain(benchmark::State& state) {
+    struct Entry {
+        float q;
+        std::uint32_t n;
+    };
+    static std::vector<Entry> plain(table_states * 128);
+    std::mt19937 rng(11);
+    const bool random_rows = state.range(0) == 0;
+    for (auto _ : state) {
+        const std::size_t row = random_rows ? rng() % table_states : 1;
+        Entry& e = plain[row * 128 + (rng() & 127)];
+        const float target = float(rng() & 1023);
+        e.q += (target - e.q) / (1.0f + float(e.n));
+        e.n += e.n != ~0u;
+        benchmark::DoNotOptimize(e);
+    }
+    set_rate(state);
+}
+
+// ---- the whole guided vertex ----------------------------------------------------------------
+
+/// A guide of 100k states x 128 patches, every row learned, refreshed.
+rlpg::Guide<>& vertex_guide() {
+    static rlpg::Guide<> guide(box_states(100000, true));
+    return guide;
+}
+
+void learn_once(rlpg::Guide<>& guide) {
+    static std::once_flag once;
+    std::call_once(once, [&] {
+        std::mt19937 rng(13);
+        for (std::size_t s = 0; s < guide.index().size(); ++s) {
+            for (unsigned k = 0; k < 128; k += 3) {
+                guide.table().store(s, k, float(rng() % 100) * 0.01f, 1 + rng() % 8);
+            }
+        }
+        guide.refresh();
+    });
+}
+
+/// lookup + sample + pdf + update, as a vertex of a guided path does them.
+void GuidedVertex(benchmark::State& state) {
+    auto& guide = vertex_guide();
+    learn_once(guide);
+    const bool coherent = state.range(0) != 0;
+    const auto& queries = queries_for(coherent);
+    std::mt19937 rng(unsigned(17 + state.thread_index()));
+    std::size_t i = std::size_t(state.thread_index()) * (query_count / 2);
+    for (auto _ : state) {
+        const Query& q = queries[i++ & (query_count - 1)];
+        const auto frame = rlpg::Frame<float>::from_normal(q.normal);
+        const rlpg::StateId s = guide.lookup(q.position, q.normal);
+        const glm::vec2 u(float(rng() >> 8) * 0x1.0p-24f, float(rng() >> 8) * 0x1.0p-24f);
+        const rlpg::DirectionSample d = guide.sample(s, frame, u);
+        const float pdf = guide.pdf(s, frame, d.direction);
+        benchmark::DoNotOptimize(guide.update(s, frame, d.direction, pdf * 0.01f));
+    }
+    set_rate(state);
+}
+
+} // namespace
+
+// Lookup: args = states, normal-aware, coherent order.
+BENCHMARK_TEMPLATE(Lookup, true)
+    ->Name("Lookup/Cached")
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {0, 1}, {0, 1}})
+    ->ArgNames({"states", "normals", "coherent"});
+BENCHMARK_TEMPLATE(Lookup, false)
+    ->Name("Lookup/Tree")
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {0, 1}, {0, 1}})
+    ->ArgNames({"states", "normals", "coherent"});
+BENCHMARK(LookupBruteForce)->Name("Lookup/BruteForce")->Arg(1000)->Arg(10000)->ArgName("states");
+BENCHMARK(LookupHashGrid)
+    ->Name("Lookup/HashGridBound")
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {0, 1}})
+    ->ArgNames({"states", "coherent"});
+
+BENCHMARK_TEMPLATE(CdfBuild, 32)->Name("Sampling/CdfBuild/32");
+BENCHMARK_TEMPLATE(CdfBuild, 128)->Name("Sampling/CdfBuild/128");
+BENCHMARK_TEMPLATE(CdfBuild, 512)->Name("Sampling/CdfBuild/512");
+BENCHMARK_TEMPLATE(AliasBuild, 32)->Name("Sampling/AliasBuild/32");
+BENCHMARK_TEMPLATE(AliasBuild, 128)->Name("Sampling/AliasBuild/128");
+BENCHMARK_TEMPLATE(AliasBuild, 512)->Name("Sampling/AliasBuild/512");
+BENCHMARK_TEMPLATE(CdfSample, 32)->Name("Sampling/CdfSample/32")->Arg(0)->Arg(1)->ArgName("cold");
+BENCHMARK_TEMPLATE(CdfSample, 128)->Name("Sampling/CdfSample/128")->Arg(0)->Arg(1)->ArgName("cold");
+BENCHMARK_TEMPLATE(CdfSample, 512)->Name("Sampling/CdfSample/512")->Arg(0)->Arg(1)->ArgName("cold");
+BENCHMARK_TEMPLATE(AliasSample, 32)
+    ->Name("Sampling/AliasSample/32")
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("cold");
+BENCHMARK_TEMPLATE(AliasSample, 128)
+    ->Name("Sampling/AliasSample/128")
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("cold");
+BENCHMARK_TEMPLATE(AliasSample, 512)
+    ->Name("Sampling/AliasSample/512")
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("cold");
+BENCHMARK_TEMPLATE(CdfPdf, 128)->Name("Sampling/CdfPdf/128")->Arg(0)->Arg(1)->ArgName("cold");
+
+BENCHMARK(DirectionToPatch)->Name("DirectionMap/DirectionToPatch");
+BENCHMARK(PatchToDirection)->Name("DirectionMap/PatchToDirection");
+
+BENCHMARK(Update)->Name("Update/Atomic/RandomRows")->Arg(0)->Threads(1)->Threads(2);
+BENCHMARK(Update)->Name("Update/Atomic/OwnRow")->Arg(1)->Threads(1)->Threads(2);
+BENCHMARK(Update)->Name("Update/Atomic/SameRow")->Arg(2)->Threads(2);
+BENCHMARK(UpdatePlain)->Name("Update/Plain/RandomRows")->Arg(0);
+BENCHMARK(UpdatePlain)->Name("Update/Plain/OneRow")->Arg(1);
+
+BENCHMARK(GuidedVertex)->Name("GuidedVertex/Random")->Arg(0)->Threads(1)->Threads(2)->UseRealTime();
+BENCHMARK(GuidedVertex)
+    ->Name("GuidedVertex/Coherent")
+    ->Arg(1)
+    ->Threads(1)
+    ->Threads(2)
+    ->UseRealTime();
+
+BENCHMARK_MAIN();
