@@ -88,9 +88,22 @@ const T& cached(std::size_t key, Make&& make) {
     return *slot;
 }
 
+/// Fills the lookup cache in an order of its own: measuring in the order the cells were built
+/// would replay their allocation order and flatter the cache.
+void warm_up(const rlpg::StateIndex& index, bool normals) {
+    auto queries = surface_queries(query_count, false);
+    std::shuffle(queries.begin(), queries.end(), std::mt19937(99));
+    for (const Query& q : queries) {
+        benchmark::DoNotOptimize(index.nearest(q.position, normals ? q.normal : glm::vec3(0.0f)));
+    }
+}
+
 const rlpg::StateIndex& index_for(std::size_t states, bool normals) {
-    return cached<rlpg::StateIndex>(states * 2 + normals,
-                                    [&] { return rlpg::StateIndex(box_states(states, normals)); });
+    return cached<rlpg::StateIndex>(states * 2 + normals, [&] {
+        rlpg::StateIndex index(box_states(states, normals));
+        warm_up(index, normals);
+        return index;
+    });
 }
 
 const std::vector<Query>& queries_for(bool coherent) {
@@ -385,6 +398,8 @@ void UpdatePlain(benchmark::State& state) {
 /// A guide of 100k states x 128 patches, every row learned, refreshed.
 rlpg::Guide<>& vertex_guide() {
     static rlpg::Guide<> guide(box_states(100000, true));
+    static std::once_flag warm;
+    std::call_once(warm, [] { warm_up(guide.index(), true); });
     return guide;
 }
 
@@ -401,7 +416,9 @@ void learn_once(rlpg::Guide<>& guide) {
     });
 }
 
-/// lookup + sample + pdf + update, as a vertex of a guided path does them.
+/// lookup + sample + pdf + update, in the order a vertex of a guided path does them: the state
+/// is looked up and its snapshot prefetched, the previous vertex learns, then this vertex
+/// samples and evaluates the pdf for MIS.
 void GuidedVertex(benchmark::State& state) {
     auto& guide = vertex_guide();
     learn_once(guide);
@@ -409,14 +426,23 @@ void GuidedVertex(benchmark::State& state) {
     const auto& queries = queries_for(coherent);
     std::mt19937 rng(unsigned(17 + state.thread_index()));
     std::size_t i = std::size_t(state.thread_index()) * (query_count / 2);
+    rlpg::StateId previous = 0;
+    auto previous_frame = rlpg::Frame<float>::from_normal(glm::vec3(0.0f, 0.0f, 1.0f));
+    glm::vec3 previous_direction(0.0f, 0.0f, 1.0f);
     for (auto _ : state) {
         const Query& q = queries[i++ & (query_count - 1)];
         const auto frame = rlpg::Frame<float>::from_normal(q.normal);
         const rlpg::StateId s = guide.lookup(q.position, q.normal);
+        guide.prefetch(s);
+        const float target = 0.5f + guide.bounce_value(s, 0.5f);
+        benchmark::DoNotOptimize(
+            guide.update(previous, previous_frame, previous_direction, target));
         const glm::vec2 u(float(rng() >> 8) * 0x1.0p-24f, float(rng() >> 8) * 0x1.0p-24f);
         const rlpg::DirectionSample d = guide.sample(s, frame, u);
-        const float pdf = guide.pdf(s, frame, d.direction);
-        benchmark::DoNotOptimize(guide.update(s, frame, d.direction, pdf * 0.01f));
+        benchmark::DoNotOptimize(guide.pdf(s, frame, d.direction));
+        previous = s;
+        previous_frame = frame;
+        previous_direction = d.direction;
     }
     set_rate(state);
 }

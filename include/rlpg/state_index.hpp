@@ -55,8 +55,8 @@ struct StateIndexSettings {
     float min_normal_cos = 0.5f;
     /// Edge of a cache cell, in units of the median nearest-neighbour spacing of the states.
     float cell_size_factor = 1.0f;
-    /// Upper bound on cached cells; 0 means 8 per state. Past it, queries in new cells go to the
-    /// tree.
+    /// Upper bound on cached cells; 0 means one per state (surfaces need about 0.6 at the
+    /// default cell size). Past it, queries in new cells go to the tree.
     std::size_t max_cached_cells = 0;
 };
 
@@ -127,13 +127,15 @@ class StateIndex {
         glm::vec3 normal;
         StateId id;
     };
-    struct Cell {
-        float exact_within2; // a compatible candidate this near (squared) is the answer
-        std::vector<Candidate> candidates;
-    };
+    /// A cached cell, kept in its hash slot so that a lookup costs two dependent loads: the
+    /// slot, then its candidates. The claiming thread writes exact_within2 and count before it
+    /// publishes the candidates (release); readers read them after loading the pointer
+    /// (acquire).
     struct Slot {
         std::atomic<std::uint64_t> key{0};
-        std::atomic<const Cell*> cell{nullptr};
+        std::atomic<const Candidate*> candidates{nullptr};
+        float exact_within2 = 0.0f; ///< a compatible candidate this near (squared) is the answer
+        std::uint32_t count = 0;
     };
     static constexpr std::uint64_t no_key = 0;
     static constexpr int key_bits = 21;
@@ -149,6 +151,7 @@ class StateIndex {
         float half_diagonal = 0.0f;
         std::size_t max_cells = 0;
         std::size_t slot_mask = 0;
+        int slot_shift = 64; ///< 64 - log2(slot count)
         std::unique_ptr<Slot[]> slots;
         mutable std::atomic<std::size_t> cells_used{0};
         mutable std::atomic<std::size_t> cached_candidates{0};
@@ -168,19 +171,23 @@ class StateIndex {
             const float magnitude = glm::max(glm::length(lo), glm::length(hi)) + cell_size;
             const float slack = 8.0f * magnitude * std::numeric_limits<float>::epsilon();
             half_diagonal = 0.5f * std::sqrt(3.0f) * cell_size * 1.001f + slack;
-            max_cells = settings.max_cached_cells ? settings.max_cached_cells : 8 * points.size();
+            max_cells = settings.max_cached_cells ? settings.max_cached_cells : points.size();
             std::size_t capacity = 64;
             while (capacity < 2 * max_cells + 64) {
                 capacity *= 2;
             }
             slot_mask = capacity - 1;
+            slot_shift = 64;
+            for (std::size_t c = capacity; c > 1; c /= 2) {
+                --slot_shift;
+            }
             slots = std::make_unique<Slot[]>(capacity);
         }
         Impl(const Impl&) = delete;
         Impl& operator=(const Impl&) = delete;
         ~Impl() {
             for (std::size_t i = 0; i <= slot_mask; ++i) {
-                delete slots[i].cell.load(std::memory_order_relaxed);
+                delete[] slots[i].candidates.load(std::memory_order_relaxed);
             }
         }
 
@@ -300,7 +307,8 @@ class StateIndex {
             return origin + (c + 0.5f) * cell_size;
         }
 
-        const Cell* build_cell(std::uint64_t key) const {
+        /// Fills a claimed slot with every state that can answer a query in its cell.
+        void build_cell(Slot& slot, std::uint64_t key) const {
             const glm::vec3 centre = cell_centre(key);
             std::uint32_t id;
             float d2;
@@ -309,53 +317,51 @@ class StateIndex {
             std::vector<detail::NanoflannMatch> matches;
             (void)tree.radiusSearch(&centre.x, reach * reach * 1.0001f, matches,
                                     detail::NanoflannSearchParams());
-            auto* cell = new Cell;
-            const float exact_within = reach - half_diagonal;
-            cell->exact_within2 = exact_within * exact_within;
-            cell->candidates.reserve(matches.size());
-            for (const auto& match : matches) {
-                const StatePoint& p = points[match.first];
-                cell->candidates.push_back({p.position, p.normal, match.first});
+            auto* candidates = new Candidate[matches.size()];
+            for (std::size_t i = 0; i < matches.size(); ++i) {
+                const StatePoint& p = points[matches[i].first];
+                candidates[i] = {p.position, p.normal, matches[i].first};
             }
+            const float exact_within = reach - half_diagonal;
+            slot.exact_within2 = exact_within * exact_within;
+            slot.count = std::uint32_t(matches.size());
+            slot.candidates.store(candidates, std::memory_order_release);
             cached_candidates.fetch_add(matches.size(), std::memory_order_relaxed);
-            return cell;
         }
 
-        /// The cell for `key`, built if this thread is first to claim it; null when it is being
-        /// built by another thread or the cache is full.
-        const Cell* find_cell(std::uint64_t key) const {
-            std::size_t slot = (key * 0x9E3779B97F4A7C15ull) >> 20 & slot_mask;
-            for (;; slot = (slot + 1) & slot_mask) {
-                Slot& s = slots[slot];
+        /// The filled slot for `key`, built if this thread is first to claim it; null when
+        /// another thread is still building it or the cache is full.
+        const Slot* find_cell(std::uint64_t key) const {
+            // Fibonacci hashing: the product's top bits depend on every bit of the key.
+            std::size_t index = std::size_t((key * 0x9E3779B97F4A7C15ull) >> slot_shift);
+            for (;; index = (index + 1) & slot_mask) {
+                Slot& s = slots[index];
                 std::uint64_t seen = s.key.load(std::memory_order_acquire);
-                if (seen == key) {
-                    return s.cell.load(std::memory_order_acquire);
-                }
-                if (seen != no_key) {
-                    continue;
-                }
-                if (cells_used.load(std::memory_order_relaxed) >= max_cells) {
-                    return nullptr;
-                }
-                if (s.key.compare_exchange_strong(seen, key, std::memory_order_acq_rel)) {
-                    cells_used.fetch_add(1, std::memory_order_relaxed);
-                    const Cell* cell = build_cell(key);
-                    s.cell.store(cell, std::memory_order_release);
-                    return cell;
+                if (seen == no_key) {
+                    if (cells_used.load(std::memory_order_relaxed) >= max_cells) {
+                        return nullptr;
+                    }
+                    if (s.key.compare_exchange_strong(seen, key, std::memory_order_acq_rel)) {
+                        cells_used.fetch_add(1, std::memory_order_relaxed);
+                        build_cell(s, key);
+                        return &s;
+                    }
                 }
                 if (seen == key) {
-                    return s.cell.load(std::memory_order_acquire);
+                    return s.candidates.load(std::memory_order_acquire) ? &s : nullptr;
                 }
             }
         }
 
         StateId nearest(const glm::vec3& position, const glm::vec3& normal) const {
             std::uint64_t key;
-            const Cell* cell = cell_key(position, key) ? find_cell(key) : nullptr;
+            const Slot* cell = cell_key(position, key) ? find_cell(key) : nullptr;
             if (cell) {
                 float best2 = std::numeric_limits<float>::infinity();
                 StateId best = 0;
-                for (const Candidate& c : cell->candidates) {
+                const Candidate* candidates = cell->candidates.load(std::memory_order_relaxed);
+                for (std::uint32_t i = 0; i < cell->count; ++i) {
+                    const Candidate& c = candidates[i];
                     const float d2 = detail::distance2(position, c.position);
                     if (d2 < best2 && compatible(c.normal, normal)) {
                         best2 = d2;
@@ -370,12 +376,10 @@ class StateIndex {
         }
 
         std::size_t bytes_used() const {
-            const std::size_t cells = cells_used.load(std::memory_order_relaxed);
             // nanoflann 1.4 declares usedMemory non-const; it only reads.
             auto& tree_view = const_cast<detail::StateTree&>(tree);
             return sizeof(*this) + points.capacity() * sizeof(StatePoint) +
                    tree_view.usedMemory(tree_view) + (slot_mask + 1) * sizeof(Slot) +
-                   cells * sizeof(Cell) +
                    cached_candidates.load(std::memory_order_relaxed) * sizeof(Candidate);
         }
     };
