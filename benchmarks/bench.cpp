@@ -440,6 +440,7 @@ void GuidedVertex(benchmark::State& state) {
         const glm::vec2 u(float(rng() >> 8) * 0x1.0p-24f, float(rng() >> 8) * 0x1.0p-24f);
         const rlpg::DirectionSample d = guide.sample(s, frame, u);
         benchmark::DoNotOptimize(guide.pdf(s, frame, d.direction));
+        guide.prefetch_update(s, frame, d.direction);
         previous = s;
         previous_frame = frame;
         previous_direction = d.direction;

@@ -336,3 +336,16 @@ TEST_CASE("samples on the horizon keep their pdf (found by fuzz_guide)", "[guide
         CHECK(guide.pdf(0, frame, s.direction) == s.pdf);
     }
 }
+
+TEST_CASE("prefetch hints touch only valid memory", "[guide]") {
+    Guide guide(floor_states(16));
+    const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
+    for (rlpg::StateId s = 0; s < guide.index().size(); ++s) {
+        guide.prefetch(s);
+        guide.prefetch_update(s, frame, glm::vec3(0, 0, 1));
+        guide.prefetch_update(s, frame, glm::vec3(0, 0, -1)); // below: nothing to prefetch
+    }
+    CHECK_THROWS_AS(guide.prefetch(rlpg::StateId(guide.index().size())),
+                    rlpg_test::AssertionFailure);
+    CHECK(guide.statistics().updates == 0);
+}

@@ -266,6 +266,7 @@ class Tracer {
                 last_state = state;
                 last_frame = frame;
                 last_direction = wi;
+                guide_->prefetch_update(state, frame, wi); // the ray below hides the miss
             }
             if (depth + 1 >= settings_.roulette_depth) {
                 const float survive = std::min(0.95f, roulette_weight);

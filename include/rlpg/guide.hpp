@@ -186,6 +186,17 @@ class Guide {
         return UpdateStatus::stored;
     }
 
+    /// Starts loading the table entry that update(state, frame, direction, ...) will change.
+    /// A renderer calls it when it has chosen the direction, before it traces the ray, so
+    /// that the update after the hit finds the entry in cache.
+    void prefetch_update(StateId state, const Frame<float>& frame,
+                         const glm::vec3& direction) const {
+        const glm::vec3 local = frame.to_local(direction);
+        if (Patches::contains(local)) {
+            table_.prefetch(state, Patches::index(local));
+        }
+    }
+
     /// Rebuilds the snapshot of every row that changed since its last refresh.
     void refresh() {
         refresh_range(0, index_.size());

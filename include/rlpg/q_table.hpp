@@ -115,6 +115,16 @@ class QTable {
         return stored;
     }
 
+    /// Starts loading an entry's cache line for a coming update.
+    void prefetch(std::size_t state, unsigned column) const {
+#if defined(__GNUC__) || defined(__clang__)
+        __builtin_prefetch(&entry(state, column), 1);
+#else
+        (void)state;
+        (void)column;
+#endif
+    }
+
     /// True if the row was updated since the last call for this state; clears the mark.
     bool take_changed(std::size_t state) {
         RLPG_ASSERT(state < states_, "state out of range");
@@ -130,7 +140,9 @@ class QTable {
     [[nodiscard]] std::size_t bytes_used() const {
         return sizeof(*this) + states_ * (sizeof(Row) + sizeof(std::atomic<std::uint8_t>));
     }
-    [[nodiscard]] static constexpr std::size_t row_bytes() { return sizeof(Row); }
+    [[nodiscard]] static constexpr std::size_t row_bytes() {
+        return sizeof(Row);
+    }
 
   private:
     static_assert(std::atomic<std::uint64_t>::is_always_lock_free,
@@ -150,7 +162,9 @@ class QTable {
         std::memcpy(&value, &bits, sizeof value);
         return value;
     }
-    static std::uint32_t unpack_visits(std::uint64_t packed) { return std::uint32_t(packed >> 32); }
+    static std::uint32_t unpack_visits(std::uint64_t packed) {
+        return std::uint32_t(packed >> 32);
+    }
 
     std::atomic<std::uint64_t>& entry(std::size_t state, unsigned column) const {
         RLPG_ASSERT(state < states_ && column < Columns, "Q-table index out of range");

@@ -47,9 +47,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             rlpg_fuzz::require(std::isfinite(p) && p >= 0.0f, "pdf finite and >= 0");
             break;
         }
-        case 2:
-            g.update(state, frame, in.direction(), in.raw_float());
+        case 2: {
+            const glm::vec3 w = in.direction();
+            g.prefetch(state);
+            g.prefetch_update(state, frame, w);
+            g.update(state, frame, w, in.raw_float());
             break;
+        }
         default:
             g.refresh();
             rlpg_fuzz::require(std::isfinite(g.bounce_value(state, in.unit())), "finite bounce");
