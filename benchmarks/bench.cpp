@@ -416,6 +416,23 @@ void learn_once(rlpg::Guide<>& guide) {
     });
 }
 
+/// The bounce term of an update: the diffuse fast path (the snapshot's cosine integral) against
+/// the general path (a BSDF call per patch on the live row), both for a Lambertian surface.
+template <bool General>
+void BounceValue(benchmark::State& state) {
+    auto& guide = vertex_guide();
+    learn_once(guide);
+    const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0.0f, 0.0f, 1.0f));
+    const bool cold = state.range(0) != 0;
+    std::mt19937 rng(19);
+    for (auto _ : state) {
+        const auto s = rlpg::StateId(cold ? rng() % guide.index().size() : 7);
+        benchmark::DoNotOptimize(General ? guide.bounce_value(s, frame, rlpg::Lambertian{0.5f})
+                                         : guide.bounce_value(s, 0.5f));
+    }
+    set_rate(state);
+}
+
 /// lookup + sample + pdf + update, in the order a vertex of a guided path does them: the state
 /// is looked up and its snapshot prefetched, the previous vertex learns, then this vertex
 /// samples and evaluates the pdf for MIS.
@@ -499,6 +516,9 @@ BENCHMARK(Update)->Name("Update/Atomic/OwnRow")->Arg(1)->Threads(1)->Threads(2);
 BENCHMARK(Update)->Name("Update/Atomic/SameRow")->Arg(2)->Threads(2);
 BENCHMARK(UpdatePlain)->Name("Update/Plain/RandomRows")->Arg(0);
 BENCHMARK(UpdatePlain)->Name("Update/Plain/OneRow")->Arg(1);
+
+BENCHMARK_TEMPLATE(BounceValue, false)->Name("Bounce/Diffuse")->Arg(0)->Arg(1)->ArgName("cold");
+BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->ArgName("cold");
 
 BENCHMARK(GuidedVertex)->Name("GuidedVertex/Random")->Arg(0)->Threads(1)->Threads(2)->UseRealTime();
 BENCHMARK(GuidedVertex)

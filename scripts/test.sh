@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite, as CI runs it: a C++17 g++ build (with the consumer projects), a C++20
-# clang build, then ASan+UBSan and TSan builds, the fuzzers for a bounded time each, and the
-# formatting check.
+# clang build, then ASan+UBSan and TSan builds, the fuzzers for a bounded time each, every
+# public header alone with both compilers and standards, and the formatting check.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
@@ -12,6 +12,8 @@ for preset in dev cxx20 asan tsan fuzz; do
   cmake --build --preset "$preset" -j "$jobs"
   ctest --preset "$preset"
 done
+echo "== headers" >&2
+scripts/check-headers.sh
 echo "== clang-format" >&2
 git ls-files '*.hpp' '*.cpp' | xargs clang-format --dry-run -Werror
 echo "all test builds passed" >&2

@@ -180,8 +180,7 @@ TEST_CASE("the general BSDF path equals the diffuse path for a Lambertian BSDF",
     const Guide& guide = c.guide;
     const rlpg::StateId state = c.state;
     const float albedo = 0.7f;
-    const float general =
-        guide.bounce_value(state, scene.frame, [&](const glm::vec3&) { return albedo / pi; });
+    const float general = guide.bounce_value(state, scene.frame, rlpg::Lambertian{albedo});
     CHECK(general == Approx(guide.bounce_value(state, albedo)).epsilon(1e-5));
 }
 

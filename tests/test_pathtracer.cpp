@@ -49,6 +49,7 @@ TEST_CASE("guiding adds no bias: nee-guided and nee agree on the door scene", "[
     CHECK(std::abs(nee.mean_luminance - guided.mean_luminance) < 3.0 * combined);
     CHECK(guided.guide_statistics.updates > 0);
     CHECK(guided.guide_statistics.rejected_targets == 0);
+    CHECK(guided.guide_valid);
 }
 
 TEST_CASE("every built-in scene renders finite and lit in every strategy", "[pathtracer]") {
@@ -209,4 +210,28 @@ TEST_CASE("renders are bitwise reproducible", "[pathtracer][determinism]") {
     const auto single = render(1, true);
     CHECK(render(2, true) == single);
     CHECK(render(3, true) == single);
+}
+
+TEST_CASE("a tiny, very bright light: finite, and guided renders stay unbiased",
+          "[pathtracer][hard]") {
+    // The Cornell box lit by a 1e-4 area light of radiance 1e6 instead of its own.
+    pt::Scene scene = pt::builtin_scene("cornell");
+    for (pt::Material& m : scene.materials) {
+        m.emission = pt::Colour(0.0f);
+    }
+    const auto bulb = scene.add_material({pt::Colour(0.0f), pt::Colour(1e6f)});
+    scene.add_quad({0.495f, 0.997f, 0.495f}, {0.01f, 0, 0}, {0, 0, 0.01f}, bulb);
+    const pt::RenderResult nee = tiny_render(scene, "nee", 64, 32, 32);
+    for (const std::string strategy : {"nee-guided", "nee-guided-pure", "guided"}) {
+        const pt::RenderResult r = tiny_render(scene, strategy, 64, 32, 32);
+        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error << ", nee "
+                      << nee.mean_luminance << " +- " << nee.mean_standard_error);
+        for (const pt::Colour& c : r.image.pixels) {
+            REQUIRE(std::isfinite(c.r + c.g + c.b));
+        }
+        const double combined = std::hypot(r.mean_standard_error, nee.mean_standard_error);
+        CHECK(std::abs(r.mean_luminance - nee.mean_luminance) < 3.0 * combined);
+        CHECK(r.guide_statistics.rejected_targets == 0);
+        CHECK(r.guide_valid);
+    }
 }

@@ -56,6 +56,8 @@ TEST_CASE("the BSDF integral of a Lambertian BSDF is albedo / pi times the cosin
     });
     CHECK(calls == int(Patches::count));
     CHECK(general == Approx(albedo / pi * rlpg::cosine_integral<Patches>(q.data())));
+    CHECK(rlpg::bsdf_integral<Patches>(q.data(), frame, rlpg::Lambertian{albedo}) ==
+          Approx(general));
 }
 
 TEST_CASE("row_max", "[update]") {

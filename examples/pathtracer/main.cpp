@@ -181,7 +181,8 @@ int run(int argc, char** argv) {
         if (!csv) {
             throw std::runtime_error("cannot write " + o.csv);
         }
-        csv << "strategy,pass,spp,seconds,relmse,mean_path_length,zero_fraction,guiding_share\n";
+        csv << "strategy,pass,spp,seconds,relmse,rmse,mape,mean_path_length,zero_fraction,"
+               "guiding_share\n";
     }
 
     struct Row {
@@ -208,8 +209,8 @@ int run(int argc, char** argv) {
         settings.on_pass = [&](const pt::PassReport& r) {
             if (csv) {
                 csv << name << "," << r.pass << "," << r.spp << "," << r.seconds << "," << r.relmse
-                    << "," << r.mean_path_length << "," << r.zero_fraction << "," << r.guiding_share
-                    << "\n";
+                    << "," << r.rmse << "," << r.mape << "," << r.mean_path_length << ","
+                    << r.zero_fraction << "," << r.guiding_share << "\n";
             }
         };
         pt::RenderResult result = pt::render(scene, settings);
@@ -229,7 +230,8 @@ int run(int argc, char** argv) {
                         double(result.guide_bytes) / (1 << 20));
         }
         if (!o.reference.empty()) {
-            std::printf(", relMSE %.5f", relmse);
+            std::printf(", relMSE %.5f, RMSE %.5f, MAPE %.4f", relmse, result.last.rmse,
+                        result.last.mape);
         }
         std::printf("\n  wrote %s.exr and %s.png\n", prefix.c_str(), prefix.c_str());
         rows.push_back({name, std::move(result), relmse});

@@ -426,17 +426,21 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
         result.spp = pass + 1;
         result.seconds = seconds_since(start);
 
+        const double nan = std::nan("");
         PassReport report{pass,
                           result.spp,
                           result.seconds,
-                          std::nan(""),
+                          nan,
+                          nan,
+                          nan,
                           double(total.vertices) / double(total.paths),
                           double(total.dark_paths) / double(total.paths),
-                          total.timed_paths ? (total.guide_seconds * double(total.paths) /
-                                                   double(total.timed_paths) +
-                                               total_refresh_seconds) /
-                                                  thread_seconds
-                                            : 0.0};
+                          0.0};
+        if (total.timed_paths) { // the timed paths' share scaled up, plus every refresh
+            const double guide_seconds =
+                total.guide_seconds * double(total.paths) / double(total.timed_paths);
+            report.guiding_share = (guide_seconds + total_refresh_seconds) / thread_seconds;
+        }
         const bool done = settings.seconds > 0.0 ? result.seconds >= settings.seconds
                                                  : result.spp >= settings.spp;
         if (settings.reference || done) {
@@ -445,7 +449,10 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
                 result.image.pixels[i] = Colour(sum[i] / double(result.spp));
             }
             if (settings.reference) {
-                report.relmse = compare(result.image, *settings.reference).relmse;
+                const ErrorMetrics error = compare(result.image, *settings.reference);
+                report.relmse = error.relmse;
+                report.rmse = error.rmse;
+                report.mape = error.mape;
             }
         }
         if (settings.on_pass) {
@@ -482,6 +489,7 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
         result.states = guide->index().size();
         result.guide_bytes = guide->bytes_used();
         result.guide_statistics = guide->statistics();
+        result.guide_valid = guide->validate();
     }
     return result;
 }

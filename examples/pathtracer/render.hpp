@@ -31,7 +31,9 @@ struct PassReport {
     int pass;
     int spp;
     double seconds;
-    double relmse; ///< NaN without a reference
+    double relmse; ///< NaN without a reference, as are rmse and mape
+    double rmse;
+    double mape;
     double mean_path_length;
     double zero_fraction; ///< of paths that brought no light
     double guiding_share; ///< of thread time spent in rlpg calls (sampled)
@@ -71,6 +73,7 @@ struct RenderResult {
     std::size_t states = 0;
     std::size_t guide_bytes = 0;
     rlpg::GuideStatistics guide_statistics{};
+    bool guide_valid = true; ///< Guide::validate() after the last pass
 };
 
 /// Throws std::invalid_argument for bad settings or a scene without triangles.

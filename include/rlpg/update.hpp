@@ -15,6 +15,8 @@
 #include <cmath>
 #include <limits>
 
+#include <glm/vec3.hpp>
+
 #include "rlpg/frame.hpp"
 #include "rlpg/patches.hpp"
 
@@ -75,6 +77,15 @@ template <class Patches, class Bsdf>
     }
     return sum;
 }
+
+/// The Lambertian BSDF as the callable bsdf_integral and Guide::bounce_value take: albedo / pi
+/// in every direction.
+struct Lambertian {
+    float albedo;
+    [[nodiscard]] float operator()(const glm::vec3& /*world_direction*/) const {
+        return albedo * float(1.0 / 3.14159265358979323846);
+    }
+};
 
 [[nodiscard]] inline float row_max(const float* q_row, unsigned count) {
     float best = 0.0f;
