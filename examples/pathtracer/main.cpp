@@ -33,6 +33,7 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --prior-visits X      rlpg's pseudo-visits of a row's mean in each entry (default 4)
   --max-depth N         path vertices at most (default 32)
   --deterministic       the same image for any thread count (updates applied per pass)
+  --refresh-every N     passes between refreshes of rlpg's sampling snapshot (default 1)
   --out PREFIX          writes PREFIX.exr and PREFIX.png (default out/SCENE-STRATEGY)
   --reference FILE      EXR or PFM to measure error against after every pass
   --csv FILE            per-pass statistics as CSV
@@ -54,6 +55,7 @@ struct Options {
     float prior_visits = rlpg::GuideSettings{}.prior_visits;
     int max_depth = 32;
     bool deterministic = false;
+    int refresh_every = 1;
     std::string out;
     std::string reference;
     std::string csv;
@@ -123,6 +125,8 @@ Options parse(int argc, char** argv) {
             o.max_depth = number<int>(arg, value);
         else if (arg == "--prior-visits")
             o.prior_visits = number<float>(arg, value);
+        else if (arg == "--refresh-every")
+            o.refresh_every = number<int>(arg, value);
         else if (arg == "--out")
             o.out = value;
         else if (arg == "--reference")
@@ -133,7 +137,7 @@ Options parse(int argc, char** argv) {
             throw std::invalid_argument("unknown option: " + arg);
     }
     if (o.strategies.empty() || o.spp <= 0 || o.seconds < 0.0 || o.threads < 0 || o.width < 0 ||
-        o.height < 0 || o.max_depth < 1 || !(o.prior_visits >= 0.0f)) {
+        o.height < 0 || o.max_depth < 1 || !(o.prior_visits >= 0.0f) || o.refresh_every < 1) {
         throw std::invalid_argument("an option is out of range (see --help)");
     }
     if (o.rule != "sarsa" && o.rule != "max") {
@@ -201,6 +205,7 @@ int run(int argc, char** argv) {
         settings.states = o.states;
         settings.max_depth = o.max_depth;
         settings.deterministic = o.deterministic;
+        settings.refresh_every = o.refresh_every;
         settings.guide.prior_visits = o.prior_visits;
         settings.guide.rule =
             o.rule == "max" ? rlpg::UpdateRule::max : rlpg::UpdateRule::expected_sarsa;

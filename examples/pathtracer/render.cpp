@@ -319,7 +319,7 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
         throw std::invalid_argument("the scene has no triangles");
     }
     if (scene.width <= 0 || scene.height <= 0 || (settings.spp <= 0 && settings.seconds <= 0.0) ||
-        settings.max_depth < 1) {
+        settings.max_depth < 1 || settings.refresh_every < 1) {
         throw std::invalid_argument("render settings out of range");
     }
     const bool guided = settings.strategy.guide_fraction > 0.0f;
@@ -402,7 +402,8 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
             busy[0] += spent;
             refresh_seconds[0] += spent;
         }
-        if (guide) { // the snapshot takes in this pass's learning, split over the threads
+        if (guide && (pass + 1) % settings.refresh_every == 0) {
+            // The snapshot takes in what the passes since the last refresh learned.
             const std::size_t states = guide->index().size();
             for (int t = 0; t < threads; ++t) {
                 workers.emplace_back([&, t] {

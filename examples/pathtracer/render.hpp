@@ -56,6 +56,8 @@ struct RenderSettings {
     /// each pass and are applied in tile order (the table would otherwise depend on the order
     /// in which threads' updates land). With one thread a render is reproducible either way.
     bool deterministic = false;
+    /// Passes between refreshes of the guide's sampling snapshot (1: after every pass).
+    int refresh_every = 1;
     bool progress = false; ///< a progress line on stderr
     const Image* reference = nullptr;
     std::function<void(const PassReport&)> on_pass;
