@@ -57,6 +57,29 @@ struct LearnedCone : Scene {
         learn_cone(guide, state, frame, axis, random);
     }
 };
+struct Estimate {
+    double mean;
+    double standard_error;
+};
+
+/// The guided estimate of the irradiance integral of `light(w) cos` at the scene's surface.
+template <class Light>
+Estimate guided_irradiance(const Guide& guide, rlpg::StateId state, const Scene& scene,
+                           Light&& light, rlpg_test::Random& random, int samples) {
+    double sum = 0.0;
+    double sum2 = 0.0;
+    for (int i = 0; i < samples; ++i) {
+        const auto s =
+            guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+        REQUIRE(std::isfinite(s.pdf));
+        const double f =
+            light(s.direction) * std::max(0.0f, glm::dot(s.direction, scene.normal)) / s.pdf;
+        sum += f;
+        sum2 += f * f;
+    }
+    const double mean = sum / samples;
+    return {mean, std::sqrt((sum2 / samples - mean * mean) / samples)};
+}
 } // namespace
 
 TEST_CASE("sample() and pdf() agree (chi-square on cells finer than the patches)", "[guide]") {
@@ -131,19 +154,10 @@ TEST_CASE("guided estimates are unbiased", "[guide]") {
             second_moment += f * f * (2 * pi) * (2 * pi) / (double(grid) * grid);
         }
     }
-    double sum = 0.0;
-    double sum2 = 0.0;
     const int samples = 100000;
-    for (int i = 0; i < samples; ++i) {
-        const auto s =
-            guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
-        const double f = cone_light(s.direction, scene.axis) *
-                         std::max(0.0f, glm::dot(s.direction, scene.normal)) / s.pdf;
-        sum += f;
-        sum2 += f * f;
-    }
-    const double mean = sum / samples;
-    const double standard_error = std::sqrt((sum2 / samples - mean * mean) / samples);
+    const auto [mean, standard_error] = guided_irradiance(
+        guide, state, scene, [&](const glm::vec3& w) { return cone_light(w, scene.axis); }, random,
+        samples);
     INFO("estimate " << mean << " +- " << standard_error << ", reference " << reference);
     CHECK(std::abs(mean - reference) < 4 * standard_error + 1e-3 * reference);
     // And it beats uniform sampling, whose variance is known in closed form here.
@@ -282,19 +296,8 @@ TEST_CASE("a tiny, very bright light: finite, peaked, and still unbiased", "[gui
     // The projected solid angle of a cap above the horizon is exactly pi sin^2 cos(axis).
     const double exact = radiance * 3.14159265358979 * std::pow(std::sin(half_angle), 2) *
                          glm::dot(scene.axis, scene.normal);
-    double sum = 0.0;
-    double sum2 = 0.0;
-    const int samples = 200000;
-    for (int i = 0; i < samples; ++i) {
-        const auto s =
-            guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
-        REQUIRE(std::isfinite(s.pdf));
-        const double f = light(s.direction) * glm::dot(s.direction, scene.normal) / s.pdf;
-        sum += f;
-        sum2 += f * f;
-    }
-    const double mean = sum / samples;
-    const double standard_error = std::sqrt((sum2 / samples - mean * mean) / samples);
+    const auto [mean, standard_error] =
+        guided_irradiance(guide, state, scene, light, random, 200000);
     INFO("estimate " << mean << " +- " << standard_error << ", exact " << exact);
     CHECK(std::abs(mean - exact) < 4 * standard_error);
     CHECK(standard_error < 0.05 * exact);
