@@ -1,5 +1,6 @@
 // The reference path tracer: analytic answers, unbiased guiding, every scene in every strategy.
 #include "catch.hpp"
+#include "statistics.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -8,10 +9,13 @@
 
 #include "bvh.hpp"
 #include "image.hpp"
+#include "lights.hpp"
 #include "render.hpp"
 #include "scene.hpp"
 
 namespace {
+
+constexpr double pi_d = 3.14159265358979323846;
 
 pt::RenderResult tiny_render(pt::Scene scene, const std::string& strategy, int spp, int width,
                              int height) {
@@ -234,4 +238,95 @@ TEST_CASE("a tiny, very bright light: finite, and guided renders stay unbiased",
         CHECK(r.guide_statistics.rejected_targets == 0);
         CHECK(r.guide_valid);
     }
+}
+
+TEST_CASE("cosine-weighted directions follow cos / pi (chi-square)", "[pathtracer][sampling]") {
+    // Cells in theta and phi unrelated to the warp; expected mass from the closed form
+    // (sin^2 theta1 - sin^2 theta0) / 2 * dphi / pi.
+    constexpr int bands = 9;
+    constexpr int sectors = 13;
+    pt::Rng rng(21);
+    const int samples = 200000;
+    std::vector<double> observed(bands * sectors, 0.0);
+    for (int i = 0; i < samples; ++i) {
+        const glm::vec3 d = pt::cosine_hemisphere(rng.uniform2());
+        REQUIRE(std::abs(glm::length(d) - 1.0f) < 1e-5f);
+        const double theta = std::acos(std::clamp(double(d.z), 0.0, 1.0));
+        double phi = std::atan2(double(d.y), double(d.x));
+        phi += phi < 0 ? 2 * pi_d : 0;
+        const int b = std::min(bands - 1, int(theta / (pi_d / 2) * bands));
+        const int c = std::min(sectors - 1, int(phi / (2 * pi_d) * sectors));
+        observed[std::size_t(b * sectors + c)] += 1;
+    }
+    std::vector<double> expected(observed.size());
+    for (int b = 0; b < bands; ++b) {
+        const double s0 = std::sin(pi_d / 2 * b / bands);
+        const double s1 = std::sin(pi_d / 2 * (b + 1) / bands);
+        for (int c = 0; c < sectors; ++c) {
+            expected[std::size_t(b * sectors + c)] =
+                samples * (s1 * s1 - s0 * s0) / 2 * (2 * pi_d / sectors) / pi_d;
+        }
+    }
+    const auto result = rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 2));
+    INFO("p = " << result.p_value);
+    CHECK(result.passed);
+}
+
+TEST_CASE("light samples follow power over triangles and area within them (chi-square)",
+          "[pathtracer][sampling]") {
+    // Two lights of different power and size, one of them split into two triangles.
+    pt::Scene scene;
+    const auto dim = scene.add_material({pt::Colour(0.0f), pt::Colour(1.0f)});
+    const auto bright = scene.add_material({pt::Colour(0.0f), pt::Colour(3.0f)});
+    scene.add_quad({0, 0, 0}, {1, 0, 0}, {0, 0, 2}, dim);
+    scene.add_quad({3, 0, 0}, {0.5f, 0, 0}, {0, 0, 0.5f}, bright);
+    scene.add_quad({5, 0, 0}, {1, 0, 0}, {0, 1, 0}, scene.add_material({pt::Colour(0.5f), {}}));
+    const pt::LightSampler lights(scene);
+    REQUIRE(lights.count() == 4);
+    // Power: 2 x 1 for the dim light, 0.25 x 3 for the bright one, split evenly by area.
+    const double total = 2.0 + 0.75;
+    const double triangle_p[4] = {1.0 / total, 1.0 / total, 0.375 / total, 0.375 / total};
+    for (std::uint32_t t = 0; t < 4; ++t) {
+        const double area = pt::LightSampler::area(scene, t);
+        CHECK(lights.pdf_area(scene, t) == Approx(triangle_p[t] / area));
+    }
+    CHECK(lights.pdf_area(scene, 4) == 0.0f);
+
+    // Cells: each triangle's point by barycentric region (4 x 4 cells of the unit square
+    // folded onto it: equal areas), 16 cells per triangle.
+    pt::Rng rng(23);
+    const int samples = 160000;
+    std::vector<double> observed(4 * 16, 0.0);
+    for (int i = 0; i < samples; ++i) {
+        const pt::LightSample ls = lights.sample(scene, rng.uniform(), rng.uniform2());
+        int t = -1;
+        glm::vec2 uv(0.0f);
+        for (int k = 0; k < 4 && t < 0; ++k) {
+            const glm::vec3 a = scene.vertex(std::size_t(k), 0);
+            const glm::vec3 e1 = scene.vertex(std::size_t(k), 1) - a;
+            const glm::vec3 e2 = scene.vertex(std::size_t(k), 2) - a;
+            // Solve p = a + u e1 + v e2 in the plane y = 0.
+            const glm::vec3 d = ls.position - a;
+            const float det = e1.x * e2.z - e1.z * e2.x;
+            const float u = (d.x * e2.z - d.z * e2.x) / det;
+            const float v = (e1.x * d.z - e1.z * d.x) / det;
+            if (u >= -1e-5f && v >= -1e-5f && u + v <= 1.0f + 1e-5f) {
+                t = k;
+                uv = {u, v};
+            }
+        }
+        REQUIRE(t >= 0);
+        // Area-uniform in the triangle <=> (u + v)^2 and v / (u + v) uniform.
+        const float s = std::clamp(uv.x + uv.y, 0.0f, 1.0f);
+        const int i0 = std::min(3, int(s * s * 4));
+        const int i1 = std::min(3, int((s > 0 ? uv.y / s : 0.0f) * 4));
+        observed[std::size_t(t * 16 + i0 * 4 + i1)] += 1;
+    }
+    std::vector<double> expected(observed.size());
+    for (std::size_t c = 0; c < expected.size(); ++c) {
+        expected[c] = samples * triangle_p[c / 16] / 16;
+    }
+    const auto result = rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 2));
+    INFO("p = " << result.p_value << " " << result.reason);
+    CHECK(result.passed);
 }
