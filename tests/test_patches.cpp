@@ -83,17 +83,28 @@ TEMPLATE_TEST_CASE("direction() is uniform in solid angle over each patch", "[pa
     CHECK(result.passed);
 }
 
-TEST_CASE("index() inverts direction() inside every patch", "[patches]") {
+TEMPLATE_TEST_CASE("index() inverts direction() inside every patch", "[patches]", float, double) {
     using P = rlpg::HemispherePatches<8, 16>;
-    const float margin = 1e-3f;
-    const float us[] = {margin, 0.25f, 0.5f, 0.75f, 1.0f - margin};
+    using S = rlpg::SpherePatches<8, 16>;
+    using V2 = glm::vec<2, TestType>;
+    const TestType margin = TestType(1e-3);
+    const TestType us[] = {margin, TestType(0.25), TestType(0.5), TestType(0.75), 1 - margin};
     for (unsigned patch = 0; patch < P::count; ++patch) {
-        for (const float u : us) {
-            for (const float v : us) {
-                CHECK(P::index(P::direction(patch, glm::vec2(u, v))) == patch);
+        for (const TestType u : us) {
+            for (const TestType v : us) {
+                const auto d = P::direction(patch, V2(u, v));
+                CHECK(std::abs(glm::length(d) - 1) < 8 * std::numeric_limits<TestType>::epsilon());
+                CHECK(P::index(d) == patch);
+                CHECK(S::index(S::direction(patch, V2(u, v))) == patch);
             }
         }
     }
+    // Seams and poles in this precision too.
+    using V3 = glm::vec<3, TestType>;
+    CHECK(P::index(V3(0, 0, 1)) == 7 * 16);
+    CHECK(P::index(V3(-1, TestType(-0.0), 0)) == 8);
+    CHECK(S::index(V3(0, 0, -1)) == 0);
+    CHECK(P::contains(V3(1, 0, TestType(-1e-7))));
 }
 
 TEST_CASE("samples on a patch's edge land in it or in a neighbour", "[patches]") {
