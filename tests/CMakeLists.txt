@@ -69,6 +69,7 @@ if(TARGET rlpg-pathtracer)
   target_link_libraries(rlpg-pathtracer-tests PRIVATE rlpg-pathtracer rlpg_project_options
     Catch2::Catch2WithMain)
   target_compile_definitions(rlpg-pathtracer-tests PRIVATE
+    RLPG_SHARED_SCENES="${PROJECT_SOURCE_DIR}/../shared/scenes"
     $<$<VERSION_GREATER_EQUAL:${Catch2_VERSION},3>:RLPG_CATCH2_V3>)
   catch_discover_tests(rlpg-pathtracer-tests PROPERTIES LABELS pathtracer)
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "image.hpp"
+#include "mitsuba.hpp"
 #include "render.hpp"
 #include "scene.hpp"
 
@@ -18,7 +19,8 @@ namespace {
 
 constexpr const char* usage = R"(usage: rlpg-render [options]
 
-  --scene NAME          built-in scene: cornell, door, furnace (default door)
+  --scene NAME|FILE     built-in scene: cornell, door, furnace (default door), or a
+                        Mitsuba 3 XML file (rectangles, cubes, diffuse, area lights)
   --strategy NAME       bsdf, guided, guided-pure, nee, nee-guided, nee-guided-pure
                         (default nee-guided)
   --compare S1,S2,...   render each strategy for the same time or spp, print a table and
@@ -147,11 +149,15 @@ Options parse(int argc, char** argv) {
 }
 
 pt::Scene load_scene(const Options& o) {
+    pt::Scene scene;
     if (std::filesystem::exists(o.scene)) {
-        throw std::invalid_argument("scene files are not supported yet: " + o.scene +
-                                    " (built-in: cornell, door, furnace)");
+        if (std::filesystem::path(o.scene).extension() != ".xml") {
+            throw std::invalid_argument(o.scene + ": scene files are Mitsuba 3 XML (.xml)");
+        }
+        scene = pt::load_mitsuba(o.scene);
+    } else {
+        scene = pt::builtin_scene(o.scene);
     }
-    pt::Scene scene = pt::builtin_scene(o.scene);
     scene.width = o.width ? o.width : scene.width;
     scene.height = o.height ? o.height : scene.height;
     return scene;
