@@ -20,27 +20,34 @@ namespace {
 constexpr double pi_d = 3.14159265358979323846;
 
 pt::RenderResult tiny_render(pt::Scene scene, const std::string& strategy, int spp, int width,
-                             int height) {
+                             int height, rlpg::UpdateRule rule = rlpg::UpdateRule::expected_sarsa) {
     scene.width = width;
     scene.height = height;
     pt::RenderSettings settings;
     settings.strategy = pt::parse_strategy(strategy);
     settings.spp = spp;
     settings.threads = 2;
+    // The same image on every run, so that a statistical check either always or never fails.
+    settings.deterministic = true;
+    settings.guide.rule = rule;
     return pt::render(scene, settings);
 }
 
 } // namespace
 
-TEST_CASE("the furnace: every strategy sees Le / (1 - albedo) within 3 standard errors",
+TEST_CASE("the furnace: every strategy and rule sees Le / (1 - albedo) within 3 standard errors",
           "[pathtracer]") {
     const double expected = pt::furnace_emission / (1.0 - pt::furnace_albedo);
-    for (const std::string& strategy : pt::strategy_names()) {
-        const pt::RenderResult r = tiny_render(pt::builtin_scene("furnace"), strategy, 24, 32, 32);
-        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error);
-        CHECK(r.mean_standard_error > 0.0);
-        CHECK(r.mean_standard_error < 0.01);
-        CHECK(std::abs(r.mean_luminance - expected) < 3.0 * r.mean_standard_error);
+    for (const auto rule : {rlpg::UpdateRule::expected_sarsa, rlpg::UpdateRule::max}) {
+        for (const std::string& strategy : pt::strategy_names()) {
+            const pt::RenderResult r =
+                tiny_render(pt::builtin_scene("furnace"), strategy, 24, 32, 32, rule);
+            INFO(strategy << (rule == rlpg::UpdateRule::max ? " (max rule)" : "") << ": "
+                          << r.mean_luminance << " +- " << r.mean_standard_error);
+            CHECK(r.mean_standard_error > 0.0);
+            CHECK(r.mean_standard_error < 0.01);
+            CHECK(std::abs(r.mean_luminance - expected) < 3.0 * r.mean_standard_error);
+        }
     }
 }
 
