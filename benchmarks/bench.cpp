@@ -111,12 +111,12 @@ const std::vector<Query>& queries_for(bool coherent) {
                                       [&] { return surface_queries(query_count, coherent); });
 }
 
-/// Every benchmark's iteration is one item: report items/s and ns/item.
+/// Every benchmark's iteration is one item: report items/s and the time per item (in seconds,
+/// which the console shows with an SI prefix: 15.7n is 15.7 ns).
 void set_rate(benchmark::State& state) {
     state.SetItemsProcessed(state.iterations());
-    state.counters["ns_per_item"] =
-        benchmark::Counter(double(state.iterations()) * 1e-9,
-                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+    state.counters["time_per_item"] = benchmark::Counter(
+        double(state.iterations()), benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 // ---- lookup ---------------------------------------------------------------------------------
@@ -287,40 +287,40 @@ const std::vector<AliasTable<N>>& alias_rows() {
     return rows;
 }
 
-template <unsigned N>
-void CdfSample(benchmark::State& state) {
-    const auto& rows = cdf_rows<N>();
+/// Applies `query` to one hot row or, cold, to a row drawn at random from `rows`.
+template <class Rows, class Query>
+void query_rows(benchmark::State& state, const Rows& rows, Query&& query) {
     std::mt19937 rng(3);
     const bool cold = state.range(0) != 0;
     for (auto _ : state) {
-        const auto& cdf = rows[cold ? rng() % row_count : 0];
-        benchmark::DoNotOptimize(cdf.sample(float(rng() >> 8) * 0x1.0p-24f));
+        benchmark::DoNotOptimize(query(rows[cold ? rng() % row_count : 0], rng));
     }
     set_rate(state);
+}
+
+float uniform_of(std::mt19937& rng) {
+    return float(rng() >> 8) * 0x1.0p-24f;
+}
+
+template <unsigned N>
+void CdfSample(benchmark::State& state) {
+    query_rows(state, cdf_rows<N>(), [](const rlpg::Cdf<N>& cdf, std::mt19937& rng) {
+        return cdf.sample(uniform_of(rng));
+    });
 }
 
 template <unsigned N>
 void AliasSample(benchmark::State& state) {
-    const auto& rows = alias_rows<N>();
-    std::mt19937 rng(3);
-    const bool cold = state.range(0) != 0;
-    for (auto _ : state) {
-        const auto& table = rows[cold ? rng() % row_count : 0];
-        benchmark::DoNotOptimize(table.sample(float(rng() >> 8) * 0x1.0p-24f));
-    }
-    set_rate(state);
+    query_rows(state, alias_rows<N>(), [](const AliasTable<N>& table, std::mt19937& rng) {
+        return table.sample(uniform_of(rng));
+    });
 }
 
 template <unsigned N>
 void CdfPdf(benchmark::State& state) {
-    const auto& rows = cdf_rows<N>();
-    std::mt19937 rng(3);
-    const bool cold = state.range(0) != 0;
-    for (auto _ : state) {
-        const auto& cdf = rows[cold ? rng() % row_count : 0];
-        benchmark::DoNotOptimize(cdf.probability(rng() % N));
-    }
-    set_rate(state);
+    query_rows(state, cdf_rows<N>(), [](const rlpg::Cdf<N>& cdf, std::mt19937& rng) {
+        return cdf.probability(rng() % N);
+    });
 }
 
 // ---- direction map --------------------------------------------------------------------------
@@ -344,7 +344,7 @@ void PatchToDirection(benchmark::State& state) {
     std::mt19937 rng(5);
     for (auto _ : state) {
         const unsigned patch = rng() & 127;
-        const glm::vec2 u(float(rng() >> 8) * 0x1.0p-24f, float(rng() >> 8) * 0x1.0p-24f);
+        const glm::vec2 u(uniform_of(rng), uniform_of(rng));
         benchmark::DoNotOptimize(rlpg::DefaultPatches::direction(patch, u));
     }
     set_rate(state);
@@ -454,7 +454,7 @@ void GuidedVertex(benchmark::State& state) {
         const float target = 0.5f + guide.bounce_value(s, 0.5f);
         benchmark::DoNotOptimize(
             guide.update(previous, previous_frame, previous_direction, target));
-        const glm::vec2 u(float(rng() >> 8) * 0x1.0p-24f, float(rng() >> 8) * 0x1.0p-24f);
+        const glm::vec2 u(uniform_of(rng), uniform_of(rng));
         const rlpg::DirectionSample d = guide.sample(s, frame, u);
         benchmark::DoNotOptimize(guide.pdf(s, frame, d.direction));
         guide.prefetch_update(s, frame, d.direction);

@@ -3,7 +3,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 flags="-fsyntax-only -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -Wno-sign-conversion"
-for header in include/rlpg/*.hpp; do
+for header in include/rlpg/*.hpp include/rlpg/detail/*.hpp; do
   for compiler in g++ clang++; do
     for standard in 17 20; do
       echo "$compiler -std=c++$standard ${header#include/}"
@@ -12,4 +12,4 @@ for header in include/rlpg/*.hpp; do
 done | xargs -P "$(nproc)" -L 1 bash -c '
   echo "#include <$2>" | $0 $1 '"$flags"' -Iinclude -x c++ - ||
   { echo "failed: $0 $1 $2" >&2; exit 255; }'
-echo "headers: $(ls include/rlpg/*.hpp | wc -l) headers x 2 compilers x 2 standards compile cleanly"
+echo "headers: $(ls include/rlpg/*.hpp include/rlpg/detail/*.hpp | wc -l) headers x 2 compilers x 2 standards compile cleanly"

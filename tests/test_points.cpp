@@ -75,3 +75,12 @@ TEST_CASE("bad meshes are refused with a clear error", "[points]") {
                       rlpg_test::contains("non-finite"));
     CHECK(rlpg::points_on_mesh(vertices, {0, 1, 2}, 0).empty());
 }
+
+TEST_CASE("both_sides doubles every point with the opposite normal", "[points]") {
+    const auto points = rlpg::both_sides({{{1, 2, 3}, {0, 0, 1}}, {{4, 5, 6}, {0.0f, 0.0f, 0.0f}}});
+    REQUIRE(points.size() == 4);
+    CHECK(points[2].position == glm::vec3(1, 2, 3));
+    CHECK(points[2].normal == glm::vec3(0, 0, -1));
+    CHECK(points[3].normal == glm::vec3(0.0f)); // -0 == 0: a volume point stays normal-free
+    CHECK(rlpg::both_sides({}).empty());
+}

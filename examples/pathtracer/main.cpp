@@ -4,10 +4,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iostream>
+#include <functional>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "image.hpp"
@@ -86,6 +88,39 @@ T number(const std::string& option, const std::string& text) {
 
 Options parse(int argc, char** argv) {
     Options o;
+    // Each option that takes a value, and what it sets.
+    using Setter = std::function<void(const std::string& option, const std::string& value)>;
+    const auto text = [](std::string& field) {
+        return [&field](const std::string&, const std::string& v) { field = v; };
+    };
+    const auto numeric = [](auto& field) {
+        return [&field](const std::string& option, const std::string& v) {
+            field = number<std::decay_t<decltype(field)>>(option, v);
+        };
+    };
+    const std::map<std::string, Setter> setters{
+        {"--scene", text(o.scene)},
+        {"--strategy", [&](const std::string&, const std::string& v) { o.strategies = {v}; }},
+        {"--compare",
+         [&](const std::string&, const std::string& v) {
+             o.strategies = split(v);
+             o.compare = true;
+         }},
+        {"--spp", numeric(o.spp)},
+        {"--time", numeric(o.seconds)},
+        {"--threads", numeric(o.threads)},
+        {"--width", numeric(o.width)},
+        {"--height", numeric(o.height)},
+        {"--seed", numeric(o.seed)},
+        {"--rule", text(o.rule)},
+        {"--states", numeric(o.states)},
+        {"--max-depth", numeric(o.max_depth)},
+        {"--prior-visits", numeric(o.prior_visits)},
+        {"--refresh-every", numeric(o.refresh_every)},
+        {"--out", text(o.out)},
+        {"--reference", text(o.reference)},
+        {"--csv", text(o.csv)},
+    };
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         if (arg == "--help" || arg == "-h") {
@@ -96,47 +131,14 @@ Options parse(int argc, char** argv) {
             o.deterministic = true;
             continue;
         }
-        if (i + 1 >= argc) {
-            throw std::invalid_argument("unknown option or missing value: " + arg);
-        }
-        const std::string value = argv[++i];
-        if (arg == "--scene")
-            o.scene = value;
-        else if (arg == "--strategy")
-            o.strategies = {value};
-        else if (arg == "--compare") {
-            o.strategies = split(value);
-            o.compare = true;
-        } else if (arg == "--spp")
-            o.spp = number<int>(arg, value);
-        else if (arg == "--time")
-            o.seconds = number<double>(arg, value);
-        else if (arg == "--threads")
-            o.threads = number<int>(arg, value);
-        else if (arg == "--width")
-            o.width = number<int>(arg, value);
-        else if (arg == "--height")
-            o.height = number<int>(arg, value);
-        else if (arg == "--seed")
-            o.seed = number<std::uint64_t>(arg, value);
-        else if (arg == "--rule")
-            o.rule = value;
-        else if (arg == "--states")
-            o.states = number<std::size_t>(arg, value);
-        else if (arg == "--max-depth")
-            o.max_depth = number<int>(arg, value);
-        else if (arg == "--prior-visits")
-            o.prior_visits = number<float>(arg, value);
-        else if (arg == "--refresh-every")
-            o.refresh_every = number<int>(arg, value);
-        else if (arg == "--out")
-            o.out = value;
-        else if (arg == "--reference")
-            o.reference = value;
-        else if (arg == "--csv")
-            o.csv = value;
-        else
+        const auto setter = setters.find(arg);
+        if (setter == setters.end()) {
             throw std::invalid_argument("unknown option: " + arg);
+        }
+        if (i + 1 >= argc) {
+            throw std::invalid_argument(arg + " needs a value");
+        }
+        setter->second(arg, argv[++i]);
     }
     if (o.strategies.empty() || o.spp <= 0 || o.seconds < 0.0 || o.threads < 0 || o.width < 0 ||
         o.height < 0 || o.max_depth < 1 || !(o.prior_visits >= 0.0f) || o.refresh_every < 1) {

@@ -16,28 +16,35 @@
 
 namespace pt {
 
+namespace {
+// The guided strategies mix guide and BSDF half and half; "-pure" samples the guide only.
+const std::vector<Strategy> strategies{
+    {"bsdf", false, 0.0f}, {"guided", false, 0.5f},    {"guided-pure", false, 1.0f},
+    {"nee", true, 0.0f},   {"nee-guided", true, 0.5f}, {"nee-guided-pure", true, 1.0f}};
+} // namespace
+
 const std::vector<std::string>& strategy_names() {
-    static const std::vector<std::string> names{"bsdf", "guided",     "guided-pure",
-                                                "nee",  "nee-guided", "nee-guided-pure"};
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> n;
+        for (const Strategy& s : strategies) {
+            n.push_back(s.name);
+        }
+        return n;
+    }();
     return names;
 }
 
 Strategy parse_strategy(const std::string& name) {
-    // The guided strategies mix guide and BSDF half and half; "-pure" samples the guide only.
-    if (name == "bsdf")
-        return {name, false, 0.0f};
-    if (name == "guided")
-        return {name, false, 0.5f};
-    if (name == "guided-pure")
-        return {name, false, 1.0f};
-    if (name == "nee")
-        return {name, true, 0.0f};
-    if (name == "nee-guided")
-        return {name, true, 0.5f};
-    if (name == "nee-guided-pure")
-        return {name, true, 1.0f};
-    throw std::invalid_argument("unknown strategy '" + name +
-                                "' (bsdf, guided, guided-pure, nee, nee-guided, nee-guided-pure)");
+    for (const Strategy& s : strategies) {
+        if (s.name == name) {
+            return s;
+        }
+    }
+    std::string known;
+    for (const std::string& n : strategy_names()) {
+        known += (known.empty() ? "" : ", ") + n;
+    }
+    throw std::invalid_argument("unknown strategy '" + name + "' (" + known + ")");
 }
 
 namespace {
@@ -53,13 +60,7 @@ double seconds_since(Clock::time_point start) {
 /// States on every surface of the scene, on both sides: materials are two-sided, and a state
 /// only serves points whose normal faces its own way.
 std::vector<rlpg::StatePoint> scene_states(const Scene& scene, std::size_t count) {
-    std::vector<rlpg::StatePoint> states =
-        rlpg::points_on_mesh(scene.vertices, scene.indices, (count + 1) / 2);
-    const std::size_t one_side = states.size();
-    for (std::size_t i = 0; i < one_side; ++i) {
-        states.push_back({states[i].position, -states[i].normal});
-    }
-    return states;
+    return rlpg::both_sides(rlpg::points_on_mesh(scene.vertices, scene.indices, (count + 1) / 2));
 }
 
 struct Lens {
@@ -211,13 +212,14 @@ class Tracer {
                 break;
             }
 
+            // The one-sample MIS density of guide and BSDF; the guide's share is passed in when
+            // the guide drew w and already knows it.
+            const auto mixture_pdf = [&](const glm::vec3& w, float guide_pdf) {
+                return c * guide_pdf + (1.0f - c) * (std::max(0.0f, glm::dot(n, w)) / pi);
+            };
             const auto direction_pdf = [&](const glm::vec3& w) {
-                const float bsdf_pdf = std::max(0.0f, glm::dot(n, w)) / pi;
-                if (c == 0.0f) {
-                    return bsdf_pdf;
-                }
-                const float guide_pdf = time([&] { return guide_->pdf(state, frame, w); });
-                return c * guide_pdf + (1.0f - c) * bsdf_pdf;
+                return mixture_pdf(
+                    w, c == 0.0f ? 0.0f : time([&] { return guide_->pdf(state, frame, w); }));
             };
             const Colour f = material.albedo / pi;
 
@@ -247,7 +249,7 @@ class Tracer {
                 const rlpg::DirectionSample s =
                     time([&] { return guide_->sample(state, frame, u); });
                 wi = s.direction;
-                pdf = c * s.pdf + (1.0f - c) * std::max(0.0f, glm::dot(n, wi)) / pi;
+                pdf = mixture_pdf(wi, s.pdf);
             } else {
                 wi = frame.to_world(cosine_hemisphere(rng.uniform2()));
                 pdf = direction_pdf(wi);

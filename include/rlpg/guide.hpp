@@ -36,6 +36,7 @@
 #include <glm/vec3.hpp>
 
 #include "rlpg/assert.hpp"
+#include "rlpg/detail/prefetch.hpp"
 #include "rlpg/frame.hpp"
 #include "rlpg/patches.hpp"
 #include "rlpg/points.hpp"
@@ -110,16 +111,7 @@ class Guide {
     /// Starts loading the state's sampling data into cache. Call it as soon as the state is
     /// known and do other work (a shadow ray) before sample() or pdf(): a cold snapshot is
     /// several dependent cache misses otherwise.
-    void prefetch(StateId state) const {
-#if defined(__GNUC__) || defined(__clang__)
-        const char* begin = reinterpret_cast<const char*>(&snapshot(state));
-        for (std::size_t offset = 0; offset < sizeof(Snapshot); offset += 64) {
-            __builtin_prefetch(begin + offset);
-        }
-#else
-        (void)state;
-#endif
-    }
+    void prefetch(StateId state) const { detail::prefetch(&snapshot(state), sizeof(Snapshot)); }
 
     /// A world direction from the state's distribution, in the hemisphere of `frame.n`; u in
     /// [0, 1)^2. Density with respect to solid angle.
@@ -134,11 +126,9 @@ class Guide {
     /// hemisphere. Equals sample().pdf except on patch borders, a set of measure zero.
     [[nodiscard]] float pdf(StateId state, const Frame<float>& frame,
                             const glm::vec3& direction) const {
-        const glm::vec3 local = frame.to_local(direction);
-        if (!Patches::contains(local)) {
-            return 0.0f;
-        }
-        return snapshot(state).cdf.probability(Patches::index(local)) * inverse_solid_angle;
+        const unsigned patch = patch_of(frame, direction);
+        return patch == patch_count ? 0.0f
+                                    : snapshot(state).cdf.probability(patch) * inverse_solid_angle;
     }
 
     /// The bounce term of the update target for a segment ending at state y, from the snapshot:
@@ -173,12 +163,12 @@ class Guide {
             rejected_.fetch_add(1, std::memory_order_relaxed);
             return UpdateStatus::rejected;
         }
-        const glm::vec3 local = frame_x.to_local(direction);
-        if (!Patches::contains(local)) {
+        const unsigned patch = patch_of(frame_x, direction);
+        if (patch == patch_count) {
             outside_domain_.fetch_add(1, std::memory_order_relaxed);
             return UpdateStatus::outside_domain;
         }
-        table_.update(x, Patches::index(local), screened.value, settings_.learning_rate);
+        table_.update(x, patch, screened.value, settings_.learning_rate);
         if (screened.status == TargetStatus::clamped) {
             clamped_.fetch_add(1, std::memory_order_relaxed);
             return UpdateStatus::clamped;
@@ -191,16 +181,14 @@ class Guide {
     /// that the update after the hit finds the entry in cache.
     void prefetch_update(StateId state, const Frame<float>& frame,
                          const glm::vec3& direction) const {
-        const glm::vec3 local = frame.to_local(direction);
-        if (Patches::contains(local)) {
-            table_.prefetch(state, Patches::index(local));
+        const unsigned patch = patch_of(frame, direction);
+        if (patch != patch_count) {
+            table_.prefetch(state, patch);
         }
     }
 
     /// Rebuilds the snapshot of every row that changed since its last refresh.
-    void refresh() {
-        refresh_range(0, index_.size());
-    }
+    void refresh() { refresh_range(0, index_.size()); }
     /// The same for states [first, last): split the states among threads.
     void refresh_range(std::size_t first, std::size_t last) {
         RLPG_ASSERT(first <= last && last <= index_.size(), "refresh range out of bounds");
@@ -261,19 +249,11 @@ class Guide {
                index_.size() * sizeof(Snapshot);
     }
 
-    [[nodiscard]] const GuideSettings& settings() const {
-        return settings_;
-    }
-    [[nodiscard]] const StateIndex& index() const {
-        return index_;
-    }
-    [[nodiscard]] const QTable<patch_count>& table() const {
-        return table_;
-    }
+    [[nodiscard]] const GuideSettings& settings() const { return settings_; }
+    [[nodiscard]] const StateIndex& index() const { return index_; }
+    [[nodiscard]] const QTable<patch_count>& table() const { return table_; }
     /// Direct table access, for loading a saved table and for tests; call refresh() after.
-    [[nodiscard]] QTable<patch_count>& table() {
-        return table_;
-    }
+    [[nodiscard]] QTable<patch_count>& table() { return table_; }
 
   private:
     struct alignas(64) Snapshot {
@@ -291,6 +271,12 @@ class Guide {
             throw std::invalid_argument("rlpg::Guide: settings out of range");
         }
         return s;
+    }
+
+    /// The patch a world direction falls in, or patch_count below the hemisphere.
+    static unsigned patch_of(const Frame<float>& frame, const glm::vec3& direction) {
+        const glm::vec3 local = frame.to_local(direction);
+        return Patches::contains(local) ? Patches::index(local) : patch_count;
     }
 
     const Snapshot& snapshot(StateId state) const {

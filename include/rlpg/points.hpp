@@ -135,4 +135,15 @@ points_on_mesh(const std::vector<glm::vec3>& vertices, const std::vector<std::ui
     return points;
 }
 
+/// Every point twice, once with its normal and once with the opposite one: states for
+/// two-sided surfaces, which are shaded from either side.
+[[nodiscard]] inline std::vector<StatePoint> both_sides(std::vector<StatePoint> points) {
+    const std::size_t one_side = points.size();
+    points.reserve(2 * one_side);
+    for (std::size_t i = 0; i < one_side; ++i) {
+        points.push_back({points[i].position, -points[i].normal});
+    }
+    return points;
+}
+
 } // namespace rlpg

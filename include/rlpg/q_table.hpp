@@ -21,6 +21,7 @@
 #include <stdexcept>
 
 #include "rlpg/assert.hpp"
+#include "rlpg/detail/prefetch.hpp"
 
 namespace rlpg {
 
@@ -117,12 +118,7 @@ class QTable {
 
     /// Starts loading an entry's cache line for a coming update.
     void prefetch(std::size_t state, unsigned column) const {
-#if defined(__GNUC__) || defined(__clang__)
-        __builtin_prefetch(&entry(state, column), 1);
-#else
-        (void)state;
-        (void)column;
-#endif
+        detail::prefetch(&entry(state, column), sizeof(std::uint64_t), true);
     }
 
     /// True if the row was updated since the last call for this state; clears the mark.
@@ -140,9 +136,7 @@ class QTable {
     [[nodiscard]] std::size_t bytes_used() const {
         return sizeof(*this) + states_ * (sizeof(Row) + sizeof(std::atomic<std::uint8_t>));
     }
-    [[nodiscard]] static constexpr std::size_t row_bytes() {
-        return sizeof(Row);
-    }
+    [[nodiscard]] static constexpr std::size_t row_bytes() { return sizeof(Row); }
 
   private:
     static_assert(std::atomic<std::uint64_t>::is_always_lock_free,
@@ -162,9 +156,7 @@ class QTable {
         std::memcpy(&value, &bits, sizeof value);
         return value;
     }
-    static std::uint32_t unpack_visits(std::uint64_t packed) {
-        return std::uint32_t(packed >> 32);
-    }
+    static std::uint32_t unpack_visits(std::uint64_t packed) { return std::uint32_t(packed >> 32); }
 
     std::atomic<std::uint64_t>& entry(std::size_t state, unsigned column) const {
         RLPG_ASSERT(state < states_ && column < Columns, "Q-table index out of range");

@@ -7,17 +7,10 @@
 
 namespace {
 rlpg::Guide<rlpg::HemispherePatches<4, 8>>& guide() {
-    static rlpg::Guide<rlpg::HemispherePatches<4, 8>> instance([] {
-        // Two walls meeting at a corner, states on both sides.
-        std::vector<rlpg::StatePoint> states =
-            rlpg::points_on_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {0, 1, 1}},
-                                 {0, 1, 2, 0, 2, 3, 0, 3, 5, 0, 5, 4}, 24);
-        const std::size_t one_side = states.size();
-        for (std::size_t i = 0; i < one_side; ++i) {
-            states.push_back({states[i].position, -states[i].normal});
-        }
-        return states;
-    }());
+    // Two walls meeting at a corner, states on both sides.
+    static rlpg::Guide<rlpg::HemispherePatches<4, 8>> instance(rlpg::both_sides(
+        rlpg::points_on_mesh({{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {0, 1, 1}},
+                             {0, 1, 2, 0, 2, 3, 0, 3, 5, 0, 5, 4}, 24)));
     return instance;
 }
 } // namespace
