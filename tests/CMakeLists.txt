@@ -80,6 +80,13 @@ if(TARGET rlpg-pathtracer)
     COMMAND rlpg-render --scene furnace --strategy magic)
   set_tests_properties(render-cli-explains-bad-input PROPERTIES
     PASS_REGULAR_EXPRESSION "rlpg-render: unknown strategy 'magic'" LABELS pathtracer)
+  add_test(NAME render-cli-rejects-bad-number COMMAND rlpg-render --scene furnace --spp 3x)
+  set_tests_properties(render-cli-rejects-bad-number PROPERTIES
+    PASS_REGULAR_EXPRESSION "--spp needs a number, not '3x'" LABELS pathtracer)
+  add_test(NAME render-cli-rejects-non-xml-scene
+    COMMAND rlpg-render --scene ${PROJECT_SOURCE_DIR}/README.md)
+  set_tests_properties(render-cli-rejects-non-xml-scene PROPERTIES
+    PASS_REGULAR_EXPRESSION "scene files are Mitsuba 3 XML" LABELS pathtracer)
   add_test(NAME render-cli-compare
     COMMAND rlpg-render --scene furnace --compare nee,nee-guided --spp 4 --width 16 --height 16
             --out ${CMAKE_CURRENT_BINARY_DIR}/cli/furnace)
