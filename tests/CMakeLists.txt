@@ -65,7 +65,7 @@ endif()
 
 # The example renderer.
 if(TARGET rlpg-pathtracer)
-  add_executable(rlpg-pathtracer-tests test_pathtracer.cpp)
+  add_executable(rlpg-pathtracer-tests test_pathtracer.cpp test_bsdf.cpp test_scene_files.cpp)
   target_link_libraries(rlpg-pathtracer-tests PRIVATE rlpg-pathtracer rlpg_project_options
     Catch2::Catch2WithMain)
   target_compile_definitions(rlpg-pathtracer-tests PRIVATE
@@ -86,7 +86,7 @@ if(TARGET rlpg-pathtracer)
   add_test(NAME render-cli-rejects-non-xml-scene
     COMMAND rlpg-render --scene ${PROJECT_SOURCE_DIR}/README.md)
   set_tests_properties(render-cli-rejects-non-xml-scene PROPERTIES
-    PASS_REGULAR_EXPRESSION "scene files are Mitsuba 3 XML" LABELS pathtracer)
+    PASS_REGULAR_EXPRESSION "scene files are Mitsuba 3 XML \\(.xml\\) or OBJ" LABELS pathtracer)
   add_test(NAME render-cli-compare
     COMMAND rlpg-render --scene furnace --compare nee,nee-guided --spp 4 --width 16 --height 16
             --out ${CMAKE_CURRENT_BINARY_DIR}/cli/furnace)

@@ -11,27 +11,14 @@
 #include "bvh.hpp"
 #include "image.hpp"
 #include "lights.hpp"
-#include "mitsuba.hpp"
 #include "render.hpp"
+#include "render_support.hpp"
 #include "scene.hpp"
 
 namespace {
 
 constexpr double pi_d = 3.14159265358979323846;
-
-pt::RenderResult tiny_render(pt::Scene scene, const std::string& strategy, int spp, int width,
-                             int height, rlpg::UpdateRule rule = rlpg::UpdateRule::expected_sarsa) {
-    scene.width = width;
-    scene.height = height;
-    pt::RenderSettings settings;
-    settings.strategy = pt::parse_strategy(strategy);
-    settings.spp = spp;
-    settings.threads = 2;
-    // The same image on every run, so that a statistical check either always or never fails.
-    settings.deterministic = true;
-    settings.guide.rule = rule;
-    return pt::render(scene, settings);
-}
+using rlpg_test::tiny_render;
 
 } // namespace
 
@@ -338,113 +325,4 @@ TEST_CASE("light samples follow power over triangles and area within them (chi-s
     const auto result = rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 2));
     INFO("p = " << result.p_value << " " << result.reason);
     CHECK(result.passed);
-}
-
-namespace {
-/// Writes `text` to a file of its own in the temporary directory and returns its path.
-std::string scene_file(const std::string& name, const std::string& text) {
-    const auto path = std::filesystem::temp_directory_path() / ("rlpg-" + name + ".xml");
-    std::ofstream(path) << text;
-    return path.string();
-}
-
-const std::string sensor = R"(<sensor type="perspective"><float name="fov" value="40"/>
-  <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
-</sensor>)";
-} // namespace
-
-TEST_CASE("the shared Cornell box loads and renders", "[pathtracer][scenes]") {
-    const auto path = std::filesystem::path(RLPG_SHARED_SCENES) / "cornell-box" / "scene.xml";
-    if (!std::filesystem::exists(path)) {
-        WARN("skipped: " << path.string() << " is absent (../shared/scenes beside the repo)");
-        return;
-    }
-    pt::Scene scene = pt::load_mitsuba(path.string());
-    CHECK(scene.triangle_count() == 6 * 2 + 2 * 12); // six rectangles, two cubes
-    std::size_t emissive = 0;
-    for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
-        emissive += scene.materials[scene.material_of[t]].emission != pt::Colour(0.0f);
-    }
-    CHECK(emissive == 2);
-    CHECK(scene.width == 1024);
-    CHECK(scene.height == 1024);
-    CHECK(glm::length(scene.camera.position - glm::vec3(0.0f, 1.0f, 6.8f)) < 1e-5f);
-    for (const std::string strategy : {"nee", "nee-guided"}) {
-        const pt::RenderResult r = tiny_render(scene, strategy, 4, 16, 16);
-        for (const pt::Colour& c : r.image.pixels) {
-            REQUIRE(std::isfinite(c.r + c.g + c.b));
-        }
-        CHECK(pt::luminance(r.image.mean()) > 0.0f);
-    }
-}
-
-TEST_CASE("a scene file in the supported subset loads as written", "[pathtracer][scenes]") {
-    const std::string path = scene_file("good", R"(<scene version="3.0.0">
-  <default name="side" value="2"/>
-  )" + sensor + R"(
-  <bsdf type="twosided" id="grey"><bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></bsdf>
-  <shape type="rectangle">
-    <transform name="to_world"><scale value="$side"/><rotate x="1" angle="90"/><translate y="-1"/></transform>
-    <ref id="grey"/>
-  </shape>
-  <shape type="cube">
-    <transform name="to_world"><scale x="-1" y="1" z="1"/></transform>
-    <bsdf type="diffuse"/>
-    <emitter type="area"><rgb name="radiance" value="1, 2, 3"/></emitter>
-  </shape>
-</scene>)");
-    const pt::Scene scene = pt::load_mitsuba(path);
-    REQUIRE(scene.triangle_count() == 2 + 12);
-    CHECK(scene.materials[scene.material_of[0]].albedo == pt::Colour(0.5f));
-    CHECK(scene.materials[scene.material_of[2]].emission == pt::Colour(1, 2, 3));
-    // Scaled by 2, turned to face -y... rotate(x, 90) takes +z to -y; then moved down by 1.
-    const glm::vec3 a = scene.vertex(0, 0);
-    const glm::vec3 normal =
-        glm::normalize(glm::cross(scene.vertex(0, 1) - a, scene.vertex(0, 2) - a));
-    CHECK(normal.y == Approx(-1.0f));
-    CHECK(a.y == Approx(-1.0f));
-    CHECK(std::abs(a.x) == Approx(2.0f));
-    // The mirrored cube keeps its faces pointing outwards.
-    for (std::size_t t = 2; t < 14; ++t) {
-        const glm::vec3 v0 = scene.vertex(t, 0);
-        const glm::vec3 n = glm::cross(scene.vertex(t, 1) - v0, scene.vertex(t, 2) - v0);
-        const glm::vec3 centre = (v0 + scene.vertex(t, 1) + scene.vertex(t, 2)) / 3.0f;
-        CHECK(glm::dot(n, centre) > 0.0f);
-    }
-    std::filesystem::remove(path);
-}
-
-TEST_CASE("broken scene files fail with a message that names the problem", "[pathtracer][scenes]") {
-    const std::string shape = R"(<shape type="rectangle"><bsdf type="diffuse"/></shape>)";
-    const std::vector<std::pair<std::string, std::string>> cases{
-        {"", "not a readable file"},   // the file is missing: see below
-        {"<scene>" + sensor, "Error"}, // unclosed tag: tinyxml2's message, with the line
-        {"<scene>" + sensor + R"(<bsdf type="magic" id="m"/>)" + shape + "</scene>",
-         "unsupported bsdf type 'magic'"},
-        {"<scene>" + sensor + R"(<shape type="rectangle"><transform name="to_world">
-           <matrix value="1 0 0 0 0 1 0 0 0 0 1 0 0 0 0"/></transform><bsdf type="diffuse"/>
-           </shape></scene>)",
-         "needs 16 numbers, not 15"},
-        {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="diffuse">
-           <rgb name="reflectance" value="0.5x"/></bsdf></shape></scene>)",
-         "'0.5x' in 'value' is not a number"},
-        {"<scene>" + sensor + R"(<shape type="rectangle"><ref id="nowhere"/></shape></scene>)",
-         "no bsdf with id 'nowhere'"},
-        {"<scene>" + sensor + R"(<shape type="obj"><string name="filename" value="m.obj"/>
-           <bsdf type="diffuse"/></shape></scene>)",
-         "unsupported shape type 'obj'"},
-        {"<scene>" + shape + "</scene>", "no <sensor>"},
-        {"<scene>" + sensor + R"(<shape type="$what"/></scene>)", "no <default> for '$what'"},
-    };
-    for (std::size_t i = 0; i < cases.size(); ++i) {
-        const std::string path =
-            i == 0 ? (std::filesystem::temp_directory_path() / "rlpg-missing.xml").string()
-                   : scene_file("broken-" + std::to_string(i), cases[i].first);
-        INFO(cases[i].first);
-        CHECK_THROWS_WITH(pt::load_mitsuba(path), rlpg_test::contains(cases[i].second));
-        CHECK_THROWS_WITH(pt::load_mitsuba(path), rlpg_test::contains(path));
-    }
-    CHECK_THROWS_WITH(pt::load_mitsuba(scene_file("empty", "")), rlpg_test::contains("rlpg-empty"));
-    CHECK_THROWS_WITH(pt::load_mitsuba(std::filesystem::temp_directory_path().string()),
-                      rlpg_test::contains("not a readable file")); // a directory
 }

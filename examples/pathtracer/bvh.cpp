@@ -214,6 +214,8 @@ bool Bvh::traverse(const Ray& ray, float t_max, Hit* hit) const {
                 t_max = t;
                 hit->t = t;
                 hit->triangle = tri.id;
+                hit->u = u;
+                hit->v = v;
                 found = true;
             }
         }

@@ -15,6 +15,7 @@ namespace pt {
 struct Hit {
     float t;
     std::uint32_t triangle;
+    float u, v; ///< barycentric weights of the triangle's second and third corners
 };
 
 class Bvh {

@@ -14,6 +14,7 @@
 
 #include "image.hpp"
 #include "mitsuba.hpp"
+#include "obj.hpp"
 #include "render.hpp"
 #include "scene.hpp"
 
@@ -21,8 +22,8 @@ namespace {
 
 constexpr const char* usage = R"(usage: rlpg-render [options]
 
-  --scene NAME|FILE     built-in scene: cornell, door, furnace (default door), or a
-                        Mitsuba 3 XML file (rectangles, cubes, diffuse, area lights)
+  --scene NAME|FILE     built-in scene: cornell, door, furnace (default door), a
+                        Mitsuba 3 XML file, or an OBJ file with its MTL (Kd, map_Kd, Ke)
   --strategy NAME       bsdf, guided, guided-pure, nee, nee-guided, nee-guided-pure
                         (default nee-guided)
   --compare S1,S2,...   render each strategy for the same time or spp, print a table and
@@ -153,10 +154,15 @@ Options parse(int argc, char** argv) {
 pt::Scene load_scene(const Options& o) {
     pt::Scene scene;
     if (std::filesystem::exists(o.scene)) {
-        if (std::filesystem::path(o.scene).extension() != ".xml") {
-            throw std::invalid_argument(o.scene + ": scene files are Mitsuba 3 XML (.xml)");
+        const std::string extension = std::filesystem::path(o.scene).extension().string();
+        if (extension == ".xml") {
+            scene = pt::load_mitsuba(o.scene);
+        } else if (extension == ".obj") {
+            scene = pt::load_obj_scene(o.scene);
+        } else {
+            throw std::invalid_argument(o.scene +
+                                        ": scene files are Mitsuba 3 XML (.xml) or OBJ (.obj)");
         }
-        scene = pt::load_mitsuba(o.scene);
     } else {
         scene = pt::builtin_scene(o.scene);
     }

@@ -15,6 +15,8 @@
 #include <glm/matrix.hpp>
 #include <tinyxml2.h>
 
+#include "obj.hpp"
+
 namespace pt {
 namespace {
 
@@ -66,6 +68,7 @@ class Loader {
         if (scene_.triangle_count() == 0) {
             fail(root, "the scene has no shapes");
         }
+        scene_.pad_vertex_attributes();
         return scene_;
     }
 
@@ -275,56 +278,178 @@ class Loader {
         }
     }
 
-    /// A BSDF element as a material (albedo only; emission is the shape's).
-    Material bsdf(const Element* e) const {
+    /// A file name relative to the scene file's folder, as Mitsuba resolves them.
+    [[nodiscard]] std::string relative(const std::string& name) const {
+        return (std::filesystem::path(path_).parent_path() / name).string();
+    }
+
+    Colour reflectance_of(const Element* e) const {
+        const Colour c = vec3_of(e, "value");
+        if (!(c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f) || max_component(c) > 1.0f) {
+            fail(e, "a reflectance must lie in [0, 1]");
+        }
+        return c;
+    }
+
+    /// A <texture> as an index into the scene's textures.
+    int texture(const Element* e) {
+        const std::string type = attribute(e, "type");
+        Texture t;
+        if (type == "bitmap") {
+            std::string filename;
+            for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+                const std::string tag = c->Name();
+                const std::string name = attribute(c, "name");
+                if (tag == "string" && name == "filename") {
+                    filename = attribute(c, "value");
+                } else if (tag == "string" && name == "filter_type") {
+                    warn(c, "filter_type ignored: bitmaps are filtered bilinearly");
+                } else if (tag != "transform" || name != "to_uv") {
+                    fail(c, "unsupported bitmap property <" + tag + " name=\"" + name + "\">");
+                }
+            }
+            if (filename.empty()) {
+                fail(e, "a bitmap needs <string name=\"filename\">");
+            }
+            try {
+                t = load_bitmap(relative(filename));
+            } catch (const std::runtime_error& error) {
+                fail(e, error.what());
+            }
+        } else if (type == "checkerboard") {
+            for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+                const std::string tag = c->Name();
+                const std::string name = attribute(c, "name");
+                if (tag == "rgb" && (name == "color0" || name == "color1")) {
+                    (name == "color0" ? t.colour0 : t.colour1) = reflectance_of(c);
+                } else if (tag != "transform" || name != "to_uv") {
+                    fail(c,
+                         "unsupported checkerboard property <" + tag + " name=\"" + name + "\">");
+                }
+            }
+        } else {
+            fail(e, "unsupported texture type '" + type + "'");
+        }
+        if (const Element* to_uv = property(e, "transform", "to_uv")) {
+            const glm::mat4 m = transform(to_uv); // acts on (u, v, 0, 1)
+            t.to_uv = glm::mat3(glm::vec3(m[0].x, m[0].y, 0.0f), glm::vec3(m[1].x, m[1].y, 0.0f),
+                                glm::vec3(m[3].x, m[3].y, 1.0f));
+        }
+        scene_.textures.push_back(std::move(t));
+        return int(scene_.textures.size() - 1);
+    }
+
+    /// An rgb or a texture for the reflectance of m.
+    void reflectance(const Element* c, Material& m) {
+        if (std::string(c->Name()) == "texture") {
+            m.texture = texture(c);
+        } else {
+            m.albedo = reflectance_of(c);
+        }
+    }
+
+    float positive(const Element* e) const {
+        const float v = numbers(e, "value", 1)[0];
+        if (!(v > 0.0f)) {
+            fail(e, "'" + attribute(e, "name") + "' must be positive");
+        }
+        return v;
+    }
+
+    /// A BSDF element as a material (emission is the shape's).
+    Material bsdf(const Element* e) {
         const std::string type = attribute(e, "type");
         if (type == "twosided") {
             const Element* inner = e->FirstChildElement("bsdf");
             if (!inner || inner->NextSiblingElement("bsdf")) {
                 fail(e, "twosided needs exactly one nested <bsdf>");
             }
-            return bsdf(inner);
-        }
-        if (type != "diffuse") {
-            fail(e, "unsupported bsdf type '" + type + "'");
+            Material m = bsdf(inner);
+            if (m.kind == BsdfKind::dielectric) {
+                fail(inner, "a dielectric is two-sided already");
+            }
+            m.two_sided = true;
+            return m;
         }
         Material m;
+        m.two_sided = false;
+        float int_ior = 1.5046f; // Mitsuba's defaults: BK7 glass in air
+        float ext_ior = 1.000277f;
+        if (type == "diffuse") {
+            m.kind = BsdfKind::diffuse;
+        } else if (type == "roughconductor") {
+            m.kind = BsdfKind::conductor;
+            m.albedo = Colour(1.0f);
+            m.alpha = 0.1f;
+            m.distribution = Microfacet::beckmann;
+            m.eta = Colour(0.0f); // Mitsuba's default: a perfect mirror's Fresnel term, 1
+            m.k = Colour(1.0f);
+        } else if (type == "dielectric") {
+            m.kind = BsdfKind::dielectric;
+            m.albedo = Colour(1.0f);
+        } else {
+            fail(e, "unsupported bsdf type '" + type + "'");
+        }
         for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
             const std::string tag = c->Name();
-            if (tag == "rgb" && attribute(c, "name") == "reflectance") {
-                m.albedo = vec3_of(c, "value");
-                if (!(m.albedo.r >= 0.0f && m.albedo.g >= 0.0f && m.albedo.b >= 0.0f) ||
-                    std::max(m.albedo.r, std::max(m.albedo.g, m.albedo.b)) > 1.0f) {
-                    fail(c, "reflectance must lie in [0, 1]");
+            const std::string name = attribute(c, "name");
+            const bool colour = tag == "rgb" || tag == "texture";
+            if (m.kind == BsdfKind::diffuse && colour && name == "reflectance") {
+                reflectance(c, m);
+            } else if (m.kind == BsdfKind::conductor && colour && name == "specular_reflectance") {
+                reflectance(c, m);
+            } else if (m.kind == BsdfKind::conductor && tag == "rgb" &&
+                       (name == "eta" || name == "k")) {
+                const Colour v = vec3_of(c, "value");
+                if (!(v.r >= 0.0f && v.g >= 0.0f && v.b >= 0.0f)) {
+                    fail(c, "'" + name + "' must not be negative");
                 }
+                (name == "eta" ? m.eta : m.k) = v;
+            } else if (m.kind == BsdfKind::conductor && tag == "float" && name == "alpha") {
+                m.alpha = positive(c);
+            } else if (m.kind == BsdfKind::conductor && tag == "string" && name == "distribution") {
+                const std::string d = attribute(c, "value");
+                if (d != "ggx" && d != "beckmann") {
+                    fail(c, "unsupported microfacet distribution '" + d + "' (ggx, beckmann)");
+                }
+                m.distribution = d == "ggx" ? Microfacet::ggx : Microfacet::beckmann;
+            } else if (m.kind == BsdfKind::dielectric && tag == "float" &&
+                       (name == "int_ior" || name == "ext_ior")) {
+                (name == "int_ior" ? int_ior : ext_ior) = positive(c);
             } else {
-                fail(c, "unsupported diffuse property <" + tag + ">");
+                fail(c, "unsupported " + type + " property <" + tag + " name=\"" + name + "\">");
             }
         }
+        m.ior = int_ior / ext_ior;
         return m;
     }
 
     void shape(const Element* e) {
         const std::string type = attribute(e, "type");
-        if (type != "rectangle" && type != "cube") {
+        if (type != "rectangle" && type != "cube" && type != "obj" && type != "sphere") {
             fail(e, "unsupported shape type '" + type + "'");
         }
         glm::mat4 to_world(1.0f);
         Material material;
         bool has_bsdf = false;
+        bool face_normals = false;
+        std::string filename;
+        glm::vec3 centre(0.0f);
+        float radius = 1.0f;
         for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
             const std::string tag = c->Name();
-            if (tag == "transform" && attribute(c, "name") == "to_world") {
+            const std::string name = c->Attribute("name") ? attribute(c, "name") : "";
+            if (tag == "transform" && name == "to_world") {
                 to_world = transform(c);
             } else if (tag == "ref") {
                 const auto found = named_.find(attribute(c, "id"));
                 if (found == named_.end()) {
                     fail(c, "no bsdf with id '" + attribute(c, "id") + "'");
                 }
-                material.albedo = found->second.albedo;
+                material = with_emission(found->second, material.emission);
                 has_bsdf = true;
             } else if (tag == "bsdf") {
-                material.albedo = bsdf(c).albedo;
+                material = with_emission(bsdf(c), material.emission);
                 has_bsdf = true;
             } else if (tag == "emitter") {
                 if (attribute(c, "type") != "area") {
@@ -335,10 +460,24 @@ class Loader {
                     fail(c, "an area emitter needs <rgb name=\"radiance\">");
                 }
                 material.emission = vec3_of(radiance, "value");
-            } else if (tag == "boolean" && attribute(c, "name") == "face_normals") {
-                // Every shape here has face normals anyway.
+                if (!(material.emission.r >= 0.0f && material.emission.g >= 0.0f &&
+                      material.emission.b >= 0.0f)) {
+                    fail(radiance, "radiance must not be negative");
+                }
+            } else if (tag == "boolean" && name == "face_normals") {
+                const std::string v = attribute(c, "value");
+                if (v != "true" && v != "false") {
+                    fail(c, "a boolean is true or false, not '" + v + "'");
+                }
+                face_normals = v == "true";
+            } else if (type == "obj" && tag == "string" && name == "filename") {
+                filename = attribute(c, "value");
+            } else if (type == "sphere" && tag == "point" && name == "center") {
+                centre = {numbers(c, "x", 1)[0], numbers(c, "y", 1)[0], numbers(c, "z", 1)[0]};
+            } else if (type == "sphere" && tag == "float" && name == "radius") {
+                radius = positive(c);
             } else {
-                fail(c, "unsupported shape property <" + tag + ">");
+                fail(c, "unsupported " + type + " property <" + tag + ">");
             }
         }
         if (!has_bsdf) {
@@ -347,32 +486,118 @@ class Loader {
         if (glm::determinant(to_world) == 0.0f) {
             fail(e, "the shape's to_world is singular");
         }
+        if (material.emission != Colour(0.0f) && material.kind != BsdfKind::diffuse) {
+            fail(e, "emitters must be diffuse here");
+        }
         const std::uint32_t id = scene_.add_material(material);
-        const auto first = std::uint32_t(scene_.vertices.size());
-        const auto place = [&](float x, float y, float z) {
-            scene_.vertices.push_back(glm::vec3(to_world * glm::vec4(x, y, z, 1.0f)));
-        };
-        std::vector<std::array<std::uint32_t, 3>> faces;
-        if (type == "rectangle") { // [-1, 1]^2 at z = 0, facing +z
-            place(-1, -1, 0);
-            place(1, -1, 0);
-            place(1, 1, 0);
-            place(-1, 1, 0);
-            faces = {{0, 1, 2}, {0, 2, 3}};
-        } else { // a cube: [-1, 1]^3, faces outwards
-            for (int i = 0; i < 8; ++i) {
-                place(i & 1 ? 1.0f : -1.0f, i & 2 ? 1.0f : -1.0f, i & 4 ? 1.0f : -1.0f);
+        if (type == "obj") {
+            if (filename.empty()) {
+                fail(e, "an obj shape needs <string name=\"filename\">");
             }
-            faces = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
-                     {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+            try {
+                append_obj(scene_, relative(filename), to_world, face_normals, id);
+            } catch (const SceneFileError& error) {
+                fail(e, error.what());
+            }
+            return;
+        }
+        Mesh mesh = type == "rectangle" ? rectangle()
+                    : type == "cube"    ? cube()
+                                        : sphere(face_normals);
+        if (type == "sphere") {
+            to_world = to_world * glm::mat4(glm::vec4(radius, 0, 0, 0), glm::vec4(0, radius, 0, 0),
+                                            glm::vec4(0, 0, radius, 0), glm::vec4(centre, 1));
+        }
+        add_mesh(mesh, to_world, id);
+    }
+
+    /// A material from the library with the shape's own emission.
+    static Material with_emission(Material m, const Colour& emission) {
+        m.emission = emission;
+        return m;
+    }
+
+    /// A shape in its object space; normals empty for flat shading.
+    struct Mesh {
+        std::vector<glm::vec3> positions;
+        std::vector<glm::vec2> uvs;
+        std::vector<glm::vec3> normals;
+        std::vector<std::array<std::uint32_t, 3>> faces;
+    };
+    static Mesh rectangle() { // [-1, 1]^2 at z = 0, facing +z
+        return {{{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}},
+                {{0, 0}, {1, 0}, {1, 1}, {0, 1}},
+                {},
+                {{0, 1, 2}, {0, 2, 3}}};
+    }
+    static Mesh cube() { // [-1, 1]^3, faces outwards
+        Mesh m;
+        for (int i = 0; i < 8; ++i) {
+            m.positions.emplace_back(i & 1 ? 1.0f : -1.0f, i & 2 ? 1.0f : -1.0f,
+                                     i & 4 ? 1.0f : -1.0f);
+        }
+        m.faces = {{0, 2, 3}, {0, 3, 1}, {4, 5, 7}, {4, 7, 6}, {0, 1, 5}, {0, 5, 4},
+                   {2, 6, 7}, {2, 7, 3}, {0, 4, 6}, {0, 6, 2}, {1, 3, 7}, {1, 7, 5}};
+        return m;
+    }
+    /// The unit sphere as 64 x 32 latitude-longitude quads, with smooth normals unless
+    /// face_normals: the tracer intersects triangles only.
+    static Mesh sphere(bool face_normals) {
+        constexpr std::uint32_t sectors = 64;
+        constexpr std::uint32_t rings = 32;
+        Mesh m;
+        for (std::uint32_t r = 0; r <= rings; ++r) {
+            const float theta = pi * float(r) / float(rings);
+            for (std::uint32_t s = 0; s <= sectors; ++s) {
+                const float phi = 2.0f * pi * float(s) / float(sectors);
+                const glm::vec3 p(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                                  std::cos(theta));
+                m.positions.push_back(p);
+                m.uvs.emplace_back(float(s) / float(sectors), float(r) / float(rings));
+                if (!face_normals) {
+                    m.normals.push_back(p);
+                }
+            }
+        }
+        for (std::uint32_t r = 0; r < rings; ++r) {
+            for (std::uint32_t s = 0; s < sectors; ++s) {
+                const std::uint32_t a = r * (sectors + 1) + s;
+                const std::uint32_t b = a + sectors + 1;
+                if (r > 0) { // not a sliver at the north pole
+                    m.faces.push_back({a, b, a + 1});
+                }
+                if (r + 1 < rings) { // nor at the south pole
+                    m.faces.push_back({a + 1, b, b + 1});
+                }
+            }
+        }
+        return m;
+    }
+
+    void add_mesh(const Mesh& mesh, const glm::mat4& to_world, std::uint32_t material) {
+        scene_.pad_vertex_attributes(!mesh.uvs.empty(), !mesh.normals.empty());
+        const bool with_uvs = !mesh.uvs.empty() || !scene_.uvs.empty();
+        const bool with_normals = !mesh.normals.empty() || !scene_.normals.empty();
+        const auto first = std::uint32_t(scene_.vertices.size());
+        const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(to_world)));
+        for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+            scene_.vertices.emplace_back(to_world * glm::vec4(mesh.positions[i], 1.0f));
+            if (with_uvs) {
+                scene_.uvs.push_back(mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[i]);
+            }
+            if (with_normals) {
+                scene_.normals.push_back(mesh.normals.empty()
+                                             ? glm::vec3(0.0f)
+                                             : glm::normalize(normal_matrix * mesh.normals[i]));
+            }
         }
         // A mirroring transform reverses the winding; normals must keep their side.
         const bool mirrored = glm::determinant(glm::mat3(to_world)) < 0.0f;
-        for (const auto& f : faces) {
+        for (const auto& f : mesh.faces) {
             scene_.indices.insert(
                 scene_.indices.end(),
                 {first + f[0], first + (mirrored ? f[2] : f[1]), first + (mirrored ? f[1] : f[2])});
-            scene_.material_of.push_back(id);
+            scene_.material_of.push_back(material);
         }
     }
 

@@ -57,10 +57,19 @@ double seconds_since(Clock::time_point start) {
     return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-/// States on every surface of the scene, on both sides: materials are two-sided, and a state
-/// only serves points whose normal faces its own way.
-std::vector<rlpg::StatePoint> scene_states(const Scene& scene, std::size_t count) {
-    return rlpg::both_sides(rlpg::points_on_mesh(scene.vertices, scene.indices, (count + 1) / 2));
+/// States on every surface the guide works on, on both sides: materials are two-sided, and a
+/// state only serves points whose normal faces its own way. Throws std::invalid_argument when
+/// there is no such surface.
+std::vector<rlpg::StatePoint> scene_states(const Scene& scene, const RenderSettings& settings,
+                                           std::size_t count) {
+    std::vector<std::uint32_t> indices;
+    for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
+        if (guidable(scene.materials[scene.material_of[t]], settings.guide_min_alpha)) {
+            indices.insert(indices.end(), scene.indices.begin() + std::ptrdiff_t(3 * t),
+                           scene.indices.begin() + std::ptrdiff_t(3 * t + 3));
+        }
+    }
+    return rlpg::both_sides(rlpg::points_on_mesh(scene.vertices, indices, (count + 1) / 2));
 }
 
 struct Lens {
@@ -146,138 +155,157 @@ class Tracer {
     Colour trace(Ray ray, Rng& rng, Tally& tally, bool timed,
                  std::vector<DeferredUpdate>* deferred) const {
         GuideTimer time(timed, tally.guide_seconds);
-        const auto learn = [&](rlpg::StateId state, const Frame& frame, const glm::vec3& w,
-                               float target) {
-            if (deferred) {
-                deferred->push_back({state, frame.n, w, target});
-            } else {
-                time([&] { return guide_->update(state, frame, w, target); });
-            }
-        };
         const Strategy& strategy = settings_.strategy;
-        const float c = strategy.guide_fraction;
         Colour radiance(0.0f);
         Colour throughput(1.0f);
-        float last_pdf = 0.0f; // solid-angle pdf of the direction that led here
+        float last_pdf = 0.0f;  // solid-angle pdf of the direction that led here
+        bool last_delta = true; // the camera, like a delta lobe, needs no MIS weight
 
-        bool learning = false; // an update of the previous vertex is waiting for this hit
+        // Q(x, w) learns all the radiance arriving along w. The update of guided vertex x
+        // waits for the next guided vertex y: vertices between (glass, mirrors, glossy metal)
+        // pass it on with their sampled weight `carry`, and what they emit is `carried`.
+        bool learning = false;
         rlpg::StateId last_state = 0;
         Frame last_frame;
         glm::vec3 last_direction(0.0f);
+        float carry = 1.0f;
+        float carried = 0.0f;
+        const auto learn = [&](float bounce) {
+            if (!learning) {
+                return;
+            }
+            learning = false;
+            const float target = carried + carry * bounce;
+            if (deferred) {
+                deferred->push_back({last_state, last_frame.n, last_direction, target});
+            } else {
+                time(
+                    [&] { return guide_->update(last_state, last_frame, last_direction, target); });
+            }
+        };
 
         for (int depth = 0;; ++depth) {
             Hit hit;
             ++tally.rays;
             if (!bvh_.intersect(ray, std::numeric_limits<float>::infinity(), hit)) {
-                if (learning) { // the ray left the scene: nothing arrives from there
-                    learn(last_state, last_frame, last_direction, 0.0f);
-                }
+                learn(0.0f); // nothing arrives from outside
                 break;
             }
             ++tally.vertices;
-            const glm::vec3 p = ray.origin + hit.t * ray.direction;
-            const glm::vec3 a = scene_.vertex(hit.triangle, 0);
-            const glm::vec3 geometric = glm::normalize(
-                glm::cross(scene_.vertex(hit.triangle, 1) - a, scene_.vertex(hit.triangle, 2) - a));
-            const bool front = glm::dot(geometric, ray.direction) < 0.0f;
-            const glm::vec3 n = front ? geometric : -geometric; // two-sided: face the ray
+            const Surface x = surface(ray, hit);
             const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
-            const Colour emitted = front ? material.emission : Colour(0.0f);
-
+            const Colour emitted = x.front ? material.emission : Colour(0.0f);
             if (emitted != Colour(0.0f)) {
                 float weight = 1.0f;
-                if (strategy.light_sampling && depth > 0) {
-                    const float cos_light = -glm::dot(geometric, ray.direction);
+                if (strategy.light_sampling && !last_delta) {
+                    const float cos_light = -glm::dot(x.geometric, ray.direction);
                     const float light_pdf =
                         lights_.pdf_area(scene_, hit.triangle) * hit.t * hit.t / cos_light;
                     weight = power_heuristic(last_pdf, light_pdf);
                 }
                 radiance += throughput * emitted * weight;
             }
+            carried += carry * luminance(emitted);
 
-            // Q(x, w) learns all the radiance arriving along w: what y emits and what it
-            // reflects. Light sampling's contributions never enter it, so nothing counts twice.
-            const float albedo = luminance(material.albedo);
-            const Frame frame = Frame::from_normal(n);
+            const Frame frame = Frame::from_normal(x.shading);
+            const glm::vec3 wo = frame.to_local(-ray.direction);
+            const bool guided_here = guided_ && x.guidable;
             rlpg::StateId state = 0;
-            if (guided_) {
-                state = time([&] { return guide_->lookup(p, n); });
+            if (guided_here) {
+                state = time([&] { return guide_->lookup(x.p, x.shading); });
                 guide_->prefetch(state);
-                if (learning) {
-                    learn(last_state, last_frame, last_direction,
-                          luminance(emitted) + guide_->bounce_value(state, albedo));
-                }
+                learn(bounce_value(state, frame, x.bsdf, wo));
             }
             if (depth + 1 >= settings_.max_depth) {
-                break;
+                break; // a pending update is dropped: truncation is the renderer's, not Q's
             }
+            const float c = guided_here ? strategy.guide_fraction : 0.0f;
 
             // The one-sample MIS density of guide and BSDF; the guide's share is passed in when
             // the guide drew w and already knows it.
-            const auto mixture_pdf = [&](const glm::vec3& w, float guide_pdf) {
-                return c * guide_pdf + (1.0f - c) * (std::max(0.0f, glm::dot(n, w)) / pi);
+            const auto mixture_pdf = [&](const glm::vec3& w_local, float guide_pdf) {
+                return c * guide_pdf + (1.0f - c) * x.bsdf.pdf(wo, w_local);
             };
-            const auto direction_pdf = [&](const glm::vec3& w) {
+            const auto direction_pdf = [&](const glm::vec3& w_local, const glm::vec3& w) {
                 return mixture_pdf(
-                    w, c == 0.0f ? 0.0f : time([&] { return guide_->pdf(state, frame, w); }));
+                    w_local, c == 0.0f ? 0.0f : time([&] { return guide_->pdf(state, frame, w); }));
             };
-            const Colour f = material.albedo / pi;
 
-            if (strategy.light_sampling && !lights_.empty()) {
+            if (strategy.light_sampling && !lights_.empty() && !x.bsdf.delta()) {
                 const LightSample light = lights_.sample(scene_, rng.uniform(), rng.uniform2());
-                const glm::vec3 to_light = light.position - p;
+                const glm::vec3 to_light = light.position - x.p;
                 const float distance2 = glm::dot(to_light, to_light);
                 const float distance = std::sqrt(distance2);
                 const glm::vec3 wi = to_light / distance;
-                const float cos_surface = glm::dot(n, wi);
+                const glm::vec3 wi_local = frame.to_local(wi);
                 const float cos_light = -glm::dot(light.normal, wi);
-                if (cos_surface > 0.0f && cos_light > 0.0f) {
+                if (wi_local.z > 0.0f && glm::dot(x.geometric, wi) > 0.0f && cos_light > 0.0f) {
                     ++tally.rays;
-                    if (visible(p, n, light.position, light.normal)) {
+                    if (visible(x.p, x.geometric, light.position, light.normal)) {
                         const float light_pdf = light.pdf_area * distance2 / cos_light;
-                        const float weight = power_heuristic(light_pdf, direction_pdf(wi));
-                        radiance +=
-                            throughput * f * light.emission * (cos_surface * weight / light_pdf);
+                        const float weight =
+                            power_heuristic(light_pdf, direction_pdf(wi_local, wi));
+                        radiance += throughput * x.bsdf.eval(wo, wi_local) * light.emission *
+                                    (wi_local.z * weight / light_pdf);
                     }
                 }
             }
 
+            BsdfSample s{};
             glm::vec3 wi;
-            float pdf;
-            if (rng.uniform() < c) {
+            if (c > 0.0f && rng.uniform() < c) {
                 const glm::vec2 u = rng.uniform2();
-                const rlpg::DirectionSample s =
+                const rlpg::DirectionSample g =
                     time([&] { return guide_->sample(state, frame, u); });
-                wi = s.direction;
-                pdf = mixture_pdf(wi, s.pdf);
+                wi = g.direction;
+                s.wi = frame.to_local(wi);
+                s.pdf = mixture_pdf(s.wi, g.pdf);
+                s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / s.pdf);
             } else {
-                wi = frame.to_world(cosine_hemisphere(rng.uniform2()));
-                pdf = direction_pdf(wi);
+                const float u_lobe = rng.uniform();
+                if (!x.bsdf.sample(wo, u_lobe, rng.uniform2(), s)) {
+                    learn(0.0f);
+                    break;
+                }
+                wi = frame.to_world(s.wi);
+                if (!x.bsdf.delta()) {
+                    s.pdf = direction_pdf(s.wi, wi);
+                    s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / s.pdf);
+                }
             }
-            const float cos_theta = glm::dot(n, wi);
-            if (!(pdf > 0.0f) || !(cos_theta > 0.0f)) {
+            // The shading normal may disagree with the surface itself: no light leaks.
+            const bool reflected = s.wi.z > 0.0f;
+            if (!(s.pdf > 0.0f) || (glm::dot(x.geometric, wi) > 0.0f) != reflected ||
+                s.weight == Colour(0.0f)) {
+                learn(0.0f);
                 break;
             }
             // Russian roulette looks at the throughput BSDF sampling would have: a guided
             // sample heads where light is, and its smaller weight must not get it killed.
-            const float roulette_weight = max_component(throughput * material.albedo);
-            throughput *= f * (cos_theta / pdf);
-            last_pdf = pdf;
-            if (guided_) {
+            const float roulette_weight = max_component(throughput * x.bsdf.albedo(wo));
+            throughput *= s.weight;
+            last_pdf = s.pdf;
+            last_delta = x.bsdf.delta();
+            if (guided_here) {
                 learning = true;
                 last_state = state;
                 last_frame = frame;
                 last_direction = wi;
+                carry = 1.0f;
+                carried = 0.0f;
                 guide_->prefetch_update(state, frame, wi); // the ray below hides the miss
+            } else {
+                carry *= luminance(s.weight);
             }
             if (depth + 1 >= settings_.roulette_depth) {
                 const float survive = std::min(0.95f, roulette_weight);
                 if (rng.uniform() >= survive) {
+                    learning = false; // the kill knows nothing of w's light: drop, no bias
                     break;
                 }
                 throughput /= survive;
             }
-            ray = spawn(p, n, wi);
+            ray = spawn(x.p, reflected ? x.geometric : -x.geometric, wi);
         }
         ++tally.paths;
         tally.dark_paths += radiance == Colour(0.0f);
@@ -285,6 +313,77 @@ class Tracer {
     }
 
   private:
+    /// A hit point as shading sees it; both normals face the incoming ray's side.
+    struct Surface {
+        glm::vec3 p;
+        glm::vec3 geometric;
+        glm::vec3 shading;
+        bool front; ///< the ray hit the side the winding's normal points to
+        bool guidable;
+        Bsdf bsdf;
+    };
+
+    [[nodiscard]] Surface surface(const Ray& ray, const Hit& hit) const {
+        Surface x;
+        x.p = ray.origin + hit.t * ray.direction;
+        const std::size_t t = hit.triangle;
+        const glm::vec3 a = scene_.vertex(t, 0);
+        const glm::vec3 normal =
+            glm::normalize(glm::cross(scene_.vertex(t, 1) - a, scene_.vertex(t, 2) - a));
+        x.front = glm::dot(normal, ray.direction) < 0.0f;
+        x.geometric = x.front ? normal : -normal;
+        x.shading = x.geometric;
+        const float w = 1.0f - hit.u - hit.v;
+        const auto corner = [&](int k) { return scene_.indices[3 * t + std::size_t(k)]; };
+        if (!scene_.normals.empty()) {
+            const glm::vec3& n0 = scene_.normals[corner(0)];
+            const glm::vec3& n1 = scene_.normals[corner(1)];
+            const glm::vec3& n2 = scene_.normals[corner(2)];
+            const glm::vec3 n = w * n0 + hit.u * n1 + hit.v * n2;
+            const float length = glm::length(n);
+            // Shading normals only where all three corners have one and wo lies above it.
+            if (n0 != glm::vec3(0.0f) && n1 != glm::vec3(0.0f) && n2 != glm::vec3(0.0f) &&
+                length > 0.0f) {
+                const glm::vec3 oriented =
+                    glm::dot(n, x.geometric) < 0.0f ? -n / length : n / length;
+                if (glm::dot(oriented, ray.direction) < 0.0f) {
+                    x.shading = oriented;
+                }
+            }
+        }
+        const Material& m = scene_.materials[scene_.material_of[t]];
+        x.bsdf.kind = m.kind;
+        x.bsdf.reflectance = m.albedo;
+        if (m.texture >= 0 && !scene_.uvs.empty()) {
+            const glm::vec2 uv = w * scene_.uvs[corner(0)] + hit.u * scene_.uvs[corner(1)] +
+                                 hit.v * scene_.uvs[corner(2)];
+            x.bsdf.reflectance = scene_.textures[std::size_t(m.texture)].eval(uv);
+        }
+        if (!m.two_sided && !x.front && m.kind != BsdfKind::dielectric) {
+            x.bsdf.reflectance = Colour(0.0f); // the back of a one-sided surface is black
+        }
+        x.bsdf.microfacet = {m.distribution, m.alpha};
+        x.bsdf.eta =
+            m.kind == BsdfKind::dielectric ? Colour(x.front ? m.ior : 1.0f / m.ior) : m.eta;
+        x.bsdf.k = m.k;
+        x.guidable = guidable(m, settings_.guide_min_alpha);
+        return x;
+    }
+
+    /// The bounce term of the update target at guided vertex y. Expected SARSA on a diffuse
+    /// surface reads the snapshot; on a rough conductor it integrates the BSDF over the row.
+    /// The max rule takes the BSDF's albedo as the attenuation.
+    [[nodiscard]] float bounce_value(rlpg::StateId y, const Frame& frame, const Bsdf& bsdf,
+                                     const glm::vec3& wo) const {
+        if (bsdf.kind == BsdfKind::conductor &&
+            settings_.guide.rule == rlpg::UpdateRule::expected_sarsa) {
+            return guide_->bounce_value(y, frame, [&](const glm::vec3& w) {
+                return luminance(bsdf.eval(wo, frame.to_local(w)));
+            });
+        }
+        return guide_->bounce_value(y, luminance(bsdf.albedo(wo)));
+    }
+
     /// How far a ray's end is lifted off a surface: relative to the coordinates' size and the
     /// scene's, so that no unit is assumed.
     [[nodiscard]] float margin(const glm::vec3& p) const {
@@ -320,6 +419,10 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
     if (scene.triangle_count() == 0) {
         throw std::invalid_argument("the scene has no triangles");
     }
+    if ((!scene.uvs.empty() && scene.uvs.size() != scene.vertices.size()) ||
+        (!scene.normals.empty() && scene.normals.size() != scene.vertices.size())) {
+        throw std::invalid_argument("per-vertex uvs and normals must match the vertices");
+    }
     if (scene.width <= 0 || scene.height <= 0 || (settings.spp <= 0 && settings.seconds <= 0.0) ||
         settings.max_depth < 1 || settings.refresh_every < 1) {
         throw std::invalid_argument("render settings out of range");
@@ -332,7 +435,7 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
             settings.states ? settings.states
                             : std::max<std::size_t>(256, std::size_t(scene.width) *
                                                              std::size_t(scene.height) / 16);
-        guide = std::make_unique<Guide>(scene_states(scene, states), settings.guide);
+        guide = std::make_unique<Guide>(scene_states(scene, settings, states), settings.guide);
     }
     const Tracer tracer(scene, settings, guide.get());
     const Lens camera(scene);

@@ -27,6 +27,14 @@ struct Strategy {
 [[nodiscard]] Strategy parse_strategy(const std::string& name);
 [[nodiscard]] const std::vector<std::string>& strategy_names();
 
+/// The roughness rule: the guide samples and learns on diffuse surfaces and on conductors at
+/// least as rough as min_alpha. A smoother lobe is narrower than most of the directions the
+/// guide proposes (it samples Q, not Q times the BSDF), so its samples would mostly be wasted;
+/// such vertices, and glass, pass the learning on to the next guided vertex instead.
+[[nodiscard]] inline bool guidable(const Material& m, float min_alpha) {
+    return m.kind == BsdfKind::diffuse || (m.kind == BsdfKind::conductor && m.alpha >= min_alpha);
+}
+
 struct PassReport {
     int pass;
     int spp;
@@ -52,6 +60,7 @@ struct RenderSettings {
     /// states learn faster and cost less memory than tens of thousands.
     std::size_t states = 0;
     rlpg::GuideSettings guide{};
+    float guide_min_alpha = 0.3f; ///< see guidable()
     /// Bitwise-reproducible images whatever the thread count: updates wait until the end of
     /// each pass and are applied in tile order (the table would otherwise depend on the order
     /// in which threads' updates land). With one thread a render is reproducible either way.

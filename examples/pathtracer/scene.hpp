@@ -3,18 +3,31 @@
 // film. Built-in scenes fill it in code; a file loader only has to fill the same struct.
 
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
+#include "bsdf.hpp"
 #include "math.hpp"
+#include "texture.hpp"
 
 namespace pt {
 
 struct Material {
-    Colour albedo{0.8f};   ///< diffuse reflectance, two-sided
+    /// Diffuse reflectance, or a conductor's specular_reflectance; multiplied by the texture.
+    Colour albedo{0.8f};
     Colour emission{0.0f}; ///< radiance leaving the front face (the winding's normal side)
+    BsdfKind kind = BsdfKind::diffuse;
+    int texture = -1; ///< index into Scene::textures, replacing albedo; -1 for none
+    Microfacet distribution = Microfacet::ggx;
+    float alpha = 0.1f;    ///< conductor roughness
+    Colour eta{1.0f};      ///< conductor: real part of the index of refraction
+    Colour k{0.0f};        ///< conductor: imaginary part
+    float ior = 1.5f;      ///< dielectric: interior over exterior index of refraction
+    bool two_sided = true; ///< reflecting materials: black from behind when false
 };
 
 struct Camera {
@@ -30,6 +43,11 @@ struct Scene {
     std::vector<std::uint32_t> indices;     ///< three per triangle
     std::vector<std::uint32_t> material_of; ///< one per triangle
     std::vector<Material> materials;
+    /// Per-vertex texture coordinates and shading normals: each empty, or one per vertex; a
+    /// zero normal means the face's own.
+    std::vector<glm::vec2> uvs;
+    std::vector<glm::vec3> normals;
+    std::vector<Texture> textures;
     Camera camera;
     int width = 256;
     int height = 256;
@@ -37,6 +55,17 @@ struct Scene {
     [[nodiscard]] std::size_t triangle_count() const { return material_of.size(); }
     [[nodiscard]] glm::vec3 vertex(std::size_t triangle, int corner) const {
         return vertices[indices[3 * triangle + std::size_t(corner)]];
+    }
+
+    /// Gives every vertex so far a neutral uv (0, 0) and normal (0, 0, 0) where the scene has,
+    /// or is about to have (the flags), per-vertex attributes, so that their lengths match.
+    void pad_vertex_attributes(bool need_uvs = false, bool need_normals = false) {
+        if (need_uvs || !uvs.empty()) {
+            uvs.resize(vertices.size(), glm::vec2(0.0f));
+        }
+        if (need_normals || !normals.empty()) {
+            normals.resize(vertices.size(), glm::vec3(0.0f));
+        }
     }
 
     std::uint32_t add_material(const Material& m) {
@@ -54,6 +83,11 @@ struct Scene {
     /// centre, faces pointing outwards.
     void add_box(const glm::vec3& lo, const glm::vec3& hi, std::uint32_t material,
                  float angle = 0.0f);
+};
+
+/// A scene file that cannot be loaded faithfully: "file:line: what".
+struct SceneFileError : std::runtime_error {
+    using std::runtime_error::runtime_error;
 };
 
 /// The built-in scenes: "cornell", "door", "furnace". Throws std::invalid_argument otherwise.

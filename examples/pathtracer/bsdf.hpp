@@ -1,0 +1,197 @@
+#pragma once
+// The materials the shared scenes need: diffuse, rough conductor (GGX or Beckmann) and smooth
+// dielectric. Everything works in a local frame whose z axis is the shading normal turned
+// towards the outgoing direction, so wo.z > 0. Densities are with respect to solid angle;
+// eval() is f_s without the cosine; a sample's weight is f_s cos / pdf.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+
+#include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include "math.hpp"
+
+namespace pt {
+
+enum class BsdfKind : std::uint8_t { diffuse, conductor, dielectric };
+enum class Microfacet : std::uint8_t { ggx, beckmann };
+
+/// A microfacet normal distribution, sampled in proportion to D(m) cos theta_m.
+struct MicrofacetDistribution {
+    Microfacet type = Microfacet::ggx;
+    float alpha = 0.1f;
+
+    [[nodiscard]] float D(const glm::vec3& m) const {
+        if (m.z <= 0.0f) {
+            return 0.0f;
+        }
+        const float cos2 = m.z * m.z;
+        const float a2 = alpha * alpha;
+        if (type == Microfacet::ggx) {
+            const float d = cos2 * (a2 - 1.0f) + 1.0f;
+            return a2 / (pi * d * d);
+        }
+        const float tan2 = std::max(0.0f, 1.0f - cos2) / cos2;
+        return std::exp(-tan2 / a2) / (pi * a2 * cos2 * cos2);
+    }
+    /// Smith's Lambda; Beckmann's by Walter et al.'s rational fit.
+    [[nodiscard]] float lambda(const glm::vec3& w) const {
+        const float cos2 = w.z * w.z;
+        const float tan2 = std::max(0.0f, 1.0f - cos2) / cos2;
+        if (type == Microfacet::ggx) {
+            return 0.5f * (std::sqrt(1.0f + alpha * alpha * tan2) - 1.0f);
+        }
+        if (tan2 == 0.0f) {
+            return 0.0f;
+        }
+        const float a = 1.0f / (alpha * std::sqrt(tan2));
+        return a >= 1.6f ? 0.0f
+                         : (1.0f - 1.259f * a + 0.396f * a * a) / (3.535f * a + 2.181f * a * a);
+    }
+    /// Height-correlated masking and shadowing.
+    [[nodiscard]] float G(const glm::vec3& wo, const glm::vec3& wi) const {
+        return 1.0f / (1.0f + lambda(wo) + lambda(wi));
+    }
+    [[nodiscard]] glm::vec3 sample(const glm::vec2& u) const {
+        const float a2 = alpha * alpha;
+        const float tan2 =
+            type == Microfacet::ggx ? a2 * u.x / (1.0f - u.x) : -a2 * std::log1p(-u.x);
+        const float cos_theta = 1.0f / std::sqrt(1.0f + tan2);
+        const float sin_theta = std::sqrt(std::max(0.0f, 1.0f - cos_theta * cos_theta));
+        const float phi = 2.0f * pi * u.y;
+        return {sin_theta * std::cos(phi), sin_theta * std::sin(phi), cos_theta};
+    }
+};
+
+/// Unpolarised reflectance of a conductor of complex index eta + i k, per channel.
+[[nodiscard]] inline Colour fresnel_conductor(float cos_i, const Colour& eta, const Colour& k) {
+    const float c2 = cos_i * cos_i;
+    const float s2 = 1.0f - c2;
+    Colour r;
+    for (int i = 0; i < 3; ++i) {
+        const float t0 = eta[i] * eta[i] - k[i] * k[i] - s2;
+        const float a2b2 = std::sqrt(t0 * t0 + 4.0f * eta[i] * eta[i] * k[i] * k[i]);
+        const float a = std::sqrt(std::max(0.0f, 0.5f * (a2b2 + t0)));
+        const float t1 = a2b2 + c2;
+        const float t2 = 2.0f * a * cos_i;
+        const float rs = (t1 - t2) / (t1 + t2);
+        const float t3 = c2 * a2b2 + s2 * s2;
+        const float t4 = t2 * s2;
+        const float rp = rs * (t3 - t4) / (t3 + t4);
+        r[i] = std::clamp(0.5f * (rs + rp), 0.0f, 1.0f);
+    }
+    return r;
+}
+
+/// Unpolarised reflectance of a dielectric interface, eta = eta_transmitted / eta_incident,
+/// cos_i > 0; sets cos_t (> 0) unless the reflection is total (returns 1).
+[[nodiscard]] inline float fresnel_dielectric(float cos_i, float eta, float& cos_t) {
+    const float sin2_t = (1.0f - cos_i * cos_i) / (eta * eta);
+    if (sin2_t >= 1.0f) {
+        cos_t = 0.0f;
+        return 1.0f;
+    }
+    cos_t = std::sqrt(1.0f - sin2_t);
+    const float rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
+    const float rp = (eta * cos_i - cos_t) / (eta * cos_i + cos_t);
+    return 0.5f * (rs * rs + rp * rp);
+}
+
+struct BsdfSample {
+    glm::vec3 wi;
+    Colour weight; ///< f_s cos / pdf, or for a delta lobe its throughput factor
+    float pdf;     ///< solid angle; for a delta lobe the lobe's probability
+};
+
+/// A material at one surface point, its textures looked up. For the dielectric, eta is the
+/// ratio of the indices across the surface as seen from wo's side.
+struct Bsdf {
+    BsdfKind kind = BsdfKind::diffuse;
+    Colour reflectance{0.8f};
+    MicrofacetDistribution microfacet;
+    Colour eta{1.0f};
+    Colour k{0.0f};
+
+    [[nodiscard]] bool delta() const { return kind == BsdfKind::dielectric; }
+
+    /// Roughly the share of light leaving along wo that is reflected (or transmitted): the
+    /// reflectance, and for a conductor its Fresnel term at normal-ish incidence.
+    [[nodiscard]] Colour albedo(const glm::vec3& wo) const {
+        switch (kind) {
+        case BsdfKind::diffuse:
+            return reflectance;
+        case BsdfKind::conductor:
+            return reflectance * fresnel_conductor(std::max(wo.z, 0.0f), eta, k);
+        case BsdfKind::dielectric:
+            break;
+        }
+        return Colour(1.0f);
+    }
+
+    [[nodiscard]] Colour eval(const glm::vec3& wo, const glm::vec3& wi) const {
+        if (wi.z <= 0.0f || wo.z <= 0.0f || delta()) {
+            return Colour(0.0f);
+        }
+        if (kind == BsdfKind::diffuse) {
+            return reflectance / pi;
+        }
+        const glm::vec3 m = glm::normalize(wo + wi);
+        const float d = microfacet.D(m);
+        return reflectance * fresnel_conductor(glm::dot(wo, m), eta, k) *
+               (d * microfacet.G(wo, wi) / (4.0f * wo.z * wi.z));
+    }
+
+    [[nodiscard]] float pdf(const glm::vec3& wo, const glm::vec3& wi) const {
+        if (wi.z <= 0.0f || wo.z <= 0.0f || delta()) {
+            return 0.0f;
+        }
+        if (kind == BsdfKind::diffuse) {
+            return wi.z / pi;
+        }
+        const glm::vec3 m = glm::normalize(wo + wi);
+        return microfacet.D(m) * m.z / (4.0f * glm::dot(wo, m));
+    }
+
+    /// False when the sample falls below the surface (a conductor's lost mass) or wo does.
+    [[nodiscard]] bool sample(const glm::vec3& wo, float u_lobe, const glm::vec2& u,
+                              BsdfSample& s) const {
+        if (wo.z <= 0.0f) {
+            return false;
+        }
+        if (kind == BsdfKind::diffuse) {
+            s.wi = cosine_hemisphere(u);
+            s.pdf = s.wi.z / pi;
+            s.weight = reflectance;
+            return s.pdf > 0.0f;
+        }
+        if (kind == BsdfKind::conductor) {
+            const glm::vec3 m = microfacet.sample(u);
+            const float wo_m = glm::dot(wo, m);
+            s.wi = 2.0f * wo_m * m - wo;
+            if (wo_m <= 0.0f || s.wi.z <= 0.0f) {
+                return false;
+            }
+            s.pdf = pdf(wo, s.wi);
+            s.weight = eval(wo, s.wi) * (s.wi.z / s.pdf);
+            return s.pdf > 0.0f;
+        }
+        float cos_t = 0.0f;
+        const float f = fresnel_dielectric(wo.z, eta.x, cos_t);
+        if (u_lobe < f) {
+            s.wi = {-wo.x, -wo.y, wo.z};
+            s.pdf = f;
+            s.weight = Colour(1.0f);
+        } else {
+            // Radiance is scaled by (eta_i / eta_t)^2 as the beam narrows.
+            s.wi = glm::normalize(glm::vec3(-wo.x / eta.x, -wo.y / eta.x, -cos_t));
+            s.pdf = 1.0f - f;
+            s.weight = Colour(1.0f / (eta.x * eta.x));
+        }
+        return true;
+    }
+};
+
+} // namespace pt

@@ -1,0 +1,283 @@
+// The tracer's materials: sampling matches pdf (chi-square), weights match eval and pdf,
+// energy is conserved, Fresnel terms have their closed forms; textures look up as documented.
+#include "catch.hpp"
+#include "statistics.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include <stb/stb_image_write.h>
+
+#include "bsdf.hpp"
+#include "texture.hpp"
+
+namespace {
+
+constexpr double pi_d = 3.14159265358979323846;
+
+struct Config {
+    pt::Microfacet type;
+    float alpha;
+    float cos_o;
+};
+
+std::vector<Config> configs() {
+    std::vector<Config> all;
+    for (const pt::Microfacet type : {pt::Microfacet::ggx, pt::Microfacet::beckmann}) {
+        for (const float alpha : {0.1f, 0.3f, 0.8f}) {
+            for (const float cos_o : {0.95f, 0.5f, 0.1f}) {
+                all.push_back({type, alpha, cos_o});
+            }
+        }
+    }
+    return all;
+}
+
+pt::Bsdf conductor(const Config& c, pt::Colour eta = pt::Colour(0.2f, 0.9f, 1.1f),
+                   pt::Colour k = pt::Colour(3.9f, 2.4f, 2.1f)) {
+    pt::Bsdf b;
+    b.kind = pt::BsdfKind::conductor;
+    b.reflectance = pt::Colour(1.0f);
+    b.microfacet = {c.type, c.alpha};
+    b.eta = eta;
+    b.k = k;
+    return b;
+}
+
+glm::vec3 outgoing(float cos_o) {
+    return {std::sqrt(1.0f - cos_o * cos_o), 0.0f, cos_o};
+}
+
+} // namespace
+
+TEST_CASE("rough conductor sampling follows its pdf (chi-square, GGX and Beckmann)",
+          "[bsdf][sampling]") {
+    constexpr int bands = 16;
+    constexpr int sectors = 24;
+    constexpr int cells = bands * sectors;
+    constexpr int samples = 100000;
+    const std::vector<Config> all = configs();
+    for (const Config& config : all) {
+        const pt::Bsdf bsdf = conductor(config);
+        const glm::vec3 wo = outgoing(config.cos_o);
+        // One cell more than the grid: samples the sampler gives up on (below the horizon),
+        // expected to be the pdf's missing mass.
+        std::vector<double> observed(cells + 1, 0.0);
+        rlpg_test::Random rng(7);
+        for (int i = 0; i < samples; ++i) {
+            pt::BsdfSample s{};
+            const float u_lobe = rng.uniform();
+            const float u1 = rng.uniform();
+            if (!bsdf.sample(wo, u_lobe, {u1, rng.uniform()}, s)) {
+                observed[cells] += 1;
+                continue;
+            }
+            const double theta = std::acos(std::clamp(double(s.wi.z), 0.0, 1.0));
+            double phi = std::atan2(double(s.wi.y), double(s.wi.x));
+            phi += phi < 0 ? 2 * pi_d : 0;
+            const int b = std::min(bands - 1, int(theta / (pi_d / 2) * bands));
+            const int c = std::min(sectors - 1, int(phi / (2 * pi_d) * sectors));
+            observed[std::size_t(b * sectors + c)] += 1;
+        }
+        // Expected mass per cell by the midpoint rule on a 24 x 24 grid inside each cell.
+        std::vector<double> expected(cells + 1, 0.0);
+        constexpr int sub = 24;
+        double total = 0.0;
+        for (int b = 0; b < bands; ++b) {
+            for (int c = 0; c < sectors; ++c) {
+                double mass = 0.0;
+                for (int i = 0; i < sub; ++i) {
+                    const double theta = pi_d / 2 * (b + (i + 0.5) / sub) / bands;
+                    for (int j = 0; j < sub; ++j) {
+                        const double phi = 2 * pi_d * (c + (j + 0.5) / sub) / sectors;
+                        const glm::vec3 wi(float(std::sin(theta) * std::cos(phi)),
+                                           float(std::sin(theta) * std::sin(phi)),
+                                           float(std::cos(theta)));
+                        mass += double(bsdf.pdf(wo, wi)) * std::sin(theta);
+                    }
+                }
+                mass *= (pi_d / 2 / bands / sub) * (2 * pi_d / sectors / sub);
+                expected[std::size_t(b * sectors + c)] = samples * mass;
+                total += mass;
+            }
+        }
+        expected[cells] = samples * std::max(0.0, 1.0 - total);
+        INFO("distribution " << (config.type == pt::Microfacet::ggx ? "ggx" : "beckmann")
+                             << ", alpha " << config.alpha << ", cos_o " << config.cos_o
+                             << ", pdf mass " << total);
+        CHECK(total <= 1.0 + 1e-3);
+        const auto result = rlpg_test::chi_square(observed, expected,
+                                                  rlpg_test::sidak_alpha(0.01, int(all.size())));
+        INFO("p = " << result.p_value << " " << result.reason);
+        CHECK(result.passed);
+    }
+}
+
+TEST_CASE("a sample's weight is eval * cos / pdf, and pdf is what sample reports",
+          "[bsdf][sampling]") {
+    rlpg_test::Random rng(11);
+    for (const Config& config : configs()) {
+        const pt::Bsdf bsdf = conductor(config);
+        const glm::vec3 wo = outgoing(config.cos_o);
+        for (int i = 0; i < 200; ++i) {
+            pt::BsdfSample s{};
+            const float u_lobe = rng.uniform();
+            const float u1 = rng.uniform();
+            if (!bsdf.sample(wo, u_lobe, {u1, rng.uniform()}, s)) {
+                continue;
+            }
+            REQUIRE(s.pdf == Approx(bsdf.pdf(wo, s.wi)).epsilon(1e-4));
+            const pt::Colour expected = bsdf.eval(wo, s.wi) * (s.wi.z / s.pdf);
+            for (int ch = 0; ch < 3; ++ch) {
+                REQUIRE(s.weight[ch] == Approx(expected[ch]).epsilon(1e-4));
+            }
+        }
+    }
+}
+
+TEST_CASE("white furnace: a conductor reflects at most what arrives", "[bsdf][energy]") {
+    // Fresnel 1 (eta 0, k 1): what is lost is the single-scattering model's masking only,
+    // little for smooth surfaces and much for rough ones (GGX at alpha 0.8 tilts 39% of its
+    // microfacets past 45 degrees, sending light into the surface at normal incidence);
+    // never more than 1.
+    for (const Config& config : configs()) {
+        const pt::Bsdf mirror = conductor(config, pt::Colour(0.0f), pt::Colour(1.0f));
+        const pt::Bsdf metal = conductor(config);
+        const glm::vec3 wo = outgoing(config.cos_o);
+        rlpg_test::Random rng(13);
+        constexpr int samples = 100000;
+        double sum = 0.0;
+        double sum2 = 0.0;
+        double metal_sum = 0.0;
+        for (int i = 0; i < samples; ++i) {
+            pt::BsdfSample s{};
+            const float u_lobe = rng.uniform();
+            const float u1 = rng.uniform();
+            const glm::vec2 u(u1, rng.uniform());
+            if (mirror.sample(wo, u_lobe, u, s)) {
+                sum += s.weight.x;
+                sum2 += double(s.weight.x) * s.weight.x;
+            }
+            if (metal.sample(wo, u_lobe, u, s)) {
+                metal_sum += pt::max_component(s.weight);
+            }
+        }
+        const double albedo = sum / samples;
+        const double se = std::sqrt(std::max(0.0, sum2 / samples - albedo * albedo) / samples);
+        INFO("alpha " << config.alpha << ", cos_o " << config.cos_o << ": albedo " << albedo
+                      << " +- " << se);
+        CHECK(albedo <= 1.0 + 3 * se);
+        CHECK(metal_sum / samples <= albedo + 1e-6);
+        // Smooth, near normal incidence: almost nothing is lost.
+        if (config.alpha <= 0.1f && config.cos_o > 0.9f) {
+            CHECK(albedo > 0.97);
+        }
+        CHECK(albedo > 0.4);
+    }
+}
+
+TEST_CASE("diffuse sampling weighs exactly its reflectance", "[bsdf][energy]") {
+    pt::Bsdf diffuse;
+    diffuse.reflectance = pt::Colour(0.25f, 0.5f, 0.75f);
+    rlpg_test::Random rng(17);
+    for (int i = 0; i < 1000; ++i) {
+        pt::BsdfSample s{};
+        const glm::vec3 wo = glm::normalize(glm::vec3(rng.uniform() - 0.5f, 0.3f, 0.2f));
+        const float u_lobe = rng.uniform();
+        const float u1 = rng.uniform();
+        if (diffuse.sample(wo, u_lobe, {u1, rng.uniform()}, s)) {
+            REQUIRE(s.weight == diffuse.reflectance);
+            REQUIRE(s.pdf == Approx(s.wi.z / float(pi_d)));
+        }
+    }
+    CHECK(diffuse.eval(outgoing(0.5f), {0, 0, -1}) == pt::Colour(0.0f));
+    CHECK(diffuse.pdf(outgoing(0.5f), {0, 0, -1}) == 0.0f);
+}
+
+TEST_CASE("Fresnel terms have their closed forms", "[bsdf]") {
+    // Conductor at normal incidence: ((n - 1)^2 + k^2) / ((n + 1)^2 + k^2).
+    const pt::Colour eta(1.65746f, 0.880369f, 0.521229f);
+    const pt::Colour k(9.22387f, 6.26952f, 4.837f);
+    const pt::Colour f = pt::fresnel_conductor(1.0f, eta, k);
+    for (int c = 0; c < 3; ++c) {
+        const float n = eta[c];
+        const float expected =
+            ((n - 1) * (n - 1) + k[c] * k[c]) / ((n + 1) * (n + 1) + k[c] * k[c]);
+        CHECK(f[c] == Approx(expected).epsilon(1e-5));
+    }
+    CHECK(pt::fresnel_conductor(0.0f, eta, k).x == Approx(1.0f)); // grazing
+    CHECK(pt::fresnel_conductor(0.3f, pt::Colour(0.0f), pt::Colour(1.0f)).y == Approx(1.0f));
+    float cos_t = 0.0f;
+    CHECK(pt::fresnel_dielectric(1.0f, 1.5f, cos_t) == Approx(0.04f)); // (0.5 / 2.5)^2
+    CHECK(cos_t == Approx(1.0f));
+    // Inside glass beyond the critical angle (asin(1 / 1.5) = 41.8 degrees): total reflection.
+    CHECK(pt::fresnel_dielectric(std::cos(0.8f), 1.0f / 1.5f, cos_t) == 1.0f);
+    // Brewster's angle, atan(1.5): the p-polarised half vanishes.
+    const float brewster = std::cos(std::atan(1.5f));
+    const float rs = (brewster - 1.5f * std::sqrt(1 - (1 - brewster * brewster) / 2.25f)) /
+                     (brewster + 1.5f * std::sqrt(1 - (1 - brewster * brewster) / 2.25f));
+    CHECK(pt::fresnel_dielectric(brewster, 1.5f, cos_t) == Approx(0.5f * rs * rs).epsilon(1e-4));
+}
+
+TEST_CASE("smooth glass: reflection with probability F, refraction by Snell's law",
+          "[bsdf][sampling]") {
+    pt::Bsdf glass;
+    glass.kind = pt::BsdfKind::dielectric;
+    glass.eta = pt::Colour(1.5f);
+    const glm::vec3 wo = outgoing(0.6f);
+    float cos_t = 0.0f;
+    const float f = pt::fresnel_dielectric(0.6f, 1.5f, cos_t);
+    rlpg_test::Random rng(19);
+    int reflected = 0;
+    constexpr int samples = 100000;
+    for (int i = 0; i < samples; ++i) {
+        pt::BsdfSample s{};
+        REQUIRE(glass.sample(wo, rng.uniform(), {0.5f, 0.5f}, s));
+        REQUIRE(std::abs(glm::length(s.wi) - 1.0f) < 1e-5f);
+        if (s.wi.z > 0.0f) {
+            ++reflected;
+            REQUIRE(s.wi == glm::vec3(-wo.x, -wo.y, wo.z));
+            REQUIRE(s.pdf == Approx(f));
+        } else {
+            // sin theta_t = sin theta_o / 1.5, on the far side; radiance scaled by 1 / 1.5^2.
+            REQUIRE(std::sqrt(1 - s.wi.z * s.wi.z) == Approx(wo.x / 1.5f).epsilon(1e-4));
+            REQUIRE(s.wi.x < 0.0f);
+            REQUIRE(s.weight.x == Approx(1.0f / 2.25f));
+            REQUIRE(s.pdf == Approx(1.0f - f));
+        }
+    }
+    const double se = std::sqrt(f * (1 - f) / samples);
+    CHECK(std::abs(double(reflected) / samples - f) < 4 * se);
+    CHECK(glass.delta());
+    CHECK(glass.pdf(wo, {0, 0, 1}) == 0.0f);
+    CHECK(glass.eval(wo, {0, 0, 1}) == pt::Colour(0.0f));
+}
+
+TEST_CASE("a checkerboard alternates in the transformed texture space", "[texture]") {
+    pt::Texture t;
+    t.colour0 = pt::Colour(1.0f);
+    t.colour1 = pt::Colour(0.0f);
+    t.to_uv = glm::mat3(glm::vec3(2, 0, 0), glm::vec3(0, 2, 0), glm::vec3(0, 0, 1));
+    CHECK(t.eval({0.1f, 0.1f}) == pt::Colour(1.0f)); // (0.2, 0.2): both halves low
+    CHECK(t.eval({0.3f, 0.1f}) == pt::Colour(0.0f)); // (0.6, 0.2)
+    CHECK(t.eval({0.3f, 0.3f}) == pt::Colour(1.0f)); // (0.6, 0.6)
+    CHECK(t.eval({0.6f, 0.1f}) == pt::Colour(1.0f)); // (1.2, 0.2): repeats
+}
+
+TEST_CASE("bitmaps decode sRGB to linear and filter bilinearly", "[texture]") {
+    // Two by one: black left, sRGB 188 (linear 0.5) right; the top row is v = 1.
+    const unsigned char pixels[] = {0, 0, 0, 188, 188, 188};
+    const auto path = (std::filesystem::temp_directory_path() / "rlpg-texture.png").string();
+    REQUIRE(stbi_write_png(path.c_str(), 2, 1, 3, pixels, 6));
+    const pt::Texture t = pt::load_bitmap(path);
+    REQUIRE(t.width == 2);
+    REQUIRE(t.height == 1);
+    const float linear = std::pow((188.0f / 255.0f + 0.055f) / 1.055f, 2.4f);
+    CHECK(t.texels[1].g == Approx(linear));
+    CHECK(t.eval({0.75f, 0.5f}).r == Approx(linear));       // a texel's centre
+    CHECK(t.eval({0.5f, 0.5f}).r == Approx(0.5f * linear)); // between the two
+    CHECK(t.eval({0.25f, 0.5f}).r == Approx(0.0f).margin(1e-6));
+    std::filesystem::remove(path);
+    CHECK_THROWS_WITH(pt::load_bitmap(path), rlpg_test::contains("rlpg-texture.png"));
+}

@@ -1,0 +1,322 @@
+// Scene files: the Mitsuba 3 XML subset and OBJ/MTL, the shared scenes, and broken files.
+#include "catch.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "mitsuba.hpp"
+#include "obj.hpp"
+#include "render_support.hpp"
+#include "scene.hpp"
+
+namespace {
+/// Writes `text` to a file of its own in the temporary directory and returns its path.
+std::string scene_file(const std::string& name, const std::string& text) {
+    const auto path = std::filesystem::temp_directory_path() / ("rlpg-" + name + ".xml");
+    std::ofstream(path) << text;
+    return path.string();
+}
+
+const std::string sensor = R"(<sensor type="perspective"><float name="fov" value="40"/>
+  <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
+</sensor>)";
+
+/// A shared scene's file, or empty (with a warning saying so) when ../shared is absent.
+std::string shared_scene(const std::string& name) {
+    const auto path = std::filesystem::path(RLPG_SHARED_SCENES) / name / "scene.xml";
+    if (!std::filesystem::exists(path)) {
+        WARN("skipped: " << path.string() << " is absent (../shared/scenes beside the repo)");
+        return {};
+    }
+    return path.string();
+}
+
+std::size_t emissive_triangles(const pt::Scene& scene) {
+    std::size_t emissive = 0;
+    for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
+        emissive += scene.materials[scene.material_of[t]].emission != pt::Colour(0.0f);
+    }
+    return emissive;
+}
+
+/// A few spp of nee and nee-guided: a finite image with light in it.
+void check_renders(const pt::Scene& scene, int width, int height) {
+    for (const std::string strategy : {"nee", "nee-guided"}) {
+        const pt::RenderResult r = rlpg_test::tiny_render(scene, strategy, 2, width, height);
+        INFO(strategy);
+        for (const pt::Colour& c : r.image.pixels) {
+            REQUIRE(std::isfinite(c.r + c.g + c.b));
+        }
+        CHECK(pt::luminance(r.image.mean()) > 0.0f);
+        CHECK(r.guide_valid);
+    }
+}
+} // namespace
+
+TEST_CASE("the shared Cornell box loads and renders", "[pathtracer][scenes]") {
+    const std::string path = shared_scene("cornell-box");
+    if (path.empty()) {
+        return;
+    }
+    const pt::Scene scene = pt::load_mitsuba(path);
+    CHECK(scene.triangle_count() == 6 * 2 + 2 * 12); // six rectangles, two cubes
+    CHECK(emissive_triangles(scene) == 2);
+    CHECK(scene.width == 1024);
+    CHECK(scene.height == 1024);
+    CHECK(glm::length(scene.camera.position - glm::vec3(0.0f, 1.0f, 6.8f)) < 1e-5f);
+    check_renders(scene, 16, 16);
+}
+
+TEST_CASE("the shared veach-ajar loads: meshes, textures, rough metal", "[pathtracer][scenes]") {
+    const std::string path = shared_scene("veach-ajar");
+    if (path.empty()) {
+        return;
+    }
+    const pt::Scene scene = pt::load_mitsuba(path);
+    CHECK(scene.triangle_count() == 4544 + 2); // fifteen OBJ meshes and the light rectangle
+    CHECK(emissive_triangles(scene) == 2);
+    CHECK(scene.textures.size() == 4); // three bitmaps and the floor's checkerboard
+    CHECK(scene.width == 1280);
+    CHECK(scene.height == 720);
+    CHECK(scene.uvs.size() == scene.vertices.size());
+    std::size_t conductors = 0;
+    for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
+        conductors += scene.materials[scene.material_of[t]].kind == pt::BsdfKind::conductor;
+    }
+    CHECK(conductors == 2 + 2944 + 372 + 620 + 372); // floor, handle, three hinges
+    check_renders(scene, 32, 18);
+}
+
+TEST_CASE("the shared veach-bidir loads: glass, metal, two lights", "[pathtracer][scenes]") {
+    const std::string path = shared_scene("veach-bidir");
+    if (path.empty()) {
+        return;
+    }
+    const pt::Scene scene = pt::load_mitsuba(path);
+    CHECK(scene.triangle_count() == 11540 + 4);
+    CHECK(emissive_triangles(scene) == 4);
+    std::size_t glass = 0;
+    for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
+        glass += scene.materials[scene.material_of[t]].kind == pt::BsdfKind::dielectric;
+    }
+    CHECK(glass == 7936);
+    CHECK(scene.normals.size() == scene.vertices.size()); // the lamp and egg shade smoothly
+    check_renders(scene, 24, 24);
+}
+
+TEST_CASE("a scene file in the supported subset loads as written", "[pathtracer][scenes]") {
+    const std::string path = scene_file("good", R"(<scene version="3.0.0">
+  <default name="side" value="2"/>
+  )" + sensor + R"(
+  <bsdf type="twosided" id="grey"><bsdf type="diffuse"><rgb name="reflectance" value="0.5"/></bsdf></bsdf>
+  <shape type="rectangle">
+    <transform name="to_world"><scale value="$side"/><rotate x="1" angle="90"/><translate y="-1"/></transform>
+    <ref id="grey"/>
+  </shape>
+  <shape type="cube">
+    <transform name="to_world"><scale x="-1" y="1" z="1"/></transform>
+    <bsdf type="diffuse"/>
+    <emitter type="area"><rgb name="radiance" value="1, 2, 3"/></emitter>
+  </shape>
+</scene>)");
+    const pt::Scene scene = pt::load_mitsuba(path);
+    REQUIRE(scene.triangle_count() == 2 + 12);
+    CHECK(scene.materials[scene.material_of[0]].albedo == pt::Colour(0.5f));
+    CHECK(scene.materials[scene.material_of[2]].emission == pt::Colour(1, 2, 3));
+    // Scaled by 2, turned to face -y... rotate(x, 90) takes +z to -y; then moved down by 1.
+    const glm::vec3 a = scene.vertex(0, 0);
+    const glm::vec3 normal =
+        glm::normalize(glm::cross(scene.vertex(0, 1) - a, scene.vertex(0, 2) - a));
+    CHECK(normal.y == Approx(-1.0f));
+    CHECK(a.y == Approx(-1.0f));
+    CHECK(std::abs(a.x) == Approx(2.0f));
+    // The mirrored cube keeps its faces pointing outwards.
+    for (std::size_t t = 2; t < 14; ++t) {
+        const glm::vec3 v0 = scene.vertex(t, 0);
+        const glm::vec3 n = glm::cross(scene.vertex(t, 1) - v0, scene.vertex(t, 2) - v0);
+        const glm::vec3 centre = (v0 + scene.vertex(t, 1) + scene.vertex(t, 2)) / 3.0f;
+        CHECK(glm::dot(n, centre) > 0.0f);
+    }
+    std::filesystem::remove(path);
+}
+
+TEST_CASE("broken scene files fail with a message that names the problem", "[pathtracer][scenes]") {
+    const std::string shape = R"(<shape type="rectangle"><bsdf type="diffuse"/></shape>)";
+    const std::vector<std::pair<std::string, std::string>> cases{
+        {"", "not a readable file"},   // the file is missing: see below
+        {"<scene>" + sensor, "Error"}, // unclosed tag: tinyxml2's message, with the line
+        {"<scene>" + sensor + R"(<bsdf type="magic" id="m"/>)" + shape + "</scene>",
+         "unsupported bsdf type 'magic'"},
+        {"<scene>" + sensor + R"(<shape type="rectangle"><transform name="to_world">
+           <matrix value="1 0 0 0 0 1 0 0 0 0 1 0 0 0 0"/></transform><bsdf type="diffuse"/>
+           </shape></scene>)",
+         "needs 16 numbers, not 15"},
+        {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="diffuse">
+           <rgb name="reflectance" value="0.5x"/></bsdf></shape></scene>)",
+         "'0.5x' in 'value' is not a number"},
+        {"<scene>" + sensor + R"(<shape type="rectangle"><ref id="nowhere"/></shape></scene>)",
+         "no bsdf with id 'nowhere'"},
+        {"<scene>" + sensor + R"(<shape type="obj"><string name="filename" value="m.obj"/>
+           <bsdf type="diffuse"/></shape></scene>)",
+         "m.obj: not a readable file"}, // a missing mesh
+        {"<scene>" + sensor + R"(<shape type="disk"><bsdf type="diffuse"/></shape></scene>)",
+         "unsupported shape type 'disk'"},
+        {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="roughconductor">
+           <string name="distribution" value="phong"/></bsdf></shape></scene>)",
+         "unsupported microfacet distribution 'phong'"},
+        {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="roughconductor">
+           <float name="alpha_u" value="0.1"/></bsdf></shape></scene>)",
+         "unsupported roughconductor property <float name=\"alpha_u\">"},
+        {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="diffuse">
+           <texture name="reflectance" type="bitmap"><string name="filename" value="none.png"/>
+           </texture></bsdf></shape></scene>)",
+         "none.png: cannot read the image"},
+        {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="dielectric">
+           <float name="int_ior" value="-1"/></bsdf></shape></scene>)",
+         "'int_ior' must be positive"},
+        {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="twosided">
+           <bsdf type="dielectric"/></bsdf></shape></scene>)",
+         "a dielectric is two-sided already"},
+        {"<scene>" + shape + "</scene>", "no <sensor>"},
+        {"<scene>" + sensor + R"(<shape type="$what"/></scene>)", "no <default> for '$what'"},
+    };
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+        const std::string path =
+            i == 0 ? (std::filesystem::temp_directory_path() / "rlpg-missing.xml").string()
+                   : scene_file("broken-" + std::to_string(i), cases[i].first);
+        INFO(cases[i].first);
+        CHECK_THROWS_WITH(pt::load_mitsuba(path), rlpg_test::contains(cases[i].second));
+        CHECK_THROWS_WITH(pt::load_mitsuba(path), rlpg_test::contains(path));
+    }
+    CHECK_THROWS_WITH(pt::load_mitsuba(scene_file("empty", "")), rlpg_test::contains("rlpg-empty"));
+    CHECK_THROWS_WITH(pt::load_mitsuba(std::filesystem::temp_directory_path().string()),
+                      rlpg_test::contains("not a readable file")); // a directory
+}
+
+namespace {
+/// Writes `text` to `name` in a fresh folder of the temporary directory; returns its path.
+std::string file_in(const std::string& folder, const std::string& name, const std::string& text) {
+    const auto dir = std::filesystem::temp_directory_path() / folder;
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / name) << text;
+    return (dir / name).string();
+}
+
+const std::string quad_obj = R"(v 0 0 0
+v 1 0 0
+v 1 1 0
+v 0 1 0
+vt 0 0
+vt 1 0
+vt 1 1
+vt 0 1
+vn 0 0 1
+f 1/1/1 2/2/1 3/3/1 4/4/1
+)";
+} // namespace
+
+TEST_CASE("an OBJ shape is placed by to_world, keeps uvs, and shades smoothly unless told",
+          "[pathtracer][scenes]") {
+    file_in("rlpg-obj", "quad.obj", quad_obj);
+    const std::string path =
+        file_in("rlpg-obj", "scene.xml", R"(<scene version="3.0.0">)" + sensor + R"(
+  <shape type="obj"><string name="filename" value="quad.obj"/>
+    <transform name="to_world"><scale x="-2"/><translate z="3"/></transform>
+    <bsdf type="diffuse"/></shape>
+  <shape type="obj"><string name="filename" value="quad.obj"/>
+    <boolean name="face_normals" value="true"/><bsdf type="diffuse"/></shape>
+  <shape type="rectangle"><bsdf type="diffuse"/></shape>
+</scene>)");
+    const pt::Scene scene = pt::load_mitsuba(path);
+    REQUIRE(scene.triangle_count() == 2 + 2 + 2); // the quads triangulated
+    REQUIRE(scene.uvs.size() == scene.vertices.size());
+    REQUIRE(scene.normals.size() == scene.vertices.size());
+    // Mirrored by x -> -2x, moved to z = 3: the winding turns so the face still faces +z.
+    const glm::vec3 a = scene.vertex(0, 0);
+    const glm::vec3 n = glm::cross(scene.vertex(0, 1) - a, scene.vertex(0, 2) - a);
+    CHECK(n.z > 0.0f);
+    CHECK(a.z == Approx(3.0f));
+    float min_x = 0.0f;
+    for (int corner = 0; corner < 3; ++corner) {
+        min_x = std::min(min_x, scene.vertex(0, corner).x);
+    }
+    CHECK(min_x == Approx(-2.0f));
+    CHECK(scene.normals[scene.indices[0]] == glm::vec3(0, 0, 1));
+    // The unmirrored copy's second triangle is 1 3 4, corner 3 at uv (1, 1).
+    CHECK(scene.uvs[scene.indices[10]] == glm::vec2(1, 1));
+    // face_normals: no shading normals for the second quad; the rectangle is padded too.
+    CHECK(scene.normals[scene.indices[6]] == glm::vec3(0.0f));
+    CHECK(scene.normals.back() == glm::vec3(0.0f));
+}
+
+TEST_CASE("a sphere is tessellated at its centre and radius, normals outwards",
+          "[pathtracer][scenes]") {
+    const std::string path = file_in("rlpg-sphere", "scene.xml", R"(<scene>)" + sensor + R"(
+  <shape type="sphere"><point name="center" x="1" y="2" z="3"/><float name="radius" value="0.5"/>
+    <bsdf type="diffuse"/></shape></scene>)");
+    const pt::Scene scene = pt::load_mitsuba(path);
+    REQUIRE(scene.triangle_count() > 1000);
+    const glm::vec3 centre(1, 2, 3);
+    for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
+        const glm::vec3 v0 = scene.vertex(t, 0);
+        REQUIRE(glm::length(v0 - centre) == Approx(0.5f).epsilon(1e-4));
+        const glm::vec3 n = glm::cross(scene.vertex(t, 1) - v0, scene.vertex(t, 2) - v0);
+        REQUIRE(glm::dot(n, v0 - centre) > 0.0f);
+        REQUIRE(glm::length(scene.normals[scene.indices[3 * t]]) == Approx(1.0f));
+    }
+}
+
+TEST_CASE("a plain OBJ with its MTL is a scene: Kd, Ke, a camera framing it",
+          "[pathtracer][scenes]") {
+    file_in("rlpg-objscene", "room.mtl",
+            "newmtl lamp\nKd 0 0 0\nKe 5 5 5\n"
+            "newmtl wall\nKd 0.5 0.4 0.3\n");
+    const std::string path = file_in("rlpg-objscene", "room.obj", R"(mtllib room.mtl
+v -1 -1 0
+v 1 -1 0
+v 1 1 0
+v -1 1 0
+v -0.2 -0.2 1
+v 0.2 -0.2 1
+v 0.2 0.2 1
+usemtl wall
+f 1 2 3 4
+usemtl lamp
+f 7 6 5
+)");
+    const pt::Scene scene = pt::load_obj_scene(path);
+    REQUIRE(scene.triangle_count() == 3);
+    CHECK(scene.materials[scene.material_of[0]].albedo == pt::Colour(0.5f, 0.4f, 0.3f));
+    CHECK(scene.materials[scene.material_of[2]].emission == pt::Colour(5.0f));
+    CHECK(emissive_triangles(scene) == 1);
+    // The camera sees the bounds' centre from +z.
+    CHECK(scene.camera.target.z == Approx(0.5f));
+    CHECK(scene.camera.position.z > 1.0f);
+    // The lamp faces down (winding 7 6 5), onto the wall.
+    const pt::RenderResult r = rlpg_test::tiny_render(scene, "nee", 4, 16, 12);
+    CHECK(pt::luminance(r.image.mean()) > 0.0f);
+}
+
+TEST_CASE("broken OBJ files fail with a message naming the file", "[pathtracer][scenes]") {
+    const std::vector<std::pair<std::string, std::string>> cases{
+        {"v 0 0 0\nv 1 0 0\n", "the mesh has no faces"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "rlpg-badobj"},
+    };
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+        const std::string path =
+            file_in("rlpg-badobj", "mesh" + std::to_string(i) + ".obj", cases[i].first);
+        INFO(cases[i].first);
+        CHECK_THROWS_AS(pt::load_obj_scene(path), pt::SceneFileError);
+        CHECK_THROWS_WITH(pt::load_obj_scene(path), rlpg_test::contains(cases[i].second));
+        CHECK_THROWS_WITH(
+            pt::append_obj(*std::make_unique<pt::Scene>(), path, glm::mat4(1.0f), false, 0),
+            rlpg_test::contains(path));
+    }
+    const std::string textured =
+        file_in("rlpg-badobj", "textured.obj", "mtllib textured.mtl\nusemtl t\n" + quad_obj);
+    file_in("rlpg-badobj", "textured.mtl", "newmtl t\nmap_Kd missing.png\n");
+    CHECK_THROWS_WITH(pt::load_obj_scene(textured), rlpg_test::contains("missing.png"));
+}
