@@ -87,6 +87,22 @@ if(TARGET rlpg-pathtracer)
     COMMAND rlpg-render --scene ${PROJECT_SOURCE_DIR}/README.md)
   set_tests_properties(render-cli-rejects-non-xml-scene PROPERTIES
     PASS_REGULAR_EXPRESSION "scene files are Mitsuba 3 XML \\(.xml\\) or OBJ" LABELS pathtracer)
+  # The report script in its quick mode, so that it stays working (it renders for seconds).
+  if(NOT RLPG_SANITIZE)
+    add_test(NAME report-quick
+      COMMAND ${PROJECT_SOURCE_DIR}/scripts/report.sh --quick --render $<TARGET_FILE:rlpg-render>
+              --out ${CMAKE_CURRENT_BINARY_DIR}/report-quick)
+    set_tests_properties(report-quick PROPERTIES
+      PASS_REGULAR_EXPRESSION "report: wrote .*results.md" LABELS report RUN_SERIAL ON)
+  endif()
+  add_test(NAME render-cli-rejects-bad-placement
+    COMMAND rlpg-render --scene furnace --placement everywhere)
+  set_tests_properties(render-cli-rejects-bad-placement PROPERTIES
+    PASS_REGULAR_EXPRESSION "--placement must be surfaces, box or hits" LABELS pathtracer)
+  add_test(NAME render-cli-rejects-bad-patches
+    COMMAND rlpg-render --scene furnace --strategy nee-guided --patches 100 --spp 1)
+  set_tests_properties(render-cli-rejects-bad-patches PROPERTIES
+    PASS_REGULAR_EXPRESSION "patches must be 32, 128 or 512" LABELS pathtracer)
   add_test(NAME render-cli-compare
     COMMAND rlpg-render --scene furnace --compare nee,nee-guided --spp 4 --width 16 --height 16
             --out ${CMAKE_CURRENT_BINARY_DIR}/cli/furnace)

@@ -351,3 +351,29 @@ TEST_CASE("prefetch hints touch only valid memory", "[guide]") {
                     rlpg_test::AssertionFailure);
     CHECK(guide.statistics().updates == 0);
 }
+
+TEST_CASE("the guide samples Q times each patch's mean cosine, or Q alone, over the floor",
+          "[guide]") {
+    for (const bool product : {true, false}) {
+        rlpg::GuideSettings settings;
+        settings.cosine_product = product;
+        settings.prior_visits = 0.0f;
+        settings.uniform_floor = 0.2f;
+        Guide guide({{glm::vec3(0.0f), glm::vec3(0, 0, 1)}}, settings);
+        double total = 0.0;
+        const auto q = [](unsigned k) { return float(1 + k % 7); };
+        for (unsigned k = 0; k < Patches::count; ++k) {
+            guide.table().store(0, k, q(k), 1);
+            total += q(k) * (product ? Patches::mean_positive_cos(k) : 1.0);
+        }
+        guide.refresh();
+        const rlpg::Frame<float> frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
+        for (unsigned k = 0; k < Patches::count; ++k) {
+            const double weight = q(k) * (product ? Patches::mean_positive_cos(k) : 1.0);
+            const double probability = 0.8 * weight / total + 0.2 / Patches::count;
+            INFO("patch " << k << (product ? ", product" : ", Q alone"));
+            CHECK(guide.pdf(0, frame, frame.to_world(Patches::centre<float>(k))) ==
+                  Approx(probability / Patches::solid_angle).epsilon(1e-4));
+        }
+    }
+}

@@ -166,3 +166,30 @@ TEST_CASE("mean_positive_cos is the patch average of max(0, cos)", "[patches]") 
     }
     CHECK(integral == Approx(pi)); // the integral of cos over the hemisphere
 }
+
+TEMPLATE_TEST_CASE("sectors without atan2 agree with atan2 away from the borders", "[patches]",
+                   float, double) {
+    // Random directions, and the compile-time border table against the library's sin and cos.
+    rlpg_test::Random random(5);
+    const auto by_atan2 = [](TestType x, TestType y, unsigned count) {
+        double v = std::atan2(double(y), double(x)) / (2 * 3.14159265358979323846);
+        v += v < 0 ? 1.0 : 0.0;
+        return std::min(unsigned(v * count), count - 1);
+    };
+    for (int i = 0; i < 100000; ++i) {
+        const double phi = 2 * 3.14159265358979323846 * random.uniform_double();
+        const auto x = TestType(std::cos(phi));
+        const auto y = TestType(std::sin(phi));
+        const double to_border16 = std::abs(std::remainder(phi, 2 * 3.14159265358979323846 / 16));
+        if (to_border16 > 1e-5) {
+            REQUIRE(rlpg::HemispherePatches<8, 16>::sector(x, y) == by_atan2(x, y, 16));
+            REQUIRE(rlpg::HemispherePatches<4, 32>::sector(x, y) == by_atan2(x, y, 32));
+            REQUIRE(rlpg::HemispherePatches<4, 6>::sector(x, y) == by_atan2(x, y, 6));
+        }
+        REQUIRE(rlpg::HemispherePatches<4, 7>::sector(x, y) == by_atan2(x, y, 7)); // atan2 itself
+        REQUIRE(rlpg::HemispherePatches<4, 2>::sector(x, y) == (y < 0 ? 1u : 0u));
+    }
+    const auto s = rlpg::detail::constexpr_sin_cos(0.7);
+    CHECK(s[0] == Approx(std::sin(0.7)).epsilon(1e-15));
+    CHECK(s[1] == Approx(std::cos(0.7)).epsilon(1e-15));
+}

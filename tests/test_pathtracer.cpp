@@ -326,3 +326,69 @@ TEST_CASE("light samples follow power over triangles and area within them (chi-s
     INFO("p = " << result.p_value << " " << result.reason);
     CHECK(result.passed);
 }
+
+TEST_CASE("every patch count and state placement keeps the furnace unbiased", "[pathtracer]") {
+    const double expected = pt::furnace_emission / (1.0 - pt::furnace_albedo);
+    pt::Scene scene = pt::builtin_scene("furnace");
+    scene.width = 24;
+    scene.height = 24;
+    for (const unsigned patches : {32u, 128u, 512u}) {
+        for (const auto placement : {pt::StatePlacement::surfaces, pt::StatePlacement::box,
+                                     pt::StatePlacement::hit_points}) {
+            pt::RenderSettings settings;
+            settings.strategy = pt::parse_strategy("nee-guided");
+            settings.spp = 16;
+            settings.threads = 2;
+            settings.deterministic = true;
+            settings.patches = patches;
+            settings.placement = placement;
+            const pt::RenderResult r = pt::render(scene, settings);
+            INFO(patches << " patches, placement " << int(placement) << ": " << r.mean_luminance
+                         << " +- " << r.mean_standard_error);
+            CHECK(std::abs(r.mean_luminance - expected) < 3.0 * r.mean_standard_error + 1e-4);
+            CHECK(r.guide_valid);
+            CHECK(r.guide_statistics.updates > 0);
+        }
+    }
+    pt::RenderSettings bad;
+    bad.strategy = pt::parse_strategy("nee-guided");
+    bad.patches = 100;
+    CHECK_THROWS_WITH(pt::render(scene, bad),
+                      rlpg_test::contains("patches must be 32, 128 or 512"));
+}
+
+TEST_CASE("glass and rough metal: guided renders agree with light sampling and keep learning",
+          "[pathtracer][hard]") {
+    // The Cornell box with a glass block in front of the light's reflection and a rough and a
+    // smooth metal block: delta and unguided vertices in many paths.
+    pt::Scene scene = pt::builtin_scene("cornell");
+    pt::Material glass;
+    glass.kind = pt::BsdfKind::dielectric;
+    glass.albedo = pt::Colour(1.0f);
+    pt::Material rough;
+    rough.kind = pt::BsdfKind::conductor;
+    rough.albedo = pt::Colour(0.9f);
+    rough.alpha = 0.5f;
+    rough.eta = pt::Colour(0.2f);
+    rough.k = pt::Colour(3.0f);
+    pt::Material smooth = rough;
+    smooth.alpha = 0.05f;
+    smooth.distribution = pt::Microfacet::beckmann;
+    scene.add_box({0.1f, 0.0f, 0.6f}, {0.35f, 0.3f, 0.85f}, scene.add_material(glass));
+    scene.add_box({0.6f, 0.0f, 0.6f}, {0.85f, 0.2f, 0.85f}, scene.add_material(rough), 0.3f);
+    scene.add_box({0.4f, 0.0f, 0.1f}, {0.6f, 0.4f, 0.3f}, scene.add_material(smooth), -0.2f);
+    const pt::RenderResult nee = tiny_render(scene, "nee", 96, 32, 32);
+    for (const std::string strategy : {"nee-guided", "guided", "nee-guided-pure"}) {
+        const pt::RenderResult r = tiny_render(scene, strategy, 96, 32, 32);
+        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error << ", nee "
+                      << nee.mean_luminance << " +- " << nee.mean_standard_error);
+        for (const pt::Colour& c : r.image.pixels) {
+            REQUIRE(std::isfinite(c.r + c.g + c.b));
+        }
+        const double combined = std::hypot(r.mean_standard_error, nee.mean_standard_error);
+        CHECK(std::abs(r.mean_luminance - nee.mean_luminance) < 3.0 * combined);
+        CHECK(r.guide_valid);
+        CHECK(r.guide_statistics.rejected_targets == 0);
+        CHECK(r.guide_statistics.outside_domain == 0);
+    }
+}

@@ -36,6 +36,11 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --rule sarsa|max      rlpg's update: expected SARSA (default) or the paper's max rule
   --states N            rlpg state points (default: one per 16 pixels, at least 256)
   --prior-visits X      rlpg's pseudo-visits of a row's mean in each entry (default 4)
+  --patches N           direction patches per state: 32, 128 (default) or 512
+  --placement P         state points: surfaces (default), box, hits (camera paths' hits)
+  --learning-rate X     0: 1 / (1 + visits) (default); in (0, 1]: that constant
+  --guide-fraction X    share of guided samples in guided strategies (default 0.5)
+  --min-alpha X         roughness from which conductors are guided (default 0.3)
   --max-depth N         path vertices at most (default 32)
   --deterministic       the same image for any thread count (updates applied per pass)
   --refresh-every N     passes between refreshes of rlpg's sampling snapshot (default 1)
@@ -58,6 +63,11 @@ struct Options {
     std::string rule = "sarsa";
     std::size_t states = 0;
     float prior_visits = rlpg::GuideSettings{}.prior_visits;
+    unsigned patches = 128;
+    std::string placement = "surfaces";
+    float learning_rate = 0.0f;
+    float guide_fraction = -1.0f; // the strategy's own
+    float min_alpha = pt::RenderSettings{}.guide_min_alpha;
     int max_depth = 32;
     bool deterministic = false;
     int refresh_every = 1;
@@ -117,6 +127,11 @@ Options parse(int argc, char** argv) {
         {"--states", numeric(o.states)},
         {"--max-depth", numeric(o.max_depth)},
         {"--prior-visits", numeric(o.prior_visits)},
+        {"--patches", numeric(o.patches)},
+        {"--placement", text(o.placement)},
+        {"--learning-rate", numeric(o.learning_rate)},
+        {"--guide-fraction", numeric(o.guide_fraction)},
+        {"--min-alpha", numeric(o.min_alpha)},
         {"--refresh-every", numeric(o.refresh_every)},
         {"--out", text(o.out)},
         {"--reference", text(o.reference)},
@@ -142,11 +157,17 @@ Options parse(int argc, char** argv) {
         setter->second(arg, argv[++i]);
     }
     if (o.strategies.empty() || o.spp <= 0 || o.seconds < 0.0 || o.threads < 0 || o.width < 0 ||
-        o.height < 0 || o.max_depth < 1 || !(o.prior_visits >= 0.0f) || o.refresh_every < 1) {
+        o.height < 0 || o.max_depth < 1 || !(o.prior_visits >= 0.0f) || o.refresh_every < 1 ||
+        !(o.learning_rate >= 0.0f && o.learning_rate <= 1.0f) ||
+        !(o.guide_fraction == -1.0f || (o.guide_fraction > 0.0f && o.guide_fraction <= 1.0f)) ||
+        !(o.min_alpha >= 0.0f)) {
         throw std::invalid_argument("an option is out of range (see --help)");
     }
     if (o.rule != "sarsa" && o.rule != "max") {
         throw std::invalid_argument("--rule must be sarsa or max");
+    }
+    if (o.placement != "surfaces" && o.placement != "box" && o.placement != "hits") {
+        throw std::invalid_argument("--placement must be surfaces, box or hits");
     }
     return o;
 }
@@ -200,7 +221,7 @@ int run(int argc, char** argv) {
             throw std::runtime_error("cannot write " + o.csv);
         }
         csv << "strategy,pass,spp,seconds,relmse,rmse,mape,mean_path_length,zero_fraction,"
-               "guiding_share\n";
+               "guiding_share,guide_bytes\n";
     }
 
     struct Row {
@@ -221,6 +242,15 @@ int run(int argc, char** argv) {
         settings.deterministic = o.deterministic;
         settings.refresh_every = o.refresh_every;
         settings.guide.prior_visits = o.prior_visits;
+        settings.guide.learning_rate = rlpg::LearningRate::fixed(o.learning_rate);
+        settings.patches = o.patches;
+        settings.placement = o.placement == "box"    ? pt::StatePlacement::box
+                             : o.placement == "hits" ? pt::StatePlacement::hit_points
+                                                     : pt::StatePlacement::surfaces;
+        settings.guide_min_alpha = o.min_alpha;
+        if (o.guide_fraction > 0.0f && settings.strategy.guide_fraction > 0.0f) {
+            settings.strategy.guide_fraction = o.guide_fraction;
+        }
         settings.guide.rule =
             o.rule == "max" ? rlpg::UpdateRule::max : rlpg::UpdateRule::expected_sarsa;
         settings.progress = true;
@@ -229,7 +259,7 @@ int run(int argc, char** argv) {
             if (csv) {
                 csv << name << "," << r.pass << "," << r.spp << "," << r.seconds << "," << r.relmse
                     << "," << r.rmse << "," << r.mape << "," << r.mean_path_length << ","
-                    << r.zero_fraction << "," << r.guiding_share << "\n";
+                    << r.zero_fraction << "," << r.guiding_share << "," << r.guide_bytes << "\n";
             }
         };
         pt::RenderResult result = pt::render(scene, settings);

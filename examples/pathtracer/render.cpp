@@ -50,18 +50,14 @@ Strategy parse_strategy(const std::string& name) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-using Guide = rlpg::Guide<>;
 using Frame = rlpg::Frame<float>;
 
 double seconds_since(Clock::time_point start) {
     return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-/// States on every surface the guide works on, on both sides: materials are two-sided, and a
-/// state only serves points whose normal faces its own way. Throws std::invalid_argument when
-/// there is no such surface.
-std::vector<rlpg::StatePoint> scene_states(const Scene& scene, const RenderSettings& settings,
-                                           std::size_t count) {
+/// The triangles the guide works on, as an index list.
+std::vector<std::uint32_t> guided_triangles(const Scene& scene, const RenderSettings& settings) {
     std::vector<std::uint32_t> indices;
     for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
         if (guidable(scene.materials[scene.material_of[t]], settings.guide_min_alpha)) {
@@ -69,7 +65,10 @@ std::vector<rlpg::StatePoint> scene_states(const Scene& scene, const RenderSetti
                            scene.indices.begin() + std::ptrdiff_t(3 * t + 3));
         }
     }
-    return rlpg::both_sides(rlpg::points_on_mesh(scene.vertices, indices, (count + 1) / 2));
+    if (indices.empty()) {
+        throw std::invalid_argument("the scene has no surface to guide on (diffuse or rough)");
+    }
+    return indices;
 }
 
 struct Lens {
@@ -136,10 +135,60 @@ class GuideTimer {
 };
 constexpr std::uint64_t timing_stride = 16;
 
+/// Where state points go. Surfaces: low-discrepancy points on the guided triangles, on both
+/// sides (a state serves only points whose normal faces its way). Box: Halton points in the
+/// scene's bounds without normals, as a baseline. Hit points: where camera paths (cosine
+/// bounces) meet guided surfaces, facing the rays, so the states follow what the camera sees.
+std::vector<rlpg::StatePoint> state_points(const Scene& scene, const RenderSettings& settings,
+                                           std::size_t count, const Bvh& bvh, const Lens& camera) {
+    const std::vector<std::uint32_t> triangles = guided_triangles(scene, settings);
+    if (settings.placement == StatePlacement::surfaces) {
+        return rlpg::both_sides(rlpg::points_on_mesh(scene.vertices, triangles, (count + 1) / 2));
+    }
+    glm::vec3 lo(std::numeric_limits<float>::max());
+    glm::vec3 hi(-std::numeric_limits<float>::max());
+    for (const std::uint32_t i : triangles) {
+        lo = glm::min(lo, scene.vertices[i]);
+        hi = glm::max(hi, scene.vertices[i]);
+    }
+    if (settings.placement == StatePlacement::box) {
+        return rlpg::points_in_box(lo, hi, count);
+    }
+    std::vector<rlpg::StatePoint> points;
+    Rng rng(mix(settings.seed ^ 0x5DEECE66Dull));
+    constexpr int bounces = 4;
+    for (std::size_t attempt = 0; points.size() < count && attempt < 64 * count; ++attempt) {
+        const glm::vec2 pixel = rng.uniform2() * glm::vec2(scene.width, scene.height);
+        Ray ray = camera.ray(pixel.x, pixel.y, scene);
+        for (int depth = 0; depth < bounces && points.size() < count; ++depth) {
+            Hit hit;
+            if (!bvh.intersect(ray, std::numeric_limits<float>::infinity(), hit)) {
+                break;
+            }
+            const glm::vec3 a = scene.vertex(hit.triangle, 0);
+            glm::vec3 n = glm::normalize(
+                glm::cross(scene.vertex(hit.triangle, 1) - a, scene.vertex(hit.triangle, 2) - a));
+            n = glm::dot(n, ray.direction) < 0.0f ? n : -n;
+            const glm::vec3 p = ray.origin + hit.t * ray.direction;
+            if (guidable(scene.materials[scene.material_of[hit.triangle]],
+                         settings.guide_min_alpha)) {
+                points.push_back({p, n});
+            }
+            const float lift = 1e-4f * glm::length(hi - lo);
+            ray = {p + lift * n, Frame::from_normal(n).to_world(cosine_hemisphere(rng.uniform2()))};
+        }
+    }
+    if (points.empty()) {
+        throw std::invalid_argument("no camera path met a guided surface: no hit-point states");
+    }
+    return points;
+}
+
+template <class Guide>
 class Tracer {
   public:
-    Tracer(const Scene& scene, const RenderSettings& settings, Guide* guide)
-        : scene_(scene), settings_(settings), bvh_(scene), lights_(scene), guide_(guide),
+    Tracer(const Scene& scene, const RenderSettings& settings, const Bvh& bvh, Guide* guide)
+        : scene_(scene), settings_(settings), bvh_(bvh), lights_(scene), guide_(guide),
           guided_(settings.strategy.guide_fraction > 0.0f) {
         glm::vec3 lo(std::numeric_limits<float>::max());
         glm::vec3 hi(-std::numeric_limits<float>::max());
@@ -406,39 +455,30 @@ class Tracer {
 
     const Scene& scene_;
     const RenderSettings& settings_;
-    Bvh bvh_;
+    const Bvh& bvh_;
     LightSampler lights_;
     Guide* guide_;
     bool guided_;
     float extent_ = 1.0f;
 };
 
-} // namespace
-
-RenderResult render(const Scene& scene, const RenderSettings& settings) {
-    if (scene.triangle_count() == 0) {
-        throw std::invalid_argument("the scene has no triangles");
-    }
-    if ((!scene.uvs.empty() && scene.uvs.size() != scene.vertices.size()) ||
-        (!scene.normals.empty() && scene.normals.size() != scene.vertices.size())) {
-        throw std::invalid_argument("per-vertex uvs and normals must match the vertices");
-    }
-    if (scene.width <= 0 || scene.height <= 0 || (settings.spp <= 0 && settings.seconds <= 0.0) ||
-        settings.max_depth < 1 || settings.refresh_every < 1) {
-        throw std::invalid_argument("render settings out of range");
-    }
+template <class Patches>
+RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
+    using Guide = rlpg::Guide<Patches>;
     const bool guided = settings.strategy.guide_fraction > 0.0f;
     const auto start = Clock::now();
+    const Bvh bvh(scene);
+    const Lens camera(scene);
     std::unique_ptr<Guide> guide;
     if (guided) {
         const std::size_t states =
             settings.states ? settings.states
                             : std::max<std::size_t>(256, std::size_t(scene.width) *
                                                              std::size_t(scene.height) / 16);
-        guide = std::make_unique<Guide>(scene_states(scene, settings, states), settings.guide);
+        guide = std::make_unique<Guide>(state_points(scene, settings, states, bvh, camera),
+                                        settings.guide);
     }
-    const Tracer tracer(scene, settings, guide.get());
-    const Lens camera(scene);
+    const Tracer<Guide> tracer(scene, settings, bvh, guide.get());
     const int threads = settings.threads > 0
                             ? settings.threads
                             : int(std::max(1u, std::thread::hardware_concurrency()));
@@ -464,7 +504,8 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
         for (int t = 0; t < threads; ++t) {
             workers.emplace_back([&, t] {
                 const auto thread_start = Clock::now();
-                Tally& tally = tallies[std::size_t(t)];
+                // Counted in a local: neighbouring threads' tallies share cache lines.
+                Tally tally;
                 for (int k; (k = next_tile.fetch_add(1)) < tiles;) {
                     const int x0 = (k % tiles_x) * tile;
                     const int y0 = (k / tiles_x) * tile;
@@ -488,6 +529,7 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
                         }
                     }
                 }
+                tallies[std::size_t(t)] = tally;
                 busy[std::size_t(t)] = seconds_since(thread_start);
             });
         }
@@ -541,7 +583,8 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
                           nan,
                           double(total.vertices) / double(total.paths),
                           double(total.dark_paths) / double(total.paths),
-                          0.0};
+                          0.0,
+                          guide ? guide->bytes_used() : 0};
         if (total.timed_paths) { // the timed paths' share scaled up, plus every refresh
             const double guide_seconds =
                 total.guide_seconds * double(total.paths) / double(total.timed_paths);
@@ -598,6 +641,33 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
         result.guide_valid = guide->validate();
     }
     return result;
+}
+
+} // namespace
+
+RenderResult render(const Scene& scene, const RenderSettings& settings) {
+    if (scene.triangle_count() == 0) {
+        throw std::invalid_argument("the scene has no triangles");
+    }
+    if ((!scene.uvs.empty() && scene.uvs.size() != scene.vertices.size()) ||
+        (!scene.normals.empty() && scene.normals.size() != scene.vertices.size())) {
+        throw std::invalid_argument("per-vertex uvs and normals must match the vertices");
+    }
+    if (scene.width <= 0 || scene.height <= 0 || (settings.spp <= 0 && settings.seconds <= 0.0) ||
+        settings.max_depth < 1 || settings.refresh_every < 1 ||
+        !(settings.strategy.guide_fraction >= 0.0f && settings.strategy.guide_fraction <= 1.0f)) {
+        throw std::invalid_argument("render settings out of range");
+    }
+    switch (settings.patches) {
+    case 32:
+        return render_with<rlpg::HemispherePatches<4, 8>>(scene, settings);
+    case 128:
+        return render_with<rlpg::HemispherePatches<8, 16>>(scene, settings);
+    case 512:
+        return render_with<rlpg::HemispherePatches<16, 32>>(scene, settings);
+    default:
+        throw std::invalid_argument("patches must be 32, 128 or 512");
+    }
 }
 
 } // namespace pt

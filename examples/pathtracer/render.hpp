@@ -43,9 +43,12 @@ struct PassReport {
     double rmse;
     double mape;
     double mean_path_length;
-    double zero_fraction; ///< of paths that brought no light
-    double guiding_share; ///< of thread time spent in rlpg calls (sampled)
+    double zero_fraction;    ///< of paths that brought no light
+    double guiding_share;    ///< of thread time spent in rlpg calls (sampled)
+    std::size_t guide_bytes; ///< the guide's memory, 0 unguided
 };
+
+enum class StatePlacement { surfaces, box, hit_points };
 
 struct RenderSettings {
     Strategy strategy = parse_strategy("nee");
@@ -61,6 +64,8 @@ struct RenderSettings {
     std::size_t states = 0;
     rlpg::GuideSettings guide{};
     float guide_min_alpha = 0.3f; ///< see guidable()
+    unsigned patches = 128;       ///< direction patches per state: 32, 128 or 512
+    StatePlacement placement = StatePlacement::surfaces;
     /// Bitwise-reproducible images whatever the thread count: updates wait until the end of
     /// each pass and are applied in tile order (the table would otherwise depend on the order
     /// in which threads' updates land). With one thread a render is reproducible either way.

@@ -62,6 +62,11 @@ struct GuideSettings {
     /// weighs as much as the row's average, not zero: a few lucky or unlucky samples do not
     /// lock a direction out, and rarely tried directions keep a pdf that matches their light.
     float prior_visits = 4.0f;
+    /// Sample in proportion to Q times each patch's mean cosine, i.e. to the product with a
+    /// Lambertian BSDF: what a diffuse surface's integral needs, up to the patch resolution.
+    /// false samples Q alone, as the paper's pseudo code does, and wastes samples near the
+    /// horizon where the cosine cancels most of what arrives.
+    bool cosine_product = true;
     StateIndexSettings index{};
 };
 
@@ -292,6 +297,11 @@ class Guide {
         s.max_value = row_max(row, patch_count);
         shrink_towards_mean(row, visits);
         s.cosine_integral = cosine_integral<Patches>(row);
+        if (settings_.cosine_product) {
+            for (unsigned k = 0; k < patch_count; ++k) {
+                row[k] *= cosine_weights<Patches>[k];
+            }
+        }
         if (!s.cdf.build(row, settings_.uniform_floor)) {
             // All zero, or corrupted by a caller writing the table directly (NaN, infinite or
             // negative entries): sample uniformly and reflect nothing until overwritten.

@@ -10,6 +10,7 @@
 /// phi column also hold their upper edge (z = 1, phi = 2 pi).
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
@@ -20,6 +21,27 @@
 #include "rlpg/assert.hpp"
 
 namespace rlpg {
+
+namespace detail {
+/// sin and cos of x in [0, pi] at compile time (std::sin is not constexpr before C++26),
+/// by Taylor series about pi / 2, accurate to double precision.
+constexpr std::array<double, 2> constexpr_sin_cos(double x) {
+    const double t = x - 3.14159265358979323846 / 2; // sin x = cos t, cos x = -sin t
+    double cos_t = 0.0;
+    double sin_t = 0.0;
+    double term = 1.0; // t^n / n!
+    for (int n = 0; n < 40; ++n) {
+        const int phase = n % 4; // the signs of cos and sin terms repeat with period 4
+        if (n % 2 == 0) {
+            cos_t += phase == 0 ? term : -term;
+        } else {
+            sin_t += phase == 1 ? term : -term;
+        }
+        term *= t / (n + 1);
+    }
+    return {cos_t, -sin_t};
+}
+} // namespace detail
 
 /// @tparam CosCount  number of bands in z = cos(theta)
 /// @tparam PhiCount  number of sectors in phi
@@ -60,10 +82,7 @@ struct PatchGrid {
                     "non-finite direction");
         const Float z = std::clamp(local.z, Float(z_min), Float(1));
         const auto band = static_cast<unsigned>((z - Float(z_min)) * Float(CosCount / z_extent));
-        Float v = std::atan2(local.y, local.x) * Float(0.5 / pi);
-        v += v < 0 ? Float(1) : Float(0);
-        const auto sector = static_cast<unsigned>(v * Float(PhiCount));
-        return std::min(band, CosCount - 1) * PhiCount + std::min(sector, PhiCount - 1);
+        return std::min(band, CosCount - 1) * PhiCount + sector(local.x, local.y);
     }
 
     /// A unit local direction uniform in solid angle inside `patch`, for u in [0,1)^2.
@@ -76,6 +95,34 @@ struct PatchGrid {
         const Float phi = (Float(sector) + u.y) * Float(2.0 * pi / PhiCount);
         const Float r = std::sqrt(std::max(Float(0), Float(1) - z * z));
         return {r * std::cos(phi), r * std::sin(phi), z};
+    }
+
+    /// The sector of phi = atan2(y, x) in [0, 2 pi), with the pole (0, 0) in sector 0. For an
+    /// even count without atan2, which costs more than the rest of a lookup: the half plane
+    /// first, then a binary search over the borders inside it, where the sign of a cross
+    /// product orders angles. Both round like atan2 does on a border.
+    template <class Float>
+    [[nodiscard]] static unsigned sector(Float x, Float y) {
+        if constexpr (PhiCount % 2 != 0) {
+            Float v = std::atan2(y, x) * Float(0.5 / pi);
+            v += v < 0 ? Float(1) : Float(0);
+            return std::min(static_cast<unsigned>(v * Float(PhiCount)), PhiCount - 1);
+        } else {
+            // phi in [pi, 2 pi) (y = -0 counts as 0, as in atan2): turned by pi into [0, pi).
+            const bool lower = y < 0 || (y == 0 && x < 0);
+            const Float sx = lower ? -x : x;
+            const Float sy = lower ? -y : y;
+            unsigned lo = 0; // phi in [border lo, border hi)
+            unsigned hi = PhiCount / 2;
+            while (hi - lo > 1) {
+                const unsigned mid = (lo + hi) / 2;
+                const bool past = Float(border_cos[mid]) * sy - Float(border_sin[mid]) * sx >= 0;
+                lo = past ? mid : lo;
+                hi = past ? hi : mid;
+            }
+            const bool pole = x == 0 && y == 0;
+            return pole ? 0 : lo + (lower ? PhiCount / 2 : 0);
+        }
     }
 
     /// The direction at the patch's centre in (z, phi).
@@ -94,6 +141,18 @@ struct PatchGrid {
         const double hi = z1 > 0 ? z1 : 0.0;
         return 0.5 * (hi * hi - lo * lo) / (z1 - z0);
     }
+
+  private:
+    /// cos and sin of the sector borders 2 pi k / PhiCount in [0, pi).
+    static constexpr auto border_table(int component) {
+        std::array<double, PhiCount / 2 + 1> table{};
+        for (unsigned k = 0; k < table.size(); ++k) {
+            table[k] = detail::constexpr_sin_cos(2.0 * pi * k / PhiCount)[component];
+        }
+        return table;
+    }
+    static constexpr auto border_sin = border_table(0);
+    static constexpr auto border_cos = border_table(1);
 };
 
 template <unsigned CosCount, unsigned PhiCount>

@@ -1,0 +1,367 @@
+#!/usr/bin/env python3
+"""The speed-vs-error report.
+
+Renders each scene with each strategy for a time budget, several times with different seeds,
+against a reference rendered once by the same tracer (cached with its command); sweeps the
+guide's settings at equal time; writes a Markdown report with tables, log-log convergence plots
+and image crops. scripts/report.sh builds the renderer and calls this; see --help.
+"""
+
+import argparse
+import csv
+import datetime
+import math
+import os
+import platform
+import shlex
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SHARED = ROOT.parent / "shared" / "scenes"
+
+STRATEGIES = ["bsdf", "guided", "nee", "nee-guided", "nee-guided-pure"]
+
+
+class Scene:
+    def __init__(self, name, scene, width, height, reference_spp, crop, committed=None):
+        self.name = name
+        self.scene = scene          # what --scene takes
+        self.width = width
+        self.height = height
+        self.reference_spp = reference_spp
+        self.crop = crop            # (x, y, w, h) as fractions of the film
+        self.committed = committed  # a committed reference at this film, if any
+
+
+def scenes(quick):
+    found = [
+        Scene("door", "door", 160, 120, 4096, (0.45, 0.2, 0.4, 0.6),
+              ROOT / "examples/references/door.exr"),
+        Scene("cornell", "cornell", 128, 128, 4096, (0.1, 0.5, 0.5, 0.5),
+              ROOT / "examples/references/cornell.exr"),
+    ]
+    for name, w, h, spp, crop in [("cornell-box", 128, 128, 4096, (0.1, 0.5, 0.5, 0.5)),
+                                  ("veach-ajar", 320, 180, 4096, (0.0, 0.55, 0.5, 0.45)),
+                                  ("veach-bidir", 256, 256, 4096, (0.45, 0.45, 0.4, 0.4))]:
+        path = SHARED / name / "scene.xml"
+        if path.exists():
+            found.append(Scene(name, str(path), w, h, spp, crop))
+        else:
+            print(f"report: {path} is absent: {name} skipped", file=sys.stderr)
+    if quick:  # seconds, not minutes: tiny films, the built-in scenes and one shared scene
+        found = [s for s in found if s.name in ("door", "cornell", "cornell-box")]
+        for s in found:
+            s.width, s.height, s.reference_spp, s.committed = 32, 24, 64, None
+    return found
+
+
+def run(command, log=None):
+    """Runs a command, echoing it; its stderr (progress, warnings) goes to log."""
+    print("+ " + " ".join(shlex.quote(str(c)) for c in command), file=sys.stderr, flush=True)
+    with open(log or os.devnull, "w") as err:
+        subprocess.run([str(c) for c in command], check=True, stdout=subprocess.DEVNULL,
+                       stderr=err)
+
+
+def reference(args, scene):
+    """The scene's reference EXR: committed, cached, or rendered now and cached."""
+    if scene.committed and scene.committed.exists():
+        return scene.committed, "committed: see examples/references/README.md"
+    folder = args.work / "references"
+    folder.mkdir(parents=True, exist_ok=True)
+    prefix = folder / scene.name
+    command = [args.render, "--scene", scene.scene, "--strategy", "nee", "--spp",
+               scene.reference_spp, "--seed", 1000, "--width", scene.width, "--height",
+               scene.height, "--out", prefix]
+    recorded = " ".join(str(c) for c in command[1:])
+    stamp = prefix.with_suffix(".cmd")
+    exr = prefix.with_suffix(".exr")
+    if not (exr.exists() and stamp.exists() and stamp.read_text().strip() == recorded):
+        run(command, prefix.with_suffix(".log"))
+        stamp.write_text(recorded + "\n")
+    shown = recorded.replace(str(SHARED), "../shared/scenes").replace(str(ROOT) + "/", "")
+    return exr, "`rlpg-render " + shown + "`"
+
+
+def read_csv(path):
+    with open(path) as f:
+        return [{k: (v if k == "strategy" else float(v)) for k, v in row.items()}
+                for row in csv.DictReader(f)]
+
+
+def render(args, scene, ref, tag, strategy, seconds, seed, extra=()):
+    """One timed render; returns its per-pass rows and its image prefix."""
+    folder = args.work / scene.name
+    folder.mkdir(parents=True, exist_ok=True)
+    prefix = folder / f"{tag}-{seed}"
+    command = [args.render, "--scene", scene.scene, "--strategy", strategy, "--time", seconds,
+               "--seed", seed, "--width", scene.width, "--height", scene.height,
+               "--reference", ref, "--csv", with_suffix(prefix, ".csv"), "--out", prefix,
+               *extra]
+    if args.threads:
+        command += ["--threads", args.threads]
+    run(command, with_suffix(prefix, ".log"))
+    return read_csv(with_suffix(prefix, ".csv")), prefix
+
+
+def with_suffix(prefix, suffix):
+    """prefix plus suffix: Path.with_suffix would eat a value's decimals ("0.25")."""
+    return prefix.parent / (prefix.name + suffix)
+
+
+def at_time(rows, t):
+    """The last pass finished by time t (the first pass if none)."""
+    done = [r for r in rows if r["seconds"] <= t * 1.02]
+    return done[-1] if done else rows[0]
+
+
+def median(values):
+    values = [v for v in values if not math.isnan(v)]
+    return statistics.median(values) if values else float("nan")
+
+
+def fmt(x, digits=4):
+    if isinstance(x, float) and math.isnan(x):
+        return "-"
+    return f"{x:.{digits}g}"
+
+
+def convergence_plot(path, title, curves):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(5.2, 3.6), dpi=110)
+    for label, points in curves.items():
+        xs = [p[0] for p in points]
+        ys = [p[1] for p in points]
+        ax.loglog(xs, ys, marker=".", label=label)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("relMSE")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def crops(path, scene, images, reference_png):
+    """The same region of each image, enlarged, side by side, labelled."""
+    from PIL import Image, ImageDraw
+    panels = [("reference", reference_png)] + images
+    loaded = []
+    for label, png in panels:
+        im = Image.open(png).convert("RGB")
+        x, y, w, h = scene.crop
+        box = (int(x * im.width), int(y * im.height), int((x + w) * im.width),
+               int((y + h) * im.height))
+        part = im.crop(box)
+        scale = max(1, 192 // max(1, part.height))
+        part = part.resize((part.width * scale, part.height * scale), Image.NEAREST)
+        loaded.append((label, part))
+    height = max(p.height for _, p in loaded) + 14
+    width = sum(p.width for _, p in loaded) + 4 * (len(loaded) - 1)
+    sheet = Image.new("RGB", (width, height), "white")
+    draw = ImageDraw.Draw(sheet)
+    x = 0
+    for label, part in loaded:
+        sheet.paste(part, (x, 14))
+        draw.text((x + 2, 1), label, fill="black")
+        x += part.width + 4
+    sheet.save(path)
+
+
+def machine():
+    model = platform.processor() or "unknown"
+    try:
+        for line in open("/proc/cpuinfo"):
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    memory = ""
+    try:
+        kib = int(open("/proc/meminfo").readline().split()[1])
+        memory = f", {kib / 2**20:.0f} GiB"
+    except (OSError, ValueError, IndexError):
+        pass
+    return f"{model}, {os.cpu_count()} logical cores{memory}, {platform.system()} " \
+           f"{platform.release()}"
+
+
+def compiler(build):
+    cache = build / "CMakeCache.txt"
+    cxx, flags = "c++", ""
+    if cache.exists():
+        for line in cache.read_text().splitlines():
+            if line.startswith("CMAKE_CXX_COMPILER:"):
+                cxx = line.split("=", 1)[1]
+            if line.startswith("CMAKE_CXX_FLAGS:") or line.startswith(
+                    "CMAKE_CXX_FLAGS_RELEASE:"):
+                flags += " " + line.split("=", 1)[1]
+    try:
+        version = subprocess.run([cxx, "--version"], capture_output=True,
+                                 text=True).stdout.splitlines()[0]
+    except (OSError, IndexError):
+        version = cxx
+    return version, flags.strip()
+
+
+SWEEPS = [
+    ("patch count", "--patches", ["32", "128", "512"], "128"),
+    ("state count", "--states", ["1000", "3000", "10000", "100000"], "default"),
+    ("state placement", "--placement", ["surfaces", "box", "hits"], "surfaces"),
+    ("learning rate", "--learning-rate", ["0", "0.1", "0.02"], "0"),
+    ("update rule", "--rule", ["sarsa", "max"], "sarsa"),
+    ("guided share of samples", "--guide-fraction", ["0.25", "0.5", "0.75", "1"], "0.5"),
+]
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--render", required=True, type=Path, help="the rlpg-render binary")
+    parser.add_argument("--build", type=Path, help="its build folder (for compiler and flags)")
+    parser.add_argument("--out", required=True, type=Path, help="where results.md goes")
+    parser.add_argument("--work", type=Path, help="renders and cached references")
+    parser.add_argument("--quick", action="store_true", help="seconds, for CI")
+    parser.add_argument("--threads", type=int, default=0)
+    args = parser.parse_args()
+    args.work = args.work or args.out / "work"
+    figures = args.out / "results"
+    figures.mkdir(parents=True, exist_ok=True)
+
+    budgets = [0.25, 0.5, 1.0] if args.quick else [5.0, 10.0, 20.0]
+    repeats = [1] if args.quick else [1, 2, 3]
+    sweep_seconds = 0.5 if args.quick else 10.0
+    sweep_scenes = ["door"] if args.quick else ["door", "veach-ajar"]
+    started = datetime.datetime.now(datetime.timezone.utc)
+
+    out = []
+    version, flags = compiler(args.build or args.render.parent.parent)
+    out += ["# Speed against error", "",
+            "Generated by `scripts/report.sh" + (" --quick" if args.quick else "") + "`; do not "
+            "edit by hand. Every number below was measured in the run that wrote this file.", "",
+            f"- machine: {machine()}",
+            f"- compiler: {version}; flags: `{flags}`",
+            f"- threads: {args.threads or os.cpu_count()}; date: {started:%Y-%m-%d %H:%M} UTC",
+            f"- commit: `{git_commit()}`",
+            f"- budgets: {', '.join(fmt(b) for b in budgets)} s; each figure is the median of "
+            f"{len(repeats)} run(s) with seeds {', '.join(map(str, repeats))}; a budget reads "
+            "the last pass finished by then, so times are a little under it.",
+            "- relMSE: mean over pixels of (I - R)^2 / (R^2 + 0.01); speed-up: efficiency "
+            "1 / (relMSE x time) over that of `nee` at the same budget.", ""]
+
+    goals = {}
+    for scene in scenes(args.quick):
+        ref, ref_command = reference(args, scene)
+        results = {}
+        prefixes = {}
+        for strategy in STRATEGIES:
+            results[strategy] = []
+            for seed in repeats:
+                rows, prefix = render(args, scene, ref, strategy, strategy, budgets[-1], seed)
+                results[strategy].append(rows)
+                prefixes.setdefault(strategy, prefix)
+        out += [f"## {scene.name} ({scene.width} x {scene.height})", "",
+                f"Reference: {ref_command}.", "",
+                "| strategy | budget s | time s | spp | relMSE | efficiency | speed-up vs nee "
+                "| guiding share |",
+                "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+        for budget in budgets:
+            nee = [at_time(rows, budget) for rows in results["nee"]]
+            base = 1.0 / (median([p["relmse"] for p in nee]) * median([p["seconds"] for p in nee]))
+            for strategy in STRATEGIES:
+                passes = [at_time(rows, budget) for rows in results[strategy]]
+                t = median([p["seconds"] for p in passes])
+                spp = median([p["spp"] for p in passes])
+                relmse = median([p["relmse"] for p in passes])
+                share = median([p["guiding_share"] for p in passes])
+                efficiency = 1.0 / (relmse * t)
+                out.append(f"| {strategy} | {fmt(budget)} | {t:.2f} | {spp:.0f} | "
+                           f"{fmt(relmse)} | {fmt(efficiency)} | {fmt(efficiency / base, 3)}x | "
+                           f"{100 * share:.0f}% |")
+                if strategy == "nee-guided" and budget == budgets[-1]:
+                    nee_relmse = median([p["relmse"] for p in nee])
+                    goals[scene.name] = (relmse / nee_relmse, share)
+        out.append("")
+        curves = {}
+        for strategy in STRATEGIES:
+            times = sorted({r["seconds"] for r in results[strategy][0]})
+            grid = [t for i, t in enumerate(times) if i % max(1, len(times) // 24) == 0]
+            curves[strategy] = [(t, median([at_time(rows, t)["relmse"]
+                                            for rows in results[strategy]])) for t in grid]
+        plot = figures / f"{scene.name}-convergence.png"
+        convergence_plot(plot, scene.name, curves)
+        sheet = figures / f"{scene.name}-crops.png"
+        reference_png = with_suffix(ref.parent / ref.stem, ".png")
+        crops(sheet, scene, [(s, with_suffix(prefixes[s], ".png")) for s in STRATEGIES],
+              reference_png if reference_png.exists() else with_suffix(prefixes["nee"], ".png"))
+        out += [f"![relMSE against time, {scene.name}](results/{plot.name})", "",
+                f"![crops at {fmt(budgets[-1])} s, left to right: reference, "
+                f"{', '.join(STRATEGIES)}](results/{sheet.name})", "",
+                f"Crops at {fmt(budgets[-1])} s (seed 1), left to right: reference, "
+                f"{', '.join(STRATEGIES)}.", ""]
+
+    out += ["## Sweeps: what sets the defaults", "",
+            f"`nee-guided` for {fmt(sweep_seconds)} s per setting, the others at their defaults; "
+            "relMSE is the median over the seeds, memory the guide's.", ""]
+    all_scenes = {s.name: s for s in scenes(args.quick)}
+    for name in sweep_scenes:
+        if name not in all_scenes:
+            continue
+        scene = all_scenes[name]
+        ref, _ = reference(args, scene)
+        out += [f"### {scene.name}", "",
+                "| setting | value | spp | relMSE | guide MiB | guiding share |",
+                "| --- | --- | ---: | ---: | ---: | ---: |"]
+        for label, option, values, default in SWEEPS:
+            best = None
+            for value in values:
+                extra = [] if value == "default" else [option, value]
+                passes = []
+                for seed in repeats:
+                    rows, _ = render(args, scene, ref, f"sweep{option}{value}", "nee-guided",
+                                     sweep_seconds, seed, extra)
+                    passes.append(rows[-1])
+                relmse = median([p["relmse"] for p in passes])
+                mib = median([p["guide_bytes"] for p in passes]) / 2**20
+                spp = median([p["spp"] for p in passes])
+                share = median([p["guiding_share"] for p in passes])
+                mark = " (default)" if value == default else ""
+                out.append(f"| {label} | {value}{mark} | {spp:.0f} | {fmt(relmse)} | "
+                           f"{mib:.1f} | {100 * share:.0f}% |")
+                if best is None or relmse < best[1]:
+                    best = (value, relmse)
+            out.append(f"| {label} | **lowest error: {best[0]}** | | | | |")
+        out.append("")
+
+    out += ["## Goals", "",
+            "| goal | reached | met |", "| --- | --- | --- |"]
+    for name, limit in [("veach-ajar", 0.25), ("door", 0.25), ("cornell-box", 1.1)]:
+        if name in goals:
+            ratio = goals[name][0]
+            out.append(f"| {name}: equal-time relMSE of nee-guided <= {limit} x nee's | "
+                       f"{ratio:.2f} x | {'yes' if ratio <= limit else 'no'} |")
+    for name, (_, share) in goals.items():
+        out.append(f"| {name}: guiding's share of render time <= 25% | {100 * share:.0f}% | "
+                   f"{'yes' if share <= 0.25 else 'no'} |")
+    elapsed = (datetime.datetime.now(datetime.timezone.utc) - started).total_seconds()
+    out += ["", f"The run took {elapsed / 60:.1f} minutes.", ""]
+    (args.out / "results.md").write_text("\n".join(out))
+    print(f"report: wrote {args.out / 'results.md'}", file=sys.stderr)
+
+
+def git_commit():
+    try:
+        return subprocess.run(["git", "-C", str(ROOT), "describe", "--always", "--dirty"],
+                              capture_output=True, text=True, check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+if __name__ == "__main__":
+    main()
