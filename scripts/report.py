@@ -76,14 +76,15 @@ def reference(args, scene):
     command = [args.render, "--scene", scene.scene, "--strategy", "nee", "--spp",
                scene.reference_spp, "--seed", 1000, "--width", scene.width, "--height",
                scene.height, "--out", prefix]
-    recorded = " ".join(str(c) for c in command[1:])
+    # Recorded with paths relative to the repository, so that the cache survives a move.
+    recorded = " ".join(str(c) for c in command[1:]).replace(
+        str(SHARED), "../shared/scenes").replace(str(ROOT) + "/", "")
     stamp = prefix.with_suffix(".cmd")
     exr = prefix.with_suffix(".exr")
     if not (exr.exists() and stamp.exists() and stamp.read_text().strip() == recorded):
         run(command, prefix.with_suffix(".log"))
         stamp.write_text(recorded + "\n")
-    shown = recorded.replace(str(SHARED), "../shared/scenes").replace(str(ROOT) + "/", "")
-    return exr, "`rlpg-render " + shown + "`"
+    return exr, "`rlpg-render " + recorded + "`"
 
 
 def read_csv(path):
@@ -218,6 +219,7 @@ SWEEPS = [
     ("learning rate", "--learning-rate", ["0", "0.1", "0.02"], "0"),
     ("update rule", "--rule", ["sarsa", "max"], "sarsa"),
     ("guided share of samples", "--guide-fraction", ["0.25", "0.5", "0.75", "1"], "0.5"),
+    ("conductors guided from alpha", "--min-alpha", ["0.05", "0.3"], "0.3"),
 ]
 
 
@@ -229,13 +231,16 @@ def main():
     parser.add_argument("--work", type=Path, help="renders and cached references")
     parser.add_argument("--quick", action="store_true", help="seconds, for CI")
     parser.add_argument("--threads", type=int, default=0)
+    parser.add_argument("--sweeps-only", action="store_true",
+                        help="the sweeps alone, one seed: to choose defaults before a full run")
     args = parser.parse_args()
-    args.work = args.work or args.out / "work"
+    args.out = args.out.resolve()
+    args.work = (args.work or args.out / "work").resolve()
     figures = args.out / "results"
     figures.mkdir(parents=True, exist_ok=True)
 
     budgets = [0.25, 0.5, 1.0] if args.quick else [5.0, 10.0, 20.0]
-    repeats = [1] if args.quick else [1, 2, 3]
+    repeats = [1] if args.quick or args.sweeps_only else [1, 2, 3]
     sweep_seconds = 0.5 if args.quick else 10.0
     sweep_scenes = ["door"] if args.quick else ["door", "veach-ajar"]
     started = datetime.datetime.now(datetime.timezone.utc)
@@ -256,7 +261,7 @@ def main():
             "1 / (relMSE x time) over that of `nee` at the same budget.", ""]
 
     goals = {}
-    for scene in scenes(args.quick):
+    for scene in [] if args.sweeps_only else scenes(args.quick):
         ref, ref_command = reference(args, scene)
         results = {}
         prefixes = {}
@@ -339,6 +344,10 @@ def main():
             out.append(f"| {label} | **lowest error: {best[0]}** | | | | |")
         out.append("")
 
+    if args.sweeps_only:
+        (args.out / "sweeps.md").write_text("\n".join(out))
+        print(f"report: wrote {args.out / 'sweeps.md'}", file=sys.stderr)
+        return
     out += ["## Goals", "",
             "| goal | reached | met |", "| --- | --- | --- |"]
     for name, limit in [("veach-ajar", 0.25), ("door", 0.25), ("cornell-box", 1.1)]:

@@ -103,6 +103,16 @@ if(TARGET rlpg-pathtracer)
     COMMAND rlpg-render --scene furnace --strategy nee-guided --patches 100 --spp 1)
   set_tests_properties(render-cli-rejects-bad-patches PROPERTIES
     PASS_REGULAR_EXPRESSION "patches must be 32, 128 or 512" LABELS pathtracer)
+  # A shared scene from the command line, when ../shared is there (the Catch2 tests say when
+  # it is not).
+  set(shared_ajar ${PROJECT_SOURCE_DIR}/../shared/scenes/veach-ajar/scene.xml)
+  if(EXISTS ${shared_ajar})
+    add_test(NAME render-cli-shared-scene
+      COMMAND rlpg-render --scene ${shared_ajar} --strategy nee-guided --spp 2 --width 32
+              --height 18 --out ${CMAKE_CURRENT_BINARY_DIR}/cli/veach-ajar)
+    set_tests_properties(render-cli-shared-scene PROPERTIES
+      PASS_REGULAR_EXPRESSION "nee-guided: 2 spp in" LABELS pathtracer)
+  endif()
   add_test(NAME render-cli-compare
     COMMAND rlpg-render --scene furnace --compare nee,nee-guided --spp 4 --width 16 --height 16
             --out ${CMAKE_CURRENT_BINARY_DIR}/cli/furnace)

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "bvh.hpp"
 #include "image.hpp"
@@ -19,6 +21,26 @@ namespace {
 
 constexpr double pi_d = 3.14159265358979323846;
 using rlpg_test::tiny_render;
+
+/// Each strategy renders finite, its mean agrees with light sampling's within 3 combined
+/// standard errors, and its guide stays valid and saw no bad target.
+void check_agrees_with_nee(const pt::Scene& scene, const std::vector<std::string>& strategies,
+                           int spp, int size) {
+    const pt::RenderResult nee = tiny_render(scene, "nee", spp, size, size);
+    for (const std::string& strategy : strategies) {
+        const pt::RenderResult r = tiny_render(scene, strategy, spp, size, size);
+        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error << ", nee "
+                      << nee.mean_luminance << " +- " << nee.mean_standard_error);
+        for (const pt::Colour& c : r.image.pixels) {
+            REQUIRE(std::isfinite(c.r + c.g + c.b));
+        }
+        const double combined = std::hypot(r.mean_standard_error, nee.mean_standard_error);
+        CHECK(std::abs(r.mean_luminance - nee.mean_luminance) < 3.0 * combined);
+        CHECK(r.guide_valid);
+        CHECK(r.guide_statistics.rejected_targets == 0);
+        CHECK(r.guide_statistics.outside_domain == 0);
+    }
+}
 
 } // namespace
 
@@ -221,19 +243,7 @@ TEST_CASE("a tiny, very bright light: finite, and guided renders stay unbiased",
     }
     const auto bulb = scene.add_material({pt::Colour(0.0f), pt::Colour(1e6f)});
     scene.add_quad({0.495f, 0.997f, 0.495f}, {0.01f, 0, 0}, {0, 0, 0.01f}, bulb);
-    const pt::RenderResult nee = tiny_render(scene, "nee", 64, 32, 32);
-    for (const std::string strategy : {"nee-guided", "nee-guided-pure", "guided"}) {
-        const pt::RenderResult r = tiny_render(scene, strategy, 64, 32, 32);
-        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error << ", nee "
-                      << nee.mean_luminance << " +- " << nee.mean_standard_error);
-        for (const pt::Colour& c : r.image.pixels) {
-            REQUIRE(std::isfinite(c.r + c.g + c.b));
-        }
-        const double combined = std::hypot(r.mean_standard_error, nee.mean_standard_error);
-        CHECK(std::abs(r.mean_luminance - nee.mean_luminance) < 3.0 * combined);
-        CHECK(r.guide_statistics.rejected_targets == 0);
-        CHECK(r.guide_valid);
-    }
+    check_agrees_with_nee(scene, {"nee-guided", "nee-guided-pure", "guided"}, 64, 32);
 }
 
 TEST_CASE("cosine-weighted directions follow cos / pi (chi-square)", "[pathtracer][sampling]") {
@@ -377,18 +387,26 @@ TEST_CASE("glass and rough metal: guided renders agree with light sampling and k
     scene.add_box({0.1f, 0.0f, 0.6f}, {0.35f, 0.3f, 0.85f}, scene.add_material(glass));
     scene.add_box({0.6f, 0.0f, 0.6f}, {0.85f, 0.2f, 0.85f}, scene.add_material(rough), 0.3f);
     scene.add_box({0.4f, 0.0f, 0.1f}, {0.6f, 0.4f, 0.3f}, scene.add_material(smooth), -0.2f);
-    const pt::RenderResult nee = tiny_render(scene, "nee", 96, 32, 32);
-    for (const std::string strategy : {"nee-guided", "guided", "nee-guided-pure"}) {
-        const pt::RenderResult r = tiny_render(scene, strategy, 96, 32, 32);
-        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error << ", nee "
-                      << nee.mean_luminance << " +- " << nee.mean_standard_error);
-        for (const pt::Colour& c : r.image.pixels) {
-            REQUIRE(std::isfinite(c.r + c.g + c.b));
+    check_agrees_with_nee(scene, {"nee-guided", "guided", "nee-guided-pure"}, 96, 32);
+}
+
+TEST_CASE("scene units do not matter: millimetres to kilometres render the same",
+          "[pathtracer][hard]") {
+    const pt::RenderResult metres =
+        tiny_render(pt::builtin_scene("cornell"), "nee-guided", 32, 24, 24);
+    for (const float unit : {1e-3f, 1e3f}) {
+        pt::Scene scene = pt::builtin_scene("cornell");
+        for (glm::vec3& v : scene.vertices) {
+            v *= unit;
         }
-        const double combined = std::hypot(r.mean_standard_error, nee.mean_standard_error);
-        CHECK(std::abs(r.mean_luminance - nee.mean_luminance) < 3.0 * combined);
-        CHECK(r.guide_valid);
-        CHECK(r.guide_statistics.rejected_targets == 0);
-        CHECK(r.guide_statistics.outside_domain == 0);
+        scene.camera.position *= unit;
+        scene.camera.target *= unit;
+        const pt::RenderResult r = tiny_render(scene, "nee-guided", 32, 24, 24);
+        INFO("unit " << unit << ": " << r.mean_luminance << " +- " << r.mean_standard_error
+                     << ", metres " << metres.mean_luminance << " +- "
+                     << metres.mean_standard_error);
+        const double combined = std::hypot(r.mean_standard_error, metres.mean_standard_error);
+        CHECK(std::abs(r.mean_luminance - metres.mean_luminance) < 3.0 * combined);
+        CHECK(r.guide_statistics.visited_states > metres.guide_statistics.visited_states / 2);
     }
 }
