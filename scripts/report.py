@@ -359,7 +359,9 @@ def main():
         out.append(f"| {name}: guiding's share of render time <= 25% | {100 * share:.0f}% | "
                    f"{'yes' if share <= 0.25 else 'no'} |")
     elapsed = (datetime.datetime.now(datetime.timezone.utc) - started).total_seconds()
-    out += ["", f"The run took {elapsed / 60:.1f} minutes.", ""]
+    out += ["", "What the sweeps decided: docs/design.md (Defaults). Where the time goes and "
+            "what would close the gaps: docs/benchmarks.md.", "",
+            f"The run took {elapsed / 60:.1f} minutes.", ""]
     (args.out / "results.md").write_text("\n".join(out))
     print(f"report: wrote {args.out / 'results.md'}", file=sys.stderr)
 

@@ -1,8 +1,10 @@
 #pragma once
 // Small numeric pieces the tracer shares: rays, colours, random numbers, warps.
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
@@ -24,6 +26,17 @@ struct Ray {
 [[nodiscard]] inline float max_component(const Colour& c) {
     return std::max(c.r, std::max(c.g, c.b));
 }
+
+/// An axis-aligned box, empty until a point is added.
+struct Bounds {
+    glm::vec3 lo{std::numeric_limits<float>::max()};
+    glm::vec3 hi{-std::numeric_limits<float>::max()};
+    void add(const glm::vec3& p) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    }
+    [[nodiscard]] float diagonal() const { return glm::length(hi - lo); }
+};
 
 /// PCG32 (O'Neill): small state, good statistics, one stream per pixel and pass.
 class Rng {

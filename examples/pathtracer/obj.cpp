@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <limits>
 #include <map>
 
 #include <glm/geometric.hpp>
@@ -148,14 +147,12 @@ Scene load_obj_scene(const std::string& path) {
         throw SceneFileError(path + ": the mesh has no faces");
     }
     scene.add_material(Material{}); // faces without a material: grey diffuse
-    glm::vec3 lo(std::numeric_limits<float>::max());
-    glm::vec3 hi(-std::numeric_limits<float>::max());
+    Bounds bounds;
     for (const glm::vec3& v : scene.vertices) {
-        lo = glm::min(lo, v);
-        hi = glm::max(hi, v);
+        bounds.add(v);
     }
-    const glm::vec3 centre = 0.5f * (lo + hi);
-    const float radius = std::max(0.5f * glm::length(hi - lo), 1e-30f);
+    const glm::vec3 centre = 0.5f * (bounds.lo + bounds.hi);
+    const float radius = std::max(0.5f * bounds.diagonal(), 1e-30f);
     scene.camera.vertical_fov_degrees = 40.0f;
     scene.camera.target = centre;
     scene.camera.position = centre + glm::vec3(0.0f, 0.0f, radius / std::sin(20.0f * pi / 180.0f));

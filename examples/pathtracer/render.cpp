@@ -145,14 +145,12 @@ std::vector<rlpg::StatePoint> state_points(const Scene& scene, const RenderSetti
     if (settings.placement == StatePlacement::surfaces) {
         return rlpg::both_sides(rlpg::points_on_mesh(scene.vertices, triangles, (count + 1) / 2));
     }
-    glm::vec3 lo(std::numeric_limits<float>::max());
-    glm::vec3 hi(-std::numeric_limits<float>::max());
+    Bounds bounds;
     for (const std::uint32_t i : triangles) {
-        lo = glm::min(lo, scene.vertices[i]);
-        hi = glm::max(hi, scene.vertices[i]);
+        bounds.add(scene.vertices[i]);
     }
     if (settings.placement == StatePlacement::box) {
-        return rlpg::points_in_box(lo, hi, count);
+        return rlpg::points_in_box(bounds.lo, bounds.hi, count);
     }
     std::vector<rlpg::StatePoint> points;
     Rng rng(mix(settings.seed ^ 0x5DEECE66Dull));
@@ -174,7 +172,7 @@ std::vector<rlpg::StatePoint> state_points(const Scene& scene, const RenderSetti
                          settings.guide_min_alpha)) {
                 points.push_back({p, n});
             }
-            const float lift = 1e-4f * glm::length(hi - lo);
+            const float lift = 1e-4f * bounds.diagonal();
             ray = {p + lift * n, Frame::from_normal(n).to_world(cosine_hemisphere(rng.uniform2()))};
         }
     }
@@ -190,13 +188,11 @@ class Tracer {
     Tracer(const Scene& scene, const RenderSettings& settings, const Bvh& bvh, Guide* guide)
         : scene_(scene), settings_(settings), bvh_(bvh), lights_(scene), guide_(guide),
           guided_(settings.strategy.guide_fraction > 0.0f) {
-        glm::vec3 lo(std::numeric_limits<float>::max());
-        glm::vec3 hi(-std::numeric_limits<float>::max());
+        Bounds bounds;
         for (const glm::vec3& v : scene.vertices) {
-            lo = glm::min(lo, v);
-            hi = glm::max(hi, v);
+            bounds.add(v);
         }
-        extent_ = glm::length(hi - lo);
+        extent_ = bounds.diagonal();
     }
 
     /// One path's radiance estimate; learns along the way when guided, at once or, given
