@@ -10,25 +10,8 @@
 namespace pt {
 namespace {
 
-struct Box {
-    glm::vec3 lo{std::numeric_limits<float>::infinity()};
-    glm::vec3 hi{-std::numeric_limits<float>::infinity()};
-    void grow(const glm::vec3& p) {
-        lo = glm::min(lo, p);
-        hi = glm::max(hi, p);
-    }
-    void grow(const Box& b) {
-        lo = glm::min(lo, b.lo);
-        hi = glm::max(hi, b.hi);
-    }
-    [[nodiscard]] float area() const {
-        const glm::vec3 d = hi - lo;
-        return d.x < 0.0f ? 0.0f : 2.0f * (d.x * d.y + d.y * d.z + d.z * d.x);
-    }
-};
-
 struct Primitive {
-    Box box;
+    Bounds box;
     glm::vec3 centre;
     std::uint32_t id;
 };
@@ -59,8 +42,8 @@ Bvh::Bvh(const Scene& scene) {
     while (!stack.empty()) {
         const Task task = stack.back();
         stack.pop_back();
-        Box bounds;
-        Box centres;
+        Bounds bounds;
+        Bounds centres;
         for (std::uint32_t i = task.begin; i < task.end; ++i) {
             bounds.grow(prims[i].box);
             centres.grow(prims[i].centre);
@@ -79,7 +62,7 @@ Bvh::Bvh(const Scene& scene) {
             if (!(extent > 0.0f)) {
                 continue;
             }
-            std::array<Box, bin_count> bins;
+            std::array<Bounds, bin_count> bins;
             std::array<std::uint32_t, bin_count> counts{};
             const float scale = bin_count / extent;
             for (std::uint32_t i = task.begin; i < task.end; ++i) {
@@ -89,14 +72,14 @@ Bvh::Bvh(const Scene& scene) {
                 counts[b]++;
             }
             std::array<float, bin_count> left_cost{};
-            Box left;
+            Bounds left;
             std::uint32_t left_count = 0;
             for (int b = 0; b < bin_count - 1; ++b) {
                 left.grow(bins[b]);
                 left_count += counts[b];
                 left_cost[b] = left.area() * float(left_count);
             }
-            Box right;
+            Bounds right;
             std::uint32_t right_count = 0;
             for (int b = bin_count - 1; b > 0; --b) {
                 right.grow(bins[b]);

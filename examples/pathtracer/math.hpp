@@ -27,15 +27,23 @@ struct Ray {
     return std::max(c.r, std::max(c.g, c.b));
 }
 
-/// An axis-aligned box, empty until a point is added.
+/// An axis-aligned box, empty until it grows.
 struct Bounds {
-    glm::vec3 lo{std::numeric_limits<float>::max()};
-    glm::vec3 hi{-std::numeric_limits<float>::max()};
-    void add(const glm::vec3& p) {
+    glm::vec3 lo{std::numeric_limits<float>::infinity()};
+    glm::vec3 hi{-std::numeric_limits<float>::infinity()};
+    void grow(const glm::vec3& p) {
         lo = glm::min(lo, p);
         hi = glm::max(hi, p);
     }
+    void grow(const Bounds& b) {
+        lo = glm::min(lo, b.lo);
+        hi = glm::max(hi, b.hi);
+    }
     [[nodiscard]] float diagonal() const { return glm::length(hi - lo); }
+    [[nodiscard]] float area() const {
+        const glm::vec3 d = hi - lo;
+        return d.x < 0.0f ? 0.0f : 2.0f * (d.x * d.y + d.y * d.z + d.z * d.x);
+    }
 };
 
 /// PCG32 (O'Neill): small state, good statistics, one stream per pixel and pass.

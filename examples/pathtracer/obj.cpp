@@ -149,7 +149,7 @@ Scene load_obj_scene(const std::string& path) {
     scene.add_material(Material{}); // faces without a material: grey diffuse
     Bounds bounds;
     for (const glm::vec3& v : scene.vertices) {
-        bounds.add(v);
+        bounds.grow(v);
     }
     const glm::vec3 centre = 0.5f * (bounds.lo + bounds.hi);
     const float radius = std::max(0.5f * bounds.diagonal(), 1e-30f);

@@ -147,7 +147,7 @@ std::vector<rlpg::StatePoint> state_points(const Scene& scene, const RenderSetti
     }
     Bounds bounds;
     for (const std::uint32_t i : triangles) {
-        bounds.add(scene.vertices[i]);
+        bounds.grow(scene.vertices[i]);
     }
     if (settings.placement == StatePlacement::box) {
         return rlpg::points_in_box(bounds.lo, bounds.hi, count);
@@ -190,7 +190,7 @@ class Tracer {
           guided_(settings.strategy.guide_fraction > 0.0f) {
         Bounds bounds;
         for (const glm::vec3& v : scene.vertices) {
-            bounds.add(v);
+            bounds.grow(v);
         }
         extent_ = bounds.diagonal();
     }
