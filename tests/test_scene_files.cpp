@@ -34,12 +34,23 @@ std::string shared_scene(const std::string& name) {
     return path.string();
 }
 
-std::size_t emissive_triangles(const pt::Scene& scene) {
-    std::size_t emissive = 0;
+/// The scene's triangles whose material passes `test`.
+template <class Test>
+std::size_t triangles_where(const pt::Scene& scene, Test test) {
+    std::size_t count = 0;
     for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
-        emissive += scene.materials[scene.material_of[t]].emission != pt::Colour(0.0f);
+        count += test(scene.materials[scene.material_of[t]]);
     }
-    return emissive;
+    return count;
+}
+
+std::size_t emissive_triangles(const pt::Scene& scene) {
+    return triangles_where(scene,
+                           [](const pt::Material& m) { return m.emission != pt::Colour(0.0f); });
+}
+
+std::size_t triangles_of_kind(const pt::Scene& scene, pt::BsdfKind kind) {
+    return triangles_where(scene, [kind](const pt::Material& m) { return m.kind == kind; });
 }
 
 /// A few spp of nee and nee-guided: a finite image with light in it.
@@ -82,11 +93,8 @@ TEST_CASE("the shared veach-ajar loads: meshes, textures, rough metal", "[pathtr
     CHECK(scene.width == 1280);
     CHECK(scene.height == 720);
     CHECK(scene.uvs.size() == scene.vertices.size());
-    std::size_t conductors = 0;
-    for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
-        conductors += scene.materials[scene.material_of[t]].kind == pt::BsdfKind::conductor;
-    }
-    CHECK(conductors == 2 + 2944 + 372 + 620 + 372); // floor, handle, three hinges
+    // The floor, the handle and three hinges.
+    CHECK(triangles_of_kind(scene, pt::BsdfKind::conductor) == 2 + 2944 + 372 + 620 + 372);
     check_renders(scene, 32, 18);
 }
 
@@ -98,11 +106,7 @@ TEST_CASE("the shared veach-bidir loads: glass, metal, two lights", "[pathtracer
     const pt::Scene scene = pt::load_mitsuba(path);
     CHECK(scene.triangle_count() == 11540 + 4);
     CHECK(emissive_triangles(scene) == 4);
-    std::size_t glass = 0;
-    for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
-        glass += scene.materials[scene.material_of[t]].kind == pt::BsdfKind::dielectric;
-    }
-    CHECK(glass == 7936);
+    CHECK(triangles_of_kind(scene, pt::BsdfKind::dielectric) == 7936);
     CHECK(scene.normals.size() == scene.vertices.size()); // the lamp and egg shade smoothly
     check_renders(scene, 24, 24);
 }
