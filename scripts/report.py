@@ -261,7 +261,8 @@ def main():
             "1 / (relMSE x time) over that of `nee` at the same budget.", ""]
 
     goals = {}
-    for scene in [] if args.sweeps_only else scenes(args.quick):
+    all_scenes = scenes(args.quick)
+    for scene in [] if args.sweeps_only else all_scenes:
         ref, ref_command = reference(args, scene)
         results = {}
         prefixes = {}
@@ -314,11 +315,11 @@ def main():
     out += ["## Sweeps: what sets the defaults", "",
             f"`nee-guided` for {fmt(sweep_seconds)} s per setting, the others at their defaults; "
             "relMSE is the median over the seeds, memory the guide's.", ""]
-    all_scenes = {s.name: s for s in scenes(args.quick)}
+    by_name = {s.name: s for s in all_scenes}
     for name in sweep_scenes:
-        if name not in all_scenes:
+        if name not in by_name:
             continue
-        scene = all_scenes[name]
+        scene = by_name[name]
         ref, _ = reference(args, scene)
         out += [f"### {scene.name}", "",
                 "| setting | value | spp | relMSE | guide MiB | guiding share |",

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,14 +25,14 @@ const std::string sensor = R"(<sensor type="perspective"><float name="fov" value
   <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
 </sensor>)";
 
-/// A shared scene's file, or empty (with a warning saying so) when ../shared is absent.
-std::string shared_scene(const std::string& name) {
+/// A shared scene, loaded; none (with a warning saying so) when ../shared is absent.
+std::optional<pt::Scene> shared_scene(const std::string& name) {
     const auto path = std::filesystem::path(RLPG_SHARED_SCENES) / name / "scene.xml";
     if (!std::filesystem::exists(path)) {
         WARN("skipped: " << path.string() << " is absent (../shared/scenes beside the repo)");
-        return {};
+        return std::nullopt;
     }
-    return path.string();
+    return pt::load_mitsuba(path.string());
 }
 
 /// The scene's triangles whose material passes `test`.
@@ -68,11 +69,11 @@ void check_renders(const pt::Scene& scene, int width, int height) {
 } // namespace
 
 TEST_CASE("the shared Cornell box loads and renders", "[pathtracer][scenes]") {
-    const std::string path = shared_scene("cornell-box");
-    if (path.empty()) {
+    const std::optional<pt::Scene> loaded = shared_scene("cornell-box");
+    if (!loaded) {
         return;
     }
-    const pt::Scene scene = pt::load_mitsuba(path);
+    const pt::Scene& scene = *loaded;
     CHECK(scene.triangle_count() == 6 * 2 + 2 * 12); // six rectangles, two cubes
     CHECK(emissive_triangles(scene) == 2);
     CHECK(scene.width == 1024);
@@ -82,11 +83,11 @@ TEST_CASE("the shared Cornell box loads and renders", "[pathtracer][scenes]") {
 }
 
 TEST_CASE("the shared veach-ajar loads: meshes, textures, rough metal", "[pathtracer][scenes]") {
-    const std::string path = shared_scene("veach-ajar");
-    if (path.empty()) {
+    const std::optional<pt::Scene> loaded = shared_scene("veach-ajar");
+    if (!loaded) {
         return;
     }
-    const pt::Scene scene = pt::load_mitsuba(path);
+    const pt::Scene& scene = *loaded;
     CHECK(scene.triangle_count() == 4544 + 2); // fifteen OBJ meshes and the light rectangle
     CHECK(emissive_triangles(scene) == 2);
     CHECK(scene.textures.size() == 4); // three bitmaps and the floor's checkerboard
@@ -99,11 +100,11 @@ TEST_CASE("the shared veach-ajar loads: meshes, textures, rough metal", "[pathtr
 }
 
 TEST_CASE("the shared veach-bidir loads: glass, metal, two lights", "[pathtracer][scenes]") {
-    const std::string path = shared_scene("veach-bidir");
-    if (path.empty()) {
+    const std::optional<pt::Scene> loaded = shared_scene("veach-bidir");
+    if (!loaded) {
         return;
     }
-    const pt::Scene scene = pt::load_mitsuba(path);
+    const pt::Scene& scene = *loaded;
     CHECK(scene.triangle_count() == 11540 + 4);
     CHECK(emissive_triangles(scene) == 4);
     CHECK(triangles_of_kind(scene, pt::BsdfKind::dielectric) == 7936);

@@ -504,11 +504,12 @@ class Loader {
         Mesh mesh = type == "rectangle" ? rectangle()
                     : type == "cube"    ? cube()
                                         : sphere(face_normals);
+        mesh.materials.assign(mesh.faces.size(), id);
         if (type == "sphere") {
             to_world = to_world * glm::mat4(glm::vec4(radius, 0, 0, 0), glm::vec4(0, radius, 0, 0),
                                             glm::vec4(0, 0, radius, 0), glm::vec4(centre, 1));
         }
-        add_mesh(mesh, to_world, id);
+        scene_.add_mesh(mesh, to_world);
     }
 
     /// A material from the library with the shape's own emission.
@@ -517,18 +518,12 @@ class Loader {
         return m;
     }
 
-    /// A shape in its object space; normals empty for flat shading.
-    struct Mesh {
-        std::vector<glm::vec3> positions;
-        std::vector<glm::vec2> uvs;
-        std::vector<glm::vec3> normals;
-        std::vector<std::array<std::uint32_t, 3>> faces;
-    };
     static Mesh rectangle() { // [-1, 1]^2 at z = 0, facing +z
         return {{{-1, -1, 0}, {1, -1, 0}, {1, 1, 0}, {-1, 1, 0}},
                 {{0, 0}, {1, 0}, {1, 1}, {0, 1}},
                 {},
-                {{0, 1, 2}, {0, 2, 3}}};
+                {{0, 1, 2}, {0, 2, 3}},
+                {}};
     }
     static Mesh cube() { // [-1, 1]^3, faces outwards
         Mesh m;
@@ -572,33 +567,6 @@ class Loader {
             }
         }
         return m;
-    }
-
-    void add_mesh(const Mesh& mesh, const glm::mat4& to_world, std::uint32_t material) {
-        scene_.pad_vertex_attributes(!mesh.uvs.empty(), !mesh.normals.empty());
-        const bool with_uvs = !mesh.uvs.empty() || !scene_.uvs.empty();
-        const bool with_normals = !mesh.normals.empty() || !scene_.normals.empty();
-        const auto first = std::uint32_t(scene_.vertices.size());
-        const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(to_world)));
-        for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
-            scene_.vertices.emplace_back(to_world * glm::vec4(mesh.positions[i], 1.0f));
-            if (with_uvs) {
-                scene_.uvs.push_back(mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[i]);
-            }
-            if (with_normals) {
-                scene_.normals.push_back(mesh.normals.empty()
-                                             ? glm::vec3(0.0f)
-                                             : glm::normalize(normal_matrix * mesh.normals[i]));
-            }
-        }
-        // A mirroring transform reverses the winding; normals must keep their side.
-        const bool mirrored = glm::determinant(glm::mat3(to_world)) < 0.0f;
-        for (const auto& f : mesh.faces) {
-            scene_.indices.insert(
-                scene_.indices.end(),
-                {first + f[0], first + (mirrored ? f[2] : f[1]), first + (mirrored ? f[1] : f[2])});
-            scene_.material_of.push_back(material);
-        }
     }
 
     std::string path_;

@@ -6,8 +6,7 @@
 #include <filesystem>
 #include <map>
 
-#include <glm/geometric.hpp>
-#include <glm/matrix.hpp>
+#include <glm/common.hpp>
 #include <tiny_obj_loader.h>
 
 namespace pt {
@@ -31,82 +30,66 @@ tinyobj::ObjReader read(const std::string& path, bool with_materials) {
     return reader;
 }
 
-/// Appends one shape's faces; material_of(face) gives each face's material.
+/// The file's faces as a mesh in its own space, one corner per face corner (OBJ indexes
+/// positions, uvs and normals apart); material_of(shape, face) gives each face's material.
 template <class MaterialOf>
-std::size_t append_faces(Scene& scene, const std::string& path, const tinyobj::ObjReader& reader,
-                         const glm::mat4& to_world, bool face_normals, MaterialOf material_of) {
+Mesh mesh_of(const std::string& path, const tinyobj::ObjReader& reader, bool face_normals,
+             MaterialOf material_of) {
     const tinyobj::attrib_t& attrib = reader.GetAttrib();
-    const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(to_world)));
-    const bool mirrored = glm::determinant(glm::mat3(to_world)) < 0.0f;
-    const bool has_uv = !attrib.texcoords.empty();
+    const bool has_uvs = !attrib.texcoords.empty();
     const bool has_normals = !face_normals && !attrib.normals.empty();
-    scene.pad_vertex_attributes(has_uv, has_normals);
-    const bool with_uvs = has_uv || !scene.uvs.empty();
-    const bool with_normals = has_normals || !scene.normals.empty();
     const auto vertex_count = attrib.vertices.size() / 3;
-    std::size_t added = 0;
+    // An out-of-range attribute index reads as none: uv (0, 0), the face's own normal.
+    const auto attribute = [](const std::vector<float>& values, int index, std::size_t size) {
+        return index >= 0 && size * std::size_t(index) + size <= values.size()
+                   ? &values[size * std::size_t(index)]
+                   : nullptr;
+    };
+    Mesh mesh;
     for (const tinyobj::shape_t& shape : reader.GetShapes()) {
-        const auto& indices = shape.mesh.indices;
         for (std::size_t face = 0; face < shape.mesh.num_face_vertices.size(); ++face) {
             if (shape.mesh.num_face_vertices[face] != 3) {
                 throw SceneFileError(path + ": a face of shape '" + shape.name +
                                      "' could not be triangulated");
             }
-            const auto first = std::uint32_t(scene.vertices.size());
-            for (int corner = 0; corner < 3; ++corner) {
-                const tinyobj::index_t& index = indices[3 * face + std::size_t(corner)];
+            const auto first = std::uint32_t(mesh.positions.size());
+            for (std::size_t corner = 0; corner < 3; ++corner) {
+                const tinyobj::index_t& index = shape.mesh.indices[3 * face + corner];
                 if (index.vertex_index < 0 || std::size_t(index.vertex_index) >= vertex_count) {
                     throw SceneFileError(path + ": a face refers to a missing vertex");
                 }
                 const float* v = &attrib.vertices[3 * std::size_t(index.vertex_index)];
-                const glm::vec3 p(to_world * glm::vec4(v[0], v[1], v[2], 1.0f));
-                if (!std::isfinite(p.x + p.y + p.z)) {
+                if (!std::isfinite(v[0] + v[1] + v[2])) {
                     throw SceneFileError(path + ": a vertex is not finite");
                 }
-                scene.vertices.push_back(p);
-                if (with_uvs) {
-                    glm::vec2 uv(0.0f);
-                    if (index.texcoord_index >= 0 &&
-                        2 * std::size_t(index.texcoord_index) + 1 < attrib.texcoords.size()) {
-                        const float* t = &attrib.texcoords[2 * std::size_t(index.texcoord_index)];
-                        uv = {t[0], t[1]};
-                    }
-                    scene.uvs.push_back(uv);
+                mesh.positions.emplace_back(v[0], v[1], v[2]);
+                if (has_uvs) {
+                    const float* t = attribute(attrib.texcoords, index.texcoord_index, 2);
+                    mesh.uvs.push_back(t ? glm::vec2(t[0], t[1]) : glm::vec2(0.0f));
                 }
-                if (with_normals) {
-                    glm::vec3 n(0.0f);
-                    if (has_normals && index.normal_index >= 0 &&
-                        3 * std::size_t(index.normal_index) + 2 < attrib.normals.size()) {
-                        const float* m = &attrib.normals[3 * std::size_t(index.normal_index)];
-                        n = normal_matrix * glm::vec3(m[0], m[1], m[2]);
-                        const float length = glm::length(n);
-                        n = length > 0.0f && std::isfinite(length) ? n / length : glm::vec3(0.0f);
-                    }
-                    scene.normals.push_back(n);
+                if (has_normals) {
+                    const float* n = attribute(attrib.normals, index.normal_index, 3);
+                    mesh.normals.push_back(n ? glm::vec3(n[0], n[1], n[2]) : glm::vec3(0.0f));
                 }
             }
-            // A mirroring transform reverses the winding; normals must keep their side.
-            scene.indices.insert(scene.indices.end(), {first, first + (mirrored ? 2u : 1u),
-                                                       first + (mirrored ? 1u : 2u)});
-            scene.material_of.push_back(material_of(shape, face));
-            ++added;
+            mesh.faces.push_back({first, first + 1, first + 2});
+            mesh.materials.push_back(material_of(shape, face));
         }
     }
-    return added;
+    if (mesh.faces.empty()) {
+        throw SceneFileError(path + ": the mesh has no faces");
+    }
+    return mesh;
 }
 
 } // namespace
 
 std::size_t append_obj(Scene& scene, const std::string& path, const glm::mat4& to_world,
                        bool face_normals, std::uint32_t material) {
-    const tinyobj::ObjReader reader = read(path, false);
-    const std::size_t added =
-        append_faces(scene, path, reader, to_world, face_normals,
-                     [&](const tinyobj::shape_t&, std::size_t) { return material; });
-    if (added == 0) {
-        throw SceneFileError(path + ": the mesh has no faces");
-    }
-    return added;
+    const Mesh mesh = mesh_of(path, read(path, false), face_normals,
+                              [&](const tinyobj::shape_t&, std::size_t) { return material; });
+    scene.add_mesh(mesh, to_world);
+    return mesh.faces.size();
 }
 
 Scene load_obj_scene(const std::string& path) {
@@ -136,16 +119,13 @@ Scene load_obj_scene(const std::string& path) {
         scene.add_material(material);
     }
     const auto fallback = std::uint32_t(scene.materials.size());
-    const std::size_t added = append_faces(scene, path, reader, glm::mat4(1.0f), false,
-                                           [&](const tinyobj::shape_t& shape, std::size_t face) {
-                                               const int id = shape.mesh.material_ids[face];
-                                               return id >= 0 && std::size_t(id) < fallback
-                                                          ? std::uint32_t(id)
-                                                          : fallback;
-                                           });
-    if (added == 0) {
-        throw SceneFileError(path + ": the mesh has no faces");
-    }
+    scene.add_mesh(mesh_of(path, reader, false,
+                           [&](const tinyobj::shape_t& shape, std::size_t face) {
+                               const int id = shape.mesh.material_ids[face];
+                               return id >= 0 && std::size_t(id) < fallback ? std::uint32_t(id)
+                                                                            : fallback;
+                           }),
+                   glm::mat4(1.0f));
     scene.add_material(Material{}); // faces without a material: grey diffuse
     Bounds bounds;
     for (const glm::vec3& v : scene.vertices) {

@@ -2,11 +2,13 @@
 // The scene as the tracer sees it: triangles with a material each, emitters, a camera and a
 // film. Built-in scenes fill it in code; a file loader only has to fill the same struct.
 
+#include <array>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include <glm/mat4x4.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
@@ -28,6 +30,16 @@ struct Material {
     Colour k{0.0f};        ///< conductor: imaginary part
     float ior = 1.5f;      ///< dielectric: interior over exterior index of refraction
     bool two_sided = true; ///< reflecting materials: black from behind when false
+};
+
+/// A shape in its own space, for Scene::add_mesh: uvs and normals each empty or one per
+/// position (a zero normal: the face's own), and a material per face.
+struct Mesh {
+    std::vector<glm::vec3> positions;
+    std::vector<glm::vec2> uvs;
+    std::vector<glm::vec3> normals;
+    std::vector<std::array<std::uint32_t, 3>> faces;
+    std::vector<std::uint32_t> materials;
 };
 
 struct Camera {
@@ -72,6 +84,9 @@ struct Scene {
         materials.push_back(m);
         return std::uint32_t(materials.size() - 1);
     }
+    /// Appends the mesh placed by to_world: normals by its inverse transpose, and the winding
+    /// reversed by a mirroring map, so that every face keeps its side.
+    void add_mesh(const Mesh& mesh, const glm::mat4& to_world);
     /// A parallelogram from `corner` spanned by a and b; its front faces along cross(a, b).
     void add_quad(const glm::vec3& corner, const glm::vec3& a, const glm::vec3& b,
                   std::uint32_t material);

@@ -5,16 +5,49 @@
 #include <map>
 #include <stdexcept>
 
+#include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
+
 #include "scene.hpp"
 
 namespace pt {
 
+void Scene::add_mesh(const Mesh& mesh, const glm::mat4& to_world) {
+    pad_vertex_attributes(!mesh.uvs.empty(), !mesh.normals.empty());
+    // Padding leaves the lists empty while the scene has no vertex yet.
+    const bool with_uvs = !mesh.uvs.empty() || !uvs.empty();
+    const bool with_normals = !mesh.normals.empty() || !normals.empty();
+    const auto first = std::uint32_t(vertices.size());
+    const glm::mat3 normal_matrix = glm::transpose(glm::inverse(glm::mat3(to_world)));
+    for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+        vertices.emplace_back(to_world * glm::vec4(mesh.positions[i], 1.0f));
+        if (with_uvs) {
+            uvs.push_back(mesh.uvs.empty() ? glm::vec2(0.0f) : mesh.uvs[i]);
+        }
+        if (with_normals) {
+            const glm::vec3 n =
+                mesh.normals.empty() ? glm::vec3(0.0f) : normal_matrix * mesh.normals[i];
+            const float length = glm::length(n);
+            normals.push_back(length > 0.0f && std::isfinite(length) ? n / length
+                                                                     : glm::vec3(0.0f));
+        }
+    }
+    const bool mirrored = glm::determinant(glm::mat3(to_world)) < 0.0f;
+    for (const auto& f : mesh.faces) {
+        indices.insert(indices.end(), {first + f[0], first + (mirrored ? f[2] : f[1]),
+                                       first + (mirrored ? f[1] : f[2])});
+    }
+    material_of.insert(material_of.end(), mesh.materials.begin(), mesh.materials.end());
+}
+
 void Scene::add_quad(const glm::vec3& corner, const glm::vec3& a, const glm::vec3& b,
                      std::uint32_t material) {
-    const auto first = std::uint32_t(vertices.size());
-    vertices.insert(vertices.end(), {corner, corner + a, corner + a + b, corner + b});
-    indices.insert(indices.end(), {first, first + 1, first + 2, first, first + 2, first + 3});
-    material_of.insert(material_of.end(), {material, material});
+    add_mesh({{corner, corner + a, corner + a + b, corner + b},
+              {},
+              {},
+              {{{0, 1, 2}}, {{0, 2, 3}}},
+              {material, material}},
+             glm::mat4(1.0f));
 }
 
 void Scene::add_block(const glm::vec3& corner, const glm::vec3& a, const glm::vec3& b,
