@@ -339,6 +339,29 @@ TEST_CASE("samples on the horizon keep their pdf (found by fuzz_guide)", "[guide
     }
 }
 
+TEST_CASE("entries at the float maximum keep every snapshot finite (found by fuzz_guide)",
+          "[guide][hard]") {
+    const float biggest = std::numeric_limits<float>::max();
+    for (const auto rule : {rlpg::UpdateRule::expected_sarsa, rlpg::UpdateRule::max}) {
+        rlpg::GuideSettings settings;
+        settings.rule = rule;
+        Guide guide(floor_states(4), settings);
+        const rlpg::Frame<float> frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
+        for (unsigned k = 0; k < Patches::count; ++k) {
+            const glm::vec3 w = frame.to_world(Patches::centre<float>(k));
+            CHECK(guide.update(0, frame, w, biggest) == rlpg::UpdateStatus::stored);
+        }
+        guide.refresh();
+        CHECK(guide.validate());
+        const float bounce = guide.bounce_value(0, 1.0f);
+        CHECK(std::isfinite(bounce));
+        CHECK(bounce > 0.1f * biggest);
+        CHECK(std::isfinite(guide.bounce_value(0, frame, rlpg::Lambertian{1.0f})));
+        const auto s = guide.sample(0, frame, glm::vec2(0.3f, 0.6f));
+        CHECK(guide.pdf(0, frame, s.direction) == s.pdf);
+    }
+}
+
 TEST_CASE("prefetch hints touch only valid memory", "[guide]") {
     Guide guide(floor_states(16));
     const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));

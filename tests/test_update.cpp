@@ -60,6 +60,28 @@ TEST_CASE("the BSDF integral of a Lambertian BSDF is albedo / pi times the cosin
           Approx(general));
 }
 
+TEST_CASE("integrals of rows near the float maximum saturate instead of overflowing",
+          "[update][hard]") {
+    const float biggest = std::numeric_limits<float>::max();
+    std::vector<float> q(Patches::count, biggest);
+    const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
+    CHECK(rlpg::cosine_integral<Patches>(q.data()) == biggest);
+    CHECK(rlpg::bsdf_integral<Patches>(q.data(), frame, rlpg::Lambertian{1.0f}) == biggest);
+    // A BSDF returning NaN is the caller's bug: it shows as NaN, which screen_target rejects.
+    const float nan = rlpg::bsdf_integral<Patches>(
+        q.data(), frame, [](const glm::vec3&) { return std::numeric_limits<float>::quiet_NaN(); });
+    CHECK(rlpg::screen_target(nan, biggest).status == rlpg::TargetStatus::rejected);
+}
+
+TEST_CASE("mean cosines are the cosine weights over the patch solid angle", "[update]") {
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        CHECK(rlpg::mean_cosines<Patches>[k] >= 0.0f);
+        CHECK(rlpg::mean_cosines<Patches>[k] <= 1.0f);
+        CHECK(rlpg::mean_cosines<Patches>[k] * Patches::solid_angle ==
+              Approx(rlpg::cosine_weights<Patches>[k]));
+    }
+}
+
 TEST_CASE("row_max", "[update]") {
     const float row[4] = {0.5f, 3.0f, 1.0f, 0.0f};
     CHECK(rlpg::row_max(row, 4) == 3.0f);

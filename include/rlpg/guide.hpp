@@ -299,7 +299,7 @@ class Guide {
         s.cosine_integral = cosine_integral<Patches>(row);
         if (settings_.cosine_product) {
             for (unsigned k = 0; k < patch_count; ++k) {
-                row[k] *= cosine_weights<Patches>[k];
+                row[k] *= mean_cosines<Patches>[k]; // <= 1: cannot overflow
             }
         }
         if (!s.cdf.build(row, settings_.uniform_floor)) {

@@ -43,6 +43,17 @@ struct ScreenedTarget {
     return {target, TargetStatus::accepted};
 }
 
+/// Mean of max(0, cos) over each patch, in [0, 1]: the weight of a patch in a product with a
+/// Lambertian BSDF, since all patches have the same solid angle.
+template <class Patches>
+inline constexpr std::array<float, Patches::count> mean_cosines = [] {
+    std::array<float, Patches::count> means{};
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        means[k] = float(Patches::mean_positive_cos(k));
+    }
+    return means;
+}();
+
 /// Per-patch weights of the reflection integral: solid angle times the mean of max(0, cos)
 /// over the patch, so that sum_k weight_k q_k = integral of cos+ Q over the domain.
 template <class Patches>
@@ -54,6 +65,15 @@ inline constexpr std::array<float, Patches::count> cosine_weights = [] {
     return weights;
 }();
 
+namespace detail {
+/// Entries up to the float maximum can integrate to more than it: saturate rather than let an
+/// infinite bounce term reach a snapshot. NaN (from a caller's BSDF) passes through, and the
+/// target it makes is rejected.
+[[nodiscard]] inline float saturate_sum(float sum) {
+    return std::min(sum, std::numeric_limits<float>::max());
+}
+} // namespace detail
+
 /// Integral of cos+ Q over the domain; times albedo / pi it is a Lambertian surface's bounce
 /// term. One dot product with a constant table.
 template <class Patches>
@@ -62,7 +82,7 @@ template <class Patches>
     for (unsigned k = 0; k < Patches::count; ++k) {
         sum += cosine_weights<Patches>[k] * q_row[k];
     }
-    return sum;
+    return detail::saturate_sum(sum);
 }
 
 /// The expected-SARSA bounce term for any BSDF: sum_k bsdf(w_k) cos_k Q_k times the patch
@@ -75,7 +95,7 @@ template <class Patches, class Bsdf>
         const float f = bsdf(frame_y.to_world(Patches::template centre<float>(k)));
         sum += cosine_weights<Patches>[k] * f * q_row[k];
     }
-    return sum;
+    return detail::saturate_sum(sum);
 }
 
 /// The Lambertian BSDF as the callable bsdf_integral and Guide::bounce_value take: albedo / pi

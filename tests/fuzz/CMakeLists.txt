@@ -1,21 +1,27 @@
-# libFuzzer harnesses over the public API (clang only). Each runs for a bounded time from the
-# seed corpus; any input in regressions/<harness>/ is replayed as a test.
-set(RLPG_FUZZ_SECONDS 15 CACHE STRING "How long ctest runs each fuzzer")
+# libFuzzer harnesses over the public API (clang only). Each runs from the seed corpus with a
+# fixed seed and number of inputs, so that a ctest run here is the one CI makes; explore with
+# RLPG_FUZZ_SEED=0 (random), RLPG_FUZZ_RUNS=-1 and a time limit. Any input in
+# regressions/<harness>/ is replayed as a test.
+set(RLPG_FUZZ_SEED 1 CACHE STRING "libFuzzer -seed for ctest's runs (0: random)")
+set(RLPG_FUZZ_RUNS 100000 CACHE STRING "libFuzzer -runs for ctest's runs (-1: unbounded)")
+set(RLPG_FUZZ_SECONDS 0 CACHE STRING "libFuzzer -max_total_time for ctest's runs (0: none)")
 foreach(harness fuzz_sampler fuzz_guide fuzz_state_index fuzz_patches)
   add_executable(${harness} ${harness}.cpp)
   target_link_libraries(${harness} PRIVATE rlpg::rlpg rlpg_project_options)
   target_compile_options(${harness} PRIVATE -fsanitize=fuzzer,address,undefined
     -fno-sanitize-recover=all)
   target_link_options(${harness} PRIVATE -fsanitize=fuzzer,address,undefined)
-  # The fuzzer adds to a copy of the corpus, never to the source tree.
+  # The fuzzer adds to a fresh copy of the corpus, never to the source tree.
   set(work ${CMAKE_CURRENT_BINARY_DIR}/corpus/${harness})
   add_test(NAME ${harness}
     COMMAND ${CMAKE_COMMAND} -E env ASAN_OPTIONS=detect_leaks=0
-            $<TARGET_FILE:${harness}> -max_total_time=${RLPG_FUZZ_SECONDS} -rss_limit_mb=2048
+            $<TARGET_FILE:${harness}> -seed=${RLPG_FUZZ_SEED} -runs=${RLPG_FUZZ_RUNS}
+            -max_total_time=${RLPG_FUZZ_SECONDS} -rss_limit_mb=2048
             -print_final_stats=1 ${work} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${harness})
   set_tests_properties(${harness} PROPERTIES LABELS fuzz
     FIXTURES_REQUIRED ${harness}_corpus)
-  add_test(NAME ${harness}_corpus COMMAND ${CMAKE_COMMAND} -E make_directory ${work})
+  add_test(NAME ${harness}_corpus
+    COMMAND ${CMAKE_COMMAND} -Ddir=${work} -P ${CMAKE_CURRENT_SOURCE_DIR}/fresh_dir.cmake)
   set_tests_properties(${harness}_corpus PROPERTIES FIXTURES_SETUP ${harness}_corpus LABELS fuzz)
   file(GLOB regressions ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${harness}/*)
   if(regressions)
