@@ -435,7 +435,8 @@ void BounceValue(benchmark::State& state) {
 
 /// lookup + sample + pdf + update, in the order a vertex of a guided path does them: the state
 /// is looked up and its snapshot prefetched, the previous vertex learns, then this vertex
-/// samples and evaluates the pdf for MIS.
+/// samples, evaluates a direction's pdf for MIS (as for a light sample) and prefetches
+/// the entry its sample will update; the sample's patch serves the prefetch and the update.
 void GuidedVertex(benchmark::State& state) {
     auto& guide = vertex_guide();
     learn_once(guide);
@@ -444,23 +445,20 @@ void GuidedVertex(benchmark::State& state) {
     std::mt19937 rng(unsigned(17 + state.thread_index()));
     std::size_t i = std::size_t(state.thread_index()) * (query_count / 2);
     rlpg::StateId previous = 0;
-    auto previous_frame = rlpg::Frame<float>::from_normal(glm::vec3(0.0f, 0.0f, 1.0f));
-    glm::vec3 previous_direction(0.0f, 0.0f, 1.0f);
+    unsigned previous_patch = 0;
     for (auto _ : state) {
         const Query& q = queries[i++ & (query_count - 1)];
         const auto frame = rlpg::Frame<float>::from_normal(q.normal);
         const rlpg::StateId s = guide.lookup(q.position, q.normal);
         guide.prefetch(s);
         const float target = 0.5f + guide.bounce_value(s, 0.5f);
-        benchmark::DoNotOptimize(
-            guide.update(previous, previous_frame, previous_direction, target));
+        benchmark::DoNotOptimize(guide.update(previous, previous_patch, target));
         const glm::vec2 u(uniform_of(rng), uniform_of(rng));
         const rlpg::DirectionSample d = guide.sample(s, frame, u);
-        benchmark::DoNotOptimize(guide.pdf(s, frame, d.direction));
-        guide.prefetch_update(s, frame, d.direction);
+        benchmark::DoNotOptimize(guide.pdf(s, frame, d.direction)); // as a light sample would
+        guide.prefetch_update(s, d.patch);
         previous = s;
-        previous_frame = frame;
-        previous_direction = d.direction;
+        previous_patch = d.patch;
     }
     set_rate(state);
 }

@@ -228,6 +228,42 @@ TEST_CASE("bad targets are counted and never stored", "[guide]") {
     CHECK_FALSE(guide.validate());
 }
 
+TEST_CASE("a direction's patch, mapped once, gives what the direction gives", "[guide]") {
+    LearnedCone learned(71, glm::vec3(0.5f, 0.5f, 0.0f));
+    Guide& guide = learned.guide;
+    const rlpg::StateId state = learned.state;
+    const rlpg::Frame<float>& frame = learned.frame;
+    for (int i = 0; i < 2000; ++i) {
+        const auto s = guide.sample(state, frame,
+                                    glm::vec2(learned.random.uniform(), learned.random.uniform()));
+        const unsigned patch = Guide::patch(frame, s.direction);
+        CHECK(patch == s.patch);
+        CHECK(guide.pdf(state, patch) == guide.pdf(state, frame, s.direction));
+        CHECK(guide.pdf(state, patch) == s.pdf);
+    }
+    const glm::vec3 below = -learned.normal;
+    CHECK(Guide::patch(frame, below) == Guide::no_patch);
+    CHECK(guide.pdf(state, Guide::no_patch) == 0.0f);
+    guide.prefetch_update(state, Guide::no_patch); // nothing to load, and no fault
+
+    // The two update overloads move the same entry the same way, and agree on bad input.
+    Guide by_direction(floor_states(4));
+    Guide by_patch(floor_states(4));
+    for (int i = 0; i < 500; ++i) {
+        const glm::vec3 w = uniform_direction(frame, learned.random);
+        const float target = learned.random.uniform();
+        CHECK(by_direction.update(1, frame, w, target) ==
+              by_patch.update(1, Guide::patch(frame, w), target));
+    }
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        CHECK(by_direction.table().value(1, k) == by_patch.table().value(1, k));
+        CHECK(by_direction.table().visits(1, k) == by_patch.table().visits(1, k));
+    }
+    CHECK(by_patch.update(1, Guide::no_patch, 1.0f) == rlpg::UpdateStatus::outside_domain);
+    CHECK(by_patch.update(1, 0, NAN) == rlpg::UpdateStatus::rejected);
+    CHECK_THROWS_AS(by_patch.update(1, Guide::no_patch + 1, 1.0f), rlpg_test::AssertionFailure);
+}
+
 TEST_CASE("settings out of range are refused", "[guide]") {
     rlpg::GuideSettings bad;
     bad.uniform_floor = 2.0f;

@@ -108,8 +108,7 @@ struct Tally {
 /// An update held back until the end of the pass, in deterministic mode.
 struct DeferredUpdate {
     rlpg::StateId state;
-    glm::vec3 normal;
-    glm::vec3 direction;
+    unsigned patch;
     float target;
 };
 
@@ -211,8 +210,7 @@ class Tracer {
         // pass it on with their sampled weight `carry`, and what they emit is `carried`.
         bool learning = false;
         rlpg::StateId last_state = 0;
-        Frame last_frame;
-        glm::vec3 last_direction(0.0f);
+        unsigned last_patch = 0;
         float carry = 1.0f;
         float carried = 0.0f;
         const auto learn = [&](float bounce) {
@@ -222,10 +220,9 @@ class Tracer {
             learning = false;
             const float target = carried + carry * bounce;
             if (deferred) {
-                deferred->push_back({last_state, last_frame.n, last_direction, target});
+                deferred->push_back({last_state, last_patch, target});
             } else {
-                time(
-                    [&] { return guide_->update(last_state, last_frame, last_direction, target); });
+                time([&] { return guide_->update(last_state, last_patch, target); });
             }
         };
 
@@ -259,10 +256,17 @@ class Tracer {
             if (guided_here) {
                 state = time([&] { return guide_->lookup(x.p, x.shading); });
                 guide_->prefetch(state);
-                learn(bounce_value(state, frame, x.bsdf, wo));
             }
+            // The previous vertex learns once the light sample below has hidden the load of
+            // this state's snapshot.
+            const auto learn_here = [&] {
+                if (guided_here) {
+                    learn(bounce_value(state, frame, x.bsdf, wo));
+                }
+            };
             if (depth + 1 >= settings_.max_depth) {
-                break; // a pending update is dropped: truncation is the renderer's, not Q's
+                learn_here();
+                break; // this vertex learns nothing: truncation is the renderer's, not Q's
             }
             const float c = guided_here ? strategy.guide_fraction : 0.0f;
 
@@ -271,9 +275,13 @@ class Tracer {
             const auto mixture_pdf = [&](const glm::vec3& w_local, float guide_pdf) {
                 return c * guide_pdf + (1.0f - c) * x.bsdf.pdf(wo, w_local);
             };
-            const auto direction_pdf = [&](const glm::vec3& w_local, const glm::vec3& w) {
+            // A direction's patch at this state, mapped once for its pdf, prefetch and update.
+            const auto patch_of = [&](const glm::vec3& w) {
+                return guided_here ? time([&] { return Guide::patch(frame, w); }) : Guide::no_patch;
+            };
+            const auto direction_pdf = [&](const glm::vec3& w_local, unsigned patch) {
                 return mixture_pdf(
-                    w_local, c == 0.0f ? 0.0f : time([&] { return guide_->pdf(state, frame, w); }));
+                    w_local, c == 0.0f ? 0.0f : time([&] { return guide_->pdf(state, patch); }));
             };
 
             if (strategy.light_sampling && !lights_.empty() && !x.bsdf.delta()) {
@@ -289,20 +297,24 @@ class Tracer {
                     if (visible(x.p, x.geometric, light.position, light.normal)) {
                         const float light_pdf = light.pdf_area * distance2 / cos_light;
                         const float weight =
-                            power_heuristic(light_pdf, direction_pdf(wi_local, wi));
+                            power_heuristic(light_pdf, direction_pdf(wi_local, patch_of(wi)));
                         radiance += throughput * x.bsdf.eval(wo, wi_local) * light.emission *
                                     (wi_local.z * weight / light_pdf);
                     }
                 }
             }
 
+            learn_here();
+
             BsdfSample s{};
             glm::vec3 wi;
+            unsigned patch = Guide::no_patch;
             if (c > 0.0f && rng.uniform() < c) {
                 const glm::vec2 u = rng.uniform2();
                 const rlpg::DirectionSample g =
                     time([&] { return guide_->sample(state, frame, u); });
                 wi = g.direction;
+                patch = g.patch;
                 s.wi = frame.to_local(wi);
                 s.pdf = mixture_pdf(s.wi, g.pdf);
                 s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / s.pdf);
@@ -314,7 +326,8 @@ class Tracer {
                 }
                 wi = frame.to_world(s.wi);
                 if (!x.bsdf.delta()) {
-                    s.pdf = direction_pdf(s.wi, wi);
+                    patch = patch_of(wi);
+                    s.pdf = direction_pdf(s.wi, patch);
                     s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / s.pdf);
                 }
             }
@@ -334,11 +347,10 @@ class Tracer {
             if (guided_here) {
                 learning = true;
                 last_state = state;
-                last_frame = frame;
-                last_direction = wi;
+                last_patch = patch;
                 carry = 1.0f;
                 carried = 0.0f;
-                guide_->prefetch_update(state, frame, wi); // the ray below hides the miss
+                guide_->prefetch_update(state, patch); // the ray below hides the miss
             } else {
                 carry *= luminance(s.weight);
             }
@@ -537,7 +549,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
             const auto apply_start = Clock::now();
             for (std::vector<DeferredUpdate>& updates : deferred) {
                 for (const DeferredUpdate& u : updates) {
-                    guide->update(u.state, Frame::from_normal(u.normal), u.direction, u.target);
+                    guide->update(u.state, u.patch, u.target);
                 }
                 updates.clear();
             }

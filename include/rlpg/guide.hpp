@@ -131,9 +131,23 @@ class Guide {
     /// hemisphere. Equals sample().pdf except on patch borders, a set of measure zero.
     [[nodiscard]] float pdf(StateId state, const Frame<float>& frame,
                             const glm::vec3& direction) const {
-        const unsigned patch = patch_of(frame, direction);
-        return patch == patch_count ? 0.0f
-                                    : snapshot(state).cdf.probability(patch) * inverse_solid_angle;
+        return pdf(state, patch(frame, direction));
+    }
+    /// The same for a direction's patch (or no_patch, density 0).
+    [[nodiscard]] float pdf(StateId state, unsigned patch) const {
+        return patch == no_patch ? 0.0f
+                                 : snapshot(state).cdf.probability(patch) * inverse_solid_angle;
+    }
+
+    /// Marks a direction below the hemisphere of a frame.
+    static constexpr unsigned no_patch = patch_count;
+    /// The patch a unit world direction falls in, in the frame's hemisphere, or no_patch. The
+    /// direction-taking members map each direction they are given; a renderer that needs the
+    /// same direction's pdf, prefetch and update maps it once here (sample() returns its patch)
+    /// and passes the patch instead.
+    [[nodiscard]] static unsigned patch(const Frame<float>& frame, const glm::vec3& direction) {
+        const glm::vec3 local = frame.to_local(direction);
+        return Patches::contains(local) ? Patches::index(local) : no_patch;
     }
 
     /// The bounce term of the update target for a segment ending at state y, from the snapshot:
@@ -163,13 +177,17 @@ class Guide {
     /// left the scene). Bad targets are counted and never stored.
     UpdateStatus update(StateId x, const Frame<float>& frame_x, const glm::vec3& direction,
                         float target) {
+        return update(x, patch(frame_x, direction), target);
+    }
+    /// The same for the direction's patch at x (see patch()); no_patch counts as outside.
+    UpdateStatus update(StateId x, unsigned patch, float target) {
+        RLPG_ASSERT(patch <= no_patch, "patch out of range");
         const ScreenedTarget screened = screen_target(target, settings_.max_target);
         if (screened.status == TargetStatus::rejected) {
             rejected_.fetch_add(1, std::memory_order_relaxed);
             return UpdateStatus::rejected;
         }
-        const unsigned patch = patch_of(frame_x, direction);
-        if (patch == patch_count) {
+        if (patch == no_patch) {
             outside_domain_.fetch_add(1, std::memory_order_relaxed);
             return UpdateStatus::outside_domain;
         }
@@ -186,8 +204,10 @@ class Guide {
     /// that the update after the hit finds the entry in cache.
     void prefetch_update(StateId state, const Frame<float>& frame,
                          const glm::vec3& direction) const {
-        const unsigned patch = patch_of(frame, direction);
-        if (patch != patch_count) {
+        prefetch_update(state, patch(frame, direction));
+    }
+    void prefetch_update(StateId state, unsigned patch) const {
+        if (patch != no_patch) {
             table_.prefetch(state, patch);
         }
     }
@@ -276,12 +296,6 @@ class Guide {
             throw std::invalid_argument("rlpg::Guide: settings out of range");
         }
         return s;
-    }
-
-    /// The patch a world direction falls in, or patch_count below the hemisphere.
-    static unsigned patch_of(const Frame<float>& frame, const glm::vec3& direction) {
-        const glm::vec3 local = frame.to_local(direction);
-        return Patches::contains(local) ? Patches::index(local) : patch_count;
     }
 
     const Snapshot& snapshot(StateId state) const {

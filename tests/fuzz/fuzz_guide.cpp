@@ -44,7 +44,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             const glm::vec3 w = in.direction();
             g.prefetch(state);
             g.prefetch_update(state, frame, w);
-            g.update(state, frame, w, in.raw_float());
+            g.update(state, g.patch(frame, w), in.raw_float()); // the direction overload's body
             break;
         }
         default:
