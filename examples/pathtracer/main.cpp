@@ -276,7 +276,7 @@ int run(int argc, char** argv) {
         if (result.states) {
             std::printf(", states %zu of %zu visited, %.1f MiB",
                         result.guide_statistics.visited_states, result.states,
-                        double(result.guide_bytes) / (1 << 20)); std::printf(" CELLS %zu ", result.guide_statistics.cached_cells);
+                        double(result.guide_bytes) / (1 << 20));
         }
         if (!o.reference.empty()) {
             std::printf(", relMSE %.5f, RMSE %.5f, MAPE %.4f", relmse, result.last.rmse,

@@ -74,7 +74,7 @@ struct GuideSettings {
 struct DirectionSample {
     glm::vec3 direction;
     float pdf;
-    unsigned patch;
+    unsigned patch; ///< the direction's patch, for the patch overloads of pdf() and update()
 };
 
 enum class UpdateStatus { stored, clamped, rejected, outside_domain };
