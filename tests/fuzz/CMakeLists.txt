@@ -1,5 +1,5 @@
 # libFuzzer harnesses over the public API (clang only). Each runs from the seed corpus with a
-# fixed seed and number of inputs, so that a ctest run here is the one CI makes; explore with
+# fixed seed and number of inputs, so that a local ctest run explores what CI's does; explore with
 # RLPG_FUZZ_SEED=0 (random), RLPG_FUZZ_RUNS=-1 and a time limit. Any input in
 # regressions/<harness>/ is replayed as a test.
 set(RLPG_FUZZ_SEED 1 CACHE STRING "libFuzzer -seed for ctest's runs (0: random)")
