@@ -56,10 +56,8 @@ struct StateIndexSettings {
     /// Edge of a cache cell, in units of the median nearest-neighbour spacing of the states.
     float cell_size_factor = 1.0f;
     /// Upper bound on cached cells; 0 means one per state. Past it, queries in new cells go to
-    /// the tree. Renders of the example scenes reach the bound (they would fill 1.2-1.5
-    /// cells per two-sided state), yet a bound of eight per state made veach-ajar's guided
-    /// render 1.2x slower at 16 spp: building a cell costs two tree searches and an allocation,
-    /// which a cell visited a few times does not repay.
+    /// the tree. The example scenes reach it, yet a larger bound measured slower: building a
+    /// cell costs two tree searches and an allocation (docs/benchmarks.md, Lookup).
     std::size_t max_cached_cells = 0;
 };
 

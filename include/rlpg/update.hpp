@@ -43,29 +43,17 @@ struct ScreenedTarget {
     return {target, TargetStatus::accepted};
 }
 
-/// Mean of max(0, cos) over each patch, in [0, 1]: the weight of a patch in a product with a
-/// Lambertian BSDF, since all patches have the same solid angle.
-template <class Patches>
-inline constexpr std::array<float, Patches::count> mean_cosines = [] {
-    std::array<float, Patches::count> means{};
-    for (unsigned k = 0; k < Patches::count; ++k) {
-        means[k] = float(Patches::mean_positive_cos(k));
-    }
-    return means;
-}();
-
-/// Per-patch weights of the reflection integral: solid angle times the mean of max(0, cos)
-/// over the patch, so that sum_k weight_k q_k = integral of cos+ Q over the domain.
-template <class Patches>
-inline constexpr std::array<float, Patches::count> cosine_weights = [] {
-    std::array<float, Patches::count> weights{};
-    for (unsigned k = 0; k < Patches::count; ++k) {
-        weights[k] = float(Patches::solid_angle * Patches::mean_positive_cos(k));
-    }
-    return weights;
-}();
-
 namespace detail {
+/// scale times the mean of max(0, cos) over each patch (z is uniform inside a patch).
+template <class Patches>
+constexpr std::array<float, Patches::count> scaled_mean_cosines(double scale) {
+    std::array<float, Patches::count> values{};
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        values[k] = float(scale * Patches::mean_positive_cos(k));
+    }
+    return values;
+}
+
 /// Entries up to the float maximum can integrate to more than it: saturate rather than let an
 /// infinite bounce term reach a snapshot. NaN (from a caller's BSDF) passes through, and the
 /// target it makes is rejected.
@@ -73,6 +61,16 @@ namespace detail {
     return std::min(sum, std::numeric_limits<float>::max());
 }
 } // namespace detail
+
+/// Mean of max(0, cos) over each patch, in [0, 1]: the weight of a patch in a product with a
+/// Lambertian BSDF, since all patches have the same solid angle.
+template <class Patches>
+inline constexpr auto mean_cosines = detail::scaled_mean_cosines<Patches>(1.0);
+
+/// Per-patch weights of the reflection integral: solid angle times the mean of max(0, cos)
+/// over the patch, so that sum_k weight_k q_k = integral of cos+ Q over the domain.
+template <class Patches>
+inline constexpr auto cosine_weights = detail::scaled_mean_cosines<Patches>(Patches::solid_angle);
 
 /// Integral of cos+ Q over the domain; times albedo / pi it is a Lambertian surface's bounce
 /// term. One dot product with a constant table.
