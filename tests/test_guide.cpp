@@ -436,3 +436,52 @@ TEST_CASE("the guide samples Q times each patch's mean cosine, or Q alone, over 
         }
     }
 }
+
+TEST_CASE("radiance() reads back what each patch learned, with the row prior", "[guide]") {
+    for (const bool product : {true, false}) {
+        for (const float floor : {0.0f, 0.1f, 0.7f}) {
+            rlpg::GuideSettings settings;
+            settings.cosine_product = product;
+            settings.uniform_floor = floor;
+            Guide guide({{glm::vec3(0.0f), glm::vec3(0, 0, 1)}}, settings);
+            const auto q = [](unsigned k) { return k % 5 == 0 ? 0.0f : float(1 + k % 7); };
+            const auto visits = [](unsigned k) { return std::uint32_t(1 + k % 3); };
+            double weighted = 0.0;
+            double total = 0.0;
+            for (unsigned k = 0; k < Patches::count; ++k) {
+                guide.table().store(0, k, q(k), visits(k));
+                weighted += double(visits(k)) * q(k);
+                total += visits(k);
+            }
+            CHECK(guide.radiance(0, 3) == 0.0f); // not refreshed yet: the snapshot is empty
+            guide.refresh();
+            const double mean = weighted / total;
+            const double prior = settings.prior_visits;
+            for (unsigned k = 0; k < Patches::count; ++k) {
+                const double expected =
+                    (visits(k) * double(q(k)) + prior * mean) / (visits(k) + prior);
+                INFO("patch " << k << ", floor " << floor << (product ? ", product" : ""));
+                CHECK(guide.radiance(0, k) == Approx(expected).epsilon(1e-4));
+            }
+            CHECK(guide.radiance(0, Guide::no_patch) == 0.0f);
+        }
+    }
+}
+
+TEST_CASE("radiance() is 0 where the snapshot keeps nothing of Q", "[guide][hard]") {
+    rlpg::GuideSettings uniform;
+    uniform.uniform_floor = 1.0f;
+    Guide guide(floor_states(4), uniform);
+    Guide corrupt(floor_states(4));
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        guide.table().store(0, k, 2.0f, 1);
+        corrupt.table().store(0, k, k == 9 ? NAN : 2.0f, 1);
+    }
+    guide.refresh();
+    corrupt.refresh();
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        CHECK(guide.radiance(0, k) == 0.0f);
+        CHECK(corrupt.radiance(0, k) == 0.0f);
+        CHECK(corrupt.radiance(1, k) == 0.0f); // never visited
+    }
+}

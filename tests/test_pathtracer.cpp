@@ -410,3 +410,164 @@ TEST_CASE("scene units do not matter: millimetres to kilometres render the same"
         CHECK(r.guide_statistics.visited_states > metres.guide_statistics.visited_states / 2);
     }
 }
+
+namespace {
+/// A render's mean agrees with `expected` (with its own standard error) within 3 combined
+/// standard errors.
+void check_mean(const pt::RenderResult& r, double expected, double expected_error = 0.0) {
+    const double combined = std::hypot(r.mean_standard_error, expected_error);
+    INFO(r.mean_luminance << " +- " << r.mean_standard_error << " against " << expected << " +- "
+                          << expected_error);
+    CHECK(r.mean_standard_error > 0.0);
+    CHECK(std::abs(r.mean_luminance - expected) < 3.0 * combined);
+}
+
+/// Settings under which the weight window splits and kills often: a narrow window, many copies.
+pt::RenderSettings eager_window(const std::string& strategy, int spp) {
+    pt::RenderSettings settings = rlpg_test::tiny_settings(strategy, spp);
+    settings.roulette = pt::Roulette::guided;
+    settings.window = {1.5f, 8};
+    settings.max_branches = 32;
+    return settings;
+}
+} // namespace
+
+TEST_CASE("guided roulette and splitting keep the furnace and the door unbiased",
+          "[pathtracer][roulette]") {
+    const double furnace = pt::furnace_emission / (1.0 - pt::furnace_albedo);
+    const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
+    for (const char* strategy : {"nee-guided", "guided", "nee-guided-pure"}) {
+        for (const rlpg::WeightWindowSettings window :
+             {rlpg::WeightWindowSettings{}, rlpg::WeightWindowSettings{1.5f, 8}}) {
+            INFO(strategy << ", window " << window.width << " x" << window.max_split);
+            pt::RenderSettings settings = eager_window(strategy, 24);
+            settings.window = window;
+            const pt::RenderResult hot =
+                tiny_render(pt::builtin_scene("furnace"), settings, 32, 32);
+            check_mean(hot, furnace); // throughput only falls here: roulette, no splitting
+            settings.spp = 96;
+            const pt::RenderResult door = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
+            check_mean(door, nee.mean_luminance, nee.mean_standard_error);
+            CHECK(door.last.branches_per_path > 1.0);
+            CHECK(door.guide_valid);
+            CHECK(door.guide_statistics.rejected_targets == 0);
+        }
+    }
+}
+
+TEST_CASE("the path budget bounds splitting, and one branch means no splitting",
+          "[pathtracer][roulette]") {
+    for (const int budget : {1, 2, 4}) {
+        pt::RenderSettings settings = eager_window("nee-guided", 16);
+        settings.max_branches = budget;
+        const pt::RenderResult r = tiny_render(pt::builtin_scene("door"), settings, 32, 24);
+        INFO("max_branches " << budget);
+        CHECK(r.last.branches_per_path <= double(budget));
+        CHECK((budget == 1) == (r.last.branches_per_path == 1.0));
+    }
+    pt::RenderSettings bad = eager_window("nee-guided", 4);
+    for (const int budget : {0, pt::max_branches_limit + 1}) {
+        bad.max_branches = budget;
+        CHECK_THROWS_WITH(pt::render(pt::builtin_scene("furnace"), bad),
+                          rlpg_test::contains("max_branches"));
+    }
+    bad.max_branches = 4;
+    bad.window.width = 1.0f;
+    CHECK_THROWS_WITH(pt::render(pt::builtin_scene("furnace"), bad), rlpg_test::contains("width"));
+}
+
+TEST_CASE("the classic roulette is the unguided strategies' whatever is asked",
+          "[pathtracer][roulette]") {
+    for (const auto roulette : {pt::Roulette::classic, pt::Roulette::guided}) {
+        pt::RenderSettings settings = rlpg_test::tiny_settings("nee", 8);
+        settings.roulette = roulette;
+        const pt::RenderResult r = tiny_render(pt::builtin_scene("door"), settings, 32, 24);
+        CHECK(r.last.branches_per_path == 1.0);
+        CHECK(r.image.pixels ==
+              tiny_render(pt::builtin_scene("door"), "nee", 8, 32, 24).image.pixels);
+    }
+}
+
+TEST_CASE("training passes learn but stay out of the image; a frozen guide learns no more",
+          "[pathtracer][training]") {
+    const double furnace = pt::furnace_emission / (1.0 - pt::furnace_albedo);
+    pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 12);
+    settings.train_spp = 6;
+    const pt::RenderResult trained = tiny_render(pt::builtin_scene("furnace"), settings, 24, 24);
+    CHECK(trained.spp == 12);
+    CHECK(trained.training_passes == 6);
+    CHECK_FALSE(trained.last.training);
+    check_mean(trained, furnace);
+
+    // Frozen after 6 passes: the table holds exactly what 6 training passes taught it.
+    settings.freeze = true;
+    const pt::RenderResult frozen = tiny_render(pt::builtin_scene("furnace"), settings, 24, 24);
+    settings.spp = 1;
+    const pt::RenderResult just_trained =
+        tiny_render(pt::builtin_scene("furnace"), settings, 24, 24);
+    CHECK(frozen.guide_statistics.updates == just_trained.guide_statistics.updates);
+    CHECK(frozen.guide_statistics.updates < trained.guide_statistics.updates);
+    check_mean(frozen, furnace);
+
+    // The passes of the image are the ones after training: with no training, the same seed
+    // gives another image.
+    pt::RenderSettings plain = rlpg_test::tiny_settings("nee-guided", 12);
+    CHECK(tiny_render(pt::builtin_scene("furnace"), plain, 24, 24).image.pixels !=
+          trained.image.pixels);
+
+    pt::RenderSettings bad = plain;
+    bad.train_spp = -1;
+    CHECK_THROWS_WITH(pt::render(pt::builtin_scene("furnace"), bad),
+                      rlpg_test::contains("training"));
+}
+
+TEST_CASE("a time budget includes training", "[pathtracer][training]") {
+    pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 1);
+    settings.seconds = 0.3;
+    settings.train_seconds = 0.1;
+    const pt::RenderResult r = tiny_render(pt::builtin_scene("cornell"), settings, 16, 16);
+    CHECK(r.training_passes >= 1);
+    CHECK(r.spp >= 1);
+    CHECK(r.seconds >= 0.3);
+}
+
+TEST_CASE("learning only what light sampling misses stays unbiased and learns less",
+          "[pathtracer][learning]") {
+    const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
+    pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 96);
+    const pt::RenderResult all = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
+    settings.learn_unsampled = true;
+    const pt::RenderResult unsampled = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
+    check_mean(unsampled, nee.mean_luminance, nee.mean_standard_error);
+    CHECK(unsampled.guide_valid);
+    CHECK(unsampled.guide_statistics.rejected_targets == 0);
+    CHECK(unsampled.image.pixels != all.image.pixels);
+    // The furnace has no light to sample: learn_unsampled changes nothing there.
+    pt::RenderSettings hot = rlpg_test::tiny_settings("guided", 8);
+    const auto plain = tiny_render(pt::builtin_scene("furnace"), hot, 16, 16).image.pixels;
+    hot.learn_unsampled = true;
+    CHECK(tiny_render(pt::builtin_scene("furnace"), hot, 16, 16).image.pixels == plain);
+}
+
+TEST_CASE("the variance breakdown puts each path's light under its number of bounces",
+          "[pathtracer][variance]") {
+    // max_depth 1: only emission seen directly, all variance at 0 bounces (the light's edge);
+    // 2: light sampling at the first vertex adds the 1-bounce share, and nothing comes later.
+    for (const int depth : {1, 2, 32}) {
+        pt::RenderSettings settings = rlpg_test::tiny_settings("nee", 16);
+        settings.max_depth = depth;
+        const pt::RenderResult r = tiny_render(pt::builtin_scene("cornell"), settings, 32, 32);
+        const pt::BounceShares& shares = r.last.variance_by_bounces;
+        INFO("max_depth " << depth << ": " << shares[0] << " " << shares[1] << " " << shares[2]
+                          << " " << shares[3]);
+        CHECK(shares[0] + shares[1] + shares[2] + shares[3] == Approx(1.0));
+        for (const double s : shares) {
+            CHECK(s >= 0.0);
+        }
+        CHECK((depth == 1) == (shares[0] == Approx(1.0)));
+        CHECK((depth <= 2) == (shares[2] + shares[3] == 0.0));
+        CHECK((depth == 32) == (shares[3] > 0.0));
+    }
+    const pt::RenderResult one = tiny_render(pt::builtin_scene("cornell"), "nee", 1, 8, 8);
+    CHECK(std::isnan(one.last.variance_by_bounces[0])); // one pass has no sample variance
+}

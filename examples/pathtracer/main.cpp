@@ -42,6 +42,18 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --guide-fraction X    share of guided samples in guided strategies (default 0.5)
   --min-alpha X         roughness from which conductors are guided (default 0.3)
   --max-depth N         path vertices at most (default 32)
+  --roulette R          guided strategies' Russian roulette: guided (default; rlpg's weight
+                        window on learned radiance, with splitting) or classic (throughput)
+  --roulette-depth N    the classic roulette from this bounce on (default 3)
+  --window-width X      the weight window's upper over lower edge (default 5)
+  --max-split N         copies one splitting decision makes at most (default 4)
+  --max-branches N      paths one camera sample may become by splitting, 1 to 64 (default 16)
+  --train-spp N         first N passes learn but stay out of the image (spp counts the rest)
+  --train-time S        passes that start within S seconds learn but stay out of the image
+                        (the --time budget includes them)
+  --freeze              the guide stops learning when training ends
+  --learn WHAT          all (default): Q learns all arriving radiance; unsampled: under
+                        light sampling, only what a vertex's light sample cannot find
   --deterministic       the same image for any thread count (updates applied per pass)
   --refresh-every N     passes between refreshes of rlpg's sampling snapshot (default 1)
   --out PREFIX          writes PREFIX.exr and PREFIX.png (default out/SCENE-STRATEGY)
@@ -69,6 +81,15 @@ struct Options {
     float guide_fraction = -1.0f; // the strategy's own
     float min_alpha = pt::RenderSettings{}.guide_min_alpha;
     int max_depth = 32;
+    std::string roulette = "guided";
+    int roulette_depth = pt::RenderSettings{}.roulette_depth;
+    float window_width = rlpg::WeightWindowSettings{}.width;
+    unsigned max_split = rlpg::WeightWindowSettings{}.max_split;
+    int max_branches = pt::RenderSettings{}.max_branches;
+    int train_spp = 0;
+    double train_seconds = 0.0;
+    bool freeze = false;
+    std::string learn = "all";
     bool deterministic = false;
     int refresh_every = 1;
     std::string out;
@@ -133,6 +154,14 @@ Options parse(int argc, char** argv) {
         {"--guide-fraction", numeric(o.guide_fraction)},
         {"--min-alpha", numeric(o.min_alpha)},
         {"--refresh-every", numeric(o.refresh_every)},
+        {"--roulette", text(o.roulette)},
+        {"--roulette-depth", numeric(o.roulette_depth)},
+        {"--window-width", numeric(o.window_width)},
+        {"--max-split", numeric(o.max_split)},
+        {"--max-branches", numeric(o.max_branches)},
+        {"--train-spp", numeric(o.train_spp)},
+        {"--train-time", numeric(o.train_seconds)},
+        {"--learn", text(o.learn)},
         {"--out", text(o.out)},
         {"--reference", text(o.reference)},
         {"--csv", text(o.csv)},
@@ -143,8 +172,8 @@ Options parse(int argc, char** argv) {
             std::fputs(usage, stdout);
             std::exit(0);
         }
-        if (arg == "--deterministic") {
-            o.deterministic = true;
+        if (arg == "--deterministic" || arg == "--freeze") {
+            (arg == "--freeze" ? o.freeze : o.deterministic) = true;
             continue;
         }
         const auto setter = setters.find(arg);
@@ -168,6 +197,16 @@ Options parse(int argc, char** argv) {
     }
     if (o.placement != "surfaces" && o.placement != "box" && o.placement != "hits") {
         throw std::invalid_argument("--placement must be surfaces, box or hits");
+    }
+    if (o.roulette != "guided" && o.roulette != "classic") {
+        throw std::invalid_argument("--roulette must be guided or classic");
+    }
+    if (o.learn != "all" && o.learn != "unsampled") {
+        throw std::invalid_argument("--learn must be all or unsampled");
+    }
+    if (o.roulette_depth < 1 || o.train_spp < 0 || o.train_seconds < 0.0) {
+        throw std::invalid_argument(
+            "--roulette-depth must be at least 1, --train-spp and --train-time at least 0");
     }
     return o;
 }
@@ -221,7 +260,11 @@ int run(int argc, char** argv) {
             throw std::runtime_error("cannot write " + o.csv);
         }
         csv << "strategy,pass,spp,seconds,relmse,rmse,mape,mean_path_length,zero_fraction,"
-               "guiding_share,guide_bytes\n";
+               "guiding_share,guide_bytes,training,branches_per_path";
+        for (int b = 0; b < pt::bounce_buckets; ++b) {
+            csv << ",variance_bounces_" << b;
+        }
+        csv << "\n";
     }
 
     struct Row {
@@ -241,6 +284,14 @@ int run(int argc, char** argv) {
         settings.max_depth = o.max_depth;
         settings.deterministic = o.deterministic;
         settings.refresh_every = o.refresh_every;
+        settings.roulette = o.roulette == "classic" ? pt::Roulette::classic : pt::Roulette::guided;
+        settings.roulette_depth = o.roulette_depth;
+        settings.window = {o.window_width, o.max_split};
+        settings.max_branches = o.max_branches;
+        settings.train_spp = o.train_spp;
+        settings.train_seconds = o.train_seconds;
+        settings.freeze = o.freeze;
+        settings.learn_unsampled = o.learn == "unsampled";
         settings.guide.prior_visits = o.prior_visits;
         settings.guide.learning_rate = rlpg::LearningRate::fixed(o.learning_rate);
         settings.patches = o.patches;
@@ -259,7 +310,12 @@ int run(int argc, char** argv) {
             if (csv) {
                 csv << name << "," << r.pass << "," << r.spp << "," << r.seconds << "," << r.relmse
                     << "," << r.rmse << "," << r.mape << "," << r.mean_path_length << ","
-                    << r.zero_fraction << "," << r.guiding_share << "," << r.guide_bytes << "\n";
+                    << r.zero_fraction << "," << r.guiding_share << "," << r.guide_bytes << ","
+                    << r.training << "," << r.branches_per_path;
+                for (const double share : r.variance_by_bounces) {
+                    csv << "," << share;
+                }
+                csv << "\n";
             }
         };
         pt::RenderResult result = pt::render(scene, settings);
@@ -282,6 +338,14 @@ int run(int argc, char** argv) {
             std::printf(", relMSE %.5f, RMSE %.5f, MAPE %.4f", relmse, result.last.rmse,
                         result.last.mape);
         }
+        if (result.training_passes) {
+            std::printf(", %d training passes", result.training_passes);
+        }
+        const pt::BounceShares& shares = result.last.variance_by_bounces;
+        std::printf("\n  variance by bounces before light: 0: %.1f%%, 1: %.1f%%, 2: %.1f%%, "
+                    "3+: %.1f%%; %.2f paths per camera sample",
+                    100 * shares[0], 100 * shares[1], 100 * shares[2], 100 * shares[3],
+                    result.last.branches_per_path);
         std::printf("\n  wrote %s.exr and %s.png\n", prefix.c_str(), prefix.c_str());
         rows.push_back({name, std::move(result), relmse});
     }

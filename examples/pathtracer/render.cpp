@@ -1,5 +1,6 @@
 #include "render.hpp"
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -8,6 +9,8 @@
 #include <memory>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
+#include <utility>
 
 #include <unistd.h>
 
@@ -93,11 +96,13 @@ struct Tally {
     std::uint64_t paths = 0;
     std::uint64_t vertices = 0;
     std::uint64_t dark_paths = 0;
+    std::uint64_t branches = 0; ///< paths and the copies splitting made of them
     double guide_seconds = 0.0; // over the timed paths only
     std::uint64_t timed_paths = 0;
     void add(const Tally& o) {
         rays += o.rays;
         paths += o.paths;
+        branches += o.branches;
         vertices += o.vertices;
         dark_paths += o.dark_paths;
         guide_seconds += o.guide_seconds;
@@ -110,6 +115,38 @@ struct DeferredUpdate {
     rlpg::StateId state;
     unsigned patch;
     float target;
+};
+
+/// The update a guided vertex x waits to make. Q(x, w) learns all the radiance arriving along
+/// w (under learn_unsampled, all but what x's light sample finds), so x's target is complete
+/// only at the next guided vertex y: vertices between (glass, mirrors, glossy metal) pass it on
+/// with their sampled weight `carry`, and what they emit is `carried`. `direct` while no such
+/// vertex lies between: emission there is what x's light sample could have found.
+struct Learner {
+    bool active = false;
+    rlpg::StateId state = 0;
+    unsigned patch = 0;
+    float carry = 1.0f;
+    float carried = 0.0f;
+    bool direct = false;
+    /// The path reached y (bounce: y's bounce term), left the scene or ended (bounce 0).
+    template <class Apply>
+    void arrive(float bounce, Apply&& apply) {
+        if (active) {
+            active = false;
+            apply(*this, carried + carry * bounce);
+        }
+    }
+};
+
+/// A path on its way: where it goes next and what it carries.
+struct Branch {
+    Ray ray;
+    Colour throughput;
+    float last_pdf;  ///< solid-angle pdf of the direction that led here
+    bool last_delta; ///< a delta lobe (or the camera) chose it: no MIS weight
+    int depth;
+    Learner learner;
 };
 
 /// Times the rlpg calls of a path when asked to: every 16th path, so that the clock itself
@@ -186,7 +223,10 @@ class Tracer {
   public:
     Tracer(const Scene& scene, const RenderSettings& settings, const Bvh& bvh, Guide* guide)
         : scene_(scene), settings_(settings), bvh_(bvh), lights_(scene), guide_(guide),
-          guided_(settings.strategy.guide_fraction > 0.0f) {
+          guided_(settings.strategy.guide_fraction > 0.0f),
+          guided_roulette_(guided_ && settings.roulette == Roulette::guided),
+          unsampled_(guided_ && settings.learn_unsampled && settings.strategy.light_sampling),
+          window_(settings.window) {
         Bounds bounds;
         for (const glm::vec3& v : scene.vertices) {
             bounds.grow(v);
@@ -194,182 +234,226 @@ class Tracer {
         extent_ = bounds.diagonal();
     }
 
-    /// One path's radiance estimate; learns along the way when guided, at once or, given
-    /// `deferred`, by appending the updates there.
-    Colour trace(Ray ray, Rng& rng, Tally& tally, bool timed,
-                 std::vector<DeferredUpdate>* deferred) const {
+    /// One camera sample's radiance estimate, split by bounces before light; learns along the
+    /// way when guided (unless frozen), at once or, given `deferred`, by appending the updates
+    /// there. `pixel_estimate` is what a path of this pixel brings on average (luminance; NaN
+    /// when unknown), for the guided roulette.
+    PathRadiance trace(const Ray& camera_ray, float pixel_estimate, Rng& rng, Tally& tally,
+                       bool timed, std::vector<DeferredUpdate>* deferred) const {
         GuideTimer time(timed, tally.guide_seconds);
         const Strategy& strategy = settings_.strategy;
-        Colour radiance(0.0f);
-        Colour throughput(1.0f);
-        float last_pdf = 0.0f;  // solid-angle pdf of the direction that led here
-        bool last_delta = true; // the camera, like a delta lobe, needs no MIS weight
-
-        // Q(x, w) learns all the radiance arriving along w. The update of guided vertex x
-        // waits for the next guided vertex y: vertices between (glass, mirrors, glossy metal)
-        // pass it on with their sampled weight `carry`, and what they emit is `carried`.
-        bool learning = false;
-        rlpg::StateId last_state = 0;
-        unsigned last_patch = 0;
-        float carry = 1.0f;
-        float carried = 0.0f;
-        const auto learn = [&](float bounce) {
-            if (!learning) {
-                return;
-            }
-            learning = false;
-            const float target = carried + carry * bounce;
+        const bool learns = guided_ && !frozen_;
+        const auto apply = [&](const Learner& l, float target) {
             if (deferred) {
-                deferred->push_back({last_state, last_patch, target});
+                deferred->push_back({l.state, l.patch, target});
             } else {
-                time([&] { return guide_->update(last_state, last_patch, target); });
+                time([&] { return guide_->update(l.state, l.patch, target); });
             }
         };
+        PathRadiance result;
+        const auto add = [&](int bounces, const Colour& c) {
+            result.radiance += c;
+            result.by_bounces[std::size_t(std::min(bounces, bounce_buckets - 1))] += luminance(c);
+        };
 
-        for (int depth = 0;; ++depth) {
-            Hit hit;
-            ++tally.rays;
-            if (!bvh_.intersect(ray, std::numeric_limits<float>::infinity(), hit)) {
-                learn(0.0f); // nothing arrives from outside
-                break;
-            }
-            ++tally.vertices;
-            const Surface x = surface(ray, hit);
-            const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
-            const Colour emitted = x.front ? material.emission : Colour(0.0f);
-            if (emitted != Colour(0.0f)) {
-                float weight = 1.0f;
-                if (strategy.light_sampling && !last_delta) {
-                    const float cos_light = -glm::dot(x.geometric, ray.direction);
-                    const float light_pdf =
-                        lights_.pdf_area(scene_, hit.triangle) * hit.t * hit.t / cos_light;
-                    weight = power_heuristic(last_pdf, light_pdf);
+        // Splitting makes copies of a path; they wait here, and a camera sample makes at most
+        // max_branches of them, the first included.
+        std::array<Branch, max_branches_limit> pending;
+        std::size_t waiting = 0;
+        int budget = settings_.max_branches - 1;
+        pending[waiting++] = Branch{camera_ray, Colour(1.0f), 0.0f, true, 0, Learner{}};
+        while (waiting > 0) {
+            Branch b = pending[--waiting];
+            ++tally.branches;
+            for (;; ++b.depth) {
+                Hit hit;
+                ++tally.rays;
+                if (!bvh_.intersect(b.ray, std::numeric_limits<float>::infinity(), hit)) {
+                    b.learner.arrive(0.0f, apply); // nothing arrives from outside
+                    break;
                 }
-                radiance += throughput * emitted * weight;
-            }
-            carried += carry * luminance(emitted);
+                ++tally.vertices;
+                const Surface x = surface(b.ray, hit);
+                const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
+                const Colour emitted = x.front ? material.emission : Colour(0.0f);
+                if (emitted != Colour(0.0f)) {
+                    float weight = 1.0f;
+                    if (strategy.light_sampling && !b.last_delta) {
+                        const float cos_light = -glm::dot(x.geometric, b.ray.direction);
+                        const float light_pdf =
+                            lights_.pdf_area(scene_, hit.triangle) * hit.t * hit.t / cos_light;
+                        weight = power_heuristic(b.last_pdf, light_pdf);
+                    }
+                    add(b.depth, b.throughput * emitted * weight);
+                }
+                // Under learn_unsampled, emission the previous guided vertex's light sample
+                // could have found directly stays out of its target.
+                if (!(unsampled_ && b.learner.direct)) {
+                    b.learner.carried += b.learner.carry * luminance(emitted);
+                }
 
-            const Frame frame = Frame::from_normal(x.shading);
-            const glm::vec3 wo = frame.to_local(-ray.direction);
-            const bool guided_here = guided_ && x.guidable;
-            rlpg::StateId state = 0;
-            if (guided_here) {
-                state = time([&] { return guide_->lookup(x.p, x.shading); });
-                guide_->prefetch(state);
-            }
-            // The previous vertex learns once the light sample below has hidden the load of
-            // this state's snapshot.
-            const auto learn_here = [&] {
+                const Frame frame = Frame::from_normal(x.shading);
+                const glm::vec3 wo = frame.to_local(-b.ray.direction);
+                const bool guided_here = guided_ && x.guidable;
+                rlpg::StateId state = 0;
                 if (guided_here) {
-                    learn(bounce_value(state, frame, x.bsdf, wo));
+                    state = time([&] { return guide_->lookup(x.p, x.shading); });
+                    guide_->prefetch(state);
                 }
-            };
-            if (depth + 1 >= settings_.max_depth) {
-                learn_here();
-                break; // this vertex learns nothing: truncation is the renderer's, not Q's
-            }
-            const float c = guided_here ? strategy.guide_fraction : 0.0f;
+                // The previous vertex learns once the light sample below has hidden the load
+                // of this state's snapshot; under learn_unsampled its target includes what
+                // this vertex's light sample found.
+                float direct = 0.0f;
+                const auto learn_here = [&] {
+                    if (guided_here) {
+                        b.learner.arrive(bounce_value(state, frame, x.bsdf, wo) + direct, apply);
+                    }
+                };
+                if (b.depth + 1 >= settings_.max_depth) {
+                    learn_here();
+                    break; // this vertex learns nothing: truncation is the renderer's, not Q's
+                }
+                const float c = guided_here ? strategy.guide_fraction : 0.0f;
 
-            // The one-sample MIS density of guide and BSDF; the guide's share is passed in when
-            // the guide drew w and already knows it.
-            const auto mixture_pdf = [&](const glm::vec3& w_local, float guide_pdf) {
-                return c * guide_pdf + (1.0f - c) * x.bsdf.pdf(wo, w_local);
-            };
-            // A direction's patch at this state, mapped once for its pdf, prefetch and update.
-            const auto patch_of = [&](const glm::vec3& w) {
-                return guided_here ? time([&] { return Guide::patch(frame, w); }) : Guide::no_patch;
-            };
-            const auto direction_pdf = [&](const glm::vec3& w_local, unsigned patch) {
-                return mixture_pdf(
-                    w_local, c == 0.0f ? 0.0f : time([&] { return guide_->pdf(state, patch); }));
-            };
+                // The one-sample MIS density of guide and BSDF; the guide's share is passed in
+                // when the guide drew w and already knows it.
+                const auto mixture_pdf = [&](const glm::vec3& w_local, float guide_pdf) {
+                    return c * guide_pdf + (1.0f - c) * x.bsdf.pdf(wo, w_local);
+                };
+                // A direction's patch at this state, mapped once for its pdf, prefetch and
+                // update.
+                const auto patch_of = [&](const glm::vec3& w) {
+                    return guided_here ? time([&] { return Guide::patch(frame, w); })
+                                       : Guide::no_patch;
+                };
+                const auto direction_pdf = [&](const glm::vec3& w_local, unsigned patch) {
+                    return mixture_pdf(w_local, c == 0.0f ? 0.0f : time([&] {
+                                           return guide_->pdf(state, patch);
+                                       }));
+                };
 
-            if (strategy.light_sampling && !lights_.empty() && !x.bsdf.delta()) {
-                const LightSample light = lights_.sample(scene_, rng.uniform(), rng.uniform2());
-                const glm::vec3 to_light = light.position - x.p;
-                const float distance2 = glm::dot(to_light, to_light);
-                const float distance = std::sqrt(distance2);
-                const glm::vec3 wi = to_light / distance;
-                const glm::vec3 wi_local = frame.to_local(wi);
-                const float cos_light = -glm::dot(light.normal, wi);
-                if (wi_local.z > 0.0f && glm::dot(x.geometric, wi) > 0.0f && cos_light > 0.0f) {
-                    ++tally.rays;
-                    if (visible(x.p, x.geometric, light.position, light.normal)) {
-                        const float light_pdf = light.pdf_area * distance2 / cos_light;
-                        const float weight =
-                            power_heuristic(light_pdf, direction_pdf(wi_local, patch_of(wi)));
-                        radiance += throughput * x.bsdf.eval(wo, wi_local) * light.emission *
-                                    (wi_local.z * weight / light_pdf);
+                if (strategy.light_sampling && !lights_.empty() && !x.bsdf.delta()) {
+                    const LightSample light = lights_.sample(scene_, rng.uniform(), rng.uniform2());
+                    const glm::vec3 to_light = light.position - x.p;
+                    const float distance2 = glm::dot(to_light, to_light);
+                    const float distance = std::sqrt(distance2);
+                    const glm::vec3 wi = to_light / distance;
+                    const glm::vec3 wi_local = frame.to_local(wi);
+                    const float cos_light = -glm::dot(light.normal, wi);
+                    if (wi_local.z > 0.0f && glm::dot(x.geometric, wi) > 0.0f && cos_light > 0.0f) {
+                        ++tally.rays;
+                        if (visible(x.p, x.geometric, light.position, light.normal)) {
+                            const float light_pdf = light.pdf_area * distance2 / cos_light;
+                            const Colour unweighted = x.bsdf.eval(wo, wi_local) * light.emission *
+                                                      (wi_local.z / light_pdf);
+                            const float weight =
+                                power_heuristic(light_pdf, direction_pdf(wi_local, patch_of(wi)));
+                            add(b.depth + 1, b.throughput * unweighted * weight);
+                            direct = unsampled_ ? luminance(unweighted) : 0.0f;
+                        }
                     }
                 }
-            }
 
-            learn_here();
+                learn_here();
 
-            BsdfSample s{};
-            glm::vec3 wi;
-            unsigned patch = Guide::no_patch;
-            if (c > 0.0f && rng.uniform() < c) {
-                const glm::vec2 u = rng.uniform2();
-                const rlpg::DirectionSample g =
-                    time([&] { return guide_->sample(state, frame, u); });
-                wi = g.direction;
-                patch = g.patch;
-                s.wi = frame.to_local(wi);
-                s.pdf = mixture_pdf(s.wi, g.pdf);
-                s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / s.pdf);
-            } else {
-                const float u_lobe = rng.uniform();
-                if (!x.bsdf.sample(wo, u_lobe, rng.uniform2(), s)) {
-                    learn(0.0f);
-                    break;
-                }
-                wi = frame.to_world(s.wi);
-                if (!x.bsdf.delta()) {
-                    patch = patch_of(wi);
-                    s.pdf = direction_pdf(s.wi, patch);
+                BsdfSample s{};
+                glm::vec3 wi;
+                unsigned patch = Guide::no_patch;
+                if (c > 0.0f && rng.uniform() < c) {
+                    const glm::vec2 u = rng.uniform2();
+                    const rlpg::DirectionSample g =
+                        time([&] { return guide_->sample(state, frame, u); });
+                    wi = g.direction;
+                    patch = g.patch;
+                    s.wi = frame.to_local(wi);
+                    s.pdf = mixture_pdf(s.wi, g.pdf);
                     s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / s.pdf);
+                } else {
+                    const float u_lobe = rng.uniform();
+                    if (!x.bsdf.sample(wo, u_lobe, rng.uniform2(), s)) {
+                        b.learner.arrive(0.0f, apply);
+                        break;
+                    }
+                    wi = frame.to_world(s.wi);
+                    if (!x.bsdf.delta()) {
+                        patch = patch_of(wi);
+                        s.pdf = direction_pdf(s.wi, patch);
+                        s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / s.pdf);
+                    }
                 }
-            }
-            // The shading normal may disagree with the surface itself: no light leaks.
-            const bool reflected = s.wi.z > 0.0f;
-            if (!(s.pdf > 0.0f) || (glm::dot(x.geometric, wi) > 0.0f) != reflected ||
-                s.weight == Colour(0.0f)) {
-                learn(0.0f);
-                break;
-            }
-            // Russian roulette looks at the throughput BSDF sampling would have: a guided
-            // sample heads where light is, and its smaller weight must not get it killed.
-            const float roulette_weight = max_component(throughput * x.bsdf.albedo(wo));
-            throughput *= s.weight;
-            last_pdf = s.pdf;
-            last_delta = x.bsdf.delta();
-            if (guided_here) {
-                learning = true;
-                last_state = state;
-                last_patch = patch;
-                carry = 1.0f;
-                carried = 0.0f;
-                guide_->prefetch_update(state, patch); // the ray below hides the miss
-            } else {
-                carry *= luminance(s.weight);
-            }
-            if (depth + 1 >= settings_.roulette_depth) {
-                const float survive = std::min(0.95f, roulette_weight);
-                if (rng.uniform() >= survive) {
-                    learning = false; // the kill knows nothing of w's light: drop, no bias
+                // The shading normal may disagree with the surface itself: no light leaks.
+                const bool reflected = s.wi.z > 0.0f;
+                if (!(s.pdf > 0.0f) || (glm::dot(x.geometric, wi) > 0.0f) != reflected ||
+                    s.weight == Colour(0.0f)) {
+                    b.learner.arrive(0.0f, apply);
                     break;
                 }
-                throughput /= survive;
+                // The renderer's own roulette looks at the throughput BSDF sampling would
+                // have: a guided sample heads where light is, and its smaller weight must not
+                // get it killed.
+                const float survival =
+                    b.depth + 1 >= settings_.roulette_depth
+                        ? std::min(0.95f, max_component(b.throughput * x.bsdf.albedo(wo)))
+                        : 1.0f;
+                b.throughput *= s.weight;
+                b.last_pdf = s.pdf;
+                b.last_delta = x.bsdf.delta();
+                if (guided_here) {
+                    if (learns) {
+                        b.learner =
+                            Learner{true, state, patch, 1.0f, 0.0f, strategy.light_sampling};
+                        guide_->prefetch_update(state, patch); // the ray below hides the miss
+                    }
+                } else {
+                    b.learner.carry *= luminance(s.weight);
+                    b.learner.direct = false;
+                }
+                const rlpg::RouletteDecision next =
+                    roulette(b, guided_here, state, patch, survival, pixel_estimate, rng, time);
+                if (next.copies == 0) {
+                    b.learner.active = false; // the kill knows nothing of w's light: no bias
+                    break;
+                }
+                const auto copies = std::min<int>(int(next.copies), 1 + budget);
+                b.throughput *= copies == int(next.copies) ? next.weight : 1.0f / float(copies);
+                b.ray = spawn(x.p, reflected ? x.geometric : -x.geometric, wi);
+                for (int k = 1; k < copies; ++k) { // only the first copy teaches this vertex
+                    pending[waiting++] =
+                        Branch{b.ray, b.throughput, b.last_pdf, b.last_delta, b.depth + 1, {}};
+                    --budget;
+                }
             }
-            ray = spawn(x.p, reflected ? x.geometric : -x.geometric, wi);
         }
         ++tally.paths;
-        tally.dark_paths += radiance == Colour(0.0f);
-        return radiance;
+        tally.dark_paths += result.radiance == Colour(0.0f);
+        return result;
     }
 
+    /// From now on the guide only samples: nothing learns, nothing needs a refresh.
+    void freeze() { frozen_ = true; }
+
   private:
+    /// Whether a path goes on after its vertex, and as how many copies. The guided roulette
+    /// weighs what the path is expected to bring, its throughput (after this vertex) times the
+    /// radiance Q learned for the direction taken, against its pixel's estimate, with the
+    /// renderer's own survival as the floor; elsewhere, and where Q knows nothing, it is the
+    /// renderer's own roulette.
+    template <class Time>
+    rlpg::RouletteDecision roulette(const Branch& b, bool guided_here, rlpg::StateId state,
+                                    unsigned patch, float survival, float pixel_estimate, Rng& rng,
+                                    Time& time) const {
+        if (guided_roulette_ && guided_here) {
+            const float radiance = time([&] { return guide_->radiance(state, patch); });
+            return window_.decide(luminance(b.throughput) * radiance, pixel_estimate, survival,
+                                  rng.uniform());
+        }
+        if (survival >= 1.0f) {
+            return {1, 1.0f};
+        }
+        return rng.uniform() < survival ? rlpg::RouletteDecision{1, 1.0f / survival}
+                                        : rlpg::RouletteDecision{0, 0.0f};
+    }
+
     /// A hit point as shading sees it; both normals face the incoming ray's side.
     struct Surface {
         glm::vec3 p;
@@ -467,7 +551,130 @@ class Tracer {
     LightSampler lights_;
     Guide* guide_;
     bool guided_;
+    bool guided_roulette_;
+    bool unsampled_; ///< learn_unsampled under light sampling
+    rlpg::WeightWindow window_;
+    bool frozen_ = false;
     float extent_ = 1.0f;
+};
+
+/// What the passes of the image add up, per pixel: the radiance, its luminance's square, and
+/// the luminance by bounces before light with its square, for the variance breakdown.
+class Film {
+  public:
+    explicit Film(std::size_t pixels)
+        : sum_(pixels, glm::dvec3(0.0)), sum2_(pixels, 0.0), bounces_(pixels), bounces2_(pixels) {}
+
+    /// Not concurrently for the same pixel.
+    void add(std::size_t i, const PathRadiance& l) {
+        sum_[i] += glm::dvec3(l.radiance);
+        const double y = luminance(l.radiance);
+        sum2_[i] += y * y;
+        for (std::size_t b = 0; b < std::size_t(bounce_buckets); ++b) {
+            bounces_[i][b] += l.by_bounces[b];
+            bounces2_[i][b] += double(l.by_bounces[b]) * l.by_bounces[b];
+        }
+    }
+    void clear() { *this = Film(sum_.size()); }
+
+    [[nodiscard]] Image image(int width, int height, int passes) const {
+        Image image(width, height);
+        for (std::size_t i = 0; i < sum_.size(); ++i) {
+            image.pixels[i] = Colour(sum_[i] / double(passes));
+        }
+        return image;
+    }
+
+    /// See PassReport::variance_by_bounces; `reference` may be null.
+    [[nodiscard]] BounceShares variance_by_bounces(int passes, const Image* reference) const {
+        BounceShares shares;
+        shares.fill(std::nan(""));
+        if (passes < 2) {
+            return shares;
+        }
+        shares.fill(0.0);
+        const double n = passes;
+        for (std::size_t i = 0; i < sum_.size(); ++i) {
+            const double r = reference ? double(luminance(reference->pixels[i]))
+                                       : luminance(Colour(sum_[i] / n));
+            const double weight = 1.0 / (r * r + 0.01);
+            for (std::size_t b = 0; b < std::size_t(bounce_buckets); ++b) {
+                const double m = bounces_[i][b] / n;
+                shares[b] += weight * std::max(0.0, bounces2_[i][b] / n - m * m);
+            }
+        }
+        const double total = shares[0] + shares[1] + shares[2] + shares[3];
+        for (double& s : shares) {
+            s = total > 0.0 ? s / total : 0.0;
+        }
+        return shares;
+    }
+
+    /// The image's mean luminance and the standard error of that mean.
+    [[nodiscard]] std::pair<double, double> mean_and_error(int passes) const {
+        double mean = 0.0;
+        double variance_of_mean = 0.0;
+        const double n = passes;
+        for (std::size_t i = 0; i < sum_.size(); ++i) {
+            const double m = luminance(Colour(sum_[i] / n));
+            mean += m;
+            if (n > 1) {
+                variance_of_mean += std::max(0.0, (sum2_[i] / n - m * m) * n / (n - 1)) / n;
+            }
+        }
+        const double pixels = double(sum_.size());
+        return {mean / pixels, std::sqrt(variance_of_mean) / pixels};
+    }
+
+  private:
+    std::vector<glm::dvec3> sum_;
+    std::vector<double> sum2_;
+    std::vector<std::array<double, bounce_buckets>> bounces_;
+    std::vector<std::array<double, bounce_buckets>> bounces2_;
+};
+
+/// What a path of each pixel brings on average, for the guided roulette: the luminance of
+/// every pass so far (training included), box-filtered over 5 x 5 pixels so that one pass
+/// already gives most pixels an estimate. NaN before the first pass and where the
+/// neighbourhood found nothing: there Q has nothing to be measured against.
+class PixelEstimate {
+  public:
+    PixelEstimate(int width, int height)
+        : width_(width), height_(height), sum_(std::size_t(width) * std::size_t(height), 0.0),
+          estimate_(sum_.size(), std::nanf("")) {}
+
+    void add(std::size_t i, const Colour& l) { sum_[i] += luminance(l); }
+
+    /// After a pass, before the next one reads the estimate.
+    void update(int passes) {
+        constexpr int radius = 2;
+        for (int y = 0; y < height_; ++y) {
+            for (int x = 0; x < width_; ++x) {
+                double total = 0.0;
+                int count = 0;
+                for (int yy = std::max(0, y - radius); yy <= std::min(height_ - 1, y + radius);
+                     ++yy) {
+                    for (int xx = std::max(0, x - radius); xx <= std::min(width_ - 1, x + radius);
+                         ++xx) {
+                        total += sum_[index(xx, yy)];
+                        ++count;
+                    }
+                }
+                const double mean = total / (double(count) * passes);
+                estimate_[index(x, y)] = mean > 0.0 ? float(mean) : std::nanf("");
+            }
+        }
+    }
+    [[nodiscard]] float operator[](std::size_t i) const { return estimate_[i]; }
+
+  private:
+    [[nodiscard]] std::size_t index(int x, int y) const {
+        return std::size_t(y) * std::size_t(width_) + std::size_t(x);
+    }
+    int width_;
+    int height_;
+    std::vector<double> sum_;
+    std::vector<float> estimate_;
 };
 
 template <class Patches>
@@ -486,13 +693,13 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         guide = std::make_unique<Guide>(state_points(scene, settings, states, bvh, camera),
                                         settings.guide);
     }
-    const Tracer<Guide> tracer(scene, settings, bvh, guide.get());
+    Tracer<Guide> tracer(scene, settings, bvh, guide.get());
     const int threads = settings.threads > 0
                             ? settings.threads
                             : int(std::max(1u, std::thread::hardware_concurrency()));
     const std::size_t pixel_count = std::size_t(scene.width) * std::size_t(scene.height);
-    std::vector<glm::dvec3> sum(pixel_count, glm::dvec3(0.0));
-    std::vector<double> sum_luminance2(pixel_count, 0.0);
+    Film film(pixel_count);
+    PixelEstimate estimate(scene.width, scene.height);
     constexpr int tile = 16;
     const int tiles_x = (scene.width + tile - 1) / tile;
     const int tiles = tiles_x * ((scene.height + tile - 1) / tile);
@@ -503,6 +710,8 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
     double thread_seconds = 0.0;
     double total_refresh_seconds = 0.0;
     std::vector<std::vector<DeferredUpdate>> deferred(settings.deterministic ? tiles : 0);
+    bool training = settings.train_spp > 0 || settings.train_seconds > 0.0;
+    bool learning = guided;
     for (int pass = 0;; ++pass) {
         std::atomic<int> next_tile{0};
         std::vector<Tally> tallies(std::size_t(threads), Tally{});
@@ -528,12 +737,12 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                             const Ray ray =
                                 camera.ray(float(x) + jitter.x, float(y) + jitter.y, scene);
                             const bool timed = (i + std::size_t(pass)) % timing_stride == 0;
-                            const Colour l = tracer.trace(
-                                ray, rng, tally, timed,
+                            const PathRadiance l = tracer.trace(
+                                ray, estimate[i], rng, tally, timed,
                                 settings.deterministic ? &deferred[std::size_t(k)] : nullptr);
                             tally.timed_paths += timed;
-                            sum[i] += glm::dvec3(l);
-                            sum_luminance2[i] += double(luminance(l)) * double(luminance(l));
+                            film.add(i, l);
+                            estimate.add(i, l.radiance);
                         }
                     }
                 }
@@ -545,7 +754,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
             w.join();
         }
         workers.clear();
-        if (guide && settings.deterministic) { // in tile order, whichever thread traced them
+        if (learning && settings.deterministic) { // in tile order, whichever thread traced them
             const auto apply_start = Clock::now();
             for (std::vector<DeferredUpdate>& updates : deferred) {
                 for (const DeferredUpdate& u : updates) {
@@ -557,7 +766,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
             busy[0] += spent;
             refresh_seconds[0] += spent;
         }
-        if (guide && (pass + 1) % settings.refresh_every == 0) {
+        if (learning && (pass + 1) % settings.refresh_every == 0) {
             // The snapshot takes in what the passes since the last refresh learned.
             const std::size_t states = guide->index().size();
             for (int t = 0; t < threads; ++t) {
@@ -579,12 +788,19 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
             thread_seconds += busy[std::size_t(t)];
             total_refresh_seconds += refresh_seconds[std::size_t(t)];
         }
-        result.spp = pass + 1;
+        estimate.update(pass + 1);
         result.seconds = seconds_since(start);
+        const bool was_training = training;
+        if (training) {
+            ++result.training_passes;
+            training = pass + 1 < settings.train_spp || result.seconds < settings.train_seconds;
+        } else {
+            ++result.spp;
+        }
 
         const double nan = std::nan("");
         PassReport report{pass,
-                          result.spp,
+                          std::max(result.spp, 1),
                           result.seconds,
                           nan,
                           nan,
@@ -592,19 +808,22 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                           double(total.vertices) / double(total.paths),
                           double(total.dark_paths) / double(total.paths),
                           0.0,
-                          guide ? guide->bytes_used() : 0};
+                          guide ? guide->bytes_used() : 0,
+                          was_training,
+                          double(total.branches) / double(total.paths),
+                          {}};
+        const int image_passes = was_training ? result.training_passes : result.spp;
+        report.variance_by_bounces = film.variance_by_bounces(image_passes, settings.reference);
         if (total.timed_paths) { // the timed paths' share scaled up, plus every refresh
             const double guide_seconds =
                 total.guide_seconds * double(total.paths) / double(total.timed_paths);
             report.guiding_share = (guide_seconds + total_refresh_seconds) / thread_seconds;
         }
-        const bool done = settings.seconds > 0.0 ? result.seconds >= settings.seconds
-                                                 : result.spp >= settings.spp;
+        const bool done = !training && (settings.seconds > 0.0 ? result.seconds >= settings.seconds
+                                                               : result.spp >= settings.spp);
         if (settings.reference || done) {
-            result.image = Image(scene.width, scene.height);
-            for (std::size_t i = 0; i < pixel_count; ++i) {
-                result.image.pixels[i] = Colour(sum[i] / double(result.spp));
-            }
+            // During training the report measures the training passes' image.
+            result.image = film.image(scene.width, scene.height, image_passes);
             if (settings.reference) {
                 const ErrorMetrics error = compare(result.image, *settings.reference);
                 report.relmse = error.relmse;
@@ -620,28 +839,26 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                                                            : double(result.spp) / settings.spp;
             std::fprintf(stderr, "%s%-16s pass %4d  spp %5d  %6.1f s  ETA %5.1f s  %6.2f Mrays/s%s",
                          tty ? "\r" : "", settings.strategy.name.c_str(), pass + 1, result.spp,
-                         result.seconds, std::max(0.0, result.seconds / fraction - result.seconds),
+                         result.seconds,
+                         fraction > 0.0 ? std::max(0.0, result.seconds / fraction - result.seconds)
+                                        : nan,
                          double(total.rays) / result.seconds * 1e-6, done ? "\n" : "");
         }
         result.last = report;
         if (done) {
             break;
         }
+        if (was_training && !training) { // what the image holds starts now
+            film.clear();
+            if (guide && settings.freeze) {
+                learning = false;
+                tracer.freeze();
+            }
+        }
     }
 
     result.rays = total.rays;
-    double mean = 0.0;
-    double variance_of_mean = 0.0;
-    const double n = result.spp;
-    for (std::size_t i = 0; i < pixel_count; ++i) {
-        const double m = luminance(Colour(sum[i] / n));
-        mean += m;
-        if (n > 1) {
-            variance_of_mean += std::max(0.0, (sum_luminance2[i] / n - m * m) * n / (n - 1)) / n;
-        }
-    }
-    result.mean_luminance = mean / double(pixel_count);
-    result.mean_standard_error = std::sqrt(variance_of_mean) / double(pixel_count);
+    std::tie(result.mean_luminance, result.mean_standard_error) = film.mean_and_error(result.spp);
     if (guide) {
         result.states = guide->index().size();
         result.guide_bytes = guide->bytes_used();
@@ -666,6 +883,14 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
         !(settings.strategy.guide_fraction >= 0.0f && settings.strategy.guide_fraction <= 1.0f)) {
         throw std::invalid_argument("render settings out of range");
     }
+    if (settings.max_branches < 1 || settings.max_branches > max_branches_limit) {
+        throw std::invalid_argument("max_branches must be in [1, " +
+                                    std::to_string(max_branches_limit) + "]");
+    }
+    if (settings.train_spp < 0 || !(settings.train_seconds >= 0.0)) {
+        throw std::invalid_argument("training passes and seconds must not be negative");
+    }
+    rlpg::WeightWindow{settings.window}; // throws, naming the setting, for a bad window
     switch (settings.patches) {
     case 32:
         return render_with<rlpg::HemispherePatches<4, 8>>(scene, settings);

@@ -2,12 +2,14 @@
 // The renderer: progressive passes of one sample per pixel over tiles on all threads, with
 // rlpg learning from every path of every thread and refreshed between passes.
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
 #include <rlpg/guide.hpp>
+#include <rlpg/roulette.hpp>
 
 #include "image.hpp"
 #include "scene.hpp"
@@ -35,6 +37,18 @@ struct Strategy {
     return m.kind == BsdfKind::diffuse || (m.kind == BsdfKind::conductor && m.alpha >= min_alpha);
 }
 
+/// Paths are told apart by how many bounces they took before reaching light: 0 (emission
+/// seen directly), 1, 2, and 3 or more.
+constexpr int bounce_buckets = 4;
+using BounceShares = std::array<double, bounce_buckets>;
+
+/// One camera sample's estimate, and the luminance of what came in after each bucket's
+/// number of bounces.
+struct PathRadiance {
+    Colour radiance{0.0f};
+    std::array<float, bounce_buckets> by_bounces{};
+};
+
 struct PassReport {
     int pass;
     int spp;
@@ -43,12 +57,27 @@ struct PassReport {
     double rmse;
     double mape;
     double mean_path_length;
-    double zero_fraction;    ///< of paths that brought no light
-    double guiding_share;    ///< of thread time spent in rlpg calls (sampled)
-    std::size_t guide_bytes; ///< the guide's memory, 0 unguided
+    double zero_fraction;     ///< of paths that brought no light
+    double guiding_share;     ///< of thread time spent in rlpg calls (sampled)
+    std::size_t guide_bytes;  ///< the guide's memory, 0 unguided
+    bool training;            ///< a training pass: learns, stays out of the image
+    double branches_per_path; ///< with the copies splitting made, per camera sample
+    /// Of the image's variance (per-pixel sample variance weighted as relMSE weighs a pixel,
+    /// 1 / (R^2 + 0.01), R the reference or else the pixel's mean), the share each number of
+    /// bounces before light brings (see bounce_buckets). NaN before two passes.
+    BounceShares variance_by_bounces;
 };
 
 enum class StatePlacement { surfaces, box, hit_points };
+
+/// Russian roulette: `classic` on the throughput alone (the unguided strategies always play
+/// it); `guided` through rlpg::WeightWindow on what Q expects the path to bring against its
+/// pixel's estimate, roulette below the window and splitting above it, never killing more
+/// often than classic would.
+enum class Roulette { classic, guided };
+
+/// Copies of one camera sample at most, the setting's upper limit.
+constexpr int max_branches_limit = 64;
 
 struct RenderSettings {
     Strategy strategy = parse_strategy("nee");
@@ -57,7 +86,22 @@ struct RenderSettings {
     int threads = 0;      ///< 0: every core
     std::uint64_t seed = 1;
     int max_depth = 32;     ///< vertices after the camera at most
-    int roulette_depth = 3; ///< Russian roulette from this bounce on
+    int roulette_depth = 3; ///< the classic Russian roulette from this bounce on
+    Roulette roulette = Roulette::guided;
+    rlpg::WeightWindowSettings window{};
+    /// Paths one camera sample may become through splitting, itself included: the path
+    /// budget, in [1, max_branches_limit].
+    int max_branches = 16;
+    /// Training: the first train_spp passes, or the passes that start within train_seconds,
+    /// learn but stay out of the image (the spp count and time budget include them: spp
+    /// counts image passes, seconds all of them). freeze: learning stops when training ends.
+    int train_spp = 0;
+    double train_seconds = 0.0;
+    bool freeze = false;
+    /// Under light sampling, Q learns only what a vertex's light sample cannot find: emission
+    /// reached straight from a guided vertex stays out of its target, and the next vertex's
+    /// unweighted light sample goes in.
+    bool learn_unsampled = false;
     /// rlpg state points; 0: one per 16 pixels, at least 256. The table must not outgrow
     /// the samples that fill it: on the built-in scenes at a few hundred spp, thousands of
     /// states learn faster and cost less memory than tens of thousands.
@@ -86,6 +130,7 @@ struct RenderResult {
     /// Mean luminance over the image and its standard error, from per-pixel sample variance.
     double mean_luminance = 0.0;
     double mean_standard_error = 0.0;
+    int training_passes = 0;
     std::size_t states = 0;
     std::size_t guide_bytes = 0;
     rlpg::GuideStatistics guide_statistics{};

@@ -22,6 +22,7 @@
 /// run concurrently with each other. statistics(), validate() and bytes_used() may run at any
 /// time; during updates they see some recent state.
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstddef>
@@ -137,6 +138,22 @@ class Guide {
     [[nodiscard]] float pdf(StateId state, unsigned patch) const {
         return patch == no_patch ? 0.0f
                                  : snapshot(state).cdf.probability(patch) * inverse_solid_angle;
+    }
+
+    /// The radiance Q has learned to arrive at the state through a patch (luminance, with the
+    /// row prior of GuideSettings::prior_visits), as of the last refresh: what a path that
+    /// leaves in that patch should expect to find, for Russian roulette and splitting
+    /// (WeightWindow). Read back from the sampling snapshot, so it costs no more cache lines
+    /// than pdf(); 0 for no_patch, for a row that has learned nothing, and under uniform_floor 1
+    /// (the snapshot then keeps no trace of Q).
+    [[nodiscard]] float radiance(StateId state, unsigned patch) const {
+        if (patch == no_patch) {
+            return 0.0f;
+        }
+        const Snapshot& s = snapshot(state);
+        const float share = s.cdf.probability(patch) - settings_.uniform_floor / float(patch_count);
+        const float weight = settings_.cosine_product ? mean_cosines<Patches>[patch] : 1.0f;
+        return share > 0.0f && weight > 0.0f ? share * s.radiance_scale / weight : 0.0f;
     }
 
     /// Marks a direction below the hemisphere of a frame.
@@ -285,6 +302,9 @@ class Guide {
         Cdf<patch_count> cdf;
         float cosine_integral = 0.0f;
         float max_value = 0.0f;
+        /// The CDF's weight sum over (1 - uniform_floor), so that radiance() can undo the
+        /// normalisation; 0 where the CDF fell back to uniform.
+        float radiance_scale = 0.0f;
     };
 
     static constexpr float inverse_solid_angle = float(1.0 / Patches::solid_angle);
@@ -311,12 +331,19 @@ class Guide {
         s.max_value = row_max(row, patch_count);
         shrink_towards_mean(row, visits);
         s.cosine_integral = cosine_integral<Patches>(row);
-        if (settings_.cosine_product) {
-            for (unsigned k = 0; k < patch_count; ++k) {
+        double total = 0.0;
+        for (unsigned k = 0; k < patch_count; ++k) {
+            if (settings_.cosine_product) {
                 row[k] *= mean_cosines<Patches>[k]; // <= 1: cannot overflow
             }
+            total += row[k];
         }
-        if (!s.cdf.build(row, settings_.uniform_floor)) {
+        const bool learned = s.cdf.build(row, settings_.uniform_floor);
+        s.radiance_scale = learned && settings_.uniform_floor < 1.0f
+                               ? float(std::min(total / (1.0 - settings_.uniform_floor),
+                                                double(std::numeric_limits<float>::max())))
+                               : 0.0f;
+        if (!learned) {
             // All zero, or corrupted by a caller writing the table directly (NaN, infinite or
             // negative entries): sample uniformly and reflect nothing until overwritten.
             s.max_value = 0.0f;

@@ -9,6 +9,7 @@
 #include "rlpg/patches.hpp"
 #include "rlpg/points.hpp"
 #include "rlpg/q_table.hpp"
+#include "rlpg/roulette.hpp"
 #include "rlpg/sampler.hpp"
 #include "rlpg/state_index.hpp"
 #include "rlpg/update.hpp"

@@ -1,0 +1,103 @@
+#pragma once
+/// @file
+/// Russian roulette and splitting driven by the learned radiance: a weight window after Vorba
+/// and Krivanek, "Adjoint-driven Russian roulette and splitting in light transport simulation"
+/// (2016), the step the paper names after guiding itself.
+///
+/// A renderer's usual roulette looks at the path throughput alone and so kills the long,
+/// dim-looking paths that guiding steers towards light. The window looks instead at what the
+/// path is expected to bring: its throughput times the radiance Q has learned for the
+/// direction it goes on in (Guide::radiance), measured against what a path of its pixel
+/// brings on average (an estimate from earlier passes). Relative to that ratio r:
+///   r < lower:          roulette, survival probability max(min_survival, r / lower), a
+///                       survivor's weight 1 / survival;
+///   lower <= r <= upper: the path goes on unchanged;
+///   r > upper:          split into n = min(max_split, stochastic rounding of r / upper)
+///                       independent copies, each of weight 1 / n;
+/// with lower = 2 / (1 + width) and upper = width * lower, so that the window has the given
+/// width and its centre, 1, is where the path brings its pixel's average. Either way the
+/// expected sum of the copies' weights is 1 (roulette: p * 1/p; splitting: n * 1/n), so the
+/// estimator stays unbiased whatever r is: a poor estimate costs variance, never bias.
+///
+/// The renderer passes its own survival probability as min_survival: the window never kills a
+/// path more often than the renderer would, and where Q knows nothing (r is 0, or there is no
+/// pixel estimate yet) the decision is the renderer's own. With min_survival 0 a path whose r
+/// is 0 ends for certain: unbiased only where Q is right that nothing arrives, so a renderer
+/// should keep min_survival above 0.
+///
+/// Concurrency: a WeightWindow is immutable after construction; any number of threads may
+/// call decide() at once.
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace rlpg {
+
+struct WeightWindowSettings {
+    /// Ratio of the window's upper to its lower edge (Vorba and Krivanek's s); > 1.
+    float width = 5.0f;
+    /// Copies one decision makes at most (>= 1; 1 never splits): bounds the work a path can
+    /// cause. A renderer bounds a whole path's copies on top (see the example renderer).
+    unsigned max_split = 4;
+};
+
+/// What a path does next: go on as `copies` independent paths (0: it ends), each with its
+/// throughput multiplied by `weight`.
+struct RouletteDecision {
+    unsigned copies;
+    float weight;
+};
+
+class WeightWindow {
+  public:
+    /// Throws std::invalid_argument, naming the setting, when width is not above 1 (or not
+    /// finite) or max_split is 0.
+    explicit WeightWindow(const WeightWindowSettings& settings = {})
+        : lower_(2.0f / (1.0f + settings.width)), upper_(settings.width * lower_),
+          max_split_(settings.max_split) {
+        if (!(settings.width > 1.0f) || !std::isfinite(settings.width)) {
+            throw std::invalid_argument("rlpg::WeightWindow: width must be finite and above 1");
+        }
+        if (settings.max_split == 0) {
+            throw std::invalid_argument("rlpg::WeightWindow: max_split must be at least 1");
+        }
+    }
+
+    /// The decision for a path whose expected contribution, if it goes on, is `expected`
+    /// (throughput times learned radiance), against `pixel_estimate`, in the same units. u is
+    /// uniform in [0, 1). min_survival in [0, 1] is the least survival probability (NaN or
+    /// above 1 counts as 1, below 0 as 0). A negative, NaN or infinite `expected`, or a
+    /// pixel_estimate that is not positive and finite, carries no information: the path then
+    /// plays the renderer's roulette with min_survival alone.
+    [[nodiscard]] RouletteDecision decide(float expected, float pixel_estimate, float min_survival,
+                                          float u) const {
+        const float floor = min_survival >= 0.0f ? std::min(min_survival, 1.0f)
+                                                 : (std::isnan(min_survival) ? 1.0f : 0.0f);
+        const float ratio = expected / pixel_estimate;
+        const bool informed = expected >= 0.0f && pixel_estimate > 0.0f &&
+                              std::isfinite(pixel_estimate) && std::isfinite(ratio);
+        if (informed && ratio > upper_) {
+            const float wanted = std::min(ratio / upper_, float(max_split_));
+            const auto copies = unsigned(std::max(1.0f, std::floor(wanted + u)));
+            const unsigned bounded = std::min(copies, max_split_);
+            return {bounded, 1.0f / float(bounded)};
+        }
+        const float survival = informed ? std::max(floor, std::min(1.0f, ratio / lower_)) : floor;
+        if (survival >= 1.0f) {
+            return {1, 1.0f};
+        }
+        return u < survival ? RouletteDecision{1, 1.0f / survival} : RouletteDecision{0, 0.0f};
+    }
+
+    [[nodiscard]] float lower() const { return lower_; }
+    [[nodiscard]] float upper() const { return upper_; }
+    [[nodiscard]] unsigned max_split() const { return max_split_; }
+
+  private:
+    float lower_;
+    float upper_;
+    unsigned max_split_;
+};
+
+} // namespace rlpg
