@@ -10,15 +10,21 @@
 namespace {
 /// E[copies x weight] over u, exactly: the decision is piecewise constant in u, so a fine
 /// midpoint grid integrates it to within one cell.
-double expected_weight(const rlpg::WeightWindow& window, float expected, float estimate,
-                       float min_survival) {
+template <class Decide>
+double expected_weight(Decide&& decide) {
     constexpr int cells = 1 << 16;
     double sum = 0.0;
     for (int i = 0; i < cells; ++i) {
-        const auto d = window.decide(expected, estimate, min_survival, (float(i) + 0.5f) / cells);
+        const rlpg::RouletteDecision d = decide((float(i) + 0.5f) / cells);
         sum += double(d.copies) * d.weight;
     }
     return sum / cells;
+}
+
+double expected_weight(const rlpg::WeightWindow& window, float expected, float estimate,
+                       float min_survival) {
+    return expected_weight(
+        [&](float u) { return window.decide(expected, estimate, min_survival, u); });
 }
 } // namespace
 
@@ -48,6 +54,28 @@ TEST_CASE("every decision keeps the expected weight at 1: roulette and splitting
             }
         }
     }
+}
+
+TEST_CASE("split() and roulette() alone keep the expected weight at 1; neither does the other's "
+          "job",
+          "[roulette]") {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const rlpg::WeightWindow window({5.0f, 4});
+    for (const float ratio : {0.0f, 0.01f, 0.2f, 1.0f, 1.7f, 3.0f, 7.3f, 1e9f, -1.0f, nan}) {
+        INFO("ratio " << ratio);
+        CHECK(expected_weight([&](float u) { return window.split(ratio, 1.0f, u); }) ==
+              Approx(1.0).epsilon(2e-4));
+        CHECK(expected_weight([&](float u) { return window.roulette(ratio, 1.0f, 0.1f, u); }) ==
+              Approx(1.0).epsilon(2e-4));
+        for (const float u : {0.0f, 0.5f, 0.999f}) {
+            CHECK(window.split(ratio, 1.0f, u).copies >= 1);
+            CHECK(window.roulette(ratio, 1.0f, 0.1f, u).copies <= 1);
+        }
+    }
+    CHECK(window.split(5.0f, 1.0f, 0.5f).copies == 3);
+    CHECK(window.split(1.0f, 1.0f, 0.99f).copies == 1); // inside the window
+    CHECK(window.roulette(5.0f, 1.0f, 0.0f, 0.99f).copies == 1);
+    CHECK(window.roulette(5.0f, 1.0f, 0.0f, 0.99f).weight == 1.0f);
 }
 
 TEST_CASE("inside the window a path goes on unchanged; below it plays roulette; above it splits",

@@ -262,100 +262,114 @@ class Tracer {
         std::size_t waiting = 0;
         int budget = settings_.max_branches - 1;
         pending[waiting++] = Branch{camera_ray, Colour(1.0f), 0.0f, true, 0, Learner{}};
+        ++tally.branches;
         while (waiting > 0) {
             Branch b = pending[--waiting];
-            ++tally.branches;
-            for (;; ++b.depth) {
-                Hit hit;
-                ++tally.rays;
-                if (!bvh_.intersect(b.ray, std::numeric_limits<float>::infinity(), hit)) {
-                    b.learner.arrive(0.0f, apply); // nothing arrives from outside
-                    break;
+            Hit hit;
+            ++tally.rays;
+            if (!bvh_.intersect(b.ray, std::numeric_limits<float>::infinity(), hit)) {
+                b.learner.arrive(0.0f, apply); // nothing arrives from outside
+                continue;
+            }
+            ++tally.vertices;
+            const Surface x = surface(b.ray, hit);
+            const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
+            const Colour emitted = x.front ? material.emission : Colour(0.0f);
+            if (emitted != Colour(0.0f)) {
+                float weight = 1.0f;
+                if (strategy.light_sampling && !b.last_delta) {
+                    const float cos_light = -glm::dot(x.geometric, b.ray.direction);
+                    const float light_pdf =
+                        lights_.pdf_area(scene_, hit.triangle) * hit.t * hit.t / cos_light;
+                    weight = power_heuristic(b.last_pdf, light_pdf);
                 }
-                ++tally.vertices;
-                const Surface x = surface(b.ray, hit);
-                const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
-                const Colour emitted = x.front ? material.emission : Colour(0.0f);
-                if (emitted != Colour(0.0f)) {
-                    float weight = 1.0f;
-                    if (strategy.light_sampling && !b.last_delta) {
-                        const float cos_light = -glm::dot(x.geometric, b.ray.direction);
-                        const float light_pdf =
-                            lights_.pdf_area(scene_, hit.triangle) * hit.t * hit.t / cos_light;
-                        weight = power_heuristic(b.last_pdf, light_pdf);
-                    }
-                    add(b.depth, b.throughput * emitted * weight);
-                }
-                // Under learn_unsampled, emission the previous guided vertex's light sample
-                // could have found directly stays out of its target.
-                if (!(unsampled_ && b.learner.direct)) {
-                    b.learner.carried += b.learner.carry * luminance(emitted);
-                }
+                add(b.depth, b.throughput * emitted * weight);
+            }
+            // Under learn_unsampled, emission the previous guided vertex's light sample could
+            // have found directly stays out of its target.
+            if (!(unsampled_ && b.learner.direct)) {
+                b.learner.carried += b.learner.carry * luminance(emitted);
+            }
 
-                const Frame frame = Frame::from_normal(x.shading);
-                const glm::vec3 wo = frame.to_local(-b.ray.direction);
-                const bool guided_here = guided_ && x.guidable;
-                rlpg::StateId state = 0;
-                if (guided_here) {
-                    state = time([&] { return guide_->lookup(x.p, x.shading); });
-                    guide_->prefetch(state);
-                }
-                // The previous vertex learns once the light sample below has hidden the load
-                // of this state's snapshot; under learn_unsampled its target includes what
-                // this vertex's light sample found.
-                float direct = 0.0f;
-                const auto learn_here = [&] {
-                    if (guided_here) {
-                        b.learner.arrive(bounce_value(state, frame, x.bsdf, wo) + direct, apply);
-                    }
-                };
-                if (b.depth + 1 >= settings_.max_depth) {
-                    learn_here();
-                    break; // this vertex learns nothing: truncation is the renderer's, not Q's
-                }
-                const float c = guided_here ? strategy.guide_fraction : 0.0f;
+            const Frame frame = Frame::from_normal(x.shading);
+            const glm::vec3 wo = frame.to_local(-b.ray.direction);
+            const bool guided_here = guided_ && x.guidable;
+            rlpg::StateId state = 0;
+            if (guided_here) {
+                state = time([&] { return guide_->lookup(x.p, x.shading); });
+                guide_->prefetch(state);
+            }
+            // What Q expects this vertex to reflect towards wo: the previous vertex's bounce
+            // term, and what the splitting decision weighs.
+            const auto reflected_estimate = [&] {
+                return guided_here ? bounce_value(state, frame, x.bsdf, wo) : 0.0f;
+            };
+            if (b.depth + 1 >= settings_.max_depth) {
+                b.learner.arrive(reflected_estimate(), apply);
+                continue; // this vertex learns nothing: truncation is the renderer's, not Q's
+            }
+            const float c = guided_here ? strategy.guide_fraction : 0.0f;
 
-                // The one-sample MIS density of guide and BSDF; the guide's share is passed in
-                // when the guide drew w and already knows it.
-                const auto mixture_pdf = [&](const glm::vec3& w_local, float guide_pdf) {
-                    return c * guide_pdf + (1.0f - c) * x.bsdf.pdf(wo, w_local);
-                };
-                // A direction's patch at this state, mapped once for its pdf, prefetch and
-                // update.
-                const auto patch_of = [&](const glm::vec3& w) {
-                    return guided_here ? time([&] { return Guide::patch(frame, w); })
-                                       : Guide::no_patch;
-                };
-                const auto direction_pdf = [&](const glm::vec3& w_local, unsigned patch) {
-                    return mixture_pdf(w_local, c == 0.0f ? 0.0f : time([&] {
-                                           return guide_->pdf(state, patch);
-                                       }));
-                };
+            // The one-sample MIS density of guide and BSDF; the guide's share is passed in
+            // when the guide drew w and already knows it.
+            const auto mixture_pdf = [&](const glm::vec3& w_local, float guide_pdf) {
+                return c * guide_pdf + (1.0f - c) * x.bsdf.pdf(wo, w_local);
+            };
+            // A direction's patch at this state, mapped once for its pdf, prefetch and update.
+            const auto patch_of = [&](const glm::vec3& w) {
+                return guided_here ? time([&] { return Guide::patch(frame, w); }) : Guide::no_patch;
+            };
+            const auto direction_pdf = [&](const glm::vec3& w_local, unsigned patch) {
+                return mixture_pdf(
+                    w_local, c == 0.0f ? 0.0f : time([&] { return guide_->pdf(state, patch); }));
+            };
 
-                if (strategy.light_sampling && !lights_.empty() && !x.bsdf.delta()) {
-                    const LightSample light = lights_.sample(scene_, rng.uniform(), rng.uniform2());
-                    const glm::vec3 to_light = light.position - x.p;
-                    const float distance2 = glm::dot(to_light, to_light);
-                    const float distance = std::sqrt(distance2);
-                    const glm::vec3 wi = to_light / distance;
-                    const glm::vec3 wi_local = frame.to_local(wi);
-                    const float cos_light = -glm::dot(light.normal, wi);
-                    if (wi_local.z > 0.0f && glm::dot(x.geometric, wi) > 0.0f && cos_light > 0.0f) {
-                        ++tally.rays;
-                        if (visible(x.p, x.geometric, light.position, light.normal)) {
-                            const float light_pdf = light.pdf_area * distance2 / cos_light;
-                            const Colour unweighted = x.bsdf.eval(wo, wi_local) * light.emission *
-                                                      (wi_local.z / light_pdf);
-                            const float weight =
-                                power_heuristic(light_pdf, direction_pdf(wi_local, patch_of(wi)));
-                            add(b.depth + 1, b.throughput * unweighted * weight);
-                            direct = unsampled_ ? luminance(unweighted) : 0.0f;
-                        }
+            float direct = 0.0f; // the unweighted light sample, under learn_unsampled
+            if (strategy.light_sampling && !lights_.empty() && !x.bsdf.delta()) {
+                const LightSample light = lights_.sample(scene_, rng.uniform(), rng.uniform2());
+                const glm::vec3 to_light = light.position - x.p;
+                const float distance2 = glm::dot(to_light, to_light);
+                const float distance = std::sqrt(distance2);
+                const glm::vec3 wi = to_light / distance;
+                const glm::vec3 wi_local = frame.to_local(wi);
+                const float cos_light = -glm::dot(light.normal, wi);
+                if (wi_local.z > 0.0f && glm::dot(x.geometric, wi) > 0.0f && cos_light > 0.0f) {
+                    ++tally.rays;
+                    if (visible(x.p, x.geometric, light.position, light.normal)) {
+                        const float light_pdf = light.pdf_area * distance2 / cos_light;
+                        const Colour unweighted =
+                            x.bsdf.eval(wo, wi_local) * light.emission * (wi_local.z / light_pdf);
+                        const float weight =
+                            power_heuristic(light_pdf, direction_pdf(wi_local, patch_of(wi)));
+                        add(b.depth + 1, b.throughput * unweighted * weight);
+                        direct = unsampled_ ? luminance(unweighted) : 0.0f;
                     }
                 }
+            }
 
-                learn_here();
+            // The previous vertex learns once the light sample above has hidden the load of
+            // this state's snapshot.
+            const float reflected = guided_here ? reflected_estimate() : 0.0f;
+            b.learner.arrive(reflected + direct, apply);
 
+            // Splitting, before directions are drawn, so that every copy draws its own.
+            int copies = 1;
+            if (guided_roulette_ && guided_here) {
+                const rlpg::RouletteDecision split = window_.split(
+                    luminance(b.throughput) * reflected, pixel_estimate, rng.uniform());
+                copies = std::min(int(split.copies), 1 + budget);
+                budget -= copies - 1;
+                tally.branches += std::uint64_t(copies - 1);
+            }
+            // The renderer's own roulette looks at the throughput BSDF sampling would have: a
+            // guided sample heads where light is, and its smaller weight must not get it killed.
+            const float survival =
+                b.depth + 1 >= settings_.roulette_depth
+                    ? std::min(0.95f, max_component(b.throughput * x.bsdf.albedo(wo)))
+                    : 1.0f;
+            for (int copy = 0; copy < copies; ++copy) {
+                Branch next{
+                    {}, b.throughput / float(copies), 0.0f, x.bsdf.delta(), b.depth + 1, b.learner};
                 BsdfSample s{};
                 glm::vec3 wi;
                 unsigned patch = Guide::no_patch;
@@ -371,8 +385,8 @@ class Tracer {
                 } else {
                     const float u_lobe = rng.uniform();
                     if (!x.bsdf.sample(wo, u_lobe, rng.uniform2(), s)) {
-                        b.learner.arrive(0.0f, apply);
-                        break;
+                        next.learner.arrive(0.0f, apply);
+                        continue;
                     }
                     wi = frame.to_world(s.wi);
                     if (!x.bsdf.delta()) {
@@ -382,46 +396,32 @@ class Tracer {
                     }
                 }
                 // The shading normal may disagree with the surface itself: no light leaks.
-                const bool reflected = s.wi.z > 0.0f;
-                if (!(s.pdf > 0.0f) || (glm::dot(x.geometric, wi) > 0.0f) != reflected ||
+                const bool transmitted = s.wi.z <= 0.0f;
+                if (!(s.pdf > 0.0f) || (glm::dot(x.geometric, wi) > 0.0f) == transmitted ||
                     s.weight == Colour(0.0f)) {
-                    b.learner.arrive(0.0f, apply);
-                    break;
+                    next.learner.arrive(0.0f, apply);
+                    continue;
                 }
-                // The renderer's own roulette looks at the throughput BSDF sampling would
-                // have: a guided sample heads where light is, and its smaller weight must not
-                // get it killed.
-                const float survival =
-                    b.depth + 1 >= settings_.roulette_depth
-                        ? std::min(0.95f, max_component(b.throughput * x.bsdf.albedo(wo)))
-                        : 1.0f;
-                b.throughput *= s.weight;
-                b.last_pdf = s.pdf;
-                b.last_delta = x.bsdf.delta();
+                next.throughput *= s.weight;
+                next.last_pdf = s.pdf;
                 if (guided_here) {
+                    next.learner =
+                        Learner{learns, state, patch, 1.0f, 0.0f, strategy.light_sampling};
                     if (learns) {
-                        b.learner =
-                            Learner{true, state, patch, 1.0f, 0.0f, strategy.light_sampling};
-                        guide_->prefetch_update(state, patch); // the ray below hides the miss
+                        guide_->prefetch_update(state, patch); // the ray hides the miss
                     }
                 } else {
-                    b.learner.carry *= luminance(s.weight);
-                    b.learner.direct = false;
+                    next.learner.carry *= luminance(s.weight);
+                    next.learner.direct = false;
                 }
-                const rlpg::RouletteDecision next =
-                    roulette(b, guided_here, state, patch, survival, pixel_estimate, rng, time);
-                if (next.copies == 0) {
-                    b.learner.active = false; // the kill knows nothing of w's light: no bias
-                    break;
+                const rlpg::RouletteDecision fate =
+                    roulette(next, guided_here, state, patch, survival, pixel_estimate, rng, time);
+                if (fate.copies == 0) {
+                    continue; // the kill knows nothing of w's light: it teaches nothing, no bias
                 }
-                const auto copies = std::min<int>(int(next.copies), 1 + budget);
-                b.throughput *= copies == int(next.copies) ? next.weight : 1.0f / float(copies);
-                b.ray = spawn(x.p, reflected ? x.geometric : -x.geometric, wi);
-                for (int k = 1; k < copies; ++k) { // only the first copy teaches this vertex
-                    pending[waiting++] =
-                        Branch{b.ray, b.throughput, b.last_pdf, b.last_delta, b.depth + 1, {}};
-                    --budget;
-                }
+                next.throughput *= fate.weight;
+                next.ray = spawn(x.p, transmitted ? -x.geometric : x.geometric, wi);
+                pending[waiting++] = next;
             }
         }
         ++tally.paths;
@@ -433,19 +433,18 @@ class Tracer {
     void freeze() { frozen_ = true; }
 
   private:
-    /// Whether a path goes on after its vertex, and as how many copies. The guided roulette
-    /// weighs what the path is expected to bring, its throughput (after this vertex) times the
-    /// radiance Q learned for the direction taken, against its pixel's estimate, with the
-    /// renderer's own survival as the floor; elsewhere, and where Q knows nothing, it is the
-    /// renderer's own roulette.
+    /// Whether a path goes on after its vertex. The guided roulette weighs what the path is
+    /// expected to bring, its throughput (after this vertex) times the radiance Q learned for
+    /// the direction taken, against its pixel's estimate, with the renderer's own survival as
+    /// the floor; elsewhere, and where Q knows nothing, it is the renderer's own roulette.
     template <class Time>
     rlpg::RouletteDecision roulette(const Branch& b, bool guided_here, rlpg::StateId state,
                                     unsigned patch, float survival, float pixel_estimate, Rng& rng,
                                     Time& time) const {
         if (guided_roulette_ && guided_here) {
             const float radiance = time([&] { return guide_->radiance(state, patch); });
-            return window_.decide(luminance(b.throughput) * radiance, pixel_estimate, survival,
-                                  rng.uniform());
+            return window_.roulette(luminance(b.throughput) * radiance, pixel_estimate, survival,
+                                    rng.uniform());
         }
         if (survival >= 1.0f) {
             return {1, 1.0f};

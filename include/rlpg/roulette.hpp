@@ -6,9 +6,10 @@
 ///
 /// A renderer's usual roulette looks at the path throughput alone and so kills the long,
 /// dim-looking paths that guiding steers towards light. The window looks instead at what the
-/// path is expected to bring: its throughput times the radiance Q has learned for the
-/// direction it goes on in (Guide::radiance), measured against what a path of its pixel
-/// brings on average (an estimate from earlier passes). Relative to that ratio r:
+/// path is expected to bring, its throughput times the radiance Q has learned (what a vertex
+/// reflects, Guide::bounce_value, or what arrives through the direction taken,
+/// Guide::radiance), measured against what a path of its pixel brings on average (an
+/// estimate from earlier passes). Relative to that ratio r:
 ///   r < lower:          roulette, survival probability max(min_survival, r / lower), a
 ///                       survivor's weight 1 / survival;
 ///   lower <= r <= upper: the path goes on unchanged;
@@ -26,10 +27,11 @@
 /// should keep min_survival above 0.
 ///
 /// Concurrency: a WeightWindow is immutable after construction; any number of threads may
-/// call decide() at once.
+/// call its members at once.
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace rlpg {
@@ -64,26 +66,44 @@ class WeightWindow {
         }
     }
 
-    /// The decision for a path whose expected contribution, if it goes on, is `expected`
-    /// (throughput times learned radiance), against `pixel_estimate`, in the same units. u is
-    /// uniform in [0, 1). min_survival in [0, 1] is the least survival probability (NaN or
-    /// above 1 counts as 1, below 0 as 0). A negative, NaN or infinite `expected`, or a
-    /// pixel_estimate that is not positive and finite, carries no information: the path then
-    /// plays the renderer's roulette with min_survival alone.
+    /// The whole window at one point of a path, as Vorba and Krivanek apply it: split above
+    /// it, roulette below it. `expected` is what the path is expected to bring if it goes on
+    /// (throughput times learned radiance), `pixel_estimate` what a path of its pixel brings on
+    /// average, in the same units; u is uniform in [0, 1). min_survival in [0, 1] is the least
+    /// survival probability (NaN or above 1 counts as 1, below 0 as 0). A negative, NaN or
+    /// infinite `expected`, or a pixel_estimate that is not positive and finite, carries no
+    /// information: the path then plays roulette with min_survival alone.
     [[nodiscard]] RouletteDecision decide(float expected, float pixel_estimate, float min_survival,
                                           float u) const {
+        return ratio(expected, pixel_estimate) > upper_
+                   ? split(expected, pixel_estimate, u)
+                   : roulette(expected, pixel_estimate, min_survival, u);
+    }
+
+    /// The window's upper half alone: 1 copy of weight 1 at or below the upper edge (and
+    /// without information), n copies of weight 1 / n above it. A renderer splits before it
+    /// draws the next direction, so that every copy draws its own, weighing the path's
+    /// throughput times what Q expects the vertex to reflect (Guide::bounce_value).
+    [[nodiscard]] RouletteDecision split(float expected, float pixel_estimate, float u) const {
+        const float r = ratio(expected, pixel_estimate);
+        if (!(r > upper_)) {
+            return {1, 1.0f};
+        }
+        const float wanted = std::min(r / upper_, float(max_split_));
+        const auto copies = std::min(unsigned(std::max(1.0f, std::floor(wanted + u))), max_split_);
+        return {copies, 1.0f / float(copies)};
+    }
+
+    /// The window's lower half alone: survival max(min_survival, min(1, r / lower)), weight
+    /// 1 / survival; without information, min_survival alone. A renderer plays it once the
+    /// direction is drawn, weighing the throughput after the vertex times Q of that direction
+    /// (Guide::radiance), so that a path heading where Q saw no light is the one that ends.
+    [[nodiscard]] RouletteDecision roulette(float expected, float pixel_estimate,
+                                            float min_survival, float u) const {
         const float floor = min_survival >= 0.0f ? std::min(min_survival, 1.0f)
                                                  : (std::isnan(min_survival) ? 1.0f : 0.0f);
-        const float ratio = expected / pixel_estimate;
-        const bool informed = expected >= 0.0f && pixel_estimate > 0.0f &&
-                              std::isfinite(pixel_estimate) && std::isfinite(ratio);
-        if (informed && ratio > upper_) {
-            const float wanted = std::min(ratio / upper_, float(max_split_));
-            const auto copies = unsigned(std::max(1.0f, std::floor(wanted + u)));
-            const unsigned bounded = std::min(copies, max_split_);
-            return {bounded, 1.0f / float(bounded)};
-        }
-        const float survival = informed ? std::max(floor, std::min(1.0f, ratio / lower_)) : floor;
+        const float r = ratio(expected, pixel_estimate);
+        const float survival = std::isnan(r) ? floor : std::max(floor, std::min(1.0f, r / lower_));
         if (survival >= 1.0f) {
             return {1, 1.0f};
         }
@@ -95,6 +115,15 @@ class WeightWindow {
     [[nodiscard]] unsigned max_split() const { return max_split_; }
 
   private:
+    /// expected / pixel_estimate, or NaN where they carry no information.
+    [[nodiscard]] static float ratio(float expected, float pixel_estimate) {
+        const float r = expected / pixel_estimate;
+        return expected >= 0.0f && pixel_estimate > 0.0f && std::isfinite(pixel_estimate) &&
+                       std::isfinite(r)
+                   ? r
+                   : std::numeric_limits<float>::quiet_NaN();
+    }
+
     float lower_;
     float upper_;
     unsigned max_split_;
