@@ -531,11 +531,13 @@ TEST_CASE("a time budget includes training", "[pathtracer][training]") {
     CHECK(r.seconds >= 0.3);
 }
 
-TEST_CASE("learning only what light sampling misses stays unbiased and learns less",
+TEST_CASE("learning all radiance or only what light sampling misses: both unbiased",
           "[pathtracer][learning]") {
     const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
     pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 96);
+    settings.learn_unsampled = false;
     const pt::RenderResult all = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
+    check_mean(all, nee.mean_luminance, nee.mean_standard_error);
     settings.learn_unsampled = true;
     const pt::RenderResult unsampled = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
     check_mean(unsampled, nee.mean_luminance, nee.mean_standard_error);
@@ -544,6 +546,7 @@ TEST_CASE("learning only what light sampling misses stays unbiased and learns le
     CHECK(unsampled.image.pixels != all.image.pixels);
     // The furnace has no light to sample: learn_unsampled changes nothing there.
     pt::RenderSettings hot = rlpg_test::tiny_settings("guided", 8);
+    hot.learn_unsampled = false;
     const auto plain = tiny_render(pt::builtin_scene("furnace"), hot, 16, 16).image.pixels;
     hot.learn_unsampled = true;
     CHECK(tiny_render(pt::builtin_scene("furnace"), hot, 16, 16).image.pixels == plain);
@@ -570,4 +573,21 @@ TEST_CASE("the variance breakdown puts each path's light under its number of bou
     }
     const pt::RenderResult one = tiny_render(pt::builtin_scene("cornell"), "nee", 1, 8, 8);
     CHECK(std::isnan(one.last.variance_by_bounces[0])); // one pass has no sample variance
+}
+
+TEST_CASE("the trimmed relMSE leaves out the worst 0.1% of pixels, and only them", "[pathtracer]") {
+    pt::Image reference(50, 40);
+    for (pt::Colour& c : reference.pixels) {
+        c = pt::Colour(0.5f);
+    }
+    pt::Image image = reference;
+    image.pixels[7] = pt::Colour(500.0f); // one firefly among 2000 pixels: 2 may go
+    image.pixels[8] = pt::Colour(0.6f);
+    const pt::ErrorMetrics e = pt::compare(image, reference);
+    const double small = 0.01 / (0.25 + 0.01);
+    CHECK(e.relmse > 100.0);
+    CHECK(e.relmse_trimmed == Approx(0.0).margin(1e-12)); // the 0.6 pixel is trimmed too
+    image.pixels[9] = pt::Colour(0.6f);
+    image.pixels[10] = pt::Colour(0.6f);
+    CHECK(pt::compare(image, reference).relmse_trimmed == Approx(2 * small / 1998).epsilon(1e-3));
 }

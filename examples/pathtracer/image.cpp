@@ -149,17 +149,31 @@ ErrorMetrics compare(const Image& image, const Image& reference) {
     double relmse = 0.0;
     double squared = 0.0;
     double mape = 0.0;
+    std::vector<double> per_pixel(image.pixels.size());
     for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+        double pixel = 0.0;
         for (int c = 0; c < 3; ++c) {
             const double x = image.pixels[i][c];
             const double r = reference.pixels[i][c];
-            relmse += (x - r) * (x - r) / (r * r + 0.01);
+            pixel += (x - r) * (x - r) / (r * r + 0.01);
             squared += (x - r) * (x - r);
             mape += std::abs(x - r) / (r + 0.01);
         }
+        relmse += pixel;
+        per_pixel[i] = pixel;
+    }
+    const std::size_t kept = per_pixel.size() - per_pixel.size() / 1000;
+    if (kept == 0) {
+        return {0.0, 0.0, 0.0, 0.0};
+    }
+    std::nth_element(per_pixel.begin(), per_pixel.begin() + std::ptrdiff_t(kept - 1),
+                     per_pixel.end());
+    double trimmed = 0.0;
+    for (std::size_t i = 0; i < kept; ++i) {
+        trimmed += per_pixel[i];
     }
     const double n = 3.0 * double(image.pixels.size());
-    return {relmse / n, std::sqrt(squared / n), mape / n};
+    return {relmse / n, std::sqrt(squared / n), mape / n, trimmed / (3.0 * double(kept))};
 }
 
 } // namespace pt

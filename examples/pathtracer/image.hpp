@@ -39,6 +39,9 @@ struct ErrorMetrics {
     double relmse; ///< mean of (x - r)^2 / (r^2 + 0.01), over pixels and channels
     double rmse;
     double mape; ///< mean of |x - r| / (r + 0.01)
+    /// relMSE over all but the 0.1% of pixels with the largest error: where a handful of
+    /// fireflies own the relMSE, this tells how the rest of the image converges.
+    double relmse_trimmed;
 };
 /// Throws std::invalid_argument when the sizes differ.
 [[nodiscard]] ErrorMetrics compare(const Image& image, const Image& reference);

@@ -52,8 +52,8 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --train-time S        passes that start within S seconds learn but stay out of the image
                         (the --time budget includes them)
   --freeze              the guide stops learning when training ends
-  --learn WHAT          all (default): Q learns all arriving radiance; unsampled: under
-                        light sampling, only what a vertex's light sample cannot find
+  --learn WHAT          unsampled (default): under light sampling, Q learns only what a
+                        vertex's light sample cannot find; all: all arriving radiance
   --deterministic       the same image for any thread count (updates applied per pass)
   --refresh-every N     passes between refreshes of rlpg's sampling snapshot (default 1)
   --out PREFIX          writes PREFIX.exr and PREFIX.png (default out/SCENE-STRATEGY)
@@ -89,7 +89,7 @@ struct Options {
     int train_spp = 0;
     double train_seconds = 0.0;
     bool freeze = false;
-    std::string learn = "all";
+    std::string learn = "unsampled";
     bool deterministic = false;
     int refresh_every = 1;
     std::string out;
@@ -260,7 +260,7 @@ int run(int argc, char** argv) {
             throw std::runtime_error("cannot write " + o.csv);
         }
         csv << "strategy,pass,spp,seconds,relmse,rmse,mape,mean_path_length,zero_fraction,"
-               "guiding_share,guide_bytes,training,branches_per_path";
+               "guiding_share,guide_bytes,training,branches_per_path,relmse_trimmed";
         for (int b = 0; b < pt::bounce_buckets; ++b) {
             csv << ",variance_bounces_" << b;
         }
@@ -311,7 +311,7 @@ int run(int argc, char** argv) {
                 csv << name << "," << r.pass << "," << r.spp << "," << r.seconds << "," << r.relmse
                     << "," << r.rmse << "," << r.mape << "," << r.mean_path_length << ","
                     << r.zero_fraction << "," << r.guiding_share << "," << r.guide_bytes << ","
-                    << r.training << "," << r.branches_per_path;
+                    << r.training << "," << r.branches_per_path << "," << r.relmse_trimmed;
                 for (const double share : r.variance_by_bounces) {
                     csv << "," << share;
                 }
@@ -335,8 +335,9 @@ int run(int argc, char** argv) {
                         double(result.guide_bytes) / (1 << 20));
         }
         if (!o.reference.empty()) {
-            std::printf(", relMSE %.5f, RMSE %.5f, MAPE %.4f", relmse, result.last.rmse,
-                        result.last.mape);
+            std::printf(", relMSE %.5f (without the worst 0.1%% of pixels %.5f), RMSE %.5f, "
+                        "MAPE %.4f",
+                        relmse, result.last.relmse_trimmed, result.last.rmse, result.last.mape);
         }
         if (result.training_passes) {
             std::printf(", %d training passes", result.training_passes);

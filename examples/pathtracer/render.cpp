@@ -804,6 +804,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                           nan,
                           nan,
                           nan,
+                          nan,
                           double(total.vertices) / double(total.paths),
                           double(total.dark_paths) / double(total.paths),
                           0.0,
@@ -828,6 +829,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                 report.relmse = error.relmse;
                 report.rmse = error.rmse;
                 report.mape = error.mape;
+                report.relmse_trimmed = error.relmse_trimmed;
             }
         }
         if (settings.on_pass) {

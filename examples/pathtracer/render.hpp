@@ -53,9 +53,10 @@ struct PassReport {
     int pass;
     int spp;
     double seconds;
-    double relmse; ///< NaN without a reference, as are rmse and mape
+    double relmse; ///< NaN without a reference, as are rmse, mape and relmse_trimmed
     double rmse;
     double mape;
+    double relmse_trimmed; ///< see ErrorMetrics
     double mean_path_length;
     double zero_fraction;     ///< of paths that brought no light
     double guiding_share;     ///< of thread time spent in rlpg calls (sampled)
@@ -100,8 +101,8 @@ struct RenderSettings {
     bool freeze = false;
     /// Under light sampling, Q learns only what a vertex's light sample cannot find: emission
     /// reached straight from a guided vertex stays out of its target, and the next vertex's
-    /// unweighted light sample goes in.
-    bool learn_unsampled = false;
+    /// unweighted light sample goes in. false: Q learns all arriving radiance.
+    bool learn_unsampled = true;
     /// rlpg state points; 0: one per 16 pixels, at least 256. The table must not outgrow
     /// the samples that fill it: on the built-in scenes at a few hundred spp, thousands of
     /// states learn faster and cost less memory than tens of thousands.
