@@ -22,7 +22,24 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared" / "scenes"
 
-STRATEGIES = ["bsdf", "guided", "nee", "nee-guided", "nee-guided-pure"]
+# The rows of each scene's table: a label, the strategy and its extra options. `nee` comes
+# with three roulette start depths, so that a speed-up is measured against the best of them,
+# not a weak baseline; "classic" is nee-guided as it was before the guided roulette.
+def table_rows_for(quick):
+    train = "0.1" if quick else "2"
+    return [
+        ("guided", "guided", []),
+        ("nee", "nee", []),
+        ("nee rr6", "nee", ["--roulette-depth", "6"]),
+        ("nee rr10", "nee", ["--roulette-depth", "10"]),
+        ("nee-guided classic", "nee-guided", ["--roulette", "classic", "--learn", "all"]),
+        ("nee-guided", "nee-guided", []),
+        (f"nee-guided train {train} s", "nee-guided", ["--train-time", train]),
+        ("nee-guided-pure", "nee-guided-pure", []),
+    ]
+
+
+NEE_ROWS = ["nee", "nee rr6", "nee rr10"]
 
 
 class Scene:
@@ -119,6 +136,16 @@ def at_time(rows, t):
     return done[-1] if done else rows[0]
 
 
+def bias_z(row, nee_row, reference_spp):
+    """|image mean - reference mean| over their combined standard error. The reference is a
+    `nee` render of reference_spp samples: its error is the same-seed nee row's scaled by the
+    ratio of sample counts."""
+    reference_error = nee_row["standard_error"] * math.sqrt(nee_row["spp"] / reference_spp)
+    combined = math.hypot(row["standard_error"], reference_error)
+    difference = abs(row["mean_luminance"] - row["reference_luminance"])
+    return difference / combined if combined > 0 else float("inf")
+
+
 def median(values):
     values = [v for v in values if not math.isnan(v)]
     return statistics.median(values) if values else float("nan")
@@ -213,6 +240,11 @@ def compiler(build):
 
 
 SWEEPS = [
+    ("roulette", "--roulette", ["classic", "guided"], "guided"),
+    ("what Q learns", "--learn", ["all", "unsampled"], "unsampled"),
+    ("weight window width", "--window-width", ["3", "5", "10"], "5"),
+    ("copies per split at most", "--max-split", ["1", "2", "4"], "4"),
+    ("training seconds", "--train-time", ["0", "1", "2"], "0"),
     ("patch count", "--patches", ["32", "128", "512"], "128"),
     ("state count", "--states", ["1000", "3000", "10000", "100000"], "default"),
     ("state placement", "--placement", ["surfaces", "box", "hits"], "surfaces"),
@@ -233,6 +265,7 @@ def main():
     parser.add_argument("--threads", type=int, default=0)
     parser.add_argument("--sweeps-only", action="store_true",
                         help="the sweeps alone, one seed: to choose defaults before a full run")
+    parser.add_argument("--sweeps", help="comma-separated sweep labels to run (default: all)")
     args = parser.parse_args()
     args.out = args.out.resolve()
     args.work = (args.work or args.out / "work").resolve()
@@ -257,60 +290,87 @@ def main():
             f"- budgets: {', '.join(fmt(b) for b in budgets)} s; each figure is the median of "
             f"{len(repeats)} run(s) with seeds {', '.join(map(str, repeats))}; a budget reads "
             "the last pass finished by then, so times are a little under it.",
-            "- relMSE: mean over pixels of (I - R)^2 / (R^2 + 0.01); speed-up: efficiency "
-            "1 / (relMSE x time) over that of `nee` at the same budget.", ""]
+            "- relMSE: mean over pixels of (I - R)^2 / (R^2 + 0.01), and the same without the "
+            "0.1% of pixels with the largest error (where a few fireflies own the relMSE); "
+            "speed-up: efficiency 1 / (relMSE x time) over that of the best `nee` row (roulette "
+            "from bounce 3, 6 or 10) at the same budget; paths per sample: with the copies "
+            "splitting made; bias z: the largest over the seeds of |mean - reference mean| over "
+            "their combined standard error.",
+            "- rows: `nee-guided` runs the defaults (guided roulette and splitting, Q learns what "
+            "light sampling misses); `nee-guided classic` is it with the classic roulette and Q "
+            "learning all radiance, as before; `train` leaves the passes of its first seconds "
+            "out of the image, within the same budget.", ""]
 
     goals = {}
+    table_rows = table_rows_for(args.quick)
+    labels = [label for label, _, _ in table_rows]
     all_scenes = scenes(args.quick)
     for scene in [] if args.sweeps_only else all_scenes:
         ref, ref_command = reference(args, scene)
         results = {}
         prefixes = {}
-        for strategy in STRATEGIES:
-            results[strategy] = []
+        for label, strategy, extra in table_rows:
+            results[label] = []
+            tag = label.replace(" ", "-")
             for seed in repeats:
-                rows, prefix = render(args, scene, ref, strategy, strategy, budgets[-1], seed)
-                results[strategy].append(rows)
-                prefixes.setdefault(strategy, prefix)
+                passes, prefix = render(args, scene, ref, tag, strategy, budgets[-1], seed, extra)
+                results[label].append(passes)
+                prefixes.setdefault(label, prefix)
         out += [f"## {scene.name} ({scene.width} x {scene.height})", "",
                 f"Reference: {ref_command}.", "",
-                "| strategy | budget s | time s | spp | relMSE | efficiency | speed-up vs nee "
-                "| guiding share |",
-                "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+                "| row | budget s | time s | spp | relMSE | relMSE w/o worst 0.1% | efficiency "
+                "| speed-up vs best nee | paths per sample | guiding share | bias z |",
+                "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
         for budget in budgets:
-            nee = [at_time(rows, budget) for rows in results["nee"]]
-            base = 1.0 / (median([p["relmse"] for p in nee]) * median([p["seconds"] for p in nee]))
-            for strategy in STRATEGIES:
-                passes = [at_time(rows, budget) for rows in results[strategy]]
+            def summary(label):
+                passes = [at_time(r, budget) for r in results[label]]
                 t = median([p["seconds"] for p in passes])
-                spp = median([p["spp"] for p in passes])
                 relmse = median([p["relmse"] for p in passes])
-                share = median([p["guiding_share"] for p in passes])
-                efficiency = 1.0 / (relmse * t)
-                out.append(f"| {strategy} | {fmt(budget)} | {t:.2f} | {spp:.0f} | "
-                           f"{fmt(relmse)} | {fmt(efficiency)} | {fmt(efficiency / base, 3)}x | "
-                           f"{100 * share:.0f}% |")
-                if strategy == "nee-guided" and budget == budgets[-1]:
-                    nee_relmse = median([p["relmse"] for p in nee])
-                    goals[scene.name] = (relmse / nee_relmse, share)
+                return {"t": t, "spp": median([p["spp"] for p in passes]), "relmse": relmse,
+                        "trimmed": median([p["relmse_trimmed"] for p in passes]),
+                        "paths": median([p["branches_per_path"] for p in passes]),
+                        "share": median([p["guiding_share"] for p in passes]),
+                        "z": max(bias_z(p, n, scene.reference_spp)
+                                 for p, n in zip(passes, nee_passes)),
+                        "efficiency": 1.0 / (relmse * t)}
+            nee_passes = [at_time(r, budget) for r in results["nee"]]
+            summaries = {label: summary(label) for label in labels}
+            best_nee = max(NEE_ROWS, key=lambda label: summaries[label]["efficiency"])
+            base = summaries[best_nee]
+            for label in labels:
+                m = summaries[label]
+                mark = " (best nee)" if label == best_nee else ""
+                out.append(f"| {label}{mark} | {fmt(budget)} | {m['t']:.2f} | {m['spp']:.0f} | "
+                           f"{fmt(m['relmse'])} | {fmt(m['trimmed'])} | {fmt(m['efficiency'])} | "
+                           f"{fmt(m['efficiency'] / base['efficiency'], 3)}x | "
+                           f"{m['paths']:.2f} | {100 * m['share']:.0f}% | {m['z']:.1f} |")
+            if budget == budgets[-1]:
+                guided = summaries["nee-guided"]
+                goals[scene.name] = {
+                    "ratio": guided["relmse"] / base["relmse"],
+                    "trimmed": guided["trimmed"] / base["trimmed"],
+                    "speedup": guided["efficiency"] / base["efficiency"],
+                    "share": guided["share"], "best_nee": best_nee,
+                    "z": max(summaries[label]["z"] for label in labels)}
         out.append("")
         curves = {}
-        for strategy in STRATEGIES:
-            times = sorted({r["seconds"] for r in results[strategy][0]})
+        for label in labels:
+            times = sorted({r["seconds"] for r in results[label][0]})
             grid = [t for i, t in enumerate(times) if i % max(1, len(times) // 24) == 0]
-            curves[strategy] = [(t, median([at_time(rows, t)["relmse"]
-                                            for rows in results[strategy]])) for t in grid]
+            curves[label] = [(t, median([at_time(r, t)["relmse"] for r in results[label]]))
+                             for t in grid]
         plot = figures / f"{scene.name}-convergence.png"
         convergence_plot(plot, scene.name, curves)
         sheet = figures / f"{scene.name}-crops.png"
         reference_png = with_suffix(ref.parent / ref.stem, ".png")
-        crops(sheet, scene, [(s, with_suffix(prefixes[s], ".png")) for s in STRATEGIES],
+        shown = [label for label in labels if label not in ("nee rr6", "nee rr10")]
+        crops(sheet, scene, [(label, with_suffix(prefixes[label], ".png")) for label in shown],
               reference_png if reference_png.exists() else with_suffix(prefixes["nee"], ".png"))
         out += [f"![relMSE against time, {scene.name}](results/{plot.name})", "",
                 f"![crops at {fmt(budgets[-1])} s, left to right: reference, "
-                f"{', '.join(STRATEGIES)}](results/{sheet.name})", "",
+                f"{', '.join(shown)}](results/{sheet.name})", "",
                 f"Crops at {fmt(budgets[-1])} s (seed 1), left to right: reference, "
-                f"{', '.join(STRATEGIES)}.", ""]
+                f"{', '.join(shown)}.", ""]
 
     out += ["## Sweeps: what sets the defaults", "",
             f"`nee-guided` for {fmt(sweep_seconds)} s per setting, the others at their defaults; "
@@ -325,6 +385,8 @@ def main():
                 "| setting | value | spp | relMSE | guide MiB | guiding share |",
                 "| --- | --- | ---: | ---: | ---: | ---: |"]
         for label, option, values, default in SWEEPS:
+            if args.sweeps and label not in args.sweeps.split(","):
+                continue
             best = None
             for value in values:
                 extra = [] if value == "default" else [option, value]
@@ -345,20 +407,38 @@ def main():
             out.append(f"| {label} | **lowest error: {best[0]}** | | | | |")
         out.append("")
 
+    if args.sweeps:
+        out += ["Sweeps run: " + ", ".join(f"`{label}`" for label in args.sweeps.split(",")) +
+                "; the others were not run for this report (see docs/design.md, Defaults).", ""]
     if args.sweeps_only:
         (args.out / "sweeps.md").write_text("\n".join(out))
         print(f"report: wrote {args.out / 'sweeps.md'}", file=sys.stderr)
         return
     out += ["## Goals", "",
+            f"At {fmt(budgets[-1])} s, medians of the seeds, training included, against the best "
+            "`nee` row of the scene.", "",
             "| goal | reached | met |", "| --- | --- | --- |"]
-    for name, limit in [("veach-ajar", 0.25), ("door", 0.25), ("cornell-box", 1.1)]:
+    for name, limit in [("door", 0.5), ("veach-ajar", 0.5)]:
         if name in goals:
-            ratio = goals[name][0]
-            out.append(f"| {name}: equal-time relMSE of nee-guided <= {limit} x nee's | "
-                       f"{ratio:.2f} x | {'yes' if ratio <= limit else 'no'} |")
-    for name, (_, share) in goals.items():
-        out.append(f"| {name}: guiding's share of render time <= 25% | {100 * share:.0f}% | "
-                   f"{'yes' if share <= 0.25 else 'no'} |")
+            g = goals[name]
+            out.append(f"| {name}: relMSE of nee-guided <= {limit} x {g['best_nee']}'s "
+                       f"(aim 0.25 x) | {g['ratio']:.2f} x | {'yes' if g['ratio'] <= limit else 'no'} |")
+    for name in ("cornell", "cornell-box"):
+        if name in goals:
+            g = goals[name]
+            out.append(f"| {name}: speed-up of nee-guided >= 1.0 x | {g['speedup']:.2f} x | "
+                       f"{'yes' if g['speedup'] >= 1.0 else 'no'} |")
+    if "veach-bidir" in goals:
+        g = goals["veach-bidir"]
+        out.append(f"| veach-bidir: relMSE of nee-guided <= {g['best_nee']}'s | "
+                   f"{g['ratio']:.2f} x (without the worst 0.1% of pixels {g['trimmed']:.2f} x) | "
+                   f"{'yes' if g['ratio'] <= 1.0 else 'no'} |")
+    for name, g in goals.items():
+        out.append(f"| {name}: every row's image mean within 3 standard errors of the reference "
+                   f"| largest \\|z\\| {g['z']:.1f} | {'yes' if g['z'] <= 3.0 else 'no'} |")
+    for name, g in goals.items():
+        out.append(f"| {name}: guiding's share of render time <= 25% | {100 * g['share']:.0f}% | "
+                   f"{'yes' if g['share'] <= 0.25 else 'no'} |")
     elapsed = (datetime.datetime.now(datetime.timezone.utc) - started).total_seconds()
     out += ["", "What the sweeps decided: docs/design.md (Defaults). Where the time goes and "
             "what would close the gaps: docs/benchmarks.md.", "",

@@ -65,7 +65,7 @@ TEMPLATE_TEST_CASE("to_world inverts to_local", "[frame]", float, double) {
     }
 }
 
-TEST_CASE("a nearly unit normal is renormalized; a bad one asserts", "[frame]") {
+TEST_CASE("a nearly unit normal is renormalized - a bad one asserts", "[frame]") {
     const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0.0f, 0.0f, 1.005f));
     CHECK(frame.n == glm::vec3(0, 0, 1));
     CHECK_THROWS_AS(rlpg::Frame<float>::from_normal(glm::vec3(0.0f, 0.0f, 2.0f)),

@@ -130,7 +130,7 @@ TEST_CASE("the BVH finds the same closest hits as testing every triangle", "[pat
     CHECK(hits > 1000);
 }
 
-TEST_CASE("HDR images survive a round trip; sizes are checked", "[pathtracer]") {
+TEST_CASE("HDR images survive a round trip - sizes are checked", "[pathtracer]") {
     pt::Image image(5, 3);
     for (std::size_t i = 0; i < image.pixels.size(); ++i) {
         image.pixels[i] = pt::Colour(float(i), 0.5f, 1e-3f * float(i));
@@ -488,7 +488,7 @@ TEST_CASE("the classic roulette is the unguided strategies' whatever is asked",
     }
 }
 
-TEST_CASE("training passes learn but stay out of the image; a frozen guide learns no more",
+TEST_CASE("training passes learn but stay out of the image - a frozen guide learns no more",
           "[pathtracer][training]") {
     const double furnace = pt::furnace_emission / (1.0 - pt::furnace_albedo);
     pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 12);

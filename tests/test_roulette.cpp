@@ -56,7 +56,7 @@ TEST_CASE("every decision keeps the expected weight at 1: roulette and splitting
     }
 }
 
-TEST_CASE("split() and roulette() alone keep the expected weight at 1; neither does the other's "
+TEST_CASE("split() and roulette() alone keep the expected weight at 1 - neither does the other's "
           "job",
           "[roulette]") {
     const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -78,7 +78,7 @@ TEST_CASE("split() and roulette() alone keep the expected weight at 1; neither d
     CHECK(window.roulette(5.0f, 1.0f, 0.0f, 0.99f).weight == 1.0f);
 }
 
-TEST_CASE("inside the window a path goes on unchanged; below it plays roulette; above it splits",
+TEST_CASE("inside the window a path goes on unchanged - below it plays roulette - above it splits",
           "[roulette]") {
     const rlpg::WeightWindow window({5.0f, 4});
     for (const float u : {0.0f, 0.3f, 0.99f}) {

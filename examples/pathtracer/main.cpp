@@ -260,7 +260,8 @@ int run(int argc, char** argv) {
             throw std::runtime_error("cannot write " + o.csv);
         }
         csv << "strategy,pass,spp,seconds,relmse,rmse,mape,mean_path_length,zero_fraction,"
-               "guiding_share,guide_bytes,training,branches_per_path,relmse_trimmed";
+               "guiding_share,guide_bytes,training,branches_per_path,relmse_trimmed,mean_luminance,"
+               "standard_error,reference_luminance";
         for (int b = 0; b < pt::bounce_buckets; ++b) {
             csv << ",variance_bounces_" << b;
         }
@@ -311,7 +312,8 @@ int run(int argc, char** argv) {
                 csv << name << "," << r.pass << "," << r.spp << "," << r.seconds << "," << r.relmse
                     << "," << r.rmse << "," << r.mape << "," << r.mean_path_length << ","
                     << r.zero_fraction << "," << r.guiding_share << "," << r.guide_bytes << ","
-                    << r.training << "," << r.branches_per_path << "," << r.relmse_trimmed;
+                    << r.training << "," << r.branches_per_path << "," << r.relmse_trimmed << ","
+                    << r.mean_luminance << "," << r.standard_error << "," << r.reference_luminance;
                 for (const double share : r.variance_by_bounces) {
                     csv << "," << share;
                 }

@@ -805,6 +805,9 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                           nan,
                           nan,
                           nan,
+                          0.0,
+                          0.0,
+                          nan,
                           double(total.vertices) / double(total.paths),
                           double(total.dark_paths) / double(total.paths),
                           0.0,
@@ -813,6 +816,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                           double(total.branches) / double(total.paths),
                           {}};
         const int image_passes = was_training ? result.training_passes : result.spp;
+        std::tie(report.mean_luminance, report.standard_error) = film.mean_and_error(image_passes);
         report.variance_by_bounces = film.variance_by_bounces(image_passes, settings.reference);
         if (total.timed_paths) { // the timed paths' share scaled up, plus every refresh
             const double guide_seconds =
@@ -830,6 +834,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                 report.rmse = error.rmse;
                 report.mape = error.mape;
                 report.relmse_trimmed = error.relmse_trimmed;
+                report.reference_luminance = luminance(settings.reference->mean());
             }
         }
         if (settings.on_pass) {
@@ -859,7 +864,8 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
     }
 
     result.rays = total.rays;
-    std::tie(result.mean_luminance, result.mean_standard_error) = film.mean_and_error(result.spp);
+    result.mean_luminance = result.last.mean_luminance;
+    result.mean_standard_error = result.last.standard_error;
     if (guide) {
         result.states = guide->index().size();
         result.guide_bytes = guide->bytes_used();

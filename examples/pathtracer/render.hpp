@@ -57,6 +57,12 @@ struct PassReport {
     double rmse;
     double mape;
     double relmse_trimmed; ///< see ErrorMetrics
+    /// The image's mean luminance, the standard error of that mean (from per-pixel sample
+    /// variance; 0 after one pass), and the reference's mean luminance (NaN without one): an
+    /// unbiased image lies within a few standard errors of the reference.
+    double mean_luminance;
+    double standard_error;
+    double reference_luminance;
     double mean_path_length;
     double zero_fraction;     ///< of paths that brought no light
     double guiding_share;     ///< of thread time spent in rlpg calls (sampled)
