@@ -122,13 +122,16 @@ struct DeferredUpdate {
 /// only at the next guided vertex y: vertices between (glass, mirrors, glossy metal) pass it on
 /// with their sampled weight `carry`, and what they emit is `carried`. `direct` while no such
 /// vertex lies between: emission there is what x's light sample could have found.
+/// Trivially constructible, so that the branch stack costs nothing until used.
 struct Learner {
-    bool active = false;
-    rlpg::StateId state = 0;
-    unsigned patch = 0;
-    float carry = 1.0f;
-    float carried = 0.0f;
-    bool direct = false;
+    bool active;
+    rlpg::StateId state;
+    unsigned patch;
+    float carry;
+    float carried;
+    bool direct;
+    /// A path that has nothing to teach yet.
+    static constexpr Learner idle() { return {false, 0, 0, 1.0f, 0.0f, false}; }
     /// The path reached y (bounce: y's bounce term), left the scene or ended (bounce 0).
     template <class Apply>
     void arrive(float bounce, Apply&& apply) {
@@ -258,10 +261,10 @@ class Tracer {
 
         // Splitting makes copies of a path; they wait here, and a camera sample makes at most
         // max_branches of them, the first included.
-        std::array<Branch, max_branches_limit> pending;
+        std::array<Branch, max_branches_limit> pending; // uninitialised until pushed
         std::size_t waiting = 0;
         int budget = settings_.max_branches - 1;
-        pending[waiting++] = Branch{camera_ray, Colour(1.0f), 0.0f, true, 0, Learner{}};
+        pending[waiting++] = Branch{camera_ray, Colour(1.0f), 0.0f, true, 0, Learner::idle()};
         ++tally.branches;
         while (waiting > 0) {
             Branch b = pending[--waiting];
@@ -640,26 +643,33 @@ class PixelEstimate {
   public:
     PixelEstimate(int width, int height)
         : width_(width), height_(height), sum_(std::size_t(width) * std::size_t(height), 0.0),
-          estimate_(sum_.size(), std::nanf("")) {}
+          rows_(sum_.size()), estimate_(sum_.size(), std::nanf("")) {}
 
     void add(std::size_t i, const Colour& l) { sum_[i] += luminance(l); }
 
-    /// After a pass, before the next one reads the estimate.
+    /// After a pass, before the next one reads the estimate: a box filter in two 1D passes.
     void update(int passes) {
         constexpr int radius = 2;
-        for (int y = 0; y < height_; ++y) {
+        for (int y = 0; y < height_; ++y) { // rows into rows_, as sums with their counts
             for (int x = 0; x < width_; ++x) {
                 double total = 0.0;
-                int count = 0;
-                for (int yy = std::max(0, y - radius); yy <= std::min(height_ - 1, y + radius);
-                     ++yy) {
-                    for (int xx = std::max(0, x - radius); xx <= std::min(width_ - 1, x + radius);
-                         ++xx) {
-                        total += sum_[index(xx, yy)];
-                        ++count;
-                    }
+                for (int xx = std::max(0, x - radius); xx <= std::min(width_ - 1, x + radius);
+                     ++xx) {
+                    total += sum_[index(xx, y)];
                 }
-                const double mean = total / (double(count) * passes);
+                rows_[index(x, y)] = total;
+            }
+        }
+        for (int y = 0; y < height_; ++y) {
+            const int y0 = std::max(0, y - radius);
+            const int y1 = std::min(height_ - 1, y + radius);
+            for (int x = 0; x < width_; ++x) {
+                double total = 0.0;
+                for (int yy = y0; yy <= y1; ++yy) {
+                    total += rows_[index(x, yy)];
+                }
+                const int columns = std::min(width_ - 1, x + radius) - std::max(0, x - radius) + 1;
+                const double mean = total / (double(columns * (y1 - y0 + 1)) * passes);
                 estimate_[index(x, y)] = mean > 0.0 ? float(mean) : std::nanf("");
             }
         }
@@ -673,6 +683,7 @@ class PixelEstimate {
     int width_;
     int height_;
     std::vector<double> sum_;
+    std::vector<double> rows_;
     std::vector<float> estimate_;
 };
 
@@ -709,6 +720,8 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
     double thread_seconds = 0.0;
     double total_refresh_seconds = 0.0;
     std::vector<std::vector<DeferredUpdate>> deferred(settings.deterministic ? tiles : 0);
+    const double reference_luminance =
+        settings.reference ? luminance(settings.reference->mean()) : std::nan("");
     bool training = settings.train_spp > 0 || settings.train_seconds > 0.0;
     bool learning = guided;
     for (int pass = 0;; ++pass) {
@@ -787,7 +800,9 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
             thread_seconds += busy[std::size_t(t)];
             total_refresh_seconds += refresh_seconds[std::size_t(t)];
         }
-        estimate.update(pass + 1);
+        if (guided && settings.roulette == Roulette::guided) {
+            estimate.update(pass + 1);
+        }
         result.seconds = seconds_since(start);
         const bool was_training = training;
         if (training) {
@@ -814,10 +829,8 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                           guide ? guide->bytes_used() : 0,
                           was_training,
                           double(total.branches) / double(total.paths),
-                          {}};
+                          {nan, nan, nan, nan}};
         const int image_passes = was_training ? result.training_passes : result.spp;
-        std::tie(report.mean_luminance, report.standard_error) = film.mean_and_error(image_passes);
-        report.variance_by_bounces = film.variance_by_bounces(image_passes, settings.reference);
         if (total.timed_paths) { // the timed paths' share scaled up, plus every refresh
             const double guide_seconds =
                 total.guide_seconds * double(total.paths) / double(total.timed_paths);
@@ -825,16 +838,19 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         }
         const bool done = !training && (settings.seconds > 0.0 ? result.seconds >= settings.seconds
                                                                : result.spp >= settings.spp);
-        if (settings.reference || done) {
+        if (settings.reference || done) { // the image's statistics cost a pass over it
             // During training the report measures the training passes' image.
             result.image = film.image(scene.width, scene.height, image_passes);
+            std::tie(report.mean_luminance, report.standard_error) =
+                film.mean_and_error(image_passes);
+            report.variance_by_bounces = film.variance_by_bounces(image_passes, settings.reference);
             if (settings.reference) {
                 const ErrorMetrics error = compare(result.image, *settings.reference);
                 report.relmse = error.relmse;
                 report.rmse = error.rmse;
                 report.mape = error.mape;
                 report.relmse_trimmed = error.relmse_trimmed;
-                report.reference_luminance = luminance(settings.reference->mean());
+                report.reference_luminance = reference_luminance;
             }
         }
         if (settings.on_pass) {

@@ -9,18 +9,19 @@
 /// row is exactly the hemisphere above the surface being shaded: a sample never falls below it,
 /// and with uniform_floor > 0 the pdf is positive wherever a reflecting BSDF is.
 ///
-/// Passes. sample(), pdf() and bounce_value() read a snapshot of the table (a CDF, the cosine
-/// integral and the maximum per state), which refresh() rebuilds for the rows that changed.
+/// Passes. sample(), pdf(), radiance() and bounce_value() read a snapshot of the table (a CDF,
+/// the cosine integral, the maximum and the weight sum per state), which refresh() rebuilds for
+/// the rows that changed.
 /// Within a pass the sampling distribution is therefore fixed, which keeps the pdf that MIS
 /// evaluates equal to the one that was sampled, makes results independent of thread timing
 /// within a pass, and turns the cold 128-entry prefix sum into a per-pass cost. Learning itself
 /// is online: every update() lands in the table at once.
 ///
-/// Concurrency: lookup(), sample(), pdf(), bounce_value() and update() may run concurrently
-/// from any number of threads. refresh() and refresh_range() may run concurrently with update()
-/// but not with sample(), pdf() or bounce_value(); refresh_range() calls on disjoint ranges may
-/// run concurrently with each other. statistics(), validate() and bytes_used() may run at any
-/// time; during updates they see some recent state.
+/// Concurrency: lookup(), sample(), pdf(), radiance(), bounce_value() and update() may run
+/// concurrently from any number of threads. refresh() and refresh_range() may run concurrently
+/// with update() but not with sample(), pdf(), radiance() or bounce_value(); refresh_range() calls
+/// on disjoint ranges may run concurrently with each other. statistics(), validate() and
+/// bytes_used() may run at any time; during updates they see some recent state.
 
 #include <algorithm>
 #include <atomic>
