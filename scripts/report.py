@@ -22,13 +22,13 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 SHARED = ROOT.parent / "shared" / "scenes"
 
-# The rows of each scene's table: a label, the strategy and its extra options. `nee` comes
+# The rows of each scene's table: a label, the strategy and its extra options (the strategies
+# without light sampling are far behind on every scene and left out). `nee` comes
 # with three roulette start depths, so that a speed-up is measured against the best of them,
 # not a weak baseline; "classic" is nee-guided as it was before the guided roulette.
 def table_rows_for(quick):
     train = "0.1" if quick else "2"
     return [
-        ("guided", "guided", []),
         ("nee", "nee", []),
         ("nee rr6", "nee", ["--roulette-depth", "6"]),
         ("nee rr10", "nee", ["--roulette-depth", "10"]),
