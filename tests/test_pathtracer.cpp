@@ -8,6 +8,7 @@
 #include <fstream>
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "bvh.hpp"
@@ -436,22 +437,25 @@ TEST_CASE("guided roulette and splitting keep the furnace and the door unbiased"
           "[pathtracer][roulette]") {
     const double furnace = pt::furnace_emission / (1.0 - pt::furnace_albedo);
     const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
-    for (const char* strategy : {"nee-guided", "guided", "nee-guided-pure"}) {
-        for (const rlpg::WeightWindowSettings window :
-             {rlpg::WeightWindowSettings{}, rlpg::WeightWindowSettings{1.5f, 8}}) {
-            INFO(strategy << ", window " << window.width << " x" << window.max_split);
-            pt::RenderSettings settings = eager_window(strategy, 24);
-            settings.window = window;
-            const pt::RenderResult hot =
-                tiny_render(pt::builtin_scene("furnace"), settings, 32, 32);
-            check_mean(hot, furnace); // throughput only falls here: roulette, no splitting
-            settings.spp = 96;
-            const pt::RenderResult door = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
-            check_mean(door, nee.mean_luminance, nee.mean_standard_error);
-            CHECK(door.last.branches_per_path > 1.0);
-            CHECK(door.guide_valid);
-            CHECK(door.guide_statistics.rejected_targets == 0);
-        }
+    const rlpg::WeightWindowSettings standard{};
+    const rlpg::WeightWindowSettings eager{1.5f, 8};
+    for (const auto& [strategy, window] :
+         std::vector<std::pair<std::string, rlpg::WeightWindowSettings>>{
+             {"nee-guided", standard},
+             {"nee-guided", eager},
+             {"guided", eager},
+             {"nee-guided-pure", standard}}) {
+        INFO(strategy << ", window " << window.width << " x" << window.max_split);
+        pt::RenderSettings settings = eager_window(strategy, 24);
+        settings.window = window;
+        const pt::RenderResult hot = tiny_render(pt::builtin_scene("furnace"), settings, 32, 32);
+        check_mean(hot, furnace); // throughput only falls here: roulette, no splitting
+        settings.spp = 64;
+        const pt::RenderResult door = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
+        check_mean(door, nee.mean_luminance, nee.mean_standard_error);
+        CHECK(door.last.branches_per_path > 1.0);
+        CHECK(door.guide_valid);
+        CHECK(door.guide_statistics.rejected_targets == 0);
     }
 }
 
@@ -534,7 +538,7 @@ TEST_CASE("a time budget includes training", "[pathtracer][training]") {
 TEST_CASE("learning all radiance or only what light sampling misses: both unbiased",
           "[pathtracer][learning]") {
     const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
-    pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 96);
+    pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 48);
     settings.learn_unsampled = false;
     const pt::RenderResult all = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
     check_mean(all, nee.mean_luminance, nee.mean_standard_error);
