@@ -303,9 +303,12 @@ class Tracer {
                 guide_->prefetch(state);
             }
             // What Q expects this vertex to reflect towards wo: the previous vertex's bounce
-            // term, and what the splitting decision weighs.
+            // term, and what the splitting decision weighs; computed only for them (on a rough
+            // conductor it integrates the BSDF over the row).
             const auto reflected_estimate = [&] {
-                return guided_here ? bounce_value(state, frame, x.bsdf, wo) : 0.0f;
+                return guided_here && (b.learner.active || guided_roulette_)
+                           ? bounce_value(state, frame, x.bsdf, wo)
+                           : 0.0f;
             };
             if (b.depth + 1 >= settings_.max_depth) {
                 b.learner.arrive(reflected_estimate(), apply);
@@ -352,7 +355,7 @@ class Tracer {
 
             // The previous vertex learns once the light sample above has hidden the load of
             // this state's snapshot.
-            const float reflected = guided_here ? reflected_estimate() : 0.0f;
+            const float reflected = reflected_estimate();
             b.learner.arrive(reflected + direct, apply);
 
             // Splitting, before directions are drawn, so that every copy draws its own.
@@ -444,16 +447,15 @@ class Tracer {
     rlpg::RouletteDecision roulette(const Branch& b, bool guided_here, rlpg::StateId state,
                                     unsigned patch, float survival, float pixel_estimate, Rng& rng,
                                     Time& time) const {
-        if (guided_roulette_ && guided_here) {
-            const float radiance = time([&] { return guide_->radiance(state, patch); });
-            return window_.roulette(luminance(b.throughput) * radiance, pixel_estimate, survival,
-                                    rng.uniform());
+        const bool informed = guided_roulette_ && guided_here;
+        if (!informed && survival >= 1.0f) {
+            return {1, 1.0f}; // the renderer's own roulette draws nothing where it cannot kill
         }
-        if (survival >= 1.0f) {
-            return {1, 1.0f};
-        }
-        return rng.uniform() < survival ? rlpg::RouletteDecision{1, 1.0f / survival}
-                                        : rlpg::RouletteDecision{0, 0.0f};
+        // Without information (NaN) the window plays the renderer's roulette alone.
+        const float expected = informed ? luminance(b.throughput) *
+                                              time([&] { return guide_->radiance(state, patch); })
+                                        : std::numeric_limits<float>::quiet_NaN();
+        return window_.roulette(expected, pixel_estimate, survival, rng.uniform());
     }
 
     /// A hit point as shading sees it; both normals face the incoming ray's side.
