@@ -96,14 +96,26 @@ if(TARGET rlpg-pathtracer)
     set_tests_properties(report-quick PROPERTIES
       PASS_REGULAR_EXPRESSION "report: wrote .*results.md" LABELS report RUN_SERIAL ON)
   endif()
-  add_test(NAME render-cli-rejects-bad-placement
-    COMMAND rlpg-render --scene furnace --placement everywhere)
-  set_tests_properties(render-cli-rejects-bad-placement PROPERTIES
-    PASS_REGULAR_EXPRESSION "--placement must be surfaces, box or hits" LABELS pathtracer)
-  add_test(NAME render-cli-rejects-bad-patches
-    COMMAND rlpg-render --scene furnace --strategy nee-guided --patches 100 --spp 1)
-  set_tests_properties(render-cli-rejects-bad-patches PROPERTIES
-    PASS_REGULAR_EXPRESSION "patches must be 32, 128 or 512" LABELS pathtracer)
+  # rlpg-render refuses the options after NAME with a message matching MESSAGE.
+  function(rlpg_cli_refuses name message)
+    add_test(NAME render-cli-rejects-${name} COMMAND rlpg-render --scene furnace ${ARGN})
+    set_tests_properties(render-cli-rejects-${name} PROPERTIES
+      PASS_REGULAR_EXPRESSION "${message}" LABELS pathtracer)
+  endfunction()
+  rlpg_cli_refuses(bad-placement "--placement must be surfaces, box or hits"
+    --placement everywhere)
+  rlpg_cli_refuses(bad-patches "patches must be 32, 128 or 512"
+    --strategy nee-guided --patches 100 --spp 1)
+  rlpg_cli_refuses(bad-roulette "--roulette must be guided or classic" --roulette sometimes)
+  rlpg_cli_refuses(bad-learn "--learn must be all or unsampled" --learn everything)
+  rlpg_cli_refuses(bad-roulette-depth "--roulette-depth must be at least 1" --roulette-depth 0)
+  rlpg_cli_refuses(negative-training "--train-spp and --train-time at least 0" --train-spp -2)
+  rlpg_cli_refuses(bad-branches "max_branches must be in \\[1, 64\\]"
+    --strategy nee-guided --max-branches 65 --spp 1)
+  rlpg_cli_refuses(bad-window "width must be finite and above 1"
+    --strategy nee-guided --window-width 1 --spp 1)
+  rlpg_cli_refuses(bad-split "max_split must be at least 1"
+    --strategy nee-guided --max-split 0 --spp 1)
   # A shared scene from the command line, when ../shared is there (the Catch2 tests say when
   # it is not).
   set(shared_ajar ${PROJECT_SOURCE_DIR}/../shared/scenes/veach-ajar/scene.xml)
