@@ -16,6 +16,9 @@
 ///   the cell's diagonal); a query in the cell whose best compatible candidate is nearer than
 ///   d + h provably has no better state outside the list, so the cache is exact. Otherwise the
 ///   tree answers. Memory follows the cells that paths visit, not the scene's bounding box.
+///   Candidates are kept in order of distance r from the centre, so that a scan stops at the
+///   first one with r > best + |query - centre|: by the triangle inequality no later one can be
+///   nearer. This reads a third of a cell's list on the example scenes.
 ///
 /// Concurrency: nearest() and every const member may run concurrently from any number of
 /// threads (the cache is filled lock-free, insert-only). Construction, move and destruction are
@@ -127,6 +130,7 @@ class StateIndex {
         glm::vec3 position;
         glm::vec3 normal;
         StateId id;
+        float centre_distance; ///< from the cell's centre; lists are sorted by it
     };
     /// A cached cell, kept in its hash slot so that a lookup costs two dependent loads: the
     /// slot, then its candidates. The claiming thread writes exact_within2 and count before it
@@ -150,6 +154,7 @@ class StateIndex {
         glm::vec3 origin{0.0f};
         float cell_size = 1.0f;
         float half_diagonal = 0.0f;
+        float rounding_slack = 0.0f; ///< bounds the rounding of a distance in the scene's scale
         std::size_t max_cells = 0;
         std::size_t slot_mask = 0;
         int slot_shift = 64; ///< 64 - log2(slot count)
@@ -170,8 +175,8 @@ class StateIndex {
             origin = lo;
             // Slack for the rounding of a query's cell coordinates, in the scene's own scale.
             const float magnitude = glm::max(glm::length(lo), glm::length(hi)) + cell_size;
-            const float slack = 8.0f * magnitude * std::numeric_limits<float>::epsilon();
-            half_diagonal = 0.5f * std::sqrt(3.0f) * cell_size * 1.001f + slack;
+            rounding_slack = 8.0f * magnitude * std::numeric_limits<float>::epsilon();
+            half_diagonal = 0.5f * std::sqrt(3.0f) * cell_size * 1.001f + rounding_slack;
             max_cells = settings.max_cached_cells ? settings.max_cached_cells : points.size();
             std::size_t capacity = 64;
             while (capacity < 2 * max_cells + 64) {
@@ -285,8 +290,9 @@ class StateIndex {
             return id;
         }
 
-        bool cell_key(const glm::vec3& position, std::uint64_t& key) const {
-            const glm::vec3 c = glm::floor((position - origin) / cell_size);
+        /// The key of the cell holding `position`, and the cell's coordinates in `c`.
+        bool cell_key(const glm::vec3& position, std::uint64_t& key, glm::vec3& c) const {
+            c = glm::floor((position - origin) / cell_size);
             key = 0;
             for (int axis = 0; axis < 3; ++axis) {
                 const float shifted = c[axis] + float(key_offset);
@@ -299,18 +305,11 @@ class StateIndex {
             return true;
         }
 
-        glm::vec3 cell_centre(std::uint64_t key) const {
-            key -= 1;
-            glm::vec3 c;
-            for (int axis = 2; axis >= 0; --axis, key >>= key_bits) {
-                c[axis] = float(std::int64_t(key & ((1u << key_bits) - 1)) - key_offset);
-            }
-            return origin + (c + 0.5f) * cell_size;
-        }
+        glm::vec3 cell_centre(const glm::vec3& c) const { return origin + (c + 0.5f) * cell_size; }
 
         /// Fills a claimed slot with every state that can answer a query in its cell.
-        void build_cell(Slot& slot, std::uint64_t key) const {
-            const glm::vec3 centre = cell_centre(key);
+        void build_cell(Slot& slot, const glm::vec3& c) const {
+            const glm::vec3 centre = cell_centre(c);
             std::uint32_t id;
             float d2;
             (void)tree.knnSearch(&centre.x, 1, &id, &d2);
@@ -321,8 +320,14 @@ class StateIndex {
             auto* candidates = new Candidate[matches.size()];
             for (std::size_t i = 0; i < matches.size(); ++i) {
                 const StatePoint& p = points[matches[i].first];
-                candidates[i] = {p.position, p.normal, matches[i].first};
+                candidates[i] = {p.position, p.normal, matches[i].first,
+                                 std::sqrt(detail::distance2(p.position, centre))};
             }
+            std::sort(candidates, candidates + matches.size(),
+                      [](const Candidate& a, const Candidate& b) {
+                          return a.centre_distance < b.centre_distance ||
+                                 (a.centre_distance == b.centre_distance && a.id < b.id);
+                      });
             const float exact_within = reach - half_diagonal;
             slot.exact_within2 = exact_within * exact_within;
             slot.count = std::uint32_t(matches.size());
@@ -332,10 +337,13 @@ class StateIndex {
 
         /// The filled slot for `key`, built if this thread is first to claim it; null when
         /// another thread is still building it or the cache is full.
-        const Slot* find_cell(std::uint64_t key) const {
-            // Fibonacci hashing: the product's top bits depend on every bit of the key.
-            std::size_t index = std::size_t((key * 0x9E3779B97F4A7C15ull) >> slot_shift);
-            for (;; index = (index + 1) & slot_mask) {
+        /// Fibonacci hashing: the product's top bits depend on every bit of the key.
+        std::size_t home_slot(std::uint64_t key) const {
+            return std::size_t((key * 0x9E3779B97F4A7C15ull) >> slot_shift);
+        }
+
+        const Slot* find_cell(std::uint64_t key, const glm::vec3& c) const {
+            for (std::size_t index = home_slot(key);; index = (index + 1) & slot_mask) {
                 Slot& s = slots[index];
                 std::uint64_t seen = s.key.load(std::memory_order_acquire);
                 if (seen == no_key) {
@@ -344,7 +352,7 @@ class StateIndex {
                     }
                     if (s.key.compare_exchange_strong(seen, key, std::memory_order_acq_rel)) {
                         cells_used.fetch_add(1, std::memory_order_relaxed);
-                        build_cell(s, key);
+                        build_cell(s, c);
                         return &s;
                     }
                 }
@@ -356,17 +364,26 @@ class StateIndex {
 
         StateId nearest(const glm::vec3& position, const glm::vec3& normal) const {
             std::uint64_t key;
-            const Slot* cell = cell_key(position, key) ? find_cell(key) : nullptr;
+            glm::vec3 c;
+            const Slot* cell = cell_key(position, key, c) ? find_cell(key, c) : nullptr;
             if (cell) {
+                // The stop bound carries slack for the rounding of the distances.
+                const float offset =
+                    std::sqrt(detail::distance2(position, cell_centre(c))) * 1.0001f +
+                    4.0f * rounding_slack;
                 float best2 = std::numeric_limits<float>::infinity();
+                float stop_beyond = best2;
                 StateId best = 0;
                 const Candidate* candidates = cell->candidates.load(std::memory_order_relaxed);
-                for (std::uint32_t i = 0; i < cell->count; ++i) {
-                    const Candidate& c = candidates[i];
-                    const float d2 = detail::distance2(position, c.position);
-                    if (d2 < best2 && compatible(c.normal, normal)) {
+                for (const Candidate* k = candidates; k != candidates + cell->count; ++k) {
+                    if (k->centre_distance > stop_beyond) {
+                        break;
+                    }
+                    const float d2 = detail::distance2(position, k->position);
+                    if (d2 < best2 && compatible(k->normal, normal)) {
                         best2 = d2;
-                        best = c.id;
+                        best = k->id;
+                        stop_beyond = (std::sqrt(d2) + offset) * 1.0001f;
                     }
                 }
                 if (best2 <= cell->exact_within2) {
