@@ -35,6 +35,7 @@ def table_rows_for(quick):
         ("nee-guided classic", "nee-guided", ["--roulette", "classic", "--learn", "all"]),
         ("nee-guided", "nee-guided", []),
         (f"nee-guided train {train} s", "nee-guided", ["--train-time", train]),
+        ("nee-guided inverse-variance", "nee-guided", ["--combine", "inverse-variance"]),
         ("nee-guided-pure", "nee-guided-pure", []),
     ]
 
@@ -112,15 +113,20 @@ def read_csv(path):
 
 def render(args, scene, ref, tag, strategy, seconds, seed, extra=()):
     """One timed render; returns its per-pass rows and its image prefix."""
+    threads = ["--threads", args.threads] if args.threads else []
+    return render_spp(args, scene, ref, tag, strategy, seed,
+                      ["--time", seconds, *extra, *threads])
+
+
+def render_spp(args, scene, ref, tag, strategy, seed, extra):
+    """One render with the options in extra (a budget among them)."""
     folder = args.work / scene.name
     folder.mkdir(parents=True, exist_ok=True)
     prefix = folder / f"{tag}-{seed}"
-    command = [args.render, "--scene", scene.scene, "--strategy", strategy, "--time", seconds,
+    command = [args.render, "--scene", scene.scene, "--strategy", strategy,
                "--seed", seed, "--width", scene.width, "--height", scene.height,
                "--reference", ref, "--csv", with_suffix(prefix, ".csv"), "--out", prefix,
                *extra]
-    if args.threads:
-        command += ["--threads", args.threads]
     run(command, with_suffix(prefix, ".log"))
     return read_csv(with_suffix(prefix, ".csv")), prefix
 
@@ -301,7 +307,9 @@ def main():
             "- rows: `nee-guided` runs the defaults (guided roulette and splitting, Q learns what "
             "light sampling misses); `nee-guided classic` is it with the classic roulette and Q "
             "learning all radiance, as before; `train` leaves the passes of its first seconds "
-            "out of the image, within the same budget.", ""]
+            "out of the image, within the same budget; `inverse-variance` weighs iterations of "
+            "2, 4, 8, ... passes by their measured variance instead of counting every pass the "
+            "same; ns per vertex: thread time per path vertex.", ""]
 
     notes = ROOT / "docs" / "results-notes.md"
     if not args.quick and notes.exists():
@@ -325,8 +333,8 @@ def main():
         out += [f"## {scene.name} ({scene.width} x {scene.height})", "",
                 f"Reference: {ref_command}.", "",
                 "| row | budget s | time s | spp | relMSE | relMSE w/o worst 0.1% | efficiency "
-                "| speed-up vs best nee | paths per sample | guiding share | bias z |",
-                "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+                "| speed-up vs best nee | paths per sample | ns per vertex | guiding share | bias z |",
+                "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
         for budget in budgets:
             def summary(label):
                 passes = [at_time(r, budget) for r in results[label]]
@@ -335,6 +343,7 @@ def main():
                 return {"t": t, "spp": median([p["spp"] for p in passes]), "relmse": relmse,
                         "trimmed": median([p["relmse_trimmed"] for p in passes]),
                         "paths": median([p["branches_per_path"] for p in passes]),
+                        "ns": median([p["vertex_nanoseconds"] for p in passes]),
                         "share": median([p["guiding_share"] for p in passes]),
                         "z": max(bias_z(p, n, scene.reference_spp)
                                  for p, n in zip(passes, nee_passes)),
@@ -349,7 +358,8 @@ def main():
                 out.append(f"| {label}{mark} | {fmt(budget)} | {m['t']:.2f} | {m['spp']:.0f} | "
                            f"{fmt(m['relmse'])} | {fmt(m['trimmed'])} | {fmt(m['efficiency'])} | "
                            f"{fmt(m['efficiency'] / base['efficiency'], 3)}x | "
-                           f"{m['paths']:.2f} | {100 * m['share']:.0f}% | {m['z']:.1f} |")
+                           f"{m['paths']:.2f} | {m['ns']:.0f} | {100 * m['share']:.0f}% | "
+                           f"{m['z']:.1f} |")
             if budget == budgets[-1]:
                 guided = summaries["nee-guided"]
                 goals[scene.name] = {
@@ -378,6 +388,8 @@ def main():
                 f"Crops at {fmt(budgets[-1])} s (seed 1), left to right: reference, "
                 f"{', '.join(shown)}.", ""]
 
+    if not args.sweeps_only:
+        out += vertex_cost(args, all_scenes, goals)
     out += ["## Sweeps: what sets the defaults", "",
             f"`nee-guided` for {fmt(sweep_seconds)} s per setting, the others at their defaults; "
             "relMSE is the median over the seeds, memory the guide's.", ""]
@@ -442,6 +454,11 @@ def main():
     for name, g in goals.items():
         out.append(f"| {name}: every row's image mean within 3 standard errors of the reference "
                    f"| largest \\|z\\| {g['z']:.1f} | {'yes' if g['z'] <= 3.0 else 'no'} |")
+    for name in ("door", "veach-ajar"):
+        if "vertex_ratio" in goals.get(name, {}):
+            ratio = goals[name]["vertex_ratio"]
+            out.append(f"| {name}: time per path vertex of nee-guided (classic roulette) <= 1.25 x "
+                       f"nee's | {ratio:.2f} x | {'yes' if ratio <= 1.25 else 'no'} |")
     for name, g in goals.items():
         out.append(f"| {name}: guiding's share of render time <= 25% | {100 * g['share']:.0f}% | "
                    f"{'yes' if g['share'] <= 0.25 else 'no'} |")
@@ -451,6 +468,35 @@ def main():
             f"The run took {elapsed / 60:.1f} minutes.", ""]
     (args.out / "results.md").write_text("\n".join(out))
     print(f"report: wrote {args.out / 'results.md'}", file=sys.stderr)
+
+
+def vertex_cost(args, all_scenes, goals):
+    """Thread time per path vertex of nee-guided with the classic roulette (paths as long as
+    nee's) against nee's, one thread, equal spp, the two alternating; medians of 3."""
+    spp = {"door": 4} if args.quick else {"door": 32, "veach-ajar": 8}
+    out = ["## Cost per path vertex", "",
+           "One thread, equal spp, `nee` and `nee-guided --roulette classic` alternating, three "
+           "times each (seeds 1-3), medians; the classic roulette keeps the paths as long as "
+           "`nee`'s, so the ratio is what guiding adds to a vertex.", "",
+           "| scene | spp | nee ns per vertex | nee-guided classic ns per vertex | ratio |",
+           "| --- | ---: | ---: | ---: | ---: |"]
+    for scene in all_scenes:
+        if scene.name not in spp:
+            continue
+        ref, _ = reference(args, scene)
+        costs = {"nee": [], "guided": []}
+        for seed in [1, 2, 3]:
+            for key, strategy, extra in [("nee", "nee", []),
+                                         ("guided", "nee-guided", ["--roulette", "classic"])]:
+                command_extra = ["--threads", 1, "--spp", spp[scene.name], *extra]
+                rows, _ = render_spp(args, scene, ref, f"cost-{key}", strategy, seed,
+                                     command_extra)
+                costs[key].append(rows[-1]["vertex_nanoseconds"])
+        nee, guided = median(costs["nee"]), median(costs["guided"])
+        goals.setdefault(scene.name, {})["vertex_ratio"] = guided / nee
+        out.append(f"| {scene.name} | {spp[scene.name]} | {nee:.0f} | {guided:.0f} | "
+                   f"{guided / nee:.2f} x |")
+    return out + [""]
 
 
 def git_commit():

@@ -108,6 +108,7 @@ if(TARGET rlpg-pathtracer)
     --strategy nee-guided --patches 100 --spp 1)
   rlpg_cli_refuses(bad-roulette "--roulette must be guided or classic" --roulette sometimes)
   rlpg_cli_refuses(bad-learn "--learn must be all or unsampled" --learn everything)
+  rlpg_cli_refuses(bad-combine "--combine must be equal or inverse-variance" --combine best)
   rlpg_cli_refuses(bad-roulette-depth "--roulette-depth must be at least 1" --roulette-depth 0)
   rlpg_cli_refuses(negative-training "--train-spp and --train-time at least 0" --train-spp -2)
   rlpg_cli_refuses(bad-branches "max_branches must be in \\[1, 64\\]"

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "bvh.hpp"
+#include "film.hpp"
 #include "image.hpp"
 #include "lights.hpp"
 #include "render.hpp"
@@ -594,4 +595,80 @@ TEST_CASE("the trimmed relMSE leaves out the worst 0.1% of pixels, and only them
     image.pixels[9] = pt::Colour(0.6f);
     image.pixels[10] = pt::Colour(0.6f);
     CHECK(pt::compare(image, reference).relmse_trimmed == Approx(2 * small / 1998).epsilon(1e-3));
+}
+
+namespace {
+/// A path that brings luminance-`y` grey light straight from a light.
+pt::PathRadiance grey(float y) {
+    pt::PathRadiance l;
+    l.radiance = pt::Colour(y);
+    l.by_bounces[0] = y;
+    return l;
+}
+} // namespace
+
+TEST_CASE("iterations weigh by their inverse variance, never more per sample than the longest",
+          "[pathtracer][combination]") {
+    // Two pixels; iteration 1 (passes 1-2) is noisy, iteration 2 (passes 3-6) quieter.
+    pt::IterationCombiner iterations(2);
+    const std::vector<std::array<float, 2>> passes{{0.0f, 4.0f}, {4.0f, 0.0f}, // variance 8
+                                                   {1.0f, 3.0f}, {3.0f, 1.0f}, // variance 4/3
+                                                   {1.0f, 3.0f}, {3.0f, 1.0f}};
+    for (const auto& pass : passes) {
+        iterations.add(0, grey(pass[0]));
+        iterations.add(1, grey(pass[1]));
+        iterations.end_pass();
+    }
+    double mean = 0.0;
+    double error = 0.0;
+    pt::Image image = iterations.image(2, 1, mean, error);
+    // The variance of an iteration's image mean: its pixels' sample variances over its passes,
+    // summed, over the pixel count squared.
+    const double v1 = 2.0 * (8.0 / 2.0) / 4.0;
+    const double v2 = 2.0 * (4.0 / 3.0 / 4.0) / 4.0;
+    const double w1 = 1.0 / v1;
+    const double w2 = 1.0 / v2;
+    CHECK(image.pixels[0].r == Approx((w1 * 2.0 + w2 * 2.0) / (w1 + w2)));
+    CHECK(mean == Approx(2.0));
+    CHECK(error == Approx(std::sqrt(1.0 / (w1 + w2))));
+
+    // An iteration that found no light (no variance) weighs per sample as the longest one
+    // does, not infinitely: light found later is not thrown away.
+    pt::IterationCombiner dark_start(1);
+    for (int pass = 0; pass < 6; ++pass) {
+        dark_start.add(0, grey(pass < 2 ? 0.0f : (pass % 2 ? 3.0f : 1.0f)));
+        dark_start.end_pass();
+    }
+    image = dark_start.image(1, 1, mean, error);
+    CHECK(image.pixels[0].r == Approx((2.0 * 0.0 + 4.0 * 2.0) / 6.0));
+
+    // One pass: that pass. The partial iteration counts with its passes.
+    pt::IterationCombiner one(1);
+    one.add(0, grey(5.0f));
+    one.end_pass();
+    CHECK(one.image(1, 1, mean, error).pixels[0].r == 5.0f);
+    CHECK(error == 0.0);
+    one.add(0, grey(1.0f));
+    one.end_pass();
+    one.add(0, grey(2.0f)); // a third pass, alone in the second iteration so far
+    one.end_pass();
+    CHECK(one.image(1, 1, mean, error).pixels[0].r == Approx((5.0 + 1.0 + 2.0) / 3.0));
+}
+
+TEST_CASE("an inverse-variance combination keeps the furnace and the door unbiased",
+          "[pathtracer][combination]") {
+    const double furnace = pt::furnace_emission / (1.0 - pt::furnace_albedo);
+    const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
+    for (const std::string strategy : {"nee-guided", "guided"}) {
+        INFO(strategy);
+        pt::RenderSettings settings = rlpg_test::tiny_settings(strategy, 40);
+        settings.combination = pt::PassCombination::inverse_variance;
+        check_mean(tiny_render(pt::builtin_scene("furnace"), settings, 32, 32), furnace);
+        settings.spp = 60; // iterations of 2, 4, 8, 16 and 30 of 32 passes
+        const pt::RenderResult door = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
+        check_mean(door, nee.mean_luminance, nee.mean_standard_error);
+        settings.combination = pt::PassCombination::equal;
+        CHECK(tiny_render(pt::builtin_scene("door"), settings, 64, 48).image.pixels !=
+              door.image.pixels);
+    }
 }

@@ -52,6 +52,8 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --train-time S        passes that start within S seconds learn but stay out of the image
                         (the --time budget includes them)
   --freeze              the guide stops learning when training ends
+  --combine HOW         how passes add up: equal (default) or inverse-variance (iterations
+                        of 2, 4, 8, ... passes weighted by their measured variance)
   --learn WHAT          unsampled (default): under light sampling, Q learns only what a
                         vertex's light sample cannot find; all: all arriving radiance
   --deterministic       the same image for any thread count (updates applied per pass)
@@ -89,6 +91,7 @@ struct Options {
     int train_spp = 0;
     double train_seconds = 0.0;
     bool freeze = false;
+    std::string combine = "equal";
     std::string learn = "unsampled";
     bool deterministic = false;
     int refresh_every = 1;
@@ -162,6 +165,7 @@ Options parse(int argc, char** argv) {
         {"--train-spp", numeric(o.train_spp)},
         {"--train-time", numeric(o.train_seconds)},
         {"--learn", text(o.learn)},
+        {"--combine", text(o.combine)},
         {"--out", text(o.out)},
         {"--reference", text(o.reference)},
         {"--csv", text(o.csv)},
@@ -203,6 +207,9 @@ Options parse(int argc, char** argv) {
     }
     if (o.learn != "all" && o.learn != "unsampled") {
         throw std::invalid_argument("--learn must be all or unsampled");
+    }
+    if (o.combine != "equal" && o.combine != "inverse-variance") {
+        throw std::invalid_argument("--combine must be equal or inverse-variance");
     }
     if (o.roulette_depth < 1 || o.train_spp < 0 || o.train_seconds < 0.0) {
         throw std::invalid_argument(
@@ -261,7 +268,7 @@ int run(int argc, char** argv) {
         }
         csv << "strategy,pass,spp,seconds,relmse,rmse,mape,mean_path_length,zero_fraction,"
                "guiding_share,guide_bytes,training,branches_per_path,relmse_trimmed,mean_luminance,"
-               "standard_error,reference_luminance";
+               "standard_error,reference_luminance,vertex_nanoseconds";
         for (int b = 0; b < pt::bounce_buckets; ++b) {
             csv << ",variance_bounces_" << b;
         }
@@ -292,6 +299,8 @@ int run(int argc, char** argv) {
         settings.train_spp = o.train_spp;
         settings.train_seconds = o.train_seconds;
         settings.freeze = o.freeze;
+        settings.combination = o.combine == "equal" ? pt::PassCombination::equal
+                                                    : pt::PassCombination::inverse_variance;
         settings.learn_unsampled = o.learn == "unsampled";
         settings.guide.prior_visits = o.prior_visits;
         settings.guide.learning_rate = rlpg::LearningRate::fixed(o.learning_rate);
@@ -313,7 +322,8 @@ int run(int argc, char** argv) {
                     << "," << r.rmse << "," << r.mape << "," << r.mean_path_length << ","
                     << r.zero_fraction << "," << r.guiding_share << "," << r.guide_bytes << ","
                     << r.training << "," << r.branches_per_path << "," << r.relmse_trimmed << ","
-                    << r.mean_luminance << "," << r.standard_error << "," << r.reference_luminance;
+                    << r.mean_luminance << "," << r.standard_error << "," << r.reference_luminance
+                    << "," << r.vertex_nanoseconds;
                 for (const double share : r.variance_by_bounces) {
                     csv << "," << share;
                 }
@@ -327,10 +337,11 @@ int run(int argc, char** argv) {
         const double relmse =
             o.reference.empty() ? std::nan("") : pt::compare(result.image, reference).relmse;
         std::printf("%s: %d spp in %.2f s, %.2f Mrays/s, zero-contribution paths %.1f%%, "
-                    "mean path length %.2f, guiding %.1f%% of thread time",
+                    "mean path length %.2f, %.0f ns per path vertex, guiding %.1f%% of thread time",
                     name.c_str(), result.spp, result.seconds,
                     double(result.rays) / result.seconds * 1e-6, 100.0 * result.last.zero_fraction,
-                    result.last.mean_path_length, 100.0 * result.last.guiding_share);
+                    result.last.mean_path_length, result.last.vertex_nanoseconds,
+                    100.0 * result.last.guiding_share);
         if (result.states) {
             std::printf(", states %zu of %zu visited, %.1f MiB",
                         result.guide_statistics.visited_states, result.states,

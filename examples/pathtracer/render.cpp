@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include "bvh.hpp"
+#include "film.hpp"
 #include "lights.hpp"
 
 namespace pt {
@@ -562,81 +563,6 @@ class Tracer {
     float extent_ = 1.0f;
 };
 
-/// What the passes of the image add up, per pixel: the radiance, its luminance's square, and
-/// the luminance by bounces before light with its square, for the variance breakdown.
-class Film {
-  public:
-    explicit Film(std::size_t pixels)
-        : sum_(pixels, glm::dvec3(0.0)), sum2_(pixels, 0.0), bounces_(pixels), bounces2_(pixels) {}
-
-    /// Not concurrently for the same pixel.
-    void add(std::size_t i, const PathRadiance& l) {
-        sum_[i] += glm::dvec3(l.radiance);
-        const double y = luminance(l.radiance);
-        sum2_[i] += y * y;
-        for (std::size_t b = 0; b < std::size_t(bounce_buckets); ++b) {
-            bounces_[i][b] += l.by_bounces[b];
-            bounces2_[i][b] += double(l.by_bounces[b]) * l.by_bounces[b];
-        }
-    }
-    void clear() { *this = Film(sum_.size()); }
-
-    [[nodiscard]] Image image(int width, int height, int passes) const {
-        Image image(width, height);
-        for (std::size_t i = 0; i < sum_.size(); ++i) {
-            image.pixels[i] = Colour(sum_[i] / double(passes));
-        }
-        return image;
-    }
-
-    /// See PassReport::variance_by_bounces; `reference` may be null.
-    [[nodiscard]] BounceShares variance_by_bounces(int passes, const Image* reference) const {
-        BounceShares shares;
-        shares.fill(std::nan(""));
-        if (passes < 2) {
-            return shares;
-        }
-        shares.fill(0.0);
-        const double n = passes;
-        for (std::size_t i = 0; i < sum_.size(); ++i) {
-            const double r = reference ? double(luminance(reference->pixels[i]))
-                                       : luminance(Colour(sum_[i] / n));
-            const double weight = 1.0 / (r * r + 0.01);
-            for (std::size_t b = 0; b < std::size_t(bounce_buckets); ++b) {
-                const double m = bounces_[i][b] / n;
-                shares[b] += weight * std::max(0.0, bounces2_[i][b] / n - m * m);
-            }
-        }
-        const double total = shares[0] + shares[1] + shares[2] + shares[3];
-        for (double& s : shares) {
-            s = total > 0.0 ? s / total : 0.0;
-        }
-        return shares;
-    }
-
-    /// The image's mean luminance and the standard error of that mean.
-    [[nodiscard]] std::pair<double, double> mean_and_error(int passes) const {
-        double mean = 0.0;
-        double variance_of_mean = 0.0;
-        const double n = passes;
-        for (std::size_t i = 0; i < sum_.size(); ++i) {
-            const double m = luminance(Colour(sum_[i] / n));
-            mean += m;
-            if (n > 1) {
-                variance_of_mean += std::max(0.0, (sum2_[i] / n - m * m) * n / (n - 1)) / n;
-            }
-        }
-        const double pixels = double(sum_.size());
-        return {mean / pixels, std::sqrt(variance_of_mean) / pixels};
-    }
-
-  private:
-    std::vector<glm::dvec3> sum_;
-    std::vector<double> sum2_;
-    std::vector<std::array<double, bounce_buckets>> bounces_;
-    std::vector<std::array<double, bounce_buckets>> bounces2_;
-};
-
 /// What a path of each pixel brings on average, for the guided roulette: the luminance of
 /// every pass so far (training included), box-filtered over 5 x 5 pixels so that one pass
 /// already gives most pixels an estimate. NaN before the first pass and where the
@@ -711,6 +637,8 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                             : int(std::max(1u, std::thread::hardware_concurrency()));
     const std::size_t pixel_count = std::size_t(scene.width) * std::size_t(scene.height);
     Film film(pixel_count);
+    const bool combined = settings.combination == PassCombination::inverse_variance;
+    IterationCombiner iterations(combined ? pixel_count : 0);
     PixelEstimate estimate(scene.width, scene.height);
     constexpr int tile = 16;
     const int tiles_x = (scene.width + tile - 1) / tile;
@@ -756,6 +684,9 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                                 settings.deterministic ? &deferred[std::size_t(k)] : nullptr);
                             tally.timed_paths += timed;
                             film.add(i, l);
+                            if (combined) {
+                                iterations.add(i, l);
+                            }
                             estimate.add(i, l.radiance);
                         }
                     }
@@ -805,6 +736,9 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         if (guided && settings.roulette == Roulette::guided) {
             estimate.update(pass + 1);
         }
+        if (combined) {
+            iterations.end_pass();
+        }
         result.seconds = seconds_since(start);
         const bool was_training = training;
         if (training) {
@@ -831,7 +765,9 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                           guide ? guide->bytes_used() : 0,
                           was_training,
                           double(total.branches) / double(total.paths),
-                          {nan, nan, nan, nan}};
+                          {nan, nan, nan, nan},
+                          thread_seconds * 1e9 /
+                              double(std::max<std::uint64_t>(1, total.vertices))};
         const int image_passes = was_training ? result.training_passes : result.spp;
         if (total.timed_paths) { // the timed paths' share scaled up, plus every refresh
             const double guide_seconds =
@@ -842,9 +778,14 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                                                                : result.spp >= settings.spp);
         if (settings.reference || done) { // the image's statistics cost a pass over it
             // During training the report measures the training passes' image.
-            result.image = film.image(scene.width, scene.height, image_passes);
-            std::tie(report.mean_luminance, report.standard_error) =
-                film.mean_and_error(image_passes);
+            if (combined && !was_training) {
+                result.image = iterations.image(scene.width, scene.height, report.mean_luminance,
+                                                report.standard_error);
+            } else {
+                result.image = film.image(scene.width, scene.height, image_passes);
+                std::tie(report.mean_luminance, report.standard_error) =
+                    film.mean_and_error(image_passes);
+            }
             report.variance_by_bounces = film.variance_by_bounces(image_passes, settings.reference);
             if (settings.reference) {
                 const ErrorMetrics error = compare(result.image, *settings.reference);
@@ -874,6 +815,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         }
         if (was_training && !training) { // what the image holds starts now
             film.clear();
+            iterations.clear();
             if (guide && settings.freeze) {
                 learning = false;
                 tracer.freeze();

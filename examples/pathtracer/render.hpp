@@ -73,6 +73,9 @@ struct PassReport {
     /// 1 / (R^2 + 0.01), R the reference or else the pixel's mean), the share each number of
     /// bounces before light brings (see bounce_buckets). NaN before two passes.
     BounceShares variance_by_bounces;
+    /// Thread time (tracing, learning and refreshing) per path vertex so far, in nanoseconds:
+    /// what a vertex costs, whatever the path lengths.
+    double vertex_nanoseconds;
 };
 
 enum class StatePlacement { surfaces, box, hit_points };
@@ -82,6 +85,11 @@ enum class StatePlacement { surfaces, box, hit_points };
 /// pixel's estimate, roulette below the window and splitting above it, never killing more
 /// often than classic would.
 enum class Roulette { classic, guided };
+
+/// How the image's passes add up: `equal`, each the same; `inverse_variance`, in iterations
+/// of doubling length weighted by the inverse of their measured variance, so that passes
+/// rendered before the guide has learned count less (see IterationCombiner in render.cpp).
+enum class PassCombination { equal, inverse_variance };
 
 /// Copies of one camera sample at most, the setting's upper limit.
 constexpr int max_branches_limit = 64;
@@ -105,6 +113,7 @@ struct RenderSettings {
     int train_spp = 0;
     double train_seconds = 0.0;
     bool freeze = false;
+    PassCombination combination = PassCombination::equal;
     /// Under light sampling, Q learns only what a vertex's light sample cannot find: emission
     /// reached straight from a guided vertex stays out of its target, and the next vertex's
     /// unweighted light sample goes in. false: Q learns all arriving radiance.
