@@ -93,10 +93,22 @@ TEST_CASE("degenerate point sets", "[state_index]") {
     CHECK_THROWS_WITH(rlpg::StateIndex({}), rlpg_test::contains("empty"));
     CHECK_THROWS_WITH(rlpg::StateIndex({{{NAN, 0, 0}, {0, 0, 1}}}),
                       rlpg_test::contains("not finite"));
+    CHECK_THROWS_WITH(rlpg::StateIndex({{{0, 0, 0}, {0, INFINITY, 1}}}),
+                      rlpg_test::contains("not finite"));
     rlpg::StateIndexSettings bad;
     bad.cell_size_factor = 0.0f;
     CHECK_THROWS_WITH(rlpg::StateIndex({{{0, 0, 0}, {0, 0, 1}}}, bad),
-                      rlpg_test::contains("settings"));
+                      rlpg_test::contains("cell_size_factor"));
+    bad = {};
+    bad.min_normal_cos = NAN;
+    CHECK_THROWS_WITH(rlpg::StateIndex({{{0, 0, 0}, {0, 0, 1}}}, bad),
+                      rlpg_test::contains("min_normal_cos"));
+
+    // Finite coordinates near the float maximum are finite, whatever their sum.
+    const float huge = 3e38f;
+    const rlpg::StateIndex far({{{huge, huge, 0}, {0, 0, 1}}, {{-huge, -huge, 0}, {0, 0, 1}}});
+    CHECK(far.nearest(glm::vec3(huge, huge, 0), glm::vec3(0, 0, 1)) == 0);
+    CHECK(far.nearest(glm::vec3(-huge, -huge, 0), glm::vec3(0, 0, 1)) == 1);
 
     const rlpg::StateIndex one({{{1, 2, 3}, {0, 0, 1}}});
     CHECK(one.nearest(glm::vec3(100, -5, 7), glm::vec3(0, 0, -1)) == 0);

@@ -45,8 +45,8 @@ constexpr std::array<double, 2> constexpr_sin_cos(double x) {
 
 /// @tparam CosCount  number of bands in z = cos(theta)
 /// @tparam PhiCount  number of sectors in phi
-/// @tparam FullSphere false: the hemisphere z >= 0 (reflection); true: the whole sphere
-///                    (surfaces that transmit)
+/// @tparam FullSphere false: the hemisphere z >= 0 (reflection); true: the whole sphere, for
+///                    a caller's own tables (Guide, whose rows hold the hemisphere, refuses it)
 template <unsigned CosCount, unsigned PhiCount, bool FullSphere = false>
 struct PatchGrid {
     static_assert(CosCount > 0 && PhiCount > 0, "a patch grid needs at least one patch");
@@ -162,6 +162,19 @@ using SpherePatches = PatchGrid<CosCount, PhiCount, true>;
 
 /// The default: 8 bands x 16 sectors = 128 patches of 0.049 sr each.
 using DefaultPatches = HemispherePatches<8, 16>;
+
+namespace detail {
+/// Whether a layout covers the whole sphere (a `full_sphere` member that is true).
+template <class P, class = void>
+inline constexpr bool covers_sphere_v = false;
+template <class P>
+inline constexpr bool covers_sphere_v<P, std::void_t<decltype(P::full_sphere)>> = P::full_sphere;
+/// Whether a layout is a grid of bands and sectors (cos_count and phi_count members).
+template <class P, class = void>
+inline constexpr bool has_grid_v = false;
+template <class P>
+inline constexpr bool has_grid_v<P, std::void_t<decltype(P::cos_count + P::phi_count)>> = true;
+} // namespace detail
 
 /// Requirements of a patch layout, as used by the sampler and the guide.
 template <class P>

@@ -4,10 +4,20 @@
 /// packed into one 64-bit atomic, so that one compare-and-swap updates both: no update is lost
 /// and the learning rate always matches the count it was computed from.
 ///
-/// Concurrency: update(), value(), visits(), read_row() and mark/clear of changes may run
+/// Concurrency: update(), value(), visits(), read_row() and take_changed() may run
 /// concurrently from any number of threads. A row read while others write sees each entry
 /// either before or after any one update (never torn), but not one consistent snapshot of the
 /// row. Construction, move and destruction are exclusive.
+///
+/// Change flags. A refresh that takes a row's flag must see every update that the flag stood
+/// for, on any memory model. An update writes its entry, then reads the flag (and sets it if
+/// clear); take_changed() clears the flag, then the caller reads the row. Both sides are
+/// sequentially consistent, so in their single total order either the update's flag read
+/// comes after the clear, and it sets the flag again for the next refresh, or it comes before,
+/// and then so does the entry's write, which the row's reads after the clear must see. With
+/// relaxed operations the second case could read the old entry and lose the update until the
+/// row changed again. On x86 these orders cost nothing over relaxed ones (a CAS is a locked
+/// instruction, a load a plain load).
 
 #include <algorithm>
 #include <atomic>
@@ -32,7 +42,11 @@ struct LearningRate {
     float constant = 0.0f;
 
     [[nodiscard]] static constexpr LearningRate harmonic() { return {}; }
-    [[nodiscard]] static constexpr LearningRate fixed(float rate) { return {rate}; }
+    /// A constant rate in (0, 1]. fixed(0), a table that never learns, and fixed(NaN) are
+    /// invalid (valid() is false, the guide refuses them) rather than taken for harmonic().
+    [[nodiscard]] static constexpr LearningRate fixed(float rate) {
+        return {rate > 0.0f ? rate : -1.0f};
+    }
     [[nodiscard]] constexpr bool valid() const { return constant >= 0.0f && constant <= 1.0f; }
     [[nodiscard]] constexpr float operator()(std::uint32_t visits) const {
         return constant > 0.0f ? constant : 1.0f / (1.0f + float(visits));
@@ -49,13 +63,14 @@ class QTable {
     /// Visit counts saturate here instead of wrapping (a wrap would reset the rate to 1).
     static constexpr std::uint32_t max_visits = std::numeric_limits<std::uint32_t>::max();
 
-    /// Throws std::invalid_argument for zero states or a negative or non-finite initial value.
+    /// Throws std::invalid_argument, naming the argument, for zero states or a negative or
+    /// non-finite initial value.
     QTable(std::size_t states, float initial_value = 0.0f) : states_(states) {
         if (states == 0) {
             throw std::invalid_argument("rlpg::QTable: zero states");
         }
         if (!(initial_value >= 0.0f) || !std::isfinite(initial_value)) {
-            throw std::invalid_argument("rlpg::QTable: initial value must be finite and >= 0");
+            throw std::invalid_argument("rlpg::QTable: initial_value must be finite and >= 0");
         }
         rows_.reset(new Row[states]);
         const std::uint64_t initial = pack(initial_value, 0);
@@ -83,7 +98,8 @@ class QTable {
     void read_row(std::size_t state, float* values, std::uint32_t* visits = nullptr) const {
         RLPG_ASSERT(state < states_, "state out of range");
         for (unsigned k = 0; k < Columns; ++k) {
-            const std::uint64_t packed = rows_[state].entries[k].load(std::memory_order_relaxed);
+            // seq_cst: see "Change flags" above.
+            const std::uint64_t packed = rows_[state].entries[k].load(std::memory_order_seq_cst);
             values[k] = unpack_value(packed);
             if (visits) {
                 visits[k] = unpack_visits(packed);
@@ -107,11 +123,12 @@ class QTable {
             // q + a (t - q) stays exactly t for a constant target, unlike (1 - a) q + a t.
             stored = q + rate(n) * (target - q);
             desired = pack(stored, n == max_visits ? n : n + 1);
-        } while (!e.compare_exchange_weak(old, desired, std::memory_order_relaxed));
+        } while (!e.compare_exchange_weak(old, desired, std::memory_order_seq_cst,
+                                          std::memory_order_relaxed));
         // Check first, so that a row updated again and again does not keep its flag's cache
-        // line bouncing between cores.
-        if (!changed_[state].load(std::memory_order_relaxed)) {
-            changed_[state].store(1, std::memory_order_relaxed);
+        // line bouncing between cores; seq_cst: see "Change flags" above.
+        if (!changed_[state].load(std::memory_order_seq_cst)) {
+            changed_[state].store(1, std::memory_order_seq_cst);
         }
         return stored;
     }
@@ -124,13 +141,13 @@ class QTable {
     /// True if the row was updated since the last call for this state; clears the mark.
     bool take_changed(std::size_t state) {
         RLPG_ASSERT(state < states_, "state out of range");
-        return changed_[state].exchange(0, std::memory_order_relaxed) != 0;
+        return changed_[state].exchange(0, std::memory_order_seq_cst) != 0;
     }
 
     /// Sets an entry directly, visits included: for loading a saved table and for tests.
     void store(std::size_t state, unsigned column, float value, std::uint32_t visits) {
-        entry(state, column).store(pack(value, visits), std::memory_order_relaxed);
-        changed_[state].store(1, std::memory_order_relaxed);
+        entry(state, column).store(pack(value, visits), std::memory_order_seq_cst);
+        changed_[state].store(1, std::memory_order_seq_cst);
     }
 
     [[nodiscard]] std::size_t bytes_used() const {

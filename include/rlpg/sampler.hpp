@@ -89,7 +89,8 @@ class Cdf {
         unsigned lo = 0;
         for (unsigned length = Size; length > 1;) {
             const unsigned half = length / 2;
-            // Arithmetic rather than ?: keeps the search free of branches (see perf-notes).
+            // Arithmetic rather than ?: keeps the search free of branches, which a random u
+            // would mispredict at every level.
             lo += unsigned(cdf_[lo + half - 1] <= u) * half;
             length -= half;
         }

@@ -9,7 +9,8 @@
 /// in the row of a state that faces the other way.
 ///
 /// Two structures answer a query, with the same result:
-/// - a nanoflann k-d tree over the 3D positions (exact, ~0.4-2.5 us a query on this machine);
+/// - a nanoflann k-d tree over the 3D positions (exact; a few hundred ns to microseconds a
+///   query, docs/benchmarks.md);
 /// - in front of it, a sparse grid cache whose cells are filled lazily, by the first query that
 ///   lands in them, with every state that can be a cell's answer. A cell's candidates are the
 ///   states within d + 2h of its centre (d: distance from the centre to its nearest state, h: half
@@ -25,8 +26,8 @@
 /// exclusive.
 ///
 /// Tree search uses a 3D tree and filters by normal rather than a 6D (position + weighted
-/// normal) tree: on this machine 6D queries cost 3-5x more, and on axis-aligned walls, whose
-/// normals take few discrete values, up to 40 us (../shared/perf-notes.md).
+/// normal) tree: 6D queries were measured 3-5x slower, and tens of microseconds on
+/// axis-aligned walls, whose normals take few discrete values (docs/design.md).
 
 #include <algorithm>
 #include <atomic>
@@ -100,12 +101,14 @@ inline float distance2(const glm::vec3& a, const glm::vec3& b) {
 
 class StateIndex {
   public:
-    /// Throws std::invalid_argument for an empty set, a non-finite position or normal, more
-    /// than 2^32 - 1 states, or settings out of range.
+    /// Throws std::invalid_argument for an empty set, a non-finite position or normal, a normal
+    /// neither unit length nor zero, more than 2^32 - 1 states, or a setting out of range (the
+    /// message names it).
     explicit StateIndex(std::vector<StatePoint> points, const StateIndexSettings& settings = {})
         : impl_(std::make_unique<Impl>(std::move(points), settings)) {}
 
-    /// The state a surface point belongs to (see the file comment); cached, exact.
+    /// The state a surface point belongs to (see the file comment); cached, exact. The normal
+    /// is unit length, or zero for none (asserted).
     [[nodiscard]] StateId nearest(const glm::vec3& position, const glm::vec3& normal) const {
         return impl_->nearest(position, normal);
     }
@@ -206,15 +209,24 @@ class StateIndex {
                 throw std::invalid_argument("rlpg::StateIndex: more than 2^32 - 1 states");
             }
             for (const StatePoint& p : points) {
-                const float sum = p.position.x + p.position.y + p.position.z + p.normal.x +
-                                  p.normal.y + p.normal.z;
-                if (!std::isfinite(sum)) {
+                if (!finite(p.position) || !finite(p.normal)) {
                     throw std::invalid_argument("rlpg::StateIndex: a state point is not finite");
                 }
+                if (!unit_or_zero(p.normal)) {
+                    throw std::invalid_argument(
+                        "rlpg::StateIndex: a state point's normal is neither unit length nor zero");
+                }
             }
-            if (!(s.min_normal_cos >= -1.0f && s.min_normal_cos <= 1.0f) ||
-                !(s.cell_size_factor > 0.0f) || !std::isfinite(s.cell_size_factor)) {
-                throw std::invalid_argument("rlpg::StateIndex: settings out of range");
+            if (!(s.min_normal_cos >= -1.0f && s.min_normal_cos <= 1.0f)) {
+                throw std::invalid_argument("rlpg::StateIndex: min_normal_cos must be in [-1, 1]");
+            }
+            if (std::uint64_t(s.max_cached_cells) > (std::uint64_t(1) << 32)) {
+                throw std::invalid_argument(
+                    "rlpg::StateIndex: max_cached_cells must be at most 2^32");
+            }
+            if (!(s.cell_size_factor > 0.0f) || !std::isfinite(s.cell_size_factor)) {
+                throw std::invalid_argument(
+                    "rlpg::StateIndex: cell_size_factor must be finite and > 0");
             }
             return points;
         }
@@ -276,9 +288,16 @@ class StateIndex {
             }
         };
 
+        static bool finite(const glm::vec3& v) {
+            return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+        }
+        /// Zero means "no normal"; anything else must be unit length for the cosine rule.
+        static bool unit_or_zero(const glm::vec3& n) {
+            return n == glm::vec3(0.0f) || std::abs(glm::dot(n, n) - 1.0f) <= 1e-3f;
+        }
+
         StateId nearest_in_tree(const glm::vec3& position, const glm::vec3& normal) const {
-            RLPG_ASSERT(std::isfinite(position.x + position.y + position.z),
-                        "non-finite query position");
+            RLPG_ASSERT(finite(position), "non-finite query position");
             NearestCompatible result{*this, normal};
             (void)tree.findNeighbors(result, &position.x, detail::NanoflannSearchParams());
             if (result.full()) {
@@ -363,6 +382,7 @@ class StateIndex {
         }
 
         StateId nearest(const glm::vec3& position, const glm::vec3& normal) const {
+            RLPG_ASSERT(unit_or_zero(normal), "query normal neither unit length nor zero");
             std::uint64_t key;
             glm::vec3 c;
             const Slot* cell = cell_key(position, key, c) ? find_cell(key, c) : nullptr;
