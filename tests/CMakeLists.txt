@@ -28,6 +28,14 @@ find_package(Threads REQUIRED)
 target_link_libraries(rlpg-tests PRIVATE Threads::Threads)
 catch_discover_tests(rlpg-tests PROPERTIES LABELS unit)
 
+# What must not compile: each target fails with its static_assert's message.
+add_library(rlpg-compile-fail-sphere-guide OBJECT EXCLUDE_FROM_ALL compile_fail/sphere_guide.cpp)
+target_link_libraries(rlpg-compile-fail-sphere-guide PRIVATE rlpg::rlpg)
+add_test(NAME guide-refuses-sphere-patches
+  COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target rlpg-compile-fail-sphere-guide)
+set_tests_properties(guide-refuses-sphere-patches PROPERTIES
+  PASS_REGULAR_EXPRESSION "Guide needs a hemisphere patch layout" LABELS unit)
+
 # The integration snippet of docs/integration.md, compiled as it stands and run.
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/integration_snippet.inc
@@ -109,6 +117,8 @@ if(TARGET rlpg-pathtracer)
   rlpg_cli_refuses(bad-roulette "--roulette must be guided or classic" --roulette sometimes)
   rlpg_cli_refuses(bad-learn "--learn must be all or unsampled" --learn everything)
   rlpg_cli_refuses(bad-combine "--combine must be equal or inverse-variance" --combine best)
+  rlpg_cli_refuses(missing-guide "--load-guide .*: rlpg::Guide::load: |cannot open it"
+    --strategy nee-guided --load-guide ${CMAKE_CURRENT_BINARY_DIR}/no-such.guide --spp 1)
   rlpg_cli_refuses(bad-roulette-depth "--roulette-depth must be at least 1" --roulette-depth 0)
   rlpg_cli_refuses(negative-training "--train-spp and --train-time at least 0" --train-spp -2)
   rlpg_cli_refuses(bad-branches "max_branches must be in \\[1, 64\\]"

@@ -2,9 +2,15 @@
 
 #include <rlpg/guide.hpp>
 
+#include <atomic>
 #include <cmath>
+#include <cstring>
 #include <limits>
+#include <optional>
+#include <sstream>
+#include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace {
@@ -264,17 +270,132 @@ TEST_CASE("a direction's patch, mapped once, gives what the direction gives", "[
     CHECK_THROWS_AS(by_patch.update(1, Guide::no_patch + 1, 1.0f), rlpg_test::AssertionFailure);
 }
 
-TEST_CASE("settings out of range are refused", "[guide]") {
+TEST_CASE("settings out of range are refused, by name", "[guide]") {
+    const auto refused = [](const rlpg::GuideSettings& bad, const char* name) {
+        INFO(name);
+        CHECK_THROWS_WITH(Guide(floor_states(4), bad), rlpg_test::contains(name));
+    };
     rlpg::GuideSettings bad;
     bad.uniform_floor = 2.0f;
-    CHECK_THROWS_AS(Guide(floor_states(4), bad), std::invalid_argument);
+    refused(bad, "uniform_floor");
     bad = {};
     bad.learning_rate = rlpg::LearningRate::fixed(-0.5f);
-    CHECK_THROWS_AS(Guide(floor_states(4), bad), std::invalid_argument);
+    refused(bad, "learning_rate");
+    // A fixed rate of 0 would never learn: refused, not read as the harmonic rate.
+    CHECK_FALSE(rlpg::LearningRate::fixed(0.0f).valid());
+    CHECK_FALSE(rlpg::LearningRate::fixed(NAN).valid());
+    CHECK(rlpg::LearningRate::fixed(1.0f).valid());
+    bad.learning_rate = rlpg::LearningRate::fixed(0.0f);
+    refused(bad, "learning_rate");
+    bad = {};
+    bad.prior_visits = -1.0f;
+    refused(bad, "prior_visits");
     bad = {};
     bad.max_target = NAN;
-    CHECK_THROWS_AS(Guide(floor_states(4), bad), std::invalid_argument);
+    refused(bad, "max_target");
+    bad = {};
+    bad.initial_value = -1.0f;
+    refused(bad, "initial_value");
+    bad = {};
+    bad.index.cell_size_factor = 0.0f;
+    refused(bad, "cell_size_factor");
+    bad = {};
+    bad.index.min_normal_cos = 2.0f;
+    refused(bad, "min_normal_cos");
     CHECK_THROWS_AS(Guide({}), std::invalid_argument);
+}
+
+TEST_CASE("directions and normals must be unit length", "[guide]") {
+    const Scene scene;
+    const Guide guide(floor_states(4));
+    const glm::vec3 w = scene.frame.to_world(glm::normalize(glm::vec3(0.3f, 0.2f, 0.5f)));
+    CHECK(Guide::patch(scene.frame, w) < Guide::no_patch);
+    CHECK_THROWS_AS(Guide::patch(scene.frame, 5.0f * w), rlpg_test::AssertionFailure);
+    CHECK_THROWS_AS(guide.pdf(0, scene.frame, 0.5f * w), rlpg_test::AssertionFailure);
+    CHECK_THROWS_AS(guide.lookup(glm::vec3(0.5f), 2.0f * scene.normal),
+                    rlpg_test::AssertionFailure);
+    CHECK_NOTHROW(guide.lookup(glm::vec3(0.5f), glm::vec3(0.0f))); // no normal
+    CHECK_THROWS_WITH(Guide({{{0, 0, 0}, {0, 0, 2}}}), rlpg_test::contains("unit length"));
+}
+
+TEST_CASE("the max rule's bounce term takes the row prior, as sampling does", "[guide]") {
+    rlpg::GuideSettings settings;
+    settings.rule = rlpg::UpdateRule::max;
+    settings.prior_visits = 4.0f;
+    Guide guide(floor_states(4), settings);
+    // One lucky visit of 10 against 100 visits of 0: the row's mean is 10 / 101.
+    guide.table().store(0, 3, 10.0f, 1);
+    guide.table().store(0, 7, 0.0f, 100);
+    guide.refresh();
+    const double mean = 10.0 / 101.0;
+    CHECK(guide.bounce_value(0, 1.0f) == Approx((10.0 + 4.0 * mean) / 5.0));
+    settings.prior_visits = 0.0f;
+    Guide raw(floor_states(4), settings);
+    raw.table().store(0, 3, 10.0f, 1);
+    raw.refresh();
+    CHECK(raw.bounce_value(0, 0.5f) == Approx(5.0));
+}
+
+TEST_CASE("a guide moves with what it learned", "[guide]") {
+    static_assert(std::is_nothrow_move_constructible_v<Guide>);
+    static_assert(std::is_nothrow_move_assignable_v<Guide>);
+    static_assert(!std::is_copy_constructible_v<Guide>);
+    LearnedCone learned(5, glm::vec3(0.5f, 0.5f, 0.0f));
+    const float pdf = learned.guide.pdf(learned.state, learned.frame, learned.axis);
+    const rlpg::GuideStatistics before = learned.guide.statistics();
+    Guide moved(std::move(learned.guide));
+    CHECK(moved.pdf(learned.state, learned.frame, learned.axis) == pdf);
+    CHECK(moved.statistics().updates == before.updates);
+    CHECK(moved.statistics().refreshed_rows == before.refreshed_rows);
+    Guide assigned(floor_states(8));
+    assigned = std::move(moved);
+    CHECK(assigned.pdf(learned.state, learned.frame, learned.axis) == pdf);
+    CHECK(assigned.index().size() == 4);
+}
+
+TEST_CASE("a refresh beside updates loses none: after the last refresh every snapshot is the "
+          "table's",
+          "[guide][threads]") {
+    const Scene scene;
+    Guide guide(floor_states(32));
+    std::atomic<bool> learning{true};
+    std::vector<std::thread> learners;
+    for (int t = 0; t < 2; ++t) {
+        learners.emplace_back([&, t] {
+            rlpg_test::Random random(std::uint64_t(90 + t));
+            for (int i = 0; i < 40000; ++i) {
+                const rlpg::StateId state = rlpg::StateId(random.next() % 32);
+                const glm::vec3 w = uniform_direction(scene.frame, random);
+                guide.update(state, scene.frame, w, cone_light(w, scene.axis));
+            }
+        });
+    }
+    // Refreshes run beside the updates (allowed); nothing samples meanwhile (not allowed).
+    std::thread refresher([&] {
+        while (learning.load()) {
+            guide.refresh();
+        }
+    });
+    for (std::thread& t : learners) {
+        t.join();
+    }
+    learning = false;
+    refresher.join();
+    guide.refresh();
+    // A guide built from the final table alone: its snapshots must be the same.
+    Guide fresh(floor_states(32));
+    for (std::size_t s = 0; s < 32; ++s) {
+        for (unsigned k = 0; k < Patches::count; ++k) {
+            fresh.table().store(s, k, guide.table().value(s, k), guide.table().visits(s, k));
+        }
+    }
+    fresh.refresh();
+    for (rlpg::StateId s = 0; s < 32; ++s) {
+        for (unsigned k = 0; k < Patches::count; ++k) {
+            REQUIRE(guide.pdf(s, k) == fresh.pdf(s, k));
+        }
+    }
+    CHECK(guide.validate());
 }
 
 TEST_CASE("threads learn and sample concurrently without losing updates", "[guide][threads]") {
@@ -484,4 +605,115 @@ TEST_CASE("radiance() is 0 where the snapshot keeps nothing of Q", "[guide][hard
         CHECK(corrupt.radiance(0, k) == 0.0f);
         CHECK(corrupt.radiance(1, k) == 0.0f); // never visited
     }
+}
+
+namespace {
+std::string saved(const Guide& guide) {
+    std::ostringstream out;
+    guide.save(out);
+    return out.str();
+}
+std::optional<Guide> loaded(const std::string& bytes, std::string* error = nullptr) {
+    std::istringstream in(bytes);
+    return Guide::load(in, error);
+}
+} // namespace
+
+TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide][io]") {
+    rlpg::GuideSettings settings;
+    settings.prior_visits = 2.5f;
+    settings.uniform_floor = 0.2f;
+    LearnedCone learned(8, glm::vec3(0.5f, 0.5f, 0.0f), settings);
+    const std::string bytes = saved(learned.guide);
+    std::string error;
+    std::optional<Guide> copy = loaded(bytes, &error);
+    INFO(error);
+    REQUIRE(copy);
+    CHECK(saved(*copy) == bytes);
+    CHECK(copy->settings().prior_visits == 2.5f);
+    CHECK(copy->settings().uniform_floor == 0.2f);
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        CHECK(copy->pdf(learned.state, k) == learned.guide.pdf(learned.state, k));
+        CHECK(copy->radiance(learned.state, k) == learned.guide.radiance(learned.state, k));
+    }
+    CHECK(copy->validate());
+    // The header's layout: magic, version 1, then the patch count, little-endian.
+    CHECK(bytes.substr(0, 8) == "rlpgQtbl");
+    CHECK(bytes.substr(8, 4) == std::string("\1\0\0\0", 4));
+    CHECK(bytes.substr(12, 4) == std::string("\x80\0\0\0", 4));
+}
+
+TEST_CASE("anything but a saved guide of the same layout is refused with its reason",
+          "[guide][io]") {
+    LearnedCone learned(9, glm::vec3(0.5f, 0.5f, 0.0f));
+    const std::string bytes = saved(learned.guide);
+    std::string error;
+    // Every truncation, and not a crash among them.
+    for (std::size_t length = 0; length < bytes.size(); length += 1 + length / 64) {
+        INFO("length " << length);
+        CHECK_FALSE(loaded(bytes.substr(0, length), &error));
+        CHECK(error.find("rlpg::Guide::load: ") == 0);
+    }
+    CHECK_FALSE(loaded("not a guide at all, longer than a header would be", &error));
+    CHECK_THAT(error, rlpg_test::contains("magic"));
+    std::string version = bytes;
+    version[8] = 2;
+    CHECK_FALSE(loaded(version, &error));
+    CHECK_THAT(error, rlpg_test::contains("version 2"));
+    // Another layout: the same file read by a guide of 4 x 8 patches.
+    std::istringstream in(bytes);
+    CHECK_FALSE(rlpg::Guide<rlpg::HemispherePatches<4, 8>>::load(in, &error));
+    CHECK_THAT(error, rlpg_test::contains("128 patches (8 x 16)"));
+    // A NaN in the table, a negative value, a hostile state count, a bad setting.
+    std::string nan_value = bytes;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::memcpy(&nan_value[bytes.size() - 8], &nan, 4);
+    CHECK_FALSE(loaded(nan_value, &error));
+    CHECK_THAT(error, rlpg_test::contains("not finite"));
+    const std::size_t states_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 * 4 + 8;
+    std::string hostile = bytes.substr(0, states_at + 8);
+    for (int i = 0; i < 8; ++i) {
+        hostile[states_at + std::size_t(i)] = i < 4 ? '\xff' : '\0'; // 2^32 - 1 states
+    }
+    CHECK_FALSE(loaded(hostile, &error));
+    CHECK_THAT(error, rlpg_test::contains("out of range"));
+    hostile[states_at + 3] = '\0'; // 2^24 - 1 states, none of them in the stream
+    CHECK_FALSE(loaded(hostile, &error));
+    CHECK_THAT(error, rlpg_test::contains("truncated in the state points"));
+    std::string floor = bytes;
+    const float two = 2.0f;
+    std::memcpy(&floor[8 + 4 * 4 + 1 + 4], &two, 4); // uniform_floor
+    CHECK_FALSE(loaded(floor, &error));
+    CHECK_THAT(error, rlpg_test::contains("uniform_floor"));
+}
+
+TEST_CASE("merging two halves of a run gives the run", "[guide][io]") {
+    const Scene scene;
+    Guide first(floor_states(16));
+    Guide second(floor_states(16));
+    Guide both(floor_states(16));
+    rlpg_test::Random random(31);
+    for (int i = 0; i < 60000; ++i) {
+        const rlpg::StateId state = rlpg::StateId(random.next() % 16);
+        const glm::vec3 w = uniform_direction(scene.frame, random);
+        const float target = cone_light(w, scene.axis) * (0.5f + random.uniform());
+        (i < 30000 ? first : second).update(state, scene.frame, w, target);
+        both.update(state, scene.frame, w, target);
+    }
+    REQUIRE(first.merge(second) == Guide::MergeStatus::merged);
+    first.refresh();
+    both.refresh();
+    for (std::size_t s = 0; s < 16; ++s) {
+        for (unsigned k = 0; k < Patches::count; ++k) {
+            // Under the harmonic rate both are the mean of the same targets.
+            REQUIRE(first.table().visits(s, k) == both.table().visits(s, k));
+            REQUIRE(first.table().value(s, k) ==
+                    Approx(both.table().value(s, k)).epsilon(1e-4).margin(1e-6));
+        }
+        CHECK(first.pdf(rlpg::StateId(s), 0) ==
+              Approx(both.pdf(rlpg::StateId(s), 0)).epsilon(1e-3));
+    }
+    CHECK(first.statistics().updates == both.statistics().updates);
+    Guide other_states(floor_states(17));
+    CHECK(first.merge(other_states) == Guide::MergeStatus::different_states);
 }

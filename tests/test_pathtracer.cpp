@@ -672,3 +672,24 @@ TEST_CASE("an inverse-variance combination keeps the furnace and the door unbias
               door.image.pixels);
     }
 }
+
+TEST_CASE("a saved guide starts the next render where the last one stopped", "[pathtracer][io]") {
+    const std::string file =
+        (std::filesystem::temp_directory_path() / "rlpg-test-door.guide").string();
+    pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 16);
+    settings.save_guide = file;
+    const pt::RenderResult first = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
+    settings.save_guide.clear();
+    settings.load_guide = file;
+    settings.seed = 2;
+    const pt::RenderResult warm = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
+    // The warm render's table holds the first one's updates and its own.
+    CHECK(warm.guide_statistics.updates > first.guide_statistics.updates);
+    CHECK(warm.states == first.states);
+    const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
+    check_mean(warm, nee.mean_luminance, nee.mean_standard_error);
+    std::filesystem::remove(file);
+    settings.load_guide = file;
+    CHECK_THROWS_WITH(tiny_render(pt::builtin_scene("door"), settings, 64, 48),
+                      rlpg_test::contains("--load-guide"));
+}

@@ -56,6 +56,8 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
                         of 2, 4, 8, ... passes weighted by their measured variance)
   --learn WHAT          unsampled (default): under light sampling, Q learns only what a
                         vertex's light sample cannot find; all: all arriving radiance
+  --save-guide FILE     saves the guide after the render (rlpg's format, docs/design.md)
+  --load-guide FILE     starts from a saved guide: its states, settings and table
   --deterministic       the same image for any thread count (updates applied per pass)
   --refresh-every N     passes between refreshes of rlpg's sampling snapshot (default 1)
   --out PREFIX          writes PREFIX.exr and PREFIX.png (default out/SCENE-STRATEGY)
@@ -92,6 +94,8 @@ struct Options {
     double train_seconds = 0.0;
     bool freeze = false;
     std::string combine = "equal";
+    std::string save_guide;
+    std::string load_guide;
     std::string learn = "unsampled";
     bool deterministic = false;
     int refresh_every = 1;
@@ -166,6 +170,8 @@ Options parse(int argc, char** argv) {
         {"--train-time", numeric(o.train_seconds)},
         {"--learn", text(o.learn)},
         {"--combine", text(o.combine)},
+        {"--save-guide", text(o.save_guide)},
+        {"--load-guide", text(o.load_guide)},
         {"--out", text(o.out)},
         {"--reference", text(o.reference)},
         {"--csv", text(o.csv)},
@@ -299,11 +305,15 @@ int run(int argc, char** argv) {
         settings.train_spp = o.train_spp;
         settings.train_seconds = o.train_seconds;
         settings.freeze = o.freeze;
+        settings.save_guide = o.save_guide;
+        settings.load_guide = o.load_guide;
         settings.combination = o.combine == "equal" ? pt::PassCombination::equal
                                                     : pt::PassCombination::inverse_variance;
         settings.learn_unsampled = o.learn == "unsampled";
         settings.guide.prior_visits = o.prior_visits;
-        settings.guide.learning_rate = rlpg::LearningRate::fixed(o.learning_rate);
+        settings.guide.learning_rate = o.learning_rate > 0.0f
+                                           ? rlpg::LearningRate::fixed(o.learning_rate)
+                                           : rlpg::LearningRate::harmonic();
         settings.patches = o.patches;
         settings.placement = o.placement == "box"    ? pt::StatePlacement::box
                              : o.placement == "hits" ? pt::StatePlacement::hit_points

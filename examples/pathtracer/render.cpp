@@ -5,8 +5,10 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 #include <tuple>
@@ -522,7 +524,7 @@ class Tracer {
     [[nodiscard]] float bounce_value(rlpg::StateId y, const Frame& frame, const Bsdf& bsdf,
                                      const glm::vec3& wo) const {
         if (bsdf.kind == BsdfKind::conductor &&
-            settings_.guide.rule == rlpg::UpdateRule::expected_sarsa) {
+            guide_->settings().rule == rlpg::UpdateRule::expected_sarsa) {
             return guide_->bounce_value(y, frame, [&](const glm::vec3& w) {
                 return luminance(bsdf.eval(wo, frame.to_local(w)));
             });
@@ -623,7 +625,15 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
     const Bvh bvh(scene);
     const Lens camera(scene);
     std::unique_ptr<Guide> guide;
-    if (guided) {
+    if (guided && !settings.load_guide.empty()) {
+        std::ifstream in(settings.load_guide, std::ios::binary);
+        std::string error = "cannot open it";
+        std::optional<Guide> loaded = in ? Guide::load(in, &error) : std::nullopt;
+        if (!loaded) {
+            throw std::runtime_error("--load-guide " + settings.load_guide + ": " + error);
+        }
+        guide = std::make_unique<Guide>(std::move(*loaded));
+    } else if (guided) {
         const std::size_t states =
             settings.states ? settings.states
                             : std::max<std::size_t>(256, std::size_t(scene.width) *
@@ -826,6 +836,13 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
     result.rays = total.rays;
     result.mean_luminance = result.last.mean_luminance;
     result.mean_standard_error = result.last.standard_error;
+    if (guide && !settings.save_guide.empty()) {
+        std::ofstream out(settings.save_guide, std::ios::binary);
+        guide->save(out);
+        if (!out.flush()) {
+            throw std::runtime_error("--save-guide " + settings.save_guide + ": cannot write it");
+        }
+    }
     if (guide) {
         result.states = guide->index().size();
         result.guide_bytes = guide->bytes_used();

@@ -132,6 +132,11 @@ struct RenderSettings {
     bool deterministic = false;
     /// Passes between refreshes of the guide's sampling snapshot (1: after every pass).
     int refresh_every = 1;
+    /// A guide saved by an earlier render (Guide::save) to start from instead of an empty
+    /// one: its states, settings and table replace those above. Empty: none.
+    std::string load_guide;
+    /// Where to save the guide after the last pass. Empty: nowhere.
+    std::string save_guide;
     bool progress = false; ///< a progress line on stderr
     const Image* reference = nullptr;
     std::function<void(const PassReport&)> on_pass;
@@ -153,7 +158,8 @@ struct RenderResult {
     bool guide_valid = true; ///< Guide::validate() after the last pass
 };
 
-/// Throws std::invalid_argument for bad settings or a scene without triangles.
+/// Throws std::invalid_argument for bad settings or a scene without triangles, and
+/// std::runtime_error for a guide file that cannot be read or written.
 [[nodiscard]] RenderResult render(const Scene& scene, const RenderSettings& settings);
 
 } // namespace pt

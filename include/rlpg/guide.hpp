@@ -20,17 +20,23 @@
 /// Concurrency: lookup(), sample(), pdf(), radiance(), bounce_value() and update() may run
 /// concurrently from any number of threads. refresh() and refresh_range() may run concurrently
 /// with update() but not with sample(), pdf(), radiance() or bounce_value(); refresh_range() calls
-/// on disjoint ranges may run concurrently with each other. statistics(), validate() and
-/// bytes_used() may run at any time; during updates they see some recent state.
+/// on disjoint ranges may run concurrently with each other. statistics() and bytes_used() may
+/// run at any time, validate() at any time but during refresh() (it reads the snapshots that
+/// refresh() writes); during updates they see some recent state. Construction, move and
+/// destruction are exclusive; a moved-from guide may only be destroyed or assigned to.
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <istream>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <ostream>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -38,6 +44,7 @@
 #include <glm/vec3.hpp>
 
 #include "rlpg/assert.hpp"
+#include "rlpg/detail/binary_io.hpp"
 #include "rlpg/detail/prefetch.hpp"
 #include "rlpg/frame.hpp"
 #include "rlpg/patches.hpp"
@@ -92,10 +99,16 @@ struct GuideStatistics {
     std::size_t cached_cells = 0;   ///< cells in the lookup cache
 };
 
-/// @tparam Patches a patch layout (see is_patch_layout_v), e.g. HemispherePatches<8, 16>.
+/// @tparam Patches a hemisphere patch layout (see is_patch_layout_v), e.g.
+///                 HemispherePatches<8, 16>. Rows hold the hemisphere above the shading normal
+///                 (see Frames), and the cosine weights of the bounce term and of the sampling
+///                 product vanish below it, so a full-sphere layout could not learn
+///                 transmission: it is refused at compile time.
 template <class Patches = DefaultPatches>
 class Guide {
     static_assert(is_patch_layout_v<Patches>, "Guide<Patches> needs a patch layout");
+    static_assert(!detail::covers_sphere_v<Patches>,
+                  "Guide needs a hemisphere patch layout: rows cannot learn transmission");
 
   public:
     using PatchLayout = Patches;
@@ -109,8 +122,24 @@ class Guide {
             rebuild_snapshot(s);
         }
     }
+    Guide(Guide&& other) noexcept
+        : settings_(other.settings_), index_(std::move(other.index_)),
+          table_(std::move(other.table_)), snapshots_(std::move(other.snapshots_)),
+          rejected_(other.rejected_.load()), clamped_(other.clamped_.load()),
+          outside_domain_(other.outside_domain_.load()), refreshed_(other.refreshed_.load()) {}
+    Guide& operator=(Guide&& other) noexcept {
+        settings_ = other.settings_;
+        index_ = std::move(other.index_);
+        table_ = std::move(other.table_);
+        snapshots_ = std::move(other.snapshots_);
+        rejected_.store(other.rejected_.load());
+        clamped_.store(other.clamped_.load());
+        outside_domain_.store(other.outside_domain_.load());
+        refreshed_.store(other.refreshed_.load());
+        return *this;
+    }
 
-    /// The state a surface point (position, shading normal) learns and samples in.
+    /// The state a surface point (position, unit shading normal) learns and samples in.
     [[nodiscard]] StateId lookup(const glm::vec3& position, const glm::vec3& normal) const {
         return index_.nearest(position, normal);
     }
@@ -164,6 +193,9 @@ class Guide {
     /// same direction's pdf, prefetch and update maps it once here (sample() returns its patch)
     /// and passes the patch instead.
     [[nodiscard]] static unsigned patch(const Frame<float>& frame, const glm::vec3& direction) {
+        // A longer or shorter vector would land in another band (asserted, not corrected).
+        RLPG_ASSERT(std::abs(glm::dot(direction, direction) - 1.0f) <= 1e-3f,
+                    "direction not unit length");
         const glm::vec3 local = frame.to_local(direction);
         return Patches::contains(local) ? Patches::index(local) : no_patch;
     }
@@ -292,6 +324,101 @@ class Guide {
                index_.size() * sizeof(Snapshot);
     }
 
+    /// Writes the guide, its patch layout, settings, state points and table (values and visit
+    /// counts), in the versioned little-endian format of docs/design.md (Saved guides). The
+    /// snapshots are not saved: load() rebuilds them. During update() the file holds each
+    /// entry before or after any one update, as read_row() does.
+    void save(std::ostream& out) const {
+        detail::BinaryWriter w(out);
+        w.raw(file_magic, sizeof file_magic);
+        w.u32(file_version);
+        w.u32(patch_count);
+        w.u32(layout_bands());
+        w.u32(layout_sectors());
+        w.u8(std::uint8_t(settings_.rule));
+        w.f32(settings_.learning_rate.constant);
+        w.f32(settings_.uniform_floor);
+        w.f32(settings_.max_target);
+        w.f32(settings_.initial_value);
+        w.f32(settings_.prior_visits);
+        w.u8(settings_.cosine_product ? 1 : 0);
+        w.f32(settings_.index.min_normal_cos);
+        w.f32(settings_.index.cell_size_factor);
+        w.u64(settings_.index.max_cached_cells);
+        w.u64(index_.size());
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            const StatePoint& p = index_.point(StateId(s));
+            for (int axis = 0; axis < 3; ++axis) {
+                w.f32(p.position[axis]);
+            }
+            for (int axis = 0; axis < 3; ++axis) {
+                w.f32(p.normal[axis]);
+            }
+        }
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            float row[patch_count];
+            std::uint32_t visits[patch_count];
+            table_.read_row(s, row, visits);
+            for (unsigned k = 0; k < patch_count; ++k) {
+                w.f32(row[k]);
+                w.u32(visits[k]);
+            }
+        }
+    }
+
+    /// A guide that save() wrote, refreshed and ready to sample; or, for anything else (another
+    /// format, version or patch layout, a truncated stream, settings, points or values a guide
+    /// cannot hold, a lookup cache above 64 cells per state), nothing, with the reason in `error`
+    /// if given. Reads one guide and leaves the stream after it; allocates in proportion to
+    /// what the stream holds.
+    [[nodiscard]] static std::optional<Guide> load(std::istream& in, std::string* error = nullptr) {
+        std::string reason;
+        std::optional<Guide> guide = read(in, reason);
+        if (!guide && error) {
+            *error = "rlpg::Guide::load: " + reason;
+        }
+        return guide;
+    }
+
+    enum class MergeStatus { merged, different_states };
+
+    /// Pools what `other` learned into this guide, entry by entry, weighted by visits: an
+    /// entry seen n1 times with value q1 here and n2 times with q2 there becomes
+    /// (n1 q1 + n2 q2) / (n1 + n2), seen n1 + n2 times (saturating), which under the harmonic
+    /// rate is the mean of both runs' targets. The statistics' counters add up. For tables
+    /// learned on several machines over the same state points (refused otherwise: same count,
+    /// same positions and normals, bit for bit). Call refresh() after. Exclusive: nothing may
+    /// update either guide meanwhile.
+    MergeStatus merge(const Guide& other) {
+        if (other.index_.size() != index_.size()) {
+            return MergeStatus::different_states;
+        }
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            const StatePoint& a = index_.point(StateId(s));
+            const StatePoint& b = other.index_.point(StateId(s));
+            if (a.position != b.position || a.normal != b.normal) {
+                return MergeStatus::different_states;
+            }
+        }
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            for (unsigned k = 0; k < patch_count; ++k) {
+                const double n1 = table_.visits(s, k);
+                const double n2 = other.table_.visits(s, k);
+                if (n2 == 0.0) {
+                    continue;
+                }
+                const double value =
+                    (n1 * table_.value(s, k) + n2 * other.table_.value(s, k)) / (n1 + n2);
+                const double visits = std::min(n1 + n2, double(QTable<patch_count>::max_visits));
+                table_.store(s, k, float(value), std::uint32_t(visits));
+            }
+        }
+        rejected_ += other.rejected_.load();
+        clamped_ += other.clamped_.load();
+        outside_domain_ += other.outside_domain_.load();
+        return MergeStatus::merged;
+    }
+
     [[nodiscard]] const GuideSettings& settings() const { return settings_; }
     [[nodiscard]] const StateIndex& index() const { return index_; }
     [[nodiscard]] const QTable<patch_count>& table() const { return table_; }
@@ -310,11 +437,137 @@ class Guide {
 
     static constexpr float inverse_solid_angle = float(1.0 / Patches::solid_angle);
 
+    static constexpr char file_magic[8] = {'r', 'l', 'p', 'g', 'Q', 't', 'b', 'l'};
+    static constexpr std::uint32_t file_version = 1;
+    static constexpr std::uint64_t max_cells_per_state = 64;
+    /// The layout's bands and sectors where it has them (a PatchGrid), else 0.
+    static constexpr std::uint32_t layout_bands() {
+        if constexpr (detail::has_grid_v<Patches>) {
+            return Patches::cos_count;
+        } else {
+            return 0;
+        }
+    }
+    static constexpr std::uint32_t layout_sectors() {
+        if constexpr (detail::has_grid_v<Patches>) {
+            return Patches::phi_count;
+        } else {
+            return 0;
+        }
+    }
+
+    static std::optional<Guide> read(std::istream& in, std::string& reason) {
+        detail::BinaryReader r(in);
+        if (!r.matches(file_magic, sizeof file_magic)) {
+            reason = "not a saved rlpg guide (wrong magic)";
+            return std::nullopt;
+        }
+        const std::uint32_t version = r.u32();
+        if (r.ok() && version != file_version) {
+            reason = "format version " + std::to_string(version) + ", this build reads " +
+                     std::to_string(file_version);
+            return std::nullopt;
+        }
+        const std::uint32_t count = r.u32();
+        const std::uint32_t bands = r.u32();
+        const std::uint32_t sectors = r.u32();
+        if (r.ok() &&
+            (count != patch_count || bands != layout_bands() || sectors != layout_sectors())) {
+            reason = "saved with " + std::to_string(count) + " patches (" + std::to_string(bands) +
+                     " x " + std::to_string(sectors) + "), this guide has " +
+                     std::to_string(patch_count) + " (" + std::to_string(layout_bands()) + " x " +
+                     std::to_string(layout_sectors()) + ")";
+            return std::nullopt;
+        }
+        GuideSettings settings;
+        const std::uint8_t rule = r.u8();
+        settings.rule = rule == 0 ? UpdateRule::expected_sarsa : UpdateRule::max;
+        settings.learning_rate.constant = r.f32();
+        settings.uniform_floor = r.f32();
+        settings.max_target = r.f32();
+        settings.initial_value = r.f32();
+        settings.prior_visits = r.f32();
+        const std::uint8_t cosine_product = r.u8();
+        settings.cosine_product = cosine_product != 0;
+        settings.index.min_normal_cos = r.f32();
+        settings.index.cell_size_factor = r.f32();
+        const std::uint64_t max_cells = r.u64();
+        const std::uint64_t states = r.u64();
+        if (!r.ok()) {
+            reason = "truncated in the header";
+            return std::nullopt;
+        }
+        if (rule > 1 || cosine_product > 1) {
+            reason = "rule or cosine_product has no meaning";
+            return std::nullopt;
+        }
+        if (states == 0 || states >= std::numeric_limits<StateId>::max()) {
+            reason = "state count " + std::to_string(states) + " out of range";
+            return std::nullopt;
+        }
+        // The lookup cache is allocated up front: bounded by the states, so that a file
+        // cannot make its reader allocate far more than the file holds.
+        if (max_cells > max_cells_per_state * states) {
+            reason = "max_cached_cells above " + std::to_string(max_cells_per_state) + " per state";
+            return std::nullopt;
+        }
+        settings.index.max_cached_cells = std::size_t(max_cells);
+        std::vector<StatePoint> points;
+        for (std::uint64_t s = 0; s < states; ++s) { // grows with what the stream holds
+            StatePoint p;
+            for (int axis = 0; axis < 3; ++axis) {
+                p.position[axis] = r.f32();
+            }
+            for (int axis = 0; axis < 3; ++axis) {
+                p.normal[axis] = r.f32();
+            }
+            if (!r.ok()) {
+                reason = "truncated in the state points";
+                return std::nullopt;
+            }
+            points.push_back(p);
+        }
+        std::optional<Guide> guide;
+        try {
+            guide.emplace(std::move(points), settings);
+        } catch (const std::invalid_argument& e) {
+            reason = e.what();
+            return std::nullopt;
+        }
+        for (std::size_t s = 0; s < states; ++s) {
+            for (unsigned k = 0; k < patch_count; ++k) {
+                const float value = r.f32();
+                const std::uint32_t visits = r.u32();
+                if (!r.ok()) {
+                    reason = "truncated in the table";
+                    return std::nullopt;
+                }
+                if (!(value >= 0.0f) || !std::isfinite(value)) {
+                    reason = "a table value is negative or not finite";
+                    return std::nullopt;
+                }
+                guide->table_.store(s, k, value, visits);
+            }
+        }
+        guide->refresh();
+        return guide;
+    }
+
     static const GuideSettings& checked(const GuideSettings& s) {
-        if (!s.learning_rate.valid() || !(s.uniform_floor >= 0.0f && s.uniform_floor <= 1.0f) ||
-            !(s.prior_visits >= 0.0f) || !std::isfinite(s.prior_visits) || !(s.max_target > 0.0f) ||
-            std::isnan(s.max_target)) {
-            throw std::invalid_argument("rlpg::Guide: settings out of range");
+        const auto refuse = [](const char* what) {
+            throw std::invalid_argument(std::string("rlpg::Guide: ") + what);
+        };
+        if (!s.learning_rate.valid()) {
+            refuse("learning_rate must be harmonic() or fixed(rate) with rate in (0, 1]");
+        }
+        if (!(s.uniform_floor >= 0.0f && s.uniform_floor <= 1.0f)) {
+            refuse("uniform_floor must be in [0, 1]");
+        }
+        if (!(s.prior_visits >= 0.0f) || !std::isfinite(s.prior_visits)) {
+            refuse("prior_visits must be finite and >= 0");
+        }
+        if (!(s.max_target > 0.0f)) {
+            refuse("max_target must be > 0 (infinity allowed)");
         }
         return s;
     }
@@ -329,8 +582,8 @@ class Guide {
         std::uint32_t visits[patch_count];
         table_.read_row(state, row, visits);
         Snapshot& s = snapshots_[state];
-        s.max_value = row_max(row, patch_count);
         shrink_towards_mean(row, visits);
+        s.max_value = row_max(row, patch_count); // the prior applies to both bounce terms
         s.cosine_integral = cosine_integral<Patches>(row);
         double total = 0.0;
         for (unsigned k = 0; k < patch_count; ++k) {

@@ -5,7 +5,7 @@
 set(RLPG_FUZZ_SEED 1 CACHE STRING "libFuzzer -seed for ctest's runs (0: random)")
 set(RLPG_FUZZ_RUNS 100000 CACHE STRING "libFuzzer -runs for ctest's runs (-1: unbounded)")
 set(RLPG_FUZZ_SECONDS 0 CACHE STRING "libFuzzer -max_total_time for ctest's runs (0: none)")
-foreach(harness fuzz_sampler fuzz_guide fuzz_state_index fuzz_patches)
+foreach(harness fuzz_sampler fuzz_guide fuzz_state_index fuzz_patches fuzz_load)
   add_executable(${harness} ${harness}.cpp)
   target_link_libraries(${harness} PRIVATE rlpg::rlpg rlpg_project_options)
   target_compile_options(${harness} PRIVATE -fsanitize=fuzzer,address,undefined
