@@ -117,6 +117,11 @@ if(TARGET rlpg-pathtracer)
   rlpg_cli_refuses(bad-roulette "--roulette must be guided or classic" --roulette sometimes)
   rlpg_cli_refuses(bad-learn "--learn must be all or unsampled" --learn everything)
   rlpg_cli_refuses(bad-combine "--combine must be equal or inverse-variance" --combine best)
+  rlpg_cli_refuses(zero-spp "--spp must be at least 1, got 0" --spp 0)
+  rlpg_cli_refuses(bad-learning-rate "--learning-rate must be in \\[0, 1\\], got 2"
+    --learning-rate 2)
+  rlpg_cli_refuses(bad-guide-fraction "--guide-fraction must be in \\(0, 1\\], got 0"
+    --guide-fraction 0)
   rlpg_cli_refuses(missing-guide "--load-guide .*: rlpg::Guide::load: |cannot open it"
     --strategy nee-guided --load-guide ${CMAKE_CURRENT_BINARY_DIR}/no-such.guide --spp 1)
   rlpg_cli_refuses(bad-roulette-depth "--roulette-depth must be at least 1" --roulette-depth 0)

@@ -325,3 +325,44 @@ TEST_CASE("broken OBJ files fail with a message naming the file", "[pathtracer][
     file_in("rlpg-badobj", "textured.mtl", "newmtl t\nmap_Kd missing.png\n");
     CHECK_THROWS_WITH(pt::load_obj_scene(textured), rlpg_test::contains("missing.png"));
 }
+
+TEST_CASE("the field of view keeps its axis when the film changes shape", "[pathtracer][scenes]") {
+    pt::Camera camera;
+    camera.fov_degrees = 90.0f; // tan of the half angle: 1
+    camera.fov_axis = pt::FovAxis::x;
+    CHECK(camera.tan_half(200, 100).x == Approx(1.0f));
+    CHECK(camera.tan_half(200, 100).y == Approx(0.5f));
+    camera.fov_axis = pt::FovAxis::y;
+    CHECK(camera.tan_half(200, 100).x == Approx(2.0f));
+    CHECK(camera.tan_half(200, 100).y == Approx(1.0f));
+    camera.fov_axis = pt::FovAxis::diagonal;
+    CHECK(glm::length(camera.tan_half(300, 400)) == Approx(1.0f));
+    CHECK(camera.tan_half(300, 400).x == Approx(0.6f));
+    camera.fov_axis = pt::FovAxis::smaller; // y of a wide film, x of a tall one
+    CHECK(camera.tan_half(200, 100).y == Approx(1.0f));
+    CHECK(camera.tan_half(100, 200).x == Approx(1.0f));
+    camera.fov_axis = pt::FovAxis::larger;
+    CHECK(camera.tan_half(200, 100).x == Approx(1.0f));
+
+    // A square-film Mitsuba scene (fov along x, the default) rendered twice as wide as tall
+    // keeps its horizontal extent: its sides stay inside the box instead of going black.
+    const std::optional<pt::Scene> loaded = shared_scene("cornell-box");
+    if (!loaded) {
+        return;
+    }
+    const pt::RenderResult wide = rlpg_test::tiny_render(*loaded, "nee", 4, 32, 16);
+    for (const int x : {0, 31}) {
+        double column = 0.0;
+        for (int y = 0; y < 16; ++y) {
+            column += pt::luminance(wide.image.pixels[std::size_t(y * 32 + x)]);
+        }
+        INFO("column " << x);
+        CHECK(column > 0.0);
+    }
+    const std::string file = scene_file(
+        "fov-axis", "<scene version=\"3.0.0\">" +
+                        std::string(R"(<sensor type="perspective"><float name="fov" value="40"/>
+  <string name="fov_axis" value="sideways"/></sensor>)") +
+                        "</scene>");
+    CHECK_THROWS_WITH(pt::load_mitsuba(file), rlpg_test::contains("fov_axis x, y, diagonal"));
+}

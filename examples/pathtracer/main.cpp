@@ -195,13 +195,30 @@ Options parse(int argc, char** argv) {
         }
         setter->second(arg, argv[++i]);
     }
-    if (o.strategies.empty() || o.spp <= 0 || o.seconds < 0.0 || o.threads < 0 || o.width < 0 ||
-        o.height < 0 || o.max_depth < 1 || !(o.prior_visits >= 0.0f) || o.refresh_every < 1 ||
-        !(o.learning_rate >= 0.0f && o.learning_rate <= 1.0f) ||
-        !(o.guide_fraction == -1.0f || (o.guide_fraction > 0.0f && o.guide_fraction <= 1.0f)) ||
-        !(o.min_alpha >= 0.0f)) {
-        throw std::invalid_argument("an option is out of range (see --help)");
+    // Each option's range, named with the value given.
+    const auto require = [](bool in_range, const char* rule, auto value) {
+        if (!in_range) {
+            std::ostringstream message;
+            message << rule << ", got " << value;
+            throw std::invalid_argument(message.str());
+        }
+    };
+    if (o.strategies.empty()) {
+        throw std::invalid_argument("--compare needs at least one strategy");
     }
+    require(o.spp >= 1, "--spp must be at least 1", o.spp);
+    require(o.seconds >= 0.0, "--time must be at least 0", o.seconds);
+    require(o.threads >= 0, "--threads must be at least 0 (0: every core)", o.threads);
+    require(o.width >= 0, "--width must not be negative (0: the scene's)", o.width);
+    require(o.height >= 0, "--height must not be negative (0: the scene's)", o.height);
+    require(o.max_depth >= 1, "--max-depth must be at least 1", o.max_depth);
+    require(o.prior_visits >= 0.0f, "--prior-visits must be at least 0", o.prior_visits);
+    require(o.refresh_every >= 1, "--refresh-every must be at least 1", o.refresh_every);
+    require(o.learning_rate >= 0.0f && o.learning_rate <= 1.0f, "--learning-rate must be in [0, 1]",
+            o.learning_rate);
+    require(o.guide_fraction == -1.0f || (o.guide_fraction > 0.0f && o.guide_fraction <= 1.0f),
+            "--guide-fraction must be in (0, 1]", o.guide_fraction);
+    require(o.min_alpha >= 0.0f, "--min-alpha must be at least 0", o.min_alpha);
     if (o.rule != "sarsa" && o.rule != "max") {
         throw std::invalid_argument("--rule must be sarsa or max");
     }

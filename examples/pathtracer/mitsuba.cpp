@@ -243,18 +243,20 @@ class Loader {
                 fail(c, "unsupported sensor property <" + tag + ">");
             }
         }
-        if (!(fov > 0.0f && fov < 180.0f) || (fov_axis != "x" && fov_axis != "y")) {
-            fail(e, "fov must be in (0, 180) and fov_axis x or y");
+        const std::map<std::string, FovAxis> axes{{"x", FovAxis::x},
+                                                  {"y", FovAxis::y},
+                                                  {"diagonal", FovAxis::diagonal},
+                                                  {"smaller", FovAxis::smaller},
+                                                  {"larger", FovAxis::larger}};
+        const auto axis = axes.find(fov_axis);
+        if (!(fov > 0.0f && fov < 180.0f) || axis == axes.end()) {
+            fail(e, "fov must be in (0, 180) and fov_axis x, y, diagonal, smaller or larger");
         }
-        const float aspect = float(scene_.width) / float(scene_.height);
-        const float half = std::tan(0.5f * fov * pi / 180.0f);
-        const float vertical =
-            fov_axis == "y" ? fov : 2.0f * std::atan(half / aspect) * 180.0f / pi;
         const glm::vec3 position(to_world * glm::vec4(0, 0, 0, 1));
         const glm::vec3 forward(to_world * glm::vec4(0, 0, 1, 0));
         const glm::vec3 up(to_world * glm::vec4(0, 1, 0, 0));
-        scene_.camera = {position, position + glm::normalize(forward), glm::normalize(up),
-                         vertical};
+        scene_.camera = {position, position + glm::normalize(forward), glm::normalize(up), fov,
+                         axis->second};
     }
 
     void film(const Element* e) {

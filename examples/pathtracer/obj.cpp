@@ -133,7 +133,8 @@ Scene load_obj_scene(const std::string& path) {
     }
     const glm::vec3 centre = 0.5f * (bounds.lo + bounds.hi);
     const float radius = std::max(0.5f * bounds.diagonal(), 1e-30f);
-    scene.camera.vertical_fov_degrees = 40.0f;
+    scene.camera.fov_degrees = 40.0f;
+    scene.camera.fov_axis = FovAxis::y;
     scene.camera.target = centre;
     scene.camera.position = centre + glm::vec3(0.0f, 0.0f, radius / std::sin(20.0f * pi / 180.0f));
     scene.width = 512;

@@ -80,11 +80,11 @@ std::vector<std::uint32_t> guided_triangles(const Scene& scene, const RenderSett
 struct Lens {
     glm::vec3 position, forward, right, up;
     explicit Lens(const Scene& scene) : position(scene.camera.position) {
-        const float tan_half = std::tan(0.5f * scene.camera.vertical_fov_degrees * pi / 180.0f);
+        const glm::vec2 tan_half = scene.camera.tan_half(scene.width, scene.height);
         forward = glm::normalize(scene.camera.target - position);
         right = glm::normalize(glm::cross(forward, scene.camera.up));
-        up = glm::cross(right, forward) * tan_half;
-        right *= tan_half * float(scene.width) / float(scene.height);
+        up = glm::cross(right, forward) * tan_half.y;
+        right *= tan_half.x;
     }
     [[nodiscard]] Ray ray(float x, float y, const Scene& scene) const {
         const float sx = 2.0f * x / float(scene.width) - 1.0f;

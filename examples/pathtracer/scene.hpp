@@ -3,6 +3,7 @@
 // film. Built-in scenes fill it in code; a file loader only has to fill the same struct.
 
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -42,11 +43,36 @@ struct Mesh {
     std::vector<std::uint32_t> materials;
 };
 
+/// The film axis a field of view spans, as Mitsuba's fov_axis: the other axis follows the
+/// film's aspect, so that a film of another shape (--width, --height) keeps the extent along
+/// this one instead of showing what lies beside the scene.
+enum class FovAxis { x, y, diagonal, smaller, larger };
+
 struct Camera {
     glm::vec3 position{0.0f, 0.0f, 5.0f};
     glm::vec3 target{0.0f};
     glm::vec3 up{0.0f, 1.0f, 0.0f};
-    float vertical_fov_degrees = 40.0f;
+    float fov_degrees = 40.0f;
+    FovAxis fov_axis = FovAxis::y;
+
+    /// tan(half the field of view) along the film's x and y, for a film of that size.
+    [[nodiscard]] glm::vec2 tan_half(int width, int height) const {
+        const float t = std::tan(0.5f * fov_degrees * 3.14159265358979f / 180.0f);
+        const float w = float(width);
+        const float h = float(height);
+        FovAxis axis = fov_axis;
+        if (axis == FovAxis::smaller || axis == FovAxis::larger) {
+            axis = (w <= h) == (axis == FovAxis::smaller) ? FovAxis::x : FovAxis::y;
+        }
+        switch (axis) {
+        case FovAxis::x:
+            return {t, t * h / w};
+        case FovAxis::y:
+            return {t * w / h, t};
+        default: // the diagonal
+            return glm::vec2(t * w, t * h) / std::sqrt(w * w + h * h);
+        }
+    }
 };
 
 struct Scene {
