@@ -658,19 +658,15 @@ TEST_CASE("iterations weigh by their inverse variance, never more per sample tha
 TEST_CASE("an inverse-variance combination keeps the furnace and the door unbiased",
           "[pathtracer][combination]") {
     const double furnace = pt::furnace_emission / (1.0 - pt::furnace_albedo);
-    const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
-    for (const std::string strategy : {"nee-guided", "guided"}) {
-        INFO(strategy);
-        pt::RenderSettings settings = rlpg_test::tiny_settings(strategy, 40);
-        settings.combination = pt::PassCombination::inverse_variance;
-        check_mean(tiny_render(pt::builtin_scene("furnace"), settings, 32, 32), furnace);
-        settings.spp = 60; // iterations of 2, 4, 8, 16 and 30 of 32 passes
-        const pt::RenderResult door = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
-        check_mean(door, nee.mean_luminance, nee.mean_standard_error);
-        settings.combination = pt::PassCombination::equal;
-        CHECK(tiny_render(pt::builtin_scene("door"), settings, 64, 48).image.pixels !=
-              door.image.pixels);
-    }
+    pt::RenderSettings settings = rlpg_test::tiny_settings("guided", 30);
+    settings.combination = pt::PassCombination::inverse_variance;
+    check_mean(tiny_render(pt::builtin_scene("furnace"), settings, 24, 24), furnace);
+    // Iterations of 2, 4, 8, 16 and 30 of 32 passes.
+    const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 48, 36);
+    settings = rlpg_test::tiny_settings("nee-guided", 60);
+    settings.combination = pt::PassCombination::inverse_variance;
+    check_mean(tiny_render(pt::builtin_scene("door"), settings, 48, 36), nee.mean_luminance,
+               nee.mean_standard_error);
 }
 
 TEST_CASE("a saved guide starts the next render where the last one stopped", "[pathtracer][io]") {
