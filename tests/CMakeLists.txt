@@ -122,6 +122,9 @@ if(TARGET rlpg-pathtracer)
     --learning-rate 2)
   rlpg_cli_refuses(bad-guide-fraction "--guide-fraction must be in \\(0, 1\\], got 0"
     --guide-fraction 0)
+  rlpg_cli_refuses(unwritable-guide "--save-guide .*: cannot write it"
+    --strategy nee-guided --spp 1 --width 8 --height 8
+    --save-guide ${CMAKE_CURRENT_BINARY_DIR}/no-such-dir/door.guide)
   rlpg_cli_refuses(missing-guide "--load-guide .*: rlpg::Guide::load: |cannot open it"
     --strategy nee-guided --load-guide ${CMAKE_CURRENT_BINARY_DIR}/no-such.guide --spp 1)
   rlpg_cli_refuses(bad-roulette-depth "--roulette-depth must be at least 1" --roulette-depth 0)

@@ -128,17 +128,22 @@ class IterationCombiner {
 
     /// The combined image, with its mean luminance and that mean's standard error.
     [[nodiscard]] Image image(int width, int height, double& mean, double& standard_error) const {
-        std::vector<Iteration> all = done_;
+        // The closed iterations and the open one, without copying their images.
+        std::vector<const Iteration*> all;
+        for (const Iteration& it : done_) {
+            all.push_back(&it);
+        }
+        const Iteration open = current_passes_ > 0 ? close(current_, current_passes_) : Iteration{};
         if (current_passes_ > 0) {
-            all.push_back(close(current_, current_passes_));
+            all.push_back(&open);
         }
         // The per-sample variance of the longest iteration with one (two passes or more).
         double floor = 0.0;
         int longest = 0;
-        for (const Iteration& it : all) {
-            if (it.passes >= std::max(2, longest)) {
-                floor = it.variance_of_mean * it.passes;
-                longest = it.passes;
+        for (const Iteration* it : all) {
+            if (it->passes >= std::max(2, longest)) {
+                floor = it->variance_of_mean * it->passes;
+                longest = it->passes;
             }
         }
         Image image(width, height);
@@ -146,16 +151,17 @@ class IterationCombiner {
         double total = 0.0;
         double total2 = 0.0; // sum of weight^2 V_k
         mean = 0.0;
-        for (const Iteration& it : all) {
-            const double per_sample = it.passes >= 2 ? it.variance_of_mean * it.passes : 0.0;
+        for (const Iteration* it : all) {
+            const double per_sample = it->passes >= 2 ? it->variance_of_mean * it->passes : 0.0;
             // Without a variance to go by (a black image) every sample weighs the same.
-            const double weight = floor > 0.0 ? it.passes / std::max(per_sample, floor) : it.passes;
+            const double weight =
+                floor > 0.0 ? it->passes / std::max(per_sample, floor) : it->passes;
             for (std::size_t i = 0; i < sum.size(); ++i) {
-                sum[i] += weight * it.image[i];
+                sum[i] += weight * it->image[i];
             }
             total += weight;
-            total2 += weight * weight * it.variance_of_mean;
-            mean += weight * it.mean;
+            total2 += weight * weight * it->variance_of_mean;
+            mean += weight * it->mean;
         }
         for (std::size_t i = 0; i < sum.size(); ++i) {
             image.pixels[i] = Colour(sum[i] / total);
@@ -168,9 +174,9 @@ class IterationCombiner {
   private:
     struct Iteration {
         std::vector<glm::dvec3> image; ///< the iteration's own mean per pixel
-        int passes;
-        double mean;
-        double variance_of_mean;
+        int passes = 0;
+        double mean = 0.0;
+        double variance_of_mean = 0.0;
     };
     static Iteration close(const Film& film, int passes) {
         const auto [mean, error] = film.mean_and_error(passes);

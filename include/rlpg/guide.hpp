@@ -26,6 +26,7 @@
 /// destruction are exclusive; a moved-from guide may only be destroyed or assigned to.
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstddef>
@@ -79,6 +80,24 @@ struct GuideSettings {
     StateIndexSettings index{};
 };
 
+namespace detail {
+/// A relaxed event counter that moves with its owner, as std::atomic does not.
+class Counter {
+  public:
+    Counter() = default;
+    Counter(Counter&& other) noexcept : n_(other.load()) {}
+    Counter& operator=(Counter&& other) noexcept {
+        n_.store(other.load(), std::memory_order_relaxed);
+        return *this;
+    }
+    void add(std::uint64_t k) { n_.fetch_add(k, std::memory_order_relaxed); }
+    [[nodiscard]] std::uint64_t load() const { return n_.load(std::memory_order_relaxed); }
+
+  private:
+    std::atomic<std::uint64_t> n_{0};
+};
+} // namespace detail
+
 /// A direction drawn by the guide; pdf with respect to solid angle.
 struct DirectionSample {
     glm::vec3 direction;
@@ -122,22 +141,8 @@ class Guide {
             rebuild_snapshot(s);
         }
     }
-    Guide(Guide&& other) noexcept
-        : settings_(other.settings_), index_(std::move(other.index_)),
-          table_(std::move(other.table_)), snapshots_(std::move(other.snapshots_)),
-          rejected_(other.rejected_.load()), clamped_(other.clamped_.load()),
-          outside_domain_(other.outside_domain_.load()), refreshed_(other.refreshed_.load()) {}
-    Guide& operator=(Guide&& other) noexcept {
-        settings_ = other.settings_;
-        index_ = std::move(other.index_);
-        table_ = std::move(other.table_);
-        snapshots_ = std::move(other.snapshots_);
-        rejected_.store(other.rejected_.load());
-        clamped_.store(other.clamped_.load());
-        outside_domain_.store(other.outside_domain_.load());
-        refreshed_.store(other.refreshed_.load());
-        return *this;
-    }
+    Guide(Guide&&) noexcept = default;
+    Guide& operator=(Guide&&) noexcept = default;
 
     /// The state a surface point (position, unit shading normal) learns and samples in.
     [[nodiscard]] StateId lookup(const glm::vec3& position, const glm::vec3& normal) const {
@@ -234,16 +239,16 @@ class Guide {
         RLPG_ASSERT(patch <= no_patch, "patch out of range");
         const ScreenedTarget screened = screen_target(target, settings_.max_target);
         if (screened.status == TargetStatus::rejected) {
-            rejected_.fetch_add(1, std::memory_order_relaxed);
+            rejected_.add(1);
             return UpdateStatus::rejected;
         }
         if (patch == no_patch) {
-            outside_domain_.fetch_add(1, std::memory_order_relaxed);
+            outside_domain_.add(1);
             return UpdateStatus::outside_domain;
         }
         table_.update(x, patch, screened.value, settings_.learning_rate);
         if (screened.status == TargetStatus::clamped) {
-            clamped_.fetch_add(1, std::memory_order_relaxed);
+            clamped_.add(1);
             return UpdateStatus::clamped;
         }
         return UpdateStatus::stored;
@@ -274,7 +279,7 @@ class Guide {
                 ++rebuilt;
             }
         }
-        refreshed_.fetch_add(rebuilt, std::memory_order_relaxed);
+        refreshed_.add(rebuilt);
     }
 
     /// True if every table entry is finite and >= 0 and every snapshot is a valid
@@ -311,10 +316,10 @@ class Guide {
             stats.updates += row_visits;
             stats.visited_states += row_visits > 0;
         }
-        stats.rejected_targets = rejected_.load(std::memory_order_relaxed);
-        stats.clamped_targets = clamped_.load(std::memory_order_relaxed);
-        stats.outside_domain = outside_domain_.load(std::memory_order_relaxed);
-        stats.refreshed_rows = refreshed_.load(std::memory_order_relaxed);
+        stats.rejected_targets = rejected_.load();
+        stats.clamped_targets = clamped_.load();
+        stats.outside_domain = outside_domain_.load();
+        stats.refreshed_rows = std::size_t(refreshed_.load());
         stats.cached_cells = index_.cached_cells();
         return stats;
     }
@@ -333,8 +338,9 @@ class Guide {
         w.raw(file_magic, sizeof file_magic);
         w.u32(file_version);
         w.u32(patch_count);
-        w.u32(layout_bands());
-        w.u32(layout_sectors());
+        for (const std::uint32_t n : layout_grid()) {
+            w.u32(n);
+        }
         w.u8(std::uint8_t(settings_.rule));
         w.f32(settings_.learning_rate.constant);
         w.f32(settings_.uniform_floor);
@@ -413,9 +419,9 @@ class Guide {
                 table_.store(s, k, float(value), std::uint32_t(visits));
             }
         }
-        rejected_ += other.rejected_.load();
-        clamped_ += other.clamped_.load();
-        outside_domain_ += other.outside_domain_.load();
+        rejected_.add(other.rejected_.load());
+        clamped_.add(other.clamped_.load());
+        outside_domain_.add(other.outside_domain_.load());
         return MergeStatus::merged;
     }
 
@@ -440,19 +446,12 @@ class Guide {
     static constexpr char file_magic[8] = {'r', 'l', 'p', 'g', 'Q', 't', 'b', 'l'};
     static constexpr std::uint32_t file_version = 1;
     static constexpr std::uint64_t max_cells_per_state = 64;
-    /// The layout's bands and sectors where it has them (a PatchGrid), else 0.
-    static constexpr std::uint32_t layout_bands() {
+    /// The layout's bands and sectors where it has them (a PatchGrid), else 0 and 0.
+    static constexpr std::array<std::uint32_t, 2> layout_grid() {
         if constexpr (detail::has_grid_v<Patches>) {
-            return Patches::cos_count;
+            return {Patches::cos_count, Patches::phi_count};
         } else {
-            return 0;
-        }
-    }
-    static constexpr std::uint32_t layout_sectors() {
-        if constexpr (detail::has_grid_v<Patches>) {
-            return Patches::phi_count;
-        } else {
-            return 0;
+            return {0, 0};
         }
     }
 
@@ -469,14 +468,14 @@ class Guide {
             return std::nullopt;
         }
         const std::uint32_t count = r.u32();
-        const std::uint32_t bands = r.u32();
-        const std::uint32_t sectors = r.u32();
-        if (r.ok() &&
-            (count != patch_count || bands != layout_bands() || sectors != layout_sectors())) {
-            reason = "saved with " + std::to_string(count) + " patches (" + std::to_string(bands) +
-                     " x " + std::to_string(sectors) + "), this guide has " +
-                     std::to_string(patch_count) + " (" + std::to_string(layout_bands()) + " x " +
-                     std::to_string(layout_sectors()) + ")";
+        const std::array<std::uint32_t, 2> grid{r.u32(), r.u32()};
+        if (r.ok() && (count != patch_count || grid != layout_grid())) {
+            const auto layout = [](std::uint32_t n, const std::array<std::uint32_t, 2>& g) {
+                return std::to_string(n) + " patches (" + std::to_string(g[0]) + " x " +
+                       std::to_string(g[1]) + ")";
+            };
+            reason = "saved with " + layout(count, grid) + ", this guide has " +
+                     layout(patch_count, layout_grid());
             return std::nullopt;
         }
         GuideSettings settings;
@@ -628,10 +627,10 @@ class Guide {
     StateIndex index_;
     QTable<patch_count> table_;
     std::unique_ptr<Snapshot[]> snapshots_;
-    std::atomic<std::uint64_t> rejected_{0};
-    std::atomic<std::uint64_t> clamped_{0};
-    std::atomic<std::uint64_t> outside_domain_{0};
-    std::atomic<std::size_t> refreshed_{0};
+    detail::Counter rejected_;
+    detail::Counter clamped_;
+    detail::Counter outside_domain_;
+    detail::Counter refreshed_;
 };
 
 } // namespace rlpg
