@@ -623,6 +623,8 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     rlpg::GuideSettings settings;
     settings.prior_visits = 2.5f;
     settings.uniform_floor = 0.2f;
+    settings.learns = rlpg::LearnedRadiance::unsampled;
+    settings.reduction = rlpg::ColourReduction::max;
     LearnedCone learned(8, glm::vec3(0.5f, 0.5f, 0.0f), settings);
     const std::string bytes = saved(learned.guide);
     std::string error;
@@ -632,15 +634,37 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     CHECK(saved(*copy) == bytes);
     CHECK(copy->settings().prior_visits == 2.5f);
     CHECK(copy->settings().uniform_floor == 0.2f);
+    CHECK(copy->settings().learns == rlpg::LearnedRadiance::unsampled);
+    CHECK(copy->settings().reduction == rlpg::ColourReduction::max);
     for (unsigned k = 0; k < Patches::count; ++k) {
         CHECK(copy->pdf(learned.state, k) == learned.guide.pdf(learned.state, k));
         CHECK(copy->radiance(learned.state, k) == learned.guide.radiance(learned.state, k));
     }
     CHECK(copy->validate());
-    // The header's layout: magic, version 1, then the patch count, little-endian.
+    // The header's layout: magic, version 2, then the patch count, little-endian.
     CHECK(bytes.substr(0, 8) == "rlpgQtbl");
-    CHECK(bytes.substr(8, 4) == std::string("\1\0\0\0", 4));
+    CHECK(bytes.substr(8, 4) == std::string("\2\0\0\0", 4));
     CHECK(bytes.substr(12, 4) == std::string("\x80\0\0\0", 4));
+}
+
+TEST_CASE("a version 1 file loads, as all radiance by luminance", "[guide][io]") {
+    rlpg::GuideSettings settings;
+    settings.learns = rlpg::LearnedRadiance::unsampled;
+    LearnedCone learned(10, glm::vec3(0.5f, 0.5f, 0.0f), settings);
+    std::string bytes = saved(learned.guide);
+    // Version 1 is version 2 without the two bytes after cosine_product.
+    const std::size_t learns_at = 8 + 4 * 4 + 1 + 5 * 4 + 1;
+    bytes.erase(learns_at, 2);
+    bytes[8] = 1;
+    std::string error;
+    std::optional<Guide> old = loaded(bytes, &error);
+    INFO(error);
+    REQUIRE(old);
+    CHECK(old->settings().learns == rlpg::LearnedRadiance::all);
+    CHECK(old->settings().reduction == rlpg::ColourReduction::luminance);
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        CHECK(old->pdf(learned.state, k) == learned.guide.pdf(learned.state, k));
+    }
 }
 
 TEST_CASE("anything but a saved guide of the same layout is refused with its reason",
@@ -657,9 +681,16 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_FALSE(loaded("not a guide at all, longer than a header would be", &error));
     CHECK_THAT(error, rlpg_test::contains("magic"));
     std::string version = bytes;
-    version[8] = 2;
+    version[8] = 3;
     CHECK_FALSE(loaded(version, &error));
-    CHECK_THAT(error, rlpg_test::contains("version 2"));
+    CHECK_THAT(error, rlpg_test::contains("version 3"));
+    version[8] = 0;
+    CHECK_FALSE(loaded(version, &error));
+    CHECK_THAT(error, rlpg_test::contains("version 0"));
+    std::string meaningless = bytes;
+    meaningless[8 + 4 * 4 + 1 + 5 * 4 + 1 + 1] = 3; // colour reduction
+    CHECK_FALSE(loaded(meaningless, &error));
+    CHECK_THAT(error, rlpg_test::contains("has no meaning"));
     // Another layout: the same file read by a guide of 4 x 8 patches.
     std::istringstream in(bytes);
     CHECK_FALSE(rlpg::Guide<rlpg::HemispherePatches<4, 8>>::load(in, &error));
@@ -670,7 +701,7 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     std::memcpy(&nan_value[bytes.size() - 8], &nan, 4);
     CHECK_FALSE(loaded(nan_value, &error));
     CHECK_THAT(error, rlpg_test::contains("not finite"));
-    const std::size_t states_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 * 4 + 8;
+    const std::size_t states_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 2 * 4 + 8;
     std::string hostile = bytes.substr(0, states_at + 8);
     for (int i = 0; i < 8; ++i) {
         hostile[states_at + std::size_t(i)] = i < 4 ? '\xff' : '\0'; // 2^32 - 1 states
@@ -716,4 +747,119 @@ TEST_CASE("merging two halves of a run gives the run", "[guide][io]") {
     CHECK(first.statistics().updates == both.statistics().updates);
     Guide other_states(floor_states(17));
     CHECK(first.merge(other_states) == Guide::MergeStatus::different_states);
+}
+
+TEST_CASE("a vertex is its state and frame: it samples, evaluates and reflects as the guide does",
+          "[guide][vertex]") {
+    LearnedCone c(61, glm::vec3(0.5f, 0.5f, 0.0f));
+    const glm::vec3 p(0.5f, 0.5f, 0.0f);
+    const Guide::Vertex v = c.guide.vertex(p, c.normal);
+    CHECK(v.state() == c.state);
+    CHECK(c.guide.vertex(p, c.frame).state() == c.state);
+    CHECK(v.frame().n == c.frame.n);
+    rlpg_test::Random random(62);
+    for (int i = 0; i < 1000; ++i) {
+        const glm::vec2 u(random.uniform(), random.uniform());
+        const rlpg::DirectionSample a = v.sample(u);
+        const rlpg::DirectionSample b = c.guide.sample(c.state, c.frame, u);
+        REQUIRE(a.direction == b.direction);
+        REQUIRE(a.pdf == b.pdf);
+        REQUIRE(v.patch(a.direction) == Guide::patch(c.frame, a.direction));
+        REQUIRE(v.pdf(a.direction) == c.guide.pdf(c.state, c.frame, a.direction));
+        REQUIRE(v.radiance(a.patch) == c.guide.radiance(c.state, a.patch));
+    }
+    CHECK(v.reflected(0.5f) == c.guide.bounce_value(c.state, 0.5f));
+    // An RGB albedo is reduced by the guide's setting (luminance by default).
+    const glm::vec3 rgb(0.2f, 0.5f, 0.8f);
+    CHECK(v.reflected(rgb) == v.reflected(rlpg::reduce(rgb, rlpg::ColourReduction::luminance)));
+    // A Lambertian BSDF through the general path gives the snapshot's value, scalar or RGB.
+    CHECK(v.reflected(rlpg::Lambertian{0.5f}) == Approx(v.reflected(0.5f)).epsilon(1e-5));
+    CHECK(v.reflected([&](const glm::vec3&) { return rgb / pi; }) ==
+          Approx(v.reflected(rgb)).epsilon(1e-5));
+}
+
+TEST_CASE("colour reductions", "[guide][vertex]") {
+    const glm::vec3 rgb(0.1f, 0.4f, 1.0f);
+    CHECK(rlpg::reduce(rgb, rlpg::ColourReduction::luminance) ==
+          Approx(0.2126 * 0.1 + 0.7152 * 0.4 + 0.0722 * 1.0));
+    CHECK(rlpg::reduce(rgb, rlpg::ColourReduction::mean) == Approx(0.5));
+    CHECK(rlpg::reduce(rgb, rlpg::ColourReduction::max) == 1.0f);
+    CHECK(rlpg::reduce(glm::vec3(0.7f), rlpg::ColourReduction::luminance) == Approx(0.7f));
+}
+
+namespace {
+/// A cosine-weighted BSDF sampler about the frame's normal, as a renderer would pass it.
+struct CosineSampler {
+    const rlpg::Frame<float>& frame;
+    rlpg_test::Random& random;
+    rlpg::BsdfDirection operator()() const {
+        const float r = std::sqrt(random.uniform());
+        const float phi = 2 * pi * random.uniform();
+        const glm::vec3 local(r * std::cos(phi), r * std::sin(phi), std::sqrt(1 - r * r));
+        return {frame.to_world(local), local.z / pi};
+    }
+};
+} // namespace
+
+TEST_CASE("the one-sample mixture samples the density it reports (chi-square)", "[guide][vertex]") {
+    LearnedCone c(63, glm::vec3(0.5f, 0.5f, 0.0f));
+    const Guide::Vertex v = c.guide.vertex(glm::vec3(0.5f, 0.5f, 0.0f), c.normal);
+    rlpg_test::Random& random = c.random;
+    const auto cosine_pdf = [&](const glm::vec3& w) {
+        return std::max(0.0f, glm::dot(w, c.normal)) / pi;
+    };
+    using Fine = rlpg::HemispherePatches<16, 32>;
+    const float probabilities[] = {0.0f, 0.3f, 1.0f};
+    for (const float p : probabilities) {
+        const int samples = 200000;
+        std::vector<double> observed(Fine::count, 0.0);
+        int guided = 0;
+        for (int i = 0; i < samples; ++i) {
+            const rlpg::MixtureSample m =
+                v.sample_mixture(p, random.uniform(), glm::vec2(random.uniform(), random.uniform()),
+                                 CosineSampler{c.frame, random}, cosine_pdf);
+            REQUIRE(m.pdf > 0.0f);
+            // The reported density is the mixture's, whichever technique drew.
+            REQUIRE(m.pdf ==
+                    Approx(v.mixture_pdf(p, m.direction, cosine_pdf(m.direction))).epsilon(1e-4));
+            REQUIRE(m.patch == v.patch(m.direction));
+            guided += m.technique == rlpg::Technique::guide;
+            const glm::vec3 local = c.frame.to_local(m.direction);
+            observed[Fine::index(glm::vec3(local.x, local.y, std::max(local.z, 0.0f)))] += 1;
+        }
+        std::vector<double> expected(Fine::count);
+        for (unsigned cell = 0; cell < Fine::count; ++cell) {
+            // The cosine density varies inside a cell: integrate it exactly over the cell's
+            // z range (uniform in z), the guide's is constant there.
+            const glm::vec3 centre = c.frame.to_world(Fine::centre<float>(cell));
+            expected[cell] =
+                samples * Fine::solid_angle *
+                (p * v.pdf(centre) + (1 - p) * float(Fine::mean_positive_cos(cell) / pi));
+        }
+        const auto result =
+            rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 3));
+        INFO("guide probability " << p << ": p = " << result.p_value << " " << result.reason);
+        CHECK(result.passed);
+        CHECK(guided == Approx(p * samples).margin(5 * std::sqrt(samples * 0.25) + 1));
+    }
+    // A BSDF sampler that draws nothing gives no sample; the guide is never asked then.
+    const rlpg::MixtureSample none = v.sample_mixture(
+        0.5f, 0.9f, glm::vec2(0.5f),
+        [] {
+            return rlpg::BsdfDirection{{0, 0, 1}, 0.0f};
+        },
+        cosine_pdf);
+    CHECK(none.pdf == 0.0f);
+    CHECK(none.technique == rlpg::Technique::bsdf);
+    CHECK_THROWS_AS(
+        v.sample_mixture(1.5f, 0.5f, glm::vec2(0.5f), CosineSampler{c.frame, random}, cosine_pdf),
+        rlpg_test::AssertionFailure);
+}
+
+TEST_CASE("a vertex refuses a normal that is not unit length", "[guide][vertex]") {
+    Guide guide(floor_states(8));
+    CHECK_THROWS_AS(guide.vertex(glm::vec3(0.5f), glm::vec3(0, 0, 2)), rlpg_test::AssertionFailure);
+    rlpg::Frame<float> bent;
+    bent.n = glm::vec3(0, 0, 1.5f);
+    CHECK_THROWS_AS(guide.vertex(glm::vec3(0.5f), bent), rlpg_test::AssertionFailure);
 }

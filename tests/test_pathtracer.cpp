@@ -540,20 +540,20 @@ TEST_CASE("learning all radiance or only what light sampling misses: both unbias
           "[pathtracer][learning]") {
     const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
     pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 48);
-    settings.learn_unsampled = false;
+    settings.guide.learns = rlpg::LearnedRadiance::all;
     const pt::RenderResult all = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
     check_mean(all, nee.mean_luminance, nee.mean_standard_error);
-    settings.learn_unsampled = true;
+    settings.guide.learns = rlpg::LearnedRadiance::unsampled;
     const pt::RenderResult unsampled = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
     check_mean(unsampled, nee.mean_luminance, nee.mean_standard_error);
     CHECK(unsampled.guide_valid);
     CHECK(unsampled.guide_statistics.rejected_targets == 0);
     CHECK(unsampled.image.pixels != all.image.pixels);
-    // The furnace has no light to sample: learn_unsampled changes nothing there.
+    // The furnace has no light to sample: learning the unsampled radiance changes nothing there.
     pt::RenderSettings hot = rlpg_test::tiny_settings("guided", 8);
-    hot.learn_unsampled = false;
+    hot.guide.learns = rlpg::LearnedRadiance::all;
     const auto plain = tiny_render(pt::builtin_scene("furnace"), hot, 16, 16).image.pixels;
-    hot.learn_unsampled = true;
+    hot.guide.learns = rlpg::LearnedRadiance::unsampled;
     CHECK(tiny_render(pt::builtin_scene("furnace"), hot, 16, 16).image.pixels == plain);
 }
 

@@ -12,4 +12,6 @@ TEST_CASE("the umbrella header exposes every component", "[umbrella]") {
     STATIC_REQUIRE(!std::is_copy_constructible_v<rlpg::StateIndex>);
     STATIC_REQUIRE(std::is_move_constructible_v<rlpg::StateIndex>);
     STATIC_REQUIRE(!std::is_copy_constructible_v<rlpg::QTable<8>>);
+    STATIC_REQUIRE(std::is_trivially_copyable_v<rlpg::PathLearner<rlpg::Guide<>>>);
+    STATIC_REQUIRE(std::is_trivially_copyable_v<rlpg::Guide<>::Vertex>);
 }

@@ -326,7 +326,8 @@ int run(int argc, char** argv) {
         settings.load_guide = o.load_guide;
         settings.combination = o.combine == "equal" ? pt::PassCombination::equal
                                                     : pt::PassCombination::inverse_variance;
-        settings.learn_unsampled = o.learn == "unsampled";
+        settings.guide.learns =
+            o.learn == "unsampled" ? rlpg::LearnedRadiance::unsampled : rlpg::LearnedRadiance::all;
         settings.guide.prior_visits = o.prior_visits;
         settings.guide.learning_rate = o.learning_rate > 0.0f
                                            ? rlpg::LearningRate::fixed(o.learning_rate)

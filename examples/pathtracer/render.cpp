@@ -8,10 +8,12 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <new>
 #include <optional>
 #include <stdexcept>
 #include <thread>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 
 #include <unistd.h>
@@ -113,46 +115,35 @@ struct Tally {
     }
 };
 
-/// An update held back until the end of the pass, in deterministic mode.
-struct DeferredUpdate {
-    rlpg::StateId state;
-    unsigned patch;
-    float target;
-};
-
-/// The update a guided vertex x waits to make. Q(x, w) learns all the radiance arriving along
-/// w (under learn_unsampled, all but what x's light sample finds), so x's target is complete
-/// only at the next guided vertex y: vertices between (glass, mirrors, glossy metal) pass it on
-/// with their sampled weight `carry`, and what they emit is `carried`. `direct` while no such
-/// vertex lies between: emission there is what x's light sample could have found.
-/// Trivially constructible, so that the branch stack costs nothing until used.
-struct Learner {
-    bool active;
-    rlpg::StateId state;
-    unsigned patch;
-    float carry;
-    float carried;
-    bool direct;
-    /// A path that has nothing to teach yet.
-    static constexpr Learner idle() { return {false, 0, 0, 1.0f, 0.0f, false}; }
-    /// The path reached y (bounce: y's bounce term), left the scene or ended (bounce 0).
-    template <class Apply>
-    void arrive(float bounce, Apply&& apply) {
-        if (active) {
-            active = false;
-            apply(*this, carried + carry * bounce);
-        }
-    }
-};
-
-/// A path on its way: where it goes next and what it carries.
+/// A path on its way: where it goes next, what it carries, and what it will teach the guide.
+template <class Guide>
 struct Branch {
     Ray ray;
     Colour throughput;
     float last_pdf;  ///< solid-angle pdf of the direction that led here
     bool last_delta; ///< a delta lobe (or the camera) chose it: no MIS weight
     int depth;
-    Learner learner;
+    rlpg::PathLearner<Guide> learner;
+};
+
+/// The copies of a camera sample's path that wait to be traced: storage for max_branches_limit
+/// of them that constructs none until pushed, so that a path that never splits costs nothing.
+template <class Guide>
+class BranchStack {
+  public:
+    void push(const Branch<Guide>& b) {
+        new (storage_ + sizeof(Branch<Guide>) * size_++) Branch<Guide>(b);
+    }
+    [[nodiscard]] Branch<Guide> pop() {
+        return *std::launder(
+            reinterpret_cast<Branch<Guide>*>(storage_ + sizeof(Branch<Guide>) * --size_));
+    }
+    [[nodiscard]] bool empty() const { return size_ == 0; }
+
+  private:
+    static_assert(std::is_trivially_destructible_v<Branch<Guide>>, "branches are never destroyed");
+    alignas(Branch<Guide>) unsigned char storage_[sizeof(Branch<Guide>) * max_branches_limit];
+    std::size_t size_ = 0;
 };
 
 /// Times the rlpg calls of a path when asked to: every 16th path, so that the clock itself
@@ -166,9 +157,14 @@ class GuideTimer {
             return call();
         }
         const auto start = Clock::now();
-        auto result = call();
-        total_ += seconds_since(start);
-        return result;
+        if constexpr (std::is_void_v<decltype(call())>) {
+            call();
+            total_ += seconds_since(start);
+        } else {
+            auto result = call();
+            total_ += seconds_since(start);
+            return result;
+        }
     }
 
   private:
@@ -226,12 +222,14 @@ std::vector<rlpg::StatePoint> state_points(const Scene& scene, const RenderSetti
 
 template <class Guide>
 class Tracer {
+    using Vertex = typename Guide::Vertex;
+    using Learner = rlpg::PathLearner<Guide>;
+
   public:
     Tracer(const Scene& scene, const RenderSettings& settings, const Bvh& bvh, Guide* guide)
         : scene_(scene), settings_(settings), bvh_(bvh), lights_(scene), guide_(guide),
           guided_(settings.strategy.guide_fraction > 0.0f),
           guided_roulette_(guided_ && settings.roulette == Roulette::guided),
-          unsampled_(guided_ && settings.learn_unsampled && settings.strategy.light_sampling),
           window_(settings.window) {
         Bounds bounds;
         for (const glm::vec3& v : scene.vertices) {
@@ -241,40 +239,32 @@ class Tracer {
     }
 
     /// One camera sample's radiance estimate, split by bounces before light; learns along the
-    /// way when guided (unless frozen), at once or, given `deferred`, by appending the updates
-    /// there. `pixel_estimate` is what a path of this pixel brings on average (luminance; NaN
-    /// when unknown), for the guided roulette.
+    /// way when guided (unless frozen), at once or, given `deferred`, into that buffer.
+    /// `pixel_estimate` is what a path of this pixel brings on average (luminance; NaN when
+    /// unknown), for the guided roulette.
     PathRadiance trace(const Ray& camera_ray, float pixel_estimate, Rng& rng, Tally& tally,
-                       bool timed, std::vector<DeferredUpdate>* deferred) const {
+                       bool timed, rlpg::UpdateBuffer* deferred) const {
         GuideTimer time(timed, tally.guide_seconds);
         const Strategy& strategy = settings_.strategy;
-        const bool learns = guided_ && !frozen_;
-        const auto apply = [&](const Learner& l, float target) {
-            if (deferred) {
-                deferred->push_back({l.state, l.patch, target});
-            } else {
-                time([&] { return guide_->update(l.state, l.patch, target); });
-            }
-        };
         PathRadiance result;
         const auto add = [&](int bounces, const Colour& c) {
             result.radiance += c;
             result.by_bounces[std::size_t(std::min(bounces, bounce_buckets - 1))] += luminance(c);
         };
 
-        // Splitting makes copies of a path; they wait here, and a camera sample makes at most
-        // max_branches of them, the first included.
-        std::array<Branch, max_branches_limit> pending; // uninitialised until pushed
-        std::size_t waiting = 0;
+        // Splitting makes copies of a path; a camera sample makes at most max_branches of
+        // them, the first included.
+        BranchStack<Guide> pending;
         int budget = settings_.max_branches - 1;
-        pending[waiting++] = Branch{camera_ray, Colour(1.0f), 0.0f, true, 0, Learner::idle()};
+        pending.push({camera_ray, Colour(1.0f), 0.0f, true, 0,
+                      guided_ && !frozen_ ? Learner(*guide_, deferred) : Learner()});
         ++tally.branches;
-        while (waiting > 0) {
-            Branch b = pending[--waiting];
+        while (!pending.empty()) {
+            Branch<Guide> b = pending.pop();
             Hit hit;
             ++tally.rays;
             if (!bvh_.intersect(b.ray, std::numeric_limits<float>::infinity(), hit)) {
-                b.learner.arrive(0.0f, apply); // nothing arrives from outside
+                time([&] { b.learner.escape(); }); // nothing arrives from outside
                 continue;
             }
             ++tally.vertices;
@@ -291,49 +281,31 @@ class Tracer {
                 }
                 add(b.depth, b.throughput * emitted * weight);
             }
-            // Under learn_unsampled, emission the previous guided vertex's light sample could
-            // have found directly stays out of its target.
-            if (!(unsampled_ && b.learner.direct)) {
-                b.learner.carried += b.learner.carry * luminance(emitted);
-            }
 
             const Frame frame = Frame::from_normal(x.shading);
             const glm::vec3 wo = frame.to_local(-b.ray.direction);
             const bool guided_here = guided_ && x.guidable;
-            rlpg::StateId state = 0;
+            std::optional<Vertex> v;
             if (guided_here) {
-                state = time([&] { return guide_->lookup(x.p, x.shading); });
-                guide_->prefetch(state);
+                v = time([&] { return guide_->vertex(x.p, frame); });
             }
             // What Q expects this vertex to reflect towards wo: the previous vertex's bounce
             // term, and what the splitting decision weighs; computed only for them (on a rough
             // conductor it integrates the BSDF over the row).
             const auto reflected_estimate = [&] {
-                return guided_here && (b.learner.active || guided_roulette_)
-                           ? bounce_value(state, frame, x.bsdf, wo)
+                return guided_here && (b.learner.pending() || guided_roulette_)
+                           ? time([&] { return reflected(*v, x.bsdf, wo); })
                            : 0.0f;
             };
             if (b.depth + 1 >= settings_.max_depth) {
-                b.learner.arrive(reflected_estimate(), apply);
-                continue; // this vertex learns nothing: truncation is the renderer's, not Q's
+                if (guided_here) {
+                    b.learner.arrive(luminance(emitted), reflected_estimate());
+                }
+                continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
             }
-            const float c = guided_here ? strategy.guide_fraction : 0.0f;
+            const float c = strategy.guide_fraction; // at guided vertices
 
-            // The one-sample MIS density of guide and BSDF; the guide's share is passed in
-            // when the guide drew w and already knows it.
-            const auto mixture_pdf = [&](const glm::vec3& w_local, float guide_pdf) {
-                return c * guide_pdf + (1.0f - c) * x.bsdf.pdf(wo, w_local);
-            };
-            // A direction's patch at this state, mapped once for its pdf, prefetch and update.
-            const auto patch_of = [&](const glm::vec3& w) {
-                return guided_here ? time([&] { return Guide::patch(frame, w); }) : Guide::no_patch;
-            };
-            const auto direction_pdf = [&](const glm::vec3& w_local, unsigned patch) {
-                return mixture_pdf(
-                    w_local, c == 0.0f ? 0.0f : time([&] { return guide_->pdf(state, patch); }));
-            };
-
-            float direct = 0.0f; // the unweighted light sample, under learn_unsampled
+            float direct = 0.0f; // the unweighted light sample, for the learner
             if (strategy.light_sampling && !lights_.empty() && !x.bsdf.delta()) {
                 const LightSample light = lights_.sample(scene_, rng.uniform(), rng.uniform2());
                 const glm::vec3 to_light = light.position - x.p;
@@ -348,10 +320,13 @@ class Tracer {
                         const float light_pdf = light.pdf_area * distance2 / cos_light;
                         const Colour unweighted =
                             x.bsdf.eval(wo, wi_local) * light.emission * (wi_local.z / light_pdf);
-                        const float weight =
-                            power_heuristic(light_pdf, direction_pdf(wi_local, patch_of(wi)));
-                        add(b.depth + 1, b.throughput * unweighted * weight);
-                        direct = unsampled_ ? luminance(unweighted) : 0.0f;
+                        const float bsdf_pdf = x.bsdf.pdf(wo, wi_local);
+                        const float pdf =
+                            guided_here ? time([&] { return v->mixture_pdf(c, wi, bsdf_pdf); })
+                                        : bsdf_pdf;
+                        add(b.depth + 1,
+                            b.throughput * unweighted * power_heuristic(light_pdf, pdf));
+                        direct = luminance(unweighted);
                     }
                 }
             }
@@ -359,8 +334,9 @@ class Tracer {
             // The previous vertex learns once the light sample above has hidden the load of
             // this state's snapshot.
             const float reflected = reflected_estimate();
-            b.learner.arrive(reflected + direct, apply);
-
+            if (guided_here) {
+                time([&] { b.learner.arrive(luminance(emitted), reflected, direct); });
+            }
             // Splitting, before directions are drawn, so that every copy draws its own.
             int copies = 1;
             if (guided_roulette_ && guided_here) {
@@ -377,60 +353,62 @@ class Tracer {
                     ? std::min(0.95f, max_component(b.throughput * x.bsdf.albedo(wo)))
                     : 1.0f;
             for (int copy = 0; copy < copies; ++copy) {
-                Branch next{
+                Branch<Guide> next{
                     {}, b.throughput / float(copies), 0.0f, x.bsdf.delta(), b.depth + 1, b.learner};
                 BsdfSample s{};
                 glm::vec3 wi;
                 unsigned patch = Guide::no_patch;
-                if (c > 0.0f && rng.uniform() < c) {
+                if (guided_here) {
+                    const float u_select = rng.uniform();
                     const glm::vec2 u = rng.uniform2();
-                    const rlpg::DirectionSample g =
-                        time([&] { return guide_->sample(state, frame, u); });
-                    wi = g.direction;
-                    patch = g.patch;
-                    s.wi = frame.to_local(wi);
-                    s.pdf = mixture_pdf(s.wi, g.pdf);
-                    s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / s.pdf);
+                    const auto sample_bsdf = [&] {
+                        const float u_lobe = rng.uniform();
+                        return x.bsdf.sample(wo, u_lobe, rng.uniform2(), s)
+                                   ? rlpg::BsdfDirection{frame.to_world(s.wi), s.pdf}
+                                   : rlpg::BsdfDirection{{}, 0.0f};
+                    };
+                    const auto bsdf_pdf = [&](const glm::vec3& w) {
+                        return x.bsdf.pdf(wo, frame.to_local(w));
+                    };
+                    const rlpg::MixtureSample m = time(
+                        [&] { return v->sample_mixture(c, u_select, u, sample_bsdf, bsdf_pdf); });
+                    wi = m.direction;
+                    patch = m.patch;
+                    if (m.technique == rlpg::Technique::guide) {
+                        s.wi = frame.to_local(wi);
+                    }
+                    s.pdf = m.pdf;
+                    if (m.pdf > 0.0f) {
+                        s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / m.pdf);
+                    }
                 } else {
                     const float u_lobe = rng.uniform();
-                    if (!x.bsdf.sample(wo, u_lobe, rng.uniform2(), s)) {
-                        next.learner.arrive(0.0f, apply);
-                        continue;
-                    }
-                    wi = frame.to_world(s.wi);
-                    if (!x.bsdf.delta()) {
-                        patch = patch_of(wi);
-                        s.pdf = direction_pdf(s.wi, patch);
-                        s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / s.pdf);
+                    if (x.bsdf.sample(wo, u_lobe, rng.uniform2(), s)) {
+                        wi = frame.to_world(s.wi);
                     }
                 }
                 // The shading normal may disagree with the surface itself: no light leaks.
                 const bool transmitted = s.wi.z <= 0.0f;
                 if (!(s.pdf > 0.0f) || (glm::dot(x.geometric, wi) > 0.0f) == transmitted ||
                     s.weight == Colour(0.0f)) {
-                    next.learner.arrive(0.0f, apply);
+                    next.learner.arrive(luminance(emitted), 0.0f); // it reflects nothing
                     continue;
                 }
                 next.throughput *= s.weight;
                 next.last_pdf = s.pdf;
                 if (guided_here) {
-                    next.learner =
-                        Learner{learns, state, patch, 1.0f, 0.0f, strategy.light_sampling};
-                    if (learns) {
-                        guide_->prefetch_update(state, patch); // the ray hides the miss
-                    }
+                    next.learner.scatter(*v, patch, strategy.light_sampling);
                 } else {
-                    next.learner.carry *= luminance(s.weight);
-                    next.learner.direct = false;
+                    next.learner.pass_through(luminance(emitted), luminance(s.weight));
                 }
                 const rlpg::RouletteDecision fate =
-                    roulette(next, guided_here, state, patch, survival, pixel_estimate, rng, time);
+                    roulette(next, v ? &*v : nullptr, patch, survival, pixel_estimate, rng, time);
                 if (fate.copies == 0) {
                     continue; // the kill knows nothing of w's light: it teaches nothing, no bias
                 }
                 next.throughput *= fate.weight;
                 next.ray = spawn(x.p, transmitted ? -x.geometric : x.geometric, wi);
-                pending[waiting++] = next;
+                pending.push(next);
             }
         }
         ++tally.paths;
@@ -447,17 +425,17 @@ class Tracer {
     /// the direction taken, against its pixel's estimate, with the renderer's own survival as
     /// the floor; elsewhere, and where Q knows nothing, it is the renderer's own roulette.
     template <class Time>
-    rlpg::RouletteDecision roulette(const Branch& b, bool guided_here, rlpg::StateId state,
-                                    unsigned patch, float survival, float pixel_estimate, Rng& rng,
+    rlpg::RouletteDecision roulette(const Branch<Guide>& b, const Vertex* v, unsigned patch,
+                                    float survival, float pixel_estimate, Rng& rng,
                                     Time& time) const {
-        const bool informed = guided_roulette_ && guided_here;
+        const bool informed = guided_roulette_ && v;
         if (!informed && survival >= 1.0f) {
             return {1, 1.0f}; // the renderer's own roulette draws nothing where it cannot kill
         }
         // Without information (NaN) the window plays the renderer's roulette alone.
-        const float expected = informed ? luminance(b.throughput) *
-                                              time([&] { return guide_->radiance(state, patch); })
-                                        : std::numeric_limits<float>::quiet_NaN();
+        const float expected =
+            informed ? luminance(b.throughput) * time([&] { return v->radiance(patch); })
+                     : std::numeric_limits<float>::quiet_NaN();
         return window_.roulette(expected, pixel_estimate, survival, rng.uniform());
     }
 
@@ -518,18 +496,14 @@ class Tracer {
         return x;
     }
 
-    /// The bounce term of the update target at guided vertex y. Expected SARSA on a diffuse
-    /// surface reads the snapshot; on a rough conductor it integrates the BSDF over the row.
-    /// The max rule takes the BSDF's albedo as the attenuation.
-    [[nodiscard]] float bounce_value(rlpg::StateId y, const Frame& frame, const Bsdf& bsdf,
-                                     const glm::vec3& wo) const {
-        if (bsdf.kind == BsdfKind::conductor &&
-            guide_->settings().rule == rlpg::UpdateRule::expected_sarsa) {
-            return guide_->bounce_value(y, frame, [&](const glm::vec3& w) {
-                return luminance(bsdf.eval(wo, frame.to_local(w)));
-            });
+    /// What Q says guided vertex y reflects towards wo: on a rough conductor from its BSDF over
+    /// the row, elsewhere from the diffuse albedo and the snapshot.
+    [[nodiscard]] static float reflected(const Vertex& y, const Bsdf& bsdf, const glm::vec3& wo) {
+        if (bsdf.kind == BsdfKind::conductor) {
+            return y.reflected(
+                [&](const glm::vec3& w) { return bsdf.eval(wo, y.frame().to_local(w)); });
         }
-        return guide_->bounce_value(y, luminance(bsdf.albedo(wo)));
+        return y.reflected(bsdf.albedo(wo));
     }
 
     /// How far a ray's end is lifted off a surface: relative to the coordinates' size and the
@@ -559,7 +533,6 @@ class Tracer {
     Guide* guide_;
     bool guided_;
     bool guided_roulette_;
-    bool unsampled_; ///< learn_unsampled under light sampling
     rlpg::WeightWindow window_;
     bool frozen_ = false;
     float extent_ = 1.0f;
@@ -659,7 +632,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
     Tally total;
     double thread_seconds = 0.0;
     double total_refresh_seconds = 0.0;
-    std::vector<std::vector<DeferredUpdate>> deferred(settings.deterministic ? tiles : 0);
+    std::vector<rlpg::UpdateBuffer> deferred(settings.deterministic ? tiles : 0);
     const double reference_luminance =
         settings.reference ? luminance(settings.reference->mean()) : std::nan("");
     bool training = settings.train_spp > 0 || settings.train_seconds > 0.0;
@@ -711,11 +684,8 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         workers.clear();
         if (learning && settings.deterministic) { // in tile order, whichever thread traced them
             const auto apply_start = Clock::now();
-            for (std::vector<DeferredUpdate>& updates : deferred) {
-                for (const DeferredUpdate& u : updates) {
-                    guide->update(u.state, u.patch, u.target);
-                }
-                updates.clear();
+            for (rlpg::UpdateBuffer& updates : deferred) {
+                updates.apply(*guide);
             }
             const double spent = seconds_since(apply_start);
             busy[0] += spent;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <rlpg/guide.hpp>
+#include <rlpg/path_learner.hpp>
 #include <rlpg/roulette.hpp>
 
 #include "image.hpp"
@@ -114,15 +115,18 @@ struct RenderSettings {
     double train_seconds = 0.0;
     bool freeze = false;
     PassCombination combination = PassCombination::equal;
-    /// Under light sampling, Q learns only what a vertex's light sample cannot find: emission
-    /// reached straight from a guided vertex stays out of its target, and the next vertex's
-    /// unweighted light sample goes in. false: Q learns all arriving radiance.
-    bool learn_unsampled = true;
     /// rlpg state points; 0: one per 16 pixels, at least 256. The table must not outgrow
     /// the samples that fill it: on the built-in scenes at a few hundred spp, thousands of
     /// states learn faster and cost less memory than tens of thousands.
     std::size_t states = 0;
-    rlpg::GuideSettings guide{};
+    /// The library's defaults but one: under light sampling Q learns only what a vertex's
+    /// light sample cannot find (rlpg::LearnedRadiance::unsampled), which docs/results.md
+    /// measures better under nee-guided; `all` learns all arriving radiance.
+    rlpg::GuideSettings guide = [] {
+        rlpg::GuideSettings g;
+        g.learns = rlpg::LearnedRadiance::unsampled;
+        return g;
+    }();
     float guide_min_alpha = 0.3f; ///< see guidable()
     unsigned patches = 128;       ///< direction patches per state: 32, 128 or 512
     StatePlacement placement = StatePlacement::surfaces;

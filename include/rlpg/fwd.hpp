@@ -23,4 +23,7 @@ struct WeightWindowSettings;
 class WeightWindow;
 template <class Patches>
 class Guide;
+class UpdateBuffer;
+template <class Guide>
+class PathLearner;
 } // namespace rlpg

@@ -38,6 +38,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -77,6 +78,10 @@ struct GuideSettings {
     /// false samples Q alone, as the paper's pseudo code does, and wastes samples near the
     /// horizon where the cosine cancels most of what arrives.
     bool cosine_product = true;
+    /// What the table's values mean (see LearnedRadiance); PathLearner builds targets by it.
+    LearnedRadiance learns = LearnedRadiance::all;
+    /// How the RGB overloads of Vertex and PathLearner turn colour into the table's scalar.
+    ColourReduction reduction = ColourReduction::luminance;
     StateIndexSettings index{};
 };
 
@@ -106,6 +111,27 @@ struct DirectionSample {
 };
 
 enum class UpdateStatus { stored, clamped, rejected, outside_domain };
+
+/// Which technique of a one-sample mixture drew a direction.
+enum class Technique { guide, bsdf };
+
+/// A direction drawn by Guide::Vertex::sample_mixture: `pdf` is the mixture's density with
+/// respect to solid angle (0: no sample), `patch` the direction's patch at the vertex (for
+/// radiance() and PathLearner::scatter), `no_patch` below the hemisphere.
+struct MixtureSample {
+    glm::vec3 direction;
+    float pdf;
+    Technique technique;
+    unsigned patch;
+};
+
+/// What the renderer's BSDF sampler returns to sample_mixture: a unit world direction and its
+/// density with respect to solid angle; pdf 0 (or NaN) means it drew nothing. Not for delta
+/// lobes, which have no density to mix: pass those vertices through (PathLearner).
+struct BsdfDirection {
+    glm::vec3 direction;
+    float pdf;
+};
 
 struct GuideStatistics {
     std::uint64_t updates = 0;          ///< entries' visit counts, summed
@@ -143,6 +169,26 @@ class Guide {
     }
     Guide(Guide&&) noexcept = default;
     Guide& operator=(Guide&&) noexcept = default;
+
+    class Vertex;
+
+    /// The guide at a surface point: its state (found, and its sampling data prefetched, here)
+    /// and its frame. `normal` is the unit shading normal on the side the path arrives from
+    /// (facing the incoming ray, flipped if need be): rows hold the hemisphere above it.
+    [[nodiscard]] Vertex vertex(const glm::vec3& position, const glm::vec3& normal) const {
+        return vertex(position, Frame<float>::from_normal(normal));
+    }
+    /// The same with the renderer's own frame about that normal, built once for both: local
+    /// directions then mean the same to the renderer and the guide.
+    [[nodiscard]] Vertex vertex(const glm::vec3& position, const Frame<float>& frame) const {
+        RLPG_ASSERT(std::abs(glm::dot(frame.n, frame.n) - 1.0f) <= 1e-3f, "normal not unit length");
+        const StateId state = lookup(position, frame.n);
+        prefetch(state);
+        return Vertex(*this, state, frame);
+    }
+
+    // The low-level layer beneath Vertex and PathLearner: per-call access by state and frame,
+    // for renderers that manage states themselves, and for tests and benchmarks.
 
     /// The state a surface point (position, unit shading normal) learns and samples in.
     [[nodiscard]] StateId lookup(const glm::vec3& position, const glm::vec3& normal) const {
@@ -348,6 +394,8 @@ class Guide {
         w.f32(settings_.initial_value);
         w.f32(settings_.prior_visits);
         w.u8(settings_.cosine_product ? 1 : 0);
+        w.u8(std::uint8_t(settings_.learns));
+        w.u8(std::uint8_t(settings_.reduction));
         w.f32(settings_.index.min_normal_cos);
         w.f32(settings_.index.cell_size_factor);
         w.u64(settings_.index.max_cached_cells);
@@ -432,6 +480,8 @@ class Guide {
     [[nodiscard]] QTable<patch_count>& table() { return table_; }
 
   private:
+    friend class Vertex;
+
     struct alignas(64) Snapshot {
         Cdf<patch_count> cdf;
         float cosine_integral = 0.0f;
@@ -444,7 +494,7 @@ class Guide {
     static constexpr float inverse_solid_angle = float(1.0 / Patches::solid_angle);
 
     static constexpr char file_magic[8] = {'r', 'l', 'p', 'g', 'Q', 't', 'b', 'l'};
-    static constexpr std::uint32_t file_version = 1;
+    static constexpr std::uint32_t file_version = 2;
     static constexpr std::uint64_t max_cells_per_state = 64;
     /// The layout's bands and sectors where it has them (a PatchGrid), else 0 and 0.
     static constexpr std::array<std::uint32_t, 2> layout_grid() {
@@ -462,8 +512,8 @@ class Guide {
             return std::nullopt;
         }
         const std::uint32_t version = r.u32();
-        if (r.ok() && version != file_version) {
-            reason = "format version " + std::to_string(version) + ", this build reads " +
+        if (r.ok() && (version < 1 || version > file_version)) {
+            reason = "format version " + std::to_string(version) + ", this build reads 1 to " +
                      std::to_string(file_version);
             return std::nullopt;
         }
@@ -488,6 +538,11 @@ class Guide {
         settings.prior_visits = r.f32();
         const std::uint8_t cosine_product = r.u8();
         settings.cosine_product = cosine_product != 0;
+        // Version 1 predates these two: its tables learned all radiance, by luminance.
+        const std::uint8_t learns = version >= 2 ? r.u8() : 0;
+        const std::uint8_t reduction = version >= 2 ? r.u8() : 0;
+        settings.learns = LearnedRadiance(learns);
+        settings.reduction = ColourReduction(reduction);
         settings.index.min_normal_cos = r.f32();
         settings.index.cell_size_factor = r.f32();
         const std::uint64_t max_cells = r.u64();
@@ -496,8 +551,8 @@ class Guide {
             reason = "truncated in the header";
             return std::nullopt;
         }
-        if (rule > 1 || cosine_product > 1) {
-            reason = "rule or cosine_product has no meaning";
+        if (rule > 1 || cosine_product > 1 || learns > 1 || reduction > 2) {
+            reason = "rule, cosine_product, learns or reduction has no meaning";
             return std::nullopt;
         }
         if (states == 0 || states >= std::numeric_limits<StateId>::max()) {
@@ -631,6 +686,116 @@ class Guide {
     detail::Counter clamped_;
     detail::Counter outside_domain_;
     detail::Counter refreshed_;
+};
+
+/// The guide at one surface point, from Guide::vertex(): what a renderer samples, evaluates and
+/// learns with there. Directions are unit world vectors (asserted), densities are with
+/// respect to solid angle. A small value that refers to its guide: valid while the guide lives,
+/// and, like the guide's own sample() and pdf(), not to be used during refresh(); any number
+/// of threads may use vertices at once.
+template <class Patches>
+class Guide<Patches>::Vertex {
+  public:
+    [[nodiscard]] StateId state() const { return state_; }
+    [[nodiscard]] const Frame<float>& frame() const { return frame_; }
+
+    /// A direction from the state's distribution, in the hemisphere above the normal; u in
+    /// [0, 1)^2.
+    [[nodiscard]] DirectionSample sample(const glm::vec2& u) const {
+        return guide_->sample(state_, frame_, u);
+    }
+    /// The direction's patch here, or no_patch below the hemisphere.
+    [[nodiscard]] unsigned patch(const glm::vec3& direction) const {
+        return Guide::patch(frame_, direction);
+    }
+    /// Density of sample(); 0 below the hemisphere.
+    [[nodiscard]] float pdf(const glm::vec3& direction) const { return pdf(patch(direction)); }
+    /// The same for a direction's patch (no_patch: 0).
+    [[nodiscard]] float pdf(unsigned patch) const { return guide_->pdf(state_, patch); }
+
+    /// One-sample MIS of the guide and the renderer's BSDF sampling: the guide with
+    /// probability guide_probability (in [0, 1]), chosen by u_select, drawing with u; else
+    /// sample_bsdf() -> BsdfDirection, which draws its own numbers. The pdf is the mixture's,
+    /// guide_probability * guide pdf + (1 - guide_probability) * BSDF pdf, whichever drew, with
+    /// bsdf_pdf(world direction) -> float evaluated only for the guide's directions.
+    template <class SampleBsdf, class BsdfPdf>
+    [[nodiscard]] MixtureSample sample_mixture(float guide_probability, float u_select,
+                                               const glm::vec2& u, SampleBsdf&& sample_bsdf,
+                                               BsdfPdf&& bsdf_pdf) const {
+        static_assert(std::is_convertible_v<std::invoke_result_t<SampleBsdf&>, BsdfDirection>,
+                      "sample_bsdf() must return an rlpg::BsdfDirection");
+        static_assert(
+            std::is_convertible_v<std::invoke_result_t<BsdfPdf&, const glm::vec3&>, float>,
+            "bsdf_pdf(direction) must return the BSDF's density as a float");
+        RLPG_ASSERT(guide_probability >= 0.0f && guide_probability <= 1.0f,
+                    "guide probability outside [0, 1]");
+        if (u_select < guide_probability) {
+            const DirectionSample g = sample(u);
+            const float pdf =
+                guide_probability * g.pdf + (1.0f - guide_probability) * bsdf_pdf(g.direction);
+            return {g.direction, pdf, Technique::guide, g.patch};
+        }
+        const BsdfDirection b = sample_bsdf();
+        if (!(b.pdf > 0.0f)) {
+            return {b.direction, 0.0f, Technique::bsdf, no_patch};
+        }
+        const unsigned k = patch(b.direction);
+        const float pdf = guide_probability * this->pdf(k) + (1.0f - guide_probability) * b.pdf;
+        return {b.direction, pdf, Technique::bsdf, k};
+    }
+    /// The density of sample_mixture() for a direction whose BSDF density is bsdf_pdf: what MIS
+    /// weighs a light sample against.
+    [[nodiscard]] float mixture_pdf(float guide_probability, const glm::vec3& direction,
+                                    float bsdf_pdf) const {
+        const float guided = guide_probability == 0.0f ? 0.0f : pdf(direction);
+        return guide_probability * guided + (1.0f - guide_probability) * bsdf_pdf;
+    }
+
+    /// What Q has learned to arrive through a patch, as Guide::radiance: for Russian roulette.
+    [[nodiscard]] float radiance(unsigned patch) const { return guide_->radiance(state_, patch); }
+
+    /// What Q says this vertex reflects towards the path, by the guide's rule: the bounce term
+    /// of the target that the vertex before it learns (PathLearner::arrive), and what a
+    /// splitting decision weighs. For a Lambertian surface of this albedo (an RGB albedo is
+    /// reduced), from the snapshot.
+    [[nodiscard]] float reflected(float albedo) const {
+        return guide_->bounce_value(state_, albedo);
+    }
+    [[nodiscard]] float reflected(const glm::vec3& albedo) const {
+        return reflected(reduce(albedo, guide_->settings().reduction));
+    }
+    /// The same for any BSDF: bsdf(world direction) -> f_s (float, or RGB reduced) towards the
+    /// path, from the live row; costs patch_count calls. Under the max rule the attenuation is
+    /// the BSDF's albedo summed over the patches.
+    template <class Bsdf, class = std::enable_if_t<std::is_invocable_v<Bsdf&, const glm::vec3&>>>
+    [[nodiscard]] float reflected(Bsdf&& bsdf) const {
+        const ColourReduction how = guide_->settings().reduction;
+        const auto scalar = [&](const glm::vec3& w) {
+            if constexpr (std::is_convertible_v<std::invoke_result_t<Bsdf&, const glm::vec3&>,
+                                                float>) {
+                return float(bsdf(w));
+            } else {
+                return reduce(bsdf(w), how);
+            }
+        };
+        if (guide_->settings().rule == UpdateRule::expected_sarsa) {
+            return guide_->bounce_value(state_, frame_, scalar);
+        }
+        float ones[patch_count];
+        std::fill(ones, ones + patch_count, 1.0f);
+        return guide_->bounce_value(state_, bsdf_integral<Patches>(ones, frame_, scalar));
+    }
+
+    [[nodiscard]] const Guide& guide() const { return *guide_; }
+
+  private:
+    friend class Guide;
+    Vertex(const Guide& guide, StateId state, const Frame<float>& frame)
+        : guide_(&guide), state_(state), frame_(frame) {}
+
+    const Guide* guide_;
+    StateId state_;
+    Frame<float> frame_;
 };
 
 } // namespace rlpg

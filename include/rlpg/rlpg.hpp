@@ -7,6 +7,7 @@
 #include "rlpg/frame.hpp"
 #include "rlpg/guide.hpp"
 #include "rlpg/patches.hpp"
+#include "rlpg/path_learner.hpp"
 #include "rlpg/points.hpp"
 #include "rlpg/q_table.hpp"
 #include "rlpg/roulette.hpp"

@@ -7,8 +7,8 @@
 /// Max rule (the paper's pseudo code):
 ///   Q(x, w) <- (1 - a) Q(x, w) + a (Le(y, -w) + attenuation * max_k Q(y, w_k))
 /// The functions here compute the bounce term from a row of Q(y, .); the table applies the
-/// rate. Values are scalar radiance: reduce RGB with the same function (luminance, mean or max)
-/// for Le, albedo and attenuation alike.
+/// rate. Values are scalar radiance: the RGB overloads of Guide::Vertex and PathLearner reduce
+/// Le, albedo, attenuation and BSDF values alike by GuideSettings::reduction.
 
 #include <algorithm>
 #include <array>
@@ -23,6 +23,30 @@
 namespace rlpg {
 
 enum class UpdateRule { expected_sarsa, max };
+
+/// How an RGB value becomes the scalar a table holds: `luminance` (Rec. 709 weights, what the
+/// eye sees of the noise), the `mean` of the channels, or their `max` (no colour of light is
+/// undervalued, at the price of steering towards saturated light that looks dim).
+enum class ColourReduction { luminance, mean, max };
+
+[[nodiscard]] inline float reduce(const glm::vec3& rgb, ColourReduction how) {
+    switch (how) {
+    case ColourReduction::mean:
+        return (rgb.r + rgb.g + rgb.b) * (1.0f / 3.0f);
+    case ColourReduction::max:
+        return std::max(rgb.r, std::max(rgb.g, rgb.b));
+    case ColourReduction::luminance:
+        break;
+    }
+    return 0.2126f * rgb.r + 0.7152f * rgb.g + 0.0722f * rgb.b;
+}
+
+/// What Q(x, w) learns. `all`: the radiance arriving at x along w. `unsampled`: all but what
+/// x's own light sample can find, i.e. without the emission that a path leaving x along w
+/// reaches before any pass-through vertex (glass, a mirror), and with the light sample of the
+/// next guided vertex in its place further on. For renderers that sample lights at every
+/// guided vertex: the guide then steers towards the light that light sampling misses.
+enum class LearnedRadiance { all, unsampled };
 
 enum class TargetStatus { accepted, clamped, rejected };
 

@@ -1,0 +1,184 @@
+#pragma once
+/// @file
+/// What a path teaches the guide: the targets of the learning rule, built from the events of
+/// a path as the renderer traces it, so that no renderer has to work out what Q means.
+///
+/// Q(x, w) is the radiance arriving at guided vertex x from direction w (or, under
+/// LearnedRadiance::unsampled, what x's light sample cannot find). A path that leaves x along
+/// w reaches its next guided vertex y perhaps through vertices the guide does not handle
+/// (glass, mirrors, smooth metal). The target of Q(x, w) is then
+///   carried + carry * (Le(y) + reflected(y) [+ y's light sample, under unsampled])
+/// where carry is the product of the pass-through vertices' sampled weights (f cos / pdf) and
+/// carried what they emitted, each times the carry before it. So the learner holds one
+/// pending update, and a path reports to it, in order:
+///   scatter(x, patch)       the path leaves guided vertex x through a patch;
+///   pass_through(Le, w)     a vertex the guide does not handle, its emission and weight;
+///   arrive(Le, reflected)   the path reaches a guided vertex y: x's update is made with
+///                           y.reflected(...), the bounce term by the guide's rule;
+///   escape(Le_env)          the path leaves the scene (0 without an environment light);
+///   kill()                  Russian roulette ended the path, or the depth limit did at a
+///                           vertex the guide does not handle: no update, since an estimate
+///                           that ended early knows nothing of what lies beyond (the
+///                           roulette's 1/p on a survivor makes up for it in the image only).
+/// At a guided vertex reached at the depth limit, arrive() with y.reflected(...) completes the
+/// target from what Q knows: the truncation is the renderer's, not Q's.
+///
+/// Updates go to the guide at once, or, given an UpdateBuffer, wait there until the renderer
+/// applies the buffers in a fixed order (deterministic images, whatever the thread timing).
+///
+/// Concurrency: a PathLearner belongs to one path at a time (copy it when a path splits:
+/// each copy then carries the same pending update, learned once per copy, as each copy's
+/// estimate is its own sample). Learners of different paths may run concurrently when they
+/// apply to the guide; an UpdateBuffer is one thread's at a time.
+
+#include <cstddef>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "rlpg/assert.hpp"
+#include "rlpg/guide.hpp"
+
+namespace rlpg {
+
+/// Updates held back for a deterministic order: one buffer per unit of work (a tile), applied
+/// in the work's order after every thread has finished.
+class UpdateBuffer {
+  public:
+    void push(StateId state, unsigned patch, float target) {
+        updates_.push_back({state, patch, target});
+    }
+    /// Applies the updates in the order they came, then forgets them. Exclusive with other
+    /// users of this buffer; may run concurrently with other updates of the guide.
+    template <class Guide>
+    void apply(Guide& guide) {
+        for (const Update& u : updates_) {
+            guide.update(u.state, u.patch, u.target);
+        }
+        updates_.clear();
+    }
+    [[nodiscard]] std::size_t size() const { return updates_.size(); }
+
+  private:
+    struct Update {
+        StateId state;
+        unsigned patch;
+        float target;
+    };
+    std::vector<Update> updates_;
+};
+
+/// @tparam Guide an rlpg::Guide<Patches>.
+template <class Guide>
+class PathLearner {
+  public:
+    using Vertex = typename Guide::Vertex;
+
+    /// A learner that learns nothing (a frozen guide): every call is a no-op.
+    PathLearner() = default;
+    /// Updates `guide` at once, or appends them to `buffer` if given.
+    explicit PathLearner(Guide& guide, UpdateBuffer* buffer = nullptr)
+        : guide_(&guide), buffer_(buffer) {}
+
+    /// The path leaves guided vertex x through `patch` (MixtureSample::patch,
+    /// DirectionSample::patch or x.patch(direction)). `light_sampled`: x took a light sample,
+    /// so that under LearnedRadiance::unsampled the emission the path reaches next stays out
+    /// of the target. Starts loading the entry the update will change: call it before tracing
+    /// the ray. Every earlier update of this path must have been made (arrive, escape or
+    /// kill), else it asserts.
+    void scatter(const Vertex& x, unsigned patch, bool light_sampled = false) {
+        if (!guide_) {
+            return;
+        }
+        RLPG_ASSERT(!pending_, "scatter() with an update pending: arrive(), escape() or kill() "
+                               "it at the vertex first");
+        RLPG_ASSERT(&x.guide() == guide_, "a vertex of another guide");
+        state_ = x.state();
+        patch_ = patch;
+        carry_ = 1.0f;
+        carried_ = 0.0f;
+        direct_ = light_sampled && guide_->settings().learns == LearnedRadiance::unsampled;
+        pending_ = true;
+        guide_->prefetch_update(state_, patch_);
+    }
+
+    /// The path went through a vertex the guide does not handle, which emits `emitted` towards
+    /// it and was left with sampled weight f cos / pdf (`weight`; a delta lobe's throughput
+    /// factor over its probability).
+    void pass_through(float emitted, float weight) {
+        if (pending_) {
+            add_emission(emitted);
+            carry_ *= weight;
+            direct_ = false;
+        }
+    }
+    void pass_through(const glm::vec3& emitted, const glm::vec3& weight) {
+        if (pending_) {
+            pass_through(reduced(emitted), reduced(weight));
+        }
+    }
+
+    /// The path reached guided vertex y, which emits `emitted` towards it; `reflected` is
+    /// y.reflected(albedo or BSDF), `light_sample` the unweighted estimate of y's light sample
+    /// (f cos Le / pdf, 0 without one), which enters only under LearnedRadiance::unsampled,
+    /// where Q(y) leaves it out. Makes the pending update.
+    void arrive(float emitted, float reflected, float light_sample = 0.0f) {
+        if (pending_) {
+            add_emission(emitted);
+            const bool unsampled = guide_->settings().learns == LearnedRadiance::unsampled;
+            finish(carried_ + carry_ * (reflected + (unsampled ? light_sample : 0.0f)));
+        }
+    }
+    void arrive(const glm::vec3& emitted, float reflected, const glm::vec3& light_sample) {
+        if (pending_) {
+            arrive(reduced(emitted), reflected, reduced(light_sample));
+        }
+    }
+
+    /// The path left the scene, where the environment sends `environment` along it (0 for
+    /// none). Under LearnedRadiance::unsampled the environment counts as a light that x's light
+    /// sample finds. Makes the pending update.
+    void escape(float environment = 0.0f) { arrive(environment, 0.0f); }
+    void escape(const glm::vec3& environment) {
+        if (pending_) {
+            escape(reduced(environment));
+        }
+    }
+
+    /// The path ended without a complete estimate: the pending update is dropped.
+    void kill() { pending_ = false; }
+
+    /// An update waits for the path's next guided vertex (or its end).
+    [[nodiscard]] bool pending() const { return pending_; }
+    /// Whether this learner teaches a guide at all.
+    [[nodiscard]] bool learning() const { return guide_ != nullptr; }
+
+  private:
+    [[nodiscard]] float reduced(const glm::vec3& rgb) const {
+        return reduce(rgb, guide_->settings().reduction);
+    }
+    void add_emission(float emitted) {
+        if (!direct_) { // else the light sample at x has counted it
+            carried_ += carry_ * emitted;
+        }
+    }
+    void finish(float target) {
+        pending_ = false;
+        if (buffer_) {
+            buffer_->push(state_, patch_, target);
+        } else {
+            guide_->update(state_, patch_, target);
+        }
+    }
+
+    Guide* guide_ = nullptr;
+    UpdateBuffer* buffer_ = nullptr;
+    StateId state_ = 0;
+    unsigned patch_ = 0;
+    float carry_ = 1.0f;
+    float carried_ = 0.0f;
+    bool direct_ = false;
+    bool pending_ = false;
+};
+
+} // namespace rlpg

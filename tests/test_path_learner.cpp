@@ -1,0 +1,235 @@
+#include "support.hpp"
+
+#include <rlpg/path_learner.hpp>
+
+#include <cmath>
+#include <cstdint>
+#include <thread>
+#include <vector>
+
+namespace {
+using Patches = rlpg::HemispherePatches<8, 16>;
+using Guide = rlpg::Guide<Patches>;
+using Learner = rlpg::PathLearner<Guide>;
+using Vertex = Guide::Vertex;
+
+const glm::vec3 up(0, 0, 1);
+
+/// One state at the origin facing up: every vertex of these tests is that state, as every
+/// point of a furnace is alike.
+Guide one_state(const rlpg::GuideSettings& settings = {}) {
+    return Guide({{glm::vec3(0.0f), up}}, settings);
+}
+
+/// The entry a fresh table learned exactly, since the first update of an entry under the
+/// harmonic rate replaces it with the target.
+float entry(const Guide& guide, unsigned patch) {
+    return guide.table().value(0, patch);
+}
+
+constexpr unsigned some_patch = 37;
+} // namespace
+
+TEST_CASE("a target is the emission and weights along the path to the next guided vertex",
+          "[learner]") {
+    Guide guide = one_state();
+    const Vertex x = guide.vertex(glm::vec3(0.0f), up);
+    Learner learner(guide);
+    CHECK(learner.learning());
+    CHECK_FALSE(learner.pending());
+    learner.scatter(x, some_patch);
+    CHECK(learner.pending());
+    learner.pass_through(0.5f, 0.8f); // a glass vertex that glows a little
+    learner.pass_through(0.25f, 0.5f);
+    learner.arrive(2.0f, 3.0f, 7.0f); // y: emission, reflected, and a light sample left out
+    CHECK_FALSE(learner.pending());
+    CHECK(entry(guide, some_patch) == Approx(0.5 + 0.8 * 0.25 + 0.8 * 0.5 * (2.0 + 3.0)));
+    CHECK(guide.table().visits(0, some_patch) == 1);
+    // The RGB overloads reduce by luminance: grey stays itself.
+    learner.scatter(x, some_patch + 1);
+    learner.pass_through(glm::vec3(0.0f), glm::vec3(0.5f));
+    learner.arrive(glm::vec3(1.0f), 1.0f, glm::vec3(9.0f));
+    CHECK(entry(guide, some_patch + 1) == Approx(0.5 * (1.0 + 1.0)));
+}
+
+TEST_CASE("learning what light sampling misses: direct emission out, the next light sample in",
+          "[learner]") {
+    rlpg::GuideSettings settings;
+    settings.learns = rlpg::LearnedRadiance::unsampled;
+    Guide guide = one_state(settings);
+    const Vertex x = guide.vertex(glm::vec3(0.0f), up);
+    Learner learner(guide);
+    // x sampled the light: the light reached next is left out, y's light sample goes in.
+    learner.scatter(x, 1, true);
+    learner.arrive(5.0f, 1.0f, 2.0f);
+    CHECK(entry(guide, 1) == Approx(1.0 + 2.0));
+    // Seen through glass, x's light sample could not find it: it stays in.
+    learner.scatter(x, 2, true);
+    learner.pass_through(0.0f, 0.5f);
+    learner.arrive(5.0f, 1.0f, 2.0f);
+    CHECK(entry(guide, 2) == Approx(0.5 * (5.0 + 1.0 + 2.0)));
+    // An x that took no light sample learns all of it (and y's light sample, which Q(y) omits).
+    learner.scatter(x, 3, false);
+    learner.arrive(5.0f, 1.0f, 2.0f);
+    CHECK(entry(guide, 3) == Approx(5.0 + 1.0 + 2.0));
+    // The environment counts as a light the light sample finds.
+    learner.scatter(x, 4, true);
+    learner.escape(3.0f);
+    CHECK(entry(guide, 4) == 0.0f);
+    CHECK(guide.table().visits(0, 4) == 1);
+}
+
+TEST_CASE("escape to a constant sky teaches every patch the sky", "[learner]") {
+    Guide guide = one_state();
+    const Vertex x = guide.vertex(glm::vec3(0.0f), up);
+    rlpg_test::Random random(5);
+    for (int i = 0; i < 20000; ++i) {
+        Learner learner(guide);
+        const rlpg::DirectionSample s = x.sample(glm::vec2(random.uniform(), random.uniform()));
+        learner.scatter(x, s.patch);
+        learner.escape(glm::vec3(2.0f, 2.0f, 2.0f));
+    }
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        REQUIRE(entry(guide, k) == Approx(2.0f));
+    }
+}
+
+TEST_CASE("a kill teaches nothing, and the path may scatter again", "[learner]") {
+    Guide guide = one_state();
+    const Vertex x = guide.vertex(glm::vec3(0.0f), up);
+    Learner learner(guide);
+    learner.scatter(x, 5);
+    learner.pass_through(1.0f, 1.0f);
+    learner.kill();
+    CHECK_FALSE(learner.pending());
+    learner.arrive(4.0f, 4.0f); // nothing pending: nothing learned
+    learner.escape(4.0f);
+    CHECK(guide.table().visits(0, 5) == 0);
+    CHECK(guide.statistics().updates == 0);
+    learner.scatter(x, 6);
+    learner.escape(1.0f);
+    CHECK(entry(guide, 6) == 1.0f);
+}
+
+TEST_CASE("a second scatter before the first update is made asserts", "[learner]") {
+    Guide guide = one_state();
+    const Vertex x = guide.vertex(glm::vec3(0.0f), up);
+    Learner learner(guide);
+    learner.scatter(x, 1);
+    CHECK_THROWS_AS(learner.scatter(x, 2), rlpg_test::AssertionFailure);
+    Guide other = one_state();
+    Learner stranger(other);
+    CHECK_THROWS_AS(stranger.scatter(x, 1), rlpg_test::AssertionFailure);
+}
+
+TEST_CASE("a default learner, as for a frozen guide, learns nothing", "[learner]") {
+    Guide guide = one_state();
+    const Vertex x = guide.vertex(glm::vec3(0.0f), up);
+    Learner frozen;
+    CHECK_FALSE(frozen.learning());
+    frozen.scatter(x, 1);
+    CHECK_FALSE(frozen.pending());
+    frozen.pass_through(1.0f, 1.0f);
+    frozen.arrive(1.0f, 1.0f, 1.0f);
+    frozen.escape(1.0f);
+    CHECK(guide.statistics().updates == 0);
+}
+
+namespace {
+/// The furnace: every vertex is diffuse with albedo `albedo` and emits `emitted`, and between
+/// two of them lies a lossless glass slab (a pass-through of weight 1). Paths end at a depth
+/// limit of `max_depth` vertices, where Q completes the target. Returns the mean of the row.
+double furnace(rlpg::UpdateRule rule, int max_depth, bool glass) {
+    rlpg::GuideSettings settings;
+    settings.rule = rule;
+    // A constant rate forgets the first passes' low targets: the fixed point is reached
+    // geometrically, where the harmonic mean would drag them along.
+    settings.learning_rate = rlpg::LearningRate::fixed(0.2f);
+    Guide guide = one_state(settings);
+    rlpg_test::Random random(11);
+    const float emitted = 1.0f;
+    const float albedo = 0.5f;
+    for (int pass = 0; pass < 40; ++pass) {
+        for (int path = 0; path < 2000; ++path) {
+            Learner learner(guide);
+            for (int depth = 0;; ++depth) {
+                const Vertex y = guide.vertex(glm::vec3(0.0f), up);
+                learner.arrive(emitted, y.reflected(albedo));
+                if (depth + 1 >= max_depth) {
+                    break;
+                }
+                const rlpg::DirectionSample s =
+                    y.sample(glm::vec2(random.uniform(), random.uniform()));
+                learner.scatter(y, s.patch);
+                if (glass) {
+                    learner.pass_through(0.0f, 1.0f);
+                }
+            }
+        }
+        guide.refresh();
+    }
+    double sum = 0.0;
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        sum += entry(guide, k);
+    }
+    REQUIRE(guide.validate());
+    return sum / Patches::count;
+}
+} // namespace
+
+TEST_CASE("a furnace seen through glass learns Le / (1 - albedo), whatever the depth limit",
+          "[learner]") {
+    // Le + albedo Q = Q: Q = 1 / (1 - 0.5) = 2, under both rules (all entries are alike).
+    for (const bool glass : {false, true}) {
+        for (const int depth : {2, 8}) {
+            INFO("glass " << glass << ", depth limit " << depth);
+            CHECK(furnace(rlpg::UpdateRule::expected_sarsa, depth, glass) ==
+                  Approx(2.0).epsilon(0.03));
+            CHECK(furnace(rlpg::UpdateRule::max, depth, glass) == Approx(2.0).epsilon(0.03));
+        }
+    }
+}
+
+namespace {
+/// Tile `tile`'s paths: each leaves x in a patch of its own and escapes to a random sky.
+void trace_tile(Learner learner, const Vertex& x, int tile) {
+    rlpg_test::Random random(std::uint64_t(100 + tile));
+    for (int path = 0; path < 5000; ++path) {
+        Learner l = learner;
+        l.scatter(x, unsigned(random.next() % Patches::count));
+        l.escape(random.uniform() * 10.0f);
+    }
+}
+} // namespace
+
+TEST_CASE("buffered updates applied in a fixed order give the same table as applied at once",
+          "[learner][threads]") {
+    constexpr int tiles = 4;
+    Guide in_order = one_state();
+    const Vertex x1 = in_order.vertex(glm::vec3(0.0f), up);
+    for (int tile = 0; tile < tiles; ++tile) {
+        trace_tile(Learner(in_order), x1, tile);
+    }
+
+    Guide buffered = one_state();
+    const Vertex x2 = buffered.vertex(glm::vec3(0.0f), up);
+    std::vector<rlpg::UpdateBuffer> buffers(tiles);
+    std::vector<std::thread> threads;
+    for (int tile = tiles - 1; tile >= 0; --tile) { // started out of order, finishing in any
+        threads.emplace_back(
+            [&, tile] { trace_tile(Learner(buffered, &buffers[std::size_t(tile)]), x2, tile); });
+    }
+    for (std::thread& t : threads) {
+        t.join();
+    }
+    CHECK(buffered.statistics().updates == 0); // nothing lands before the buffers are applied
+    for (rlpg::UpdateBuffer& b : buffers) {
+        CHECK(b.size() == 5000);
+        b.apply(buffered);
+        CHECK(b.size() == 0);
+    }
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        REQUIRE(buffered.table().value(0, k) == in_order.table().value(0, k)); // bit for bit
+        REQUIRE(buffered.table().visits(0, k) == in_order.table().visits(0, k));
+    }
+}
