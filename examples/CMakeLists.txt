@@ -21,3 +21,10 @@ target_link_libraries(rlpg-pathtracer PUBLIC rlpg::rlpg Threads::Threads tinyexr
 
 add_executable(rlpg-render pathtracer/main.cpp)
 target_link_libraries(rlpg-render PRIVATE rlpg-pathtracer rlpg_project_options)
+
+# The minimal recursive tracer: rlpg and GLM only.
+add_library(rlpg-minimal-tracer INTERFACE)
+target_include_directories(rlpg-minimal-tracer INTERFACE minimal)
+target_link_libraries(rlpg-minimal-tracer INTERFACE rlpg::rlpg)
+add_executable(rlpg-minimal minimal/main.cpp)
+target_link_libraries(rlpg-minimal PRIVATE rlpg-minimal-tracer rlpg_project_options)

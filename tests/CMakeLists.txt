@@ -73,6 +73,24 @@ if(NOT RLPG_SANITIZE)
   set_tests_properties(consumer-find_package PROPERTIES DEPENDS consumer-install)
 endif()
 
+# The minimal example tracer.
+if(TARGET rlpg-minimal-tracer)
+  add_executable(rlpg-minimal-tests test_minimal.cpp)
+  target_link_libraries(rlpg-minimal-tests PRIVATE rlpg-minimal-tracer rlpg_project_options
+    Catch2::Catch2WithMain)
+  target_compile_definitions(rlpg-minimal-tests PRIVATE
+    $<$<VERSION_GREATER_EQUAL:${Catch2_VERSION},3>:RLPG_CATCH2_V3>)
+  catch_discover_tests(rlpg-minimal-tests PROPERTIES LABELS minimal)
+  add_test(NAME integration-minimal-snippet
+    COMMAND ${CMAKE_COMMAND} -DDOC=${PROJECT_SOURCE_DIR}/docs/integration.md
+            -DSOURCE=${PROJECT_SOURCE_DIR}/examples/minimal/minimal.hpp
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/snippet_in_source.cmake)
+  set_tests_properties(integration-minimal-snippet PROPERTIES LABELS minimal)
+  add_test(NAME minimal-runs COMMAND rlpg-minimal 2 32 24)
+  set_tests_properties(minimal-runs PROPERTIES
+    PASS_REGULAR_EXPRESSION "guided 2 spp in .* mean [0-9]" LABELS minimal)
+endif()
+
 # The example renderer.
 if(TARGET rlpg-pathtracer)
   add_executable(rlpg-pathtracer-tests test_pathtracer.cpp test_bsdf.cpp test_scene_files.cpp)

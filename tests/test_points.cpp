@@ -4,6 +4,7 @@
 
 #include <glm/vector_relational.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -83,4 +84,36 @@ TEST_CASE("both_sides doubles every point with the opposite normal", "[points]")
     CHECK(points[2].normal == glm::vec3(0, 0, -1));
     CHECK(points[3].normal == glm::vec3(0.0f)); // -0 == 0: a volume point stays normal-free
     CHECK(rlpg::both_sides({}).empty());
+}
+
+TEST_CASE("surface points come from the map, fed a low-discrepancy set", "[points]") {
+    // The unit sphere by z = 1 - 2 u, phi = 2 pi v, which preserves area: each octant gets an
+    // eighth of the points, to within a few.
+    const auto sphere = [](const glm::vec2& u) {
+        const float z = 1 - 2 * u.x;
+        const float r = std::sqrt(std::max(0.0f, 1 - z * z));
+        const float phi = 2 * 3.14159265f * u.y;
+        const glm::vec3 n(r * std::cos(phi), r * std::sin(phi), z);
+        return rlpg::StatePoint{n, n};
+    };
+    const std::size_t count = 800;
+    const std::vector<rlpg::StatePoint> points = rlpg::points_on_surface(count, sphere);
+    REQUIRE(points.size() == count);
+    int octants[8] = {};
+    for (const rlpg::StatePoint& p : points) {
+        REQUIRE(glm::length(p.position) == Approx(1.0f).epsilon(1e-5));
+        ++octants[(p.position.x > 0) + 2 * (p.position.y > 0) + 4 * (p.position.z > 0)];
+    }
+    for (const int n : octants) {
+        CHECK(std::abs(n - int(count / 8)) <= 4);
+    }
+    // The Hammersley set's first coordinate is stratified: (i + 0.5) / count.
+    std::vector<float> first;
+    const auto stratified = rlpg::points_on_surface(4, [&](const glm::vec2& u) {
+        first.push_back(u.x);
+        return rlpg::StatePoint{};
+    });
+    CHECK(stratified.size() == 4);
+    CHECK(first == std::vector<float>{0.125f, 0.375f, 0.625f, 0.875f});
+    CHECK(rlpg::points_on_surface(0, sphere).empty());
 }

@@ -129,7 +129,8 @@ class PathLearner {
             finish(carried_ + carry_ * (reflected + (unsampled ? light_sample : 0.0f)));
         }
     }
-    void arrive(const glm::vec3& emitted, float reflected, const glm::vec3& light_sample) {
+    void arrive(const glm::vec3& emitted, float reflected,
+                const glm::vec3& light_sample = glm::vec3(0.0f)) {
         if (pending_) {
             arrive(reduced(emitted), reflected, reduced(light_sample));
         }

@@ -1,8 +1,8 @@
 #pragma once
 /// @file
 /// Low-discrepancy state points: radical inverse, Hammersley and Halton sequences, points in a
-/// box, and points on triangle meshes placed in proportion to area, so that states lie only on
-/// the scene's surfaces.
+/// box, points on triangle meshes placed in proportion to area and on surfaces the renderer
+/// maps from the unit square, so that states lie only on the scene's surfaces.
 
 #include <algorithm>
 #include <array>
@@ -10,9 +10,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <stdexcept>
+#include <type_traits>
 #include <vector>
 
 #include <glm/geometric.hpp>
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include "rlpg/assert.hpp"
@@ -131,6 +133,25 @@ points_on_mesh(const std::vector<glm::vec3>& vertices, const std::vector<std::ui
         const glm::dvec3 c(vertices[indices[3 * t + 2]]);
         points[i].position = glm::vec3(b0 * a + b1 * b + (1.0 - b0 - b1) * c);
         points[i].normal = glm::vec3(glm::normalize(glm::cross(b - a, c - a)));
+    }
+    return points;
+}
+
+/// `count` points on a surface the renderer describes by a map from the unit square:
+/// map(glm::vec2 u) -> StatePoint, called with the 2D points of `sequence`. For shapes that are
+/// not triangles (spheres, disks, patches): a map that preserves area (uniform u gives points
+/// uniform on the surface) spreads the states evenly; the normal it returns is the side the
+/// state serves (unit, or zero for any). The map may throw; nothing else does.
+template <class Map>
+[[nodiscard]] std::vector<StatePoint> points_on_surface(std::size_t count, Map&& map,
+                                                        Sequence sequence = Sequence::hammersley) {
+    static_assert(std::is_convertible_v<std::invoke_result_t<Map&, const glm::vec2&>, StatePoint>,
+                  "map(glm::vec2) must return an rlpg::StatePoint");
+    std::vector<StatePoint> points;
+    points.reserve(count);
+    for (std::size_t i = 0; i < count; ++i) {
+        points.push_back(map(glm::vec2(float(detail::sequence_value(sequence, 0, i, count)),
+                                       float(detail::sequence_value(sequence, 1, i, count)))));
     }
     return points;
 }
