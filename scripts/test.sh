@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The whole test suite, as CI runs it: a C++17 g++ build (with the consumer projects), a C++20
-# clang build, then ASan+UBSan and TSan builds, the fuzzers for a fixed number of inputs, every
+# The whole test suite, as CI runs it: a C++17 g++ build (with the consumer projects and the
+# renderer's tests), a C++20 clang build (the library's and the minimal example's tests; the
+# renderer is built, its Debug tests ran in the first), then ASan+UBSan and TSan builds, the fuzzers for a fixed number of inputs, every
 # public header alone with both compilers and standards, and the formatting check.
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -863,3 +863,17 @@ TEST_CASE("a vertex refuses a normal that is not unit length", "[guide][vertex]"
     bent.n = glm::vec3(0, 0, 1.5f);
     CHECK_THROWS_AS(guide.vertex(glm::vec3(0.5f), bent), rlpg_test::AssertionFailure);
 }
+
+TEST_CASE("statistics tell a guide that was never refreshed", "[guide]") {
+    Guide guide(floor_states(8));
+    const Scene scene;
+    rlpg_test::Random random(71);
+    for (int i = 0; i < 100; ++i) {
+        guide.update(rlpg::StateId(i % 3), scene.frame, uniform_direction(scene.frame, random), 1.0f);
+    }
+    CHECK(guide.statistics().stale_rows == 3);
+    CHECK(guide.statistics().refreshed_rows == 0);
+    guide.refresh();
+    CHECK(guide.statistics().stale_rows == 0);
+    CHECK(guide.statistics().refreshed_rows == 3);
+}

@@ -238,34 +238,30 @@ inline Ray camera_ray(const Scene& scene, int width, int height, float x, float 
     return {scene.eye, glm::normalize(forward + sx * right + sy * up)};
 }
 
-/// State points for the guide, `per_unit_area` per unit of diffuse area: on the quads as
-/// triangles, on the spheres through a map of the unit square that preserves area.
+/// State points for the guide, about `per_unit_area` per unit of diffuse area, each shape's
+/// from a map of the unit square onto it that preserves area.
 inline std::vector<rlpg::StatePoint> state_points(const Scene& scene, float per_unit_area) {
-    std::vector<glm::vec3> vertices;
-    std::vector<std::uint32_t> triangles;
-    float quad_area = 0;
+    std::vector<rlpg::StatePoint> states;
+    const auto add = [&](float area, auto&& map) {
+        const auto more = rlpg::points_on_surface(std::size_t(area * per_unit_area) + 1, map);
+        states.insert(states.end(), more.begin(), more.end());
+    };
     for (const Quad& q : scene.quads) {
         if (q.material.surface == Surface::diffuse && q.material.albedo != Vec(0)) {
-            const auto i = std::uint32_t(vertices.size());
-            vertices.insert(vertices.end(),
-                            {q.corner, q.corner + q.u, q.corner + q.u + q.v, q.corner + q.v});
-            triangles.insert(triangles.end(), {i, i + 1, i + 2, i, i + 2, i + 3});
-            quad_area += glm::length(glm::cross(q.u, q.v));
+            const Vec n = glm::normalize(glm::cross(q.u, q.v));
+            add(glm::length(glm::cross(q.u, q.v)), [&](const glm::vec2& u) {
+                return rlpg::StatePoint{q.corner + u.x * q.u + u.y * q.v, n};
+            });
         }
     }
-    std::vector<rlpg::StatePoint> states =
-        rlpg::points_on_mesh(vertices, triangles, std::size_t(quad_area * per_unit_area));
     for (const Sphere& s : scene.spheres) {
         if (s.material.surface == Surface::diffuse) {
-            const auto on_sphere = [&](const glm::vec2& u) {
+            add(4 * pi * s.radius * s.radius, [&](const glm::vec2& u) {
                 const float z = 1 - 2 * u.x;
                 const float r = std::sqrt(std::max(0.0f, 1 - z * z));
                 const Vec n(r * std::cos(2 * pi * u.y), r * std::sin(2 * pi * u.y), z);
                 return rlpg::StatePoint{s.centre + s.radius * n, n};
-            };
-            const float area = 4 * pi * s.radius * s.radius;
-            const auto more = rlpg::points_on_surface(std::size_t(area * per_unit_area), on_sphere);
-            states.insert(states.end(), more.begin(), more.end());
+            });
         }
     }
     return states;

@@ -146,7 +146,7 @@ class BranchStack {
     std::size_t size_ = 0;
 };
 
-/// Times the rlpg calls of a path when asked to: every 16th path, so that the clock itself
+/// Times the rlpg calls of a path when asked to: every 64th path, so that the clock itself
 /// costs little and the share is still estimated without bias.
 class GuideTimer {
   public:
@@ -171,7 +171,7 @@ class GuideTimer {
     bool active_;
     double& total_;
 };
-constexpr std::uint64_t timing_stride = 16;
+constexpr std::uint64_t timing_stride = 64;
 
 /// Where state points go. Surfaces: low-discrepancy points on the guided triangles, on both
 /// sides (a state serves only points whose normal faces its way). Box: Halton points in the

@@ -141,6 +141,9 @@ struct GuideStatistics {
     std::size_t states = 0;
     std::size_t visited_states = 0; ///< states with at least one update
     std::size_t refreshed_rows = 0; ///< rows rebuilt by refresh, over all refreshes
+    /// Rows updated since their last refresh: what sampling does not see yet. Positive after a
+    /// pass means refresh() was not called; a guide never refreshed samples uniformly.
+    std::size_t stale_rows = 0;
     std::size_t cached_cells = 0;   ///< cells in the lookup cache
 };
 
@@ -361,6 +364,7 @@ class Guide {
             }
             stats.updates += row_visits;
             stats.visited_states += row_visits > 0;
+            stats.stale_rows += table_.changed(s);
         }
         stats.rejected_targets = rejected_.load();
         stats.clamped_targets = clamped_.load();

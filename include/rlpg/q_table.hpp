@@ -144,6 +144,13 @@ class QTable {
         return changed_[state].exchange(0, std::memory_order_seq_cst) != 0;
     }
 
+    /// Whether the row was updated since its last take_changed(), without clearing the mark:
+    /// for statistics (it may be out of date by the time it returns).
+    [[nodiscard]] bool changed(std::size_t state) const {
+        RLPG_ASSERT(state < states_, "state out of range");
+        return changed_[state].load(std::memory_order_relaxed) != 0;
+    }
+
     /// Sets an entry directly, visits included: for loading a saved table and for tests.
     void store(std::size_t state, unsigned column, float value, std::uint32_t visits) {
         entry(state, column).store(pack(value, visits), std::memory_order_seq_cst);
