@@ -111,6 +111,22 @@ if(TARGET rlpg-pathtracer)
   add_test(NAME render-cli-rejects-bad-number COMMAND rlpg-render --scene furnace --spp 3x)
   set_tests_properties(render-cli-rejects-bad-number PROPERTIES
     PASS_REGULAR_EXPRESSION "--spp needs a number, not '3x'" LABELS pathtracer)
+  add_test(NAME render-cli-refuses-a-film-too-large
+    COMMAND rlpg-render --scene furnace --width 8192 --height 8192 --spp 1)
+  set_tests_properties(render-cli-refuses-a-film-too-large PROPERTIES
+    PASS_REGULAR_EXPRESSION "8192 x 8192 pixels is larger than 33554432 pixels" LABELS pathtracer)
+  # Limits of the address space: what a shared machine's memory limit does. Not under the
+  # sanitizers, which reserve terabytes of address space themselves.
+  if(NOT RLPG_SANITIZE)
+    add_test(NAME render-cli-reports-threads-that-cannot-start
+      COMMAND sh -c "ulimit -v 600000 && exec $<TARGET_FILE:rlpg-render> --scene furnace --threads 300 --spp 1 --width 8 --height 8 --out ${CMAKE_CURRENT_BINARY_DIR}/threads")
+    set_tests_properties(render-cli-reports-threads-that-cannot-start PROPERTIES
+      PASS_REGULAR_EXPRESSION "rlpg-render: cannot start thread [0-9]+ of 300" LABELS pathtracer)
+    add_test(NAME render-cli-reports-memory-that-cannot-be-allocated
+      COMMAND sh -c "ulimit -v 400000 && exec $<TARGET_FILE:rlpg-render> --scene furnace --strategy nee --width 5000 --height 5000 --spp 1 --out ${CMAKE_CURRENT_BINARY_DIR}/memory")
+    set_tests_properties(render-cli-reports-memory-that-cannot-be-allocated PROPERTIES
+      PASS_REGULAR_EXPRESSION "rlpg-render: out of memory for the render of a 5000 x 5000 film" LABELS pathtracer)
+  endif()
   add_test(NAME render-cli-rejects-non-xml-scene
     COMMAND rlpg-render --scene ${PROJECT_SOURCE_DIR}/README.md)
   set_tests_properties(render-cli-rejects-non-xml-scene PROPERTIES

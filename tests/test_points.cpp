@@ -117,3 +117,22 @@ TEST_CASE("surface points come from the map, fed a low-discrepancy set", "[point
     CHECK(first == std::vector<float>{0.125f, 0.375f, 0.625f, 0.875f});
     CHECK(rlpg::points_on_surface(0, sphere).empty());
 }
+
+TEST_CASE("path points take what the paths emit, up to the count or the attempts", "[points]") {
+    std::size_t traced = 0;
+    const auto three_hits = [&](std::size_t attempt, auto&& emit) {
+        ++traced;
+        for (int hit = 0; hit < 3; ++hit) {
+            if (!emit(rlpg::StatePoint{glm::vec3(float(attempt), float(hit), 0.0f), {0, 0, 1}})) {
+                return;
+            }
+        }
+    };
+    const std::vector<rlpg::StatePoint> ten = rlpg::points_from_paths(10, 100, three_hits);
+    CHECK(ten.size() == 10);
+    CHECK(traced == 4); // 3 + 3 + 3 + 1
+    CHECK(ten.back().position == glm::vec3(3, 0, 0));
+    traced = 0;
+    CHECK(rlpg::points_from_paths(10, 2, three_hits).size() == 6);              // out of attempts
+    CHECK(rlpg::points_from_paths(5, 100, [](std::size_t, auto&&) {}).empty()); // no hits
+}

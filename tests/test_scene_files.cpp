@@ -163,7 +163,12 @@ TEST_CASE("broken scene files fail with a message that names the problem", "[pat
            <rgb name="reflectance" value="0.5x"/></bsdf></shape></scene>)",
          "'0.5x' in 'value' is not a number"},
         {"<scene>" + sensor + R"(<shape type="rectangle"><ref id="nowhere"/></shape></scene>)",
-         "no bsdf with id 'nowhere'"},
+         "no bsdf or emitter with id 'nowhere'"},
+        {"<scene>" + sensor + R"(<emitter type="area"><rgb name="radiance" value="1"/></emitter>)" +
+             shape + "</scene>",
+         "an area emitter belongs to a shape"},
+        {"<scene>" + sensor + R"(<include filename="rlpg-nowhere.xml"/>)" + shape + "</scene>",
+         "cannot include"},
         {"<scene>" + sensor + R"(<shape type="obj"><string name="filename" value="m.obj"/>
            <bsdf type="diffuse"/></shape></scene>)",
          "m.obj: not a readable file"}, // a missing mesh
@@ -205,7 +210,7 @@ namespace {
 /// Writes `text` to `name` in a fresh folder of the temporary directory; returns its path.
 std::string file_in(const std::string& folder, const std::string& name, const std::string& text) {
     const auto dir = std::filesystem::temp_directory_path() / folder;
-    std::filesystem::create_directories(dir);
+    std::filesystem::create_directories((dir / name).parent_path());
     std::ofstream(dir / name) << text;
     return (dir / name).string();
 }
@@ -309,6 +314,11 @@ TEST_CASE("broken OBJ files fail with a message naming the file", "[pathtracer][
     const std::vector<std::pair<std::string, std::string>> cases{
         {"v 0 0 0\nv 1 0 0\n", "the mesh has no faces"},
         {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", "rlpg-badobj"},
+        // tinyobjloader would read these as 0; the line is named.
+        {"v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+         ":2: 'nan' in a 'v' line is not a finite number"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 inf\nf 1 2 3\n", ":4: 'inf'"},
+        {"v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n", ":2: '1e39'"},
     };
     for (std::size_t i = 0; i < cases.size(); ++i) {
         const std::string path =
@@ -365,4 +375,81 @@ TEST_CASE("the field of view keeps its axis when the film changes shape", "[path
   <string name="fov_axis" value="sideways"/></sensor>)") +
                         "</scene>");
     CHECK_THROWS_WITH(pt::load_mitsuba(file), rlpg_test::contains("fov_axis x, y, diagonal"));
+}
+
+TEST_CASE("includes are read in place, relative to their file; cycles and missing files named",
+          "[pathtracer][scenes]") {
+    const std::string dir = "rlpg-include";
+    file_in(dir, "parts/camera.xml", "<scene>" + sensor + "</scene>");
+    file_in(dir, "parts/light.xml", R"(<scene><include filename="materials.xml"/>
+        <shape type="rectangle"><ref id="white"/><emitter type="area">
+        <rgb name="radiance" value="5"/></emitter></shape></scene>)");
+    file_in(dir, "parts/materials.xml",
+            R"(<scene><bsdf type="diffuse" id="white"><rgb name="reflectance" value="0.8"/>
+        </bsdf></scene>)");
+    const std::string path = file_in(dir, "scene.xml", R"(<scene version="3.0.0">
+        <include filename="parts/camera.xml"/>
+        <include filename="parts/light.xml"/>
+        <shape type="cube"><ref id="white"/></shape></scene>)");
+    const pt::Scene scene = pt::load_mitsuba(path);
+    CHECK(scene.width == 8);
+    CHECK(emissive_triangles(scene) == 2);
+    CHECK(scene.triangle_count() == 14);
+
+    // A cycle names the chain of includes that led to it.
+    file_in(dir, "a.xml", R"(<scene><include filename="b.xml"/></scene>)");
+    file_in(dir, "b.xml", "<scene>\n<include filename=\"a.xml\"/></scene>");
+    const std::string cyclic =
+        file_in(dir, "cycle.xml", R"(<scene><include filename="a.xml"/></scene>)");
+    CHECK_THROWS_WITH(pt::load_mitsuba(cyclic), rlpg_test::contains("include cycle"));
+    CHECK_THROWS_WITH(pt::load_mitsuba(cyclic), rlpg_test::contains("b.xml:2: "));
+    CHECK_THROWS_WITH(pt::load_mitsuba(cyclic), rlpg_test::contains("included from"));
+    const std::string itself =
+        file_in(dir, "itself.xml", R"(<scene><include filename="itself.xml"/></scene>)");
+    CHECK_THROWS_WITH(pt::load_mitsuba(itself), rlpg_test::contains("include cycle"));
+    // An error inside an included file names that file and where it was included from.
+    file_in(dir, "broken.xml", R"(<scene><bsdf type="magic" id="m"/></scene>)");
+    const std::string outer = file_in(dir, "outer.xml", R"(<scene>
+        <include filename="broken.xml"/></scene>)");
+    CHECK_THROWS_WITH(pt::load_mitsuba(outer),
+                      rlpg_test::contains("broken.xml:1: unsupported bsdf type 'magic'"));
+    CHECK_THROWS_WITH(pt::load_mitsuba(outer), rlpg_test::contains("(included from "));
+    CHECK_THROWS_WITH(pt::load_mitsuba(outer), rlpg_test::contains("outer.xml:2)"));
+}
+
+TEST_CASE("emitters by reference, in either order, and Mitsuba's default bsdf",
+          "[pathtracer][scenes]") {
+    const std::string path = scene_file("refs", "<scene>" + sensor + R"(
+        <emitter type="area" id="lamp"><rgb name="radiance" value="2 3 4"/></emitter>
+        <bsdf type="diffuse" id="grey"><rgb name="reflectance" value="0.3"/></bsdf>
+        <shape type="rectangle"><ref id="lamp"/><ref id="grey"/></shape>
+        <shape type="rectangle"><ref id="grey"/><ref id="lamp"/></shape>
+        <shape type="cube"/></scene>)");
+    const pt::Scene scene = pt::load_mitsuba(path);
+    CHECK(emissive_triangles(scene) == 4);
+    for (std::size_t t = 0; t < 4; ++t) {
+        const pt::Material& m = scene.materials[scene.material_of[t]];
+        CHECK(m.emission == pt::Colour(2, 3, 4));
+        CHECK(m.albedo == pt::Colour(0.3f));
+    }
+    // The cube has no bsdf: diffuse, reflectance 0.5, one-sided, as in Mitsuba.
+    const pt::Material& cube = scene.materials[scene.material_of[4]];
+    CHECK(cube.kind == pt::BsdfKind::diffuse);
+    CHECK(cube.albedo == pt::Colour(0.5f));
+    CHECK_FALSE(cube.two_sided);
+}
+
+TEST_CASE("a pinhole sensor accepts clip and focus distances, and warns of an aperture",
+          "[pathtracer][scenes]") {
+    const std::string path = scene_file("sensor", R"(<scene><sensor type="perspective">
+        <float name="fov" value="40"/><float name="near_clip" value="0.01"/>
+        <float name="far_clip" value="1000"/><float name="focus_distance" value="3"/>
+        <float name="aperture_radius" value="0"/>
+        <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
+        </film></sensor><shape type="rectangle"/></scene>)");
+    CHECK(pt::load_mitsuba(path).width == 8);
+    const std::string negative = scene_file("sensor-negative", R"(<scene><sensor type="perspective">
+        <float name="near_clip" value="-1"/></sensor><shape type="rectangle"/></scene>)");
+    CHECK_THROWS_WITH(pt::load_mitsuba(negative),
+                      rlpg_test::contains("'near_clip' must be positive"));
 }

@@ -27,54 +27,113 @@ class Loader {
     explicit Loader(std::string path) : path_(std::move(path)) {}
 
     Scene load() {
-        if (!std::filesystem::is_regular_file(path_)) {
-            throw SceneFileError(path_ + ": not a readable file");
-        }
         tinyxml2::XMLDocument doc;
-        if (doc.LoadFile(path_.c_str()) != tinyxml2::XML_SUCCESS) {
-            throw SceneFileError(path_ + ":" + std::to_string(doc.ErrorLineNum()) + ": " +
-                                 doc.ErrorStr());
-        }
-        const Element* root = doc.RootElement();
-        if (!root || std::string(root->Name()) != "scene") {
-            fail(root, "the root element must be <scene>");
-        }
+        parse(doc, path_, nullptr);
+        includes_.push_back({canonical(path_), ""});
         scene_.name = std::filesystem::path(path_).parent_path().filename().string();
         if (scene_.name.empty()) {
             scene_.name = std::filesystem::path(path_).stem().string();
         }
-        bool has_sensor = false;
-        for (const Element* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
-            const std::string tag = e->Name();
-            if (tag == "default") {
-                defaults_[attribute(e, "name")] = attribute(e, "value");
-            } else if (tag == "integrator") {
-                warn(e, "the integrator is the renderer's choice; ignored");
-            } else if (tag == "sensor") {
-                sensor(e);
-                has_sensor = true;
-            } else if (tag == "bsdf") {
-                const std::string id = attribute(e, "id");
-                named_[id] = bsdf(e);
-            } else if (tag == "shape") {
-                shape(e);
-            } else {
-                fail(e, "unsupported element <" + tag + ">");
-            }
-        }
-        if (!has_sensor) {
-            fail(root, "the scene has no <sensor>");
+        children(doc.RootElement());
+        if (!has_sensor_) {
+            fail(doc.RootElement(), "the scene has no <sensor>");
         }
         if (scene_.triangle_count() == 0) {
-            fail(root, "the scene has no shapes");
+            fail(doc.RootElement(), "the scene has no shapes");
         }
         scene_.pad_vertex_attributes();
         return scene_;
     }
 
   private:
+    /// Reads the file into `doc`, whose root must be <scene>; `by` is the <include> naming it.
+    void parse(tinyxml2::XMLDocument& doc, const std::string& file, const Element* by) const {
+        if (!std::filesystem::is_regular_file(file)) {
+            const std::string what = file + ": not a readable file";
+            by ? fail(by, "cannot include " + what) : throw SceneFileError(what);
+        }
+        if (doc.LoadFile(file.c_str()) != tinyxml2::XML_SUCCESS) {
+            throw SceneFileError(file + ":" + std::to_string(doc.ErrorLineNum()) + ": " +
+                                 doc.ErrorStr() + included_from());
+        }
+        const Element* root = doc.RootElement();
+        if (!root || std::string(root->Name()) != "scene") {
+            throw SceneFileError(file + ":" + std::to_string(root ? root->GetLineNum() : 0) +
+                                 ": the root element must be <scene>" + included_from());
+        }
+    }
+
+    /// The top-level elements of a <scene>, its own or an included file's.
+    void children(const Element* root) {
+        for (const Element* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
+            const std::string tag = e->Name();
+            if (tag == "default") {
+                defaults_[attribute(e, "name")] = attribute(e, "value");
+            } else if (tag == "include") {
+                include(e);
+            } else if (tag == "integrator") {
+                warn(e, "the integrator is the renderer's choice; ignored");
+            } else if (tag == "sensor") {
+                sensor(e);
+                has_sensor_ = true;
+            } else if (tag == "bsdf") {
+                const std::string id = attribute(e, "id");
+                named_[id] = bsdf(e);
+            } else if (tag == "emitter") {
+                if (!e->Attribute("id")) {
+                    fail(e, "an area emitter belongs to a shape: nest it in one, or give it an id "
+                            "and <ref> it from one");
+                }
+                emitters_[attribute(e, "id")] = area_emission(e);
+            } else if (tag == "shape") {
+                shape(e);
+            } else {
+                fail(e, "unsupported element <" + tag + ">");
+            }
+        }
+    }
+
+    /// <include filename="..."/>: the named file's <scene> children, read in place, its names
+    /// relative to itself, as Mitsuba reads them.
+    void include(const Element* e) {
+        const std::string file = relative(attribute(e, "filename"));
+        const std::string key = canonical(file);
+        for (const Include& i : includes_) {
+            if (i.key == key) {
+                fail(e, "include cycle: " + file + " is being read already" + included_from());
+            }
+        }
+        includes_.push_back({key, path_ + ":" + std::to_string(e->GetLineNum())});
+        tinyxml2::XMLDocument doc;
+        parse(doc, file, e);
+        const std::string outer = path_;
+        path_ = file;
+        children(doc.RootElement());
+        path_ = outer;
+        includes_.pop_back();
+    }
+
+    static std::string canonical(const std::string& file) {
+        std::error_code ignored;
+        return std::filesystem::weakly_canonical(file, ignored).string();
+    }
+
+    /// " (included from a.xml:3, included from scene.xml:5)", or nothing outside includes.
+    [[nodiscard]] std::string included_from() const {
+        std::string chain;
+        for (auto i = includes_.rbegin(); i != includes_.rend(); ++i) {
+            if (!i->at.empty()) { // the scene file itself is included from nowhere
+                chain += (chain.empty() ? " (included from " : ", included from ") + i->at;
+            }
+        }
+        return chain.empty() ? chain : chain + ")";
+    }
+
+  private:
     [[noreturn]] void fail(const Element* e, const std::string& what) const {
-        throw SceneFileError(path_ + ":" + std::to_string(e ? e->GetLineNum() : 0) + ": " + what);
+        throw SceneFileError(
+            path_ + ":" + std::to_string(e ? e->GetLineNum() : 0) + ": " + what +
+            (what.find("(included from") == std::string::npos ? included_from() : ""));
     }
     void warn(const Element* e, const std::string& what) const {
         std::fprintf(stderr, "rlpg-render: warning: %s:%d: %s\n", path_.c_str(), e->GetLineNum(),
@@ -235,6 +294,14 @@ class Loader {
                 fov = numbers(c, "value", 1)[0];
             } else if (tag == "string" && attribute(c, "name") == "fov_axis") {
                 fov_axis = attribute(c, "value");
+            } else if (tag == "float" &&
+                       (attribute(c, "name") == "near_clip" || attribute(c, "name") == "far_clip" ||
+                        attribute(c, "name") == "focus_distance")) {
+                positive(c); // a pinhole sees everything in focus, from any distance
+            } else if (tag == "float" && attribute(c, "name") == "aperture_radius") {
+                if (numbers(c, "value", 1)[0] > 0.0f) {
+                    warn(c, "aperture_radius ignored: the camera is a pinhole");
+                }
             } else if (tag == "film") {
                 film(c);
             } else if (tag == "sampler") {
@@ -444,28 +511,21 @@ class Loader {
             if (tag == "transform" && name == "to_world") {
                 to_world = transform(c);
             } else if (tag == "ref") {
-                const auto found = named_.find(attribute(c, "id"));
-                if (found == named_.end()) {
-                    fail(c, "no bsdf with id '" + attribute(c, "id") + "'");
+                const std::string id = attribute(c, "id");
+                if (const auto b = named_.find(id); b != named_.end()) {
+                    material = with_emission(b->second, material.emission);
+                    has_bsdf = true;
+                } else if (const auto l = emitters_.find(id); l != emitters_.end()) {
+                    material.emission = l->second;
+                } else {
+                    fail(c,
+                         "no bsdf or emitter with id '" + id + "' (declare it before the shape)");
                 }
-                material = with_emission(found->second, material.emission);
-                has_bsdf = true;
             } else if (tag == "bsdf") {
                 material = with_emission(bsdf(c), material.emission);
                 has_bsdf = true;
             } else if (tag == "emitter") {
-                if (attribute(c, "type") != "area") {
-                    fail(c, "unsupported emitter type '" + attribute(c, "type") + "'");
-                }
-                const Element* radiance = property(c, "rgb", "radiance");
-                if (!radiance) {
-                    fail(c, "an area emitter needs <rgb name=\"radiance\">");
-                }
-                material.emission = vec3_of(radiance, "value");
-                if (!(material.emission.r >= 0.0f && material.emission.g >= 0.0f &&
-                      material.emission.b >= 0.0f)) {
-                    fail(radiance, "radiance must not be negative");
-                }
+                material.emission = area_emission(c);
             } else if (tag == "boolean" && name == "face_normals") {
                 const std::string v = attribute(c, "value");
                 if (v != "true" && v != "false") {
@@ -482,8 +542,10 @@ class Loader {
                 fail(c, "unsupported " + type + " property <" + tag + ">");
             }
         }
-        if (!has_bsdf) {
-            fail(e, "the shape has no bsdf (a <ref> or an inline <bsdf>)");
+        if (!has_bsdf) { // Mitsuba's default: diffuse, reflectance 0.5, one-sided
+            material.kind = BsdfKind::diffuse;
+            material.albedo = Colour(0.5f);
+            material.two_sided = false;
         }
         if (glm::determinant(to_world) == 0.0f) {
             fail(e, "the shape's to_world is singular");
@@ -512,6 +574,22 @@ class Loader {
                                             glm::vec4(0, 0, radius, 0), glm::vec4(centre, 1));
         }
         scene_.add_mesh(mesh, to_world);
+    }
+
+    /// The radiance of an <emitter type="area">.
+    Colour area_emission(const Element* e) const {
+        if (attribute(e, "type") != "area") {
+            fail(e, "unsupported emitter type '" + attribute(e, "type") + "'");
+        }
+        const Element* radiance = property(e, "rgb", "radiance");
+        if (!radiance) {
+            fail(e, "an area emitter needs <rgb name=\"radiance\">");
+        }
+        const Colour c = vec3_of(radiance, "value");
+        if (!(c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f)) {
+            fail(radiance, "radiance must not be negative");
+        }
+        return c;
     }
 
     /// A material from the library with the shape's own emission.
@@ -571,10 +649,18 @@ class Loader {
         return m;
     }
 
-    std::string path_;
+    struct Include {
+        std::string key; ///< the file, canonical, to find cycles
+        std::string at;  ///< file:line of the <include>; empty for the scene file
+    };
+
+    std::string path_; ///< the file being read
+    std::vector<Include> includes_;
     std::map<std::string, std::string> defaults_;
     std::map<std::string, Material> named_;
+    std::map<std::string, Colour> emitters_;
     Scene scene_;
+    bool has_sensor_ = false;
 };
 
 } // namespace

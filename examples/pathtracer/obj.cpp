@@ -3,8 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <map>
+#include <sstream>
+#include <string>
 
 #include <glm/common.hpp>
 #include <tiny_obj_loader.h>
@@ -12,10 +16,34 @@
 namespace pt {
 namespace {
 
+/// tinyobjloader reads a coordinate written `nan` or `inf` (or too large for a float) as 0:
+/// refuse it first, with its line.
+void refuse_non_finite(const std::string& path) {
+    std::ifstream in(path);
+    std::string line;
+    for (int number = 1; std::getline(in, line); ++number) {
+        std::istringstream words(line);
+        std::string keyword;
+        words >> keyword;
+        if (keyword != "v" && keyword != "vn" && keyword != "vt") {
+            continue;
+        }
+        for (std::string token; words >> token;) {
+            char* end = nullptr;
+            const float value = std::strtof(token.c_str(), &end);
+            if (*end != '\0' || !std::isfinite(value)) {
+                throw SceneFileError(path + ":" + std::to_string(number) + ": '" + token +
+                                     "' in a '" + keyword + "' line is not a finite number");
+            }
+        }
+    }
+}
+
 tinyobj::ObjReader read(const std::string& path, bool with_materials) {
     if (!std::filesystem::is_regular_file(path)) {
         throw SceneFileError(path + ": not a readable file");
     }
+    refuse_non_finite(path);
     tinyobj::ObjReaderConfig config;
     config.triangulate = true;
     config.mtl_search_path = std::filesystem::path(path).parent_path().string();

@@ -11,6 +11,8 @@
 #include <new>
 #include <optional>
 #include <stdexcept>
+#include <string>
+#include <system_error>
 #include <thread>
 #include <tuple>
 #include <type_traits>
@@ -190,16 +192,14 @@ std::vector<rlpg::StatePoint> state_points(const Scene& scene, const RenderSetti
     if (settings.placement == StatePlacement::box) {
         return rlpg::points_in_box(bounds.lo, bounds.hi, count);
     }
-    std::vector<rlpg::StatePoint> points;
     Rng rng(mix(settings.seed ^ 0x5DEECE66Dull));
-    constexpr int bounces = 4;
-    for (std::size_t attempt = 0; points.size() < count && attempt < 64 * count; ++attempt) {
+    const auto camera_path = [&](std::size_t, auto&& emit) {
         const glm::vec2 pixel = rng.uniform2() * glm::vec2(scene.width, scene.height);
         Ray ray = camera.ray(pixel.x, pixel.y, scene);
-        for (int depth = 0; depth < bounces && points.size() < count; ++depth) {
+        for (int depth = 0; depth < 4; ++depth) { // four cosine bounces
             Hit hit;
             if (!bvh.intersect(ray, std::numeric_limits<float>::infinity(), hit)) {
-                break;
+                return;
             }
             const glm::vec3 a = scene.vertex(hit.triangle, 0);
             glm::vec3 n = glm::normalize(
@@ -207,13 +207,16 @@ std::vector<rlpg::StatePoint> state_points(const Scene& scene, const RenderSetti
             n = glm::dot(n, ray.direction) < 0.0f ? n : -n;
             const glm::vec3 p = ray.origin + hit.t * ray.direction;
             if (guidable(scene.materials[scene.material_of[hit.triangle]],
-                         settings.guide_min_alpha)) {
-                points.push_back({p, n});
+                         settings.guide_min_alpha) &&
+                !emit(rlpg::StatePoint{p, n})) {
+                return;
             }
             const float lift = 1e-4f * bounds.diagonal();
             ray = {p + lift * n, Frame::from_normal(n).to_world(cosine_hemisphere(rng.uniform2()))};
         }
-    }
+    };
+    const std::vector<rlpg::StatePoint> points =
+        rlpg::points_from_paths(count, 64 * count, camera_path);
     if (points.empty()) {
         throw std::invalid_argument("no camera path met a guided surface: no hit-point states");
     }
@@ -538,6 +541,30 @@ class Tracer {
     float extent_ = 1.0f;
 };
 
+/// Runs work(t) for t in [0, threads) on threads of their own and waits for them. A thread
+/// that cannot start (a memory or process limit) is an error, thrown once the threads that did
+/// start have finished their work: a running thread must not be abandoned.
+template <class Work>
+void on_threads(int threads, Work&& work) {
+    std::vector<std::thread> workers;
+    workers.reserve(std::size_t(threads));
+    std::string failure;
+    for (int t = 0; t < threads && failure.empty(); ++t) {
+        try {
+            workers.emplace_back([&work, t] { work(t); });
+        } catch (const std::system_error& e) {
+            failure = "cannot start thread " + std::to_string(t + 1) + " of " +
+                      std::to_string(threads) + " (" + e.what() + "); try fewer --threads";
+        }
+    }
+    for (std::thread& w : workers) {
+        w.join();
+    }
+    if (!failure.empty()) {
+        throw std::runtime_error(failure);
+    }
+}
+
 /// What a path of each pixel brings on average, for the guided roulette: the luminance of
 /// every pass so far (training included), box-filtered over 5 x 5 pixels so that one pass
 /// already gives most pixels an estimate. NaN before the first pass and where the
@@ -642,46 +669,37 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         std::vector<Tally> tallies(std::size_t(threads), Tally{});
         std::vector<double> busy(std::size_t(threads), 0.0);
         std::vector<double> refresh_seconds(std::size_t(threads), 0.0);
-        std::vector<std::thread> workers;
-        for (int t = 0; t < threads; ++t) {
-            workers.emplace_back([&, t] {
-                const auto thread_start = Clock::now();
-                // Counted in a local: neighbouring threads' tallies share cache lines.
-                Tally tally;
-                for (int k; (k = next_tile.fetch_add(1)) < tiles;) {
-                    const int x0 = (k % tiles_x) * tile;
-                    const int y0 = (k / tiles_x) * tile;
-                    for (int y = y0; y < std::min(y0 + tile, scene.height); ++y) {
-                        for (int x = x0; x < std::min(x0 + tile, scene.width); ++x) {
-                            const std::size_t i =
-                                std::size_t(y) * std::size_t(scene.width) + std::size_t(x);
-                            Rng rng(
-                                mix(settings.seed * 0x9E3779B97F4A7C15ull + std::uint64_t(pass)),
+        on_threads(threads, [&](int t) {
+            const auto thread_start = Clock::now();
+            // Counted in a local: neighbouring threads' tallies share cache lines.
+            Tally tally;
+            for (int k; (k = next_tile.fetch_add(1)) < tiles;) {
+                const int x0 = (k % tiles_x) * tile;
+                const int y0 = (k / tiles_x) * tile;
+                for (int y = y0; y < std::min(y0 + tile, scene.height); ++y) {
+                    for (int x = x0; x < std::min(x0 + tile, scene.width); ++x) {
+                        const std::size_t i =
+                            std::size_t(y) * std::size_t(scene.width) + std::size_t(x);
+                        Rng rng(mix(settings.seed * 0x9E3779B97F4A7C15ull + std::uint64_t(pass)),
                                 i);
-                            const glm::vec2 jitter = rng.uniform2();
-                            const Ray ray =
-                                camera.ray(float(x) + jitter.x, float(y) + jitter.y, scene);
-                            const bool timed = (i + std::size_t(pass)) % timing_stride == 0;
-                            const PathRadiance l = tracer.trace(
-                                ray, estimate[i], rng, tally, timed,
-                                settings.deterministic ? &deferred[std::size_t(k)] : nullptr);
-                            tally.timed_paths += timed;
-                            film.add(i, l);
-                            if (combined) {
-                                iterations.add(i, l);
-                            }
-                            estimate.add(i, l.radiance);
+                        const glm::vec2 jitter = rng.uniform2();
+                        const Ray ray = camera.ray(float(x) + jitter.x, float(y) + jitter.y, scene);
+                        const bool timed = (i + std::size_t(pass)) % timing_stride == 0;
+                        const PathRadiance l = tracer.trace(
+                            ray, estimate[i], rng, tally, timed,
+                            settings.deterministic ? &deferred[std::size_t(k)] : nullptr);
+                        tally.timed_paths += timed;
+                        film.add(i, l);
+                        if (combined) {
+                            iterations.add(i, l);
                         }
+                        estimate.add(i, l.radiance);
                     }
                 }
-                tallies[std::size_t(t)] = tally;
-                busy[std::size_t(t)] = seconds_since(thread_start);
-            });
-        }
-        for (std::thread& w : workers) {
-            w.join();
-        }
-        workers.clear();
+            }
+            tallies[std::size_t(t)] = tally;
+            busy[std::size_t(t)] = seconds_since(thread_start);
+        });
         if (learning && settings.deterministic) { // in tile order, whichever thread traced them
             const auto apply_start = Clock::now();
             for (rlpg::UpdateBuffer& updates : deferred) {
@@ -694,19 +712,14 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         if (learning && (pass + 1) % settings.refresh_every == 0) {
             // The snapshot takes in what the passes since the last refresh learned.
             const std::size_t states = guide->index().size();
-            for (int t = 0; t < threads; ++t) {
-                workers.emplace_back([&, t] {
-                    const auto refresh_start = Clock::now();
-                    guide->refresh_range(states * std::size_t(t) / std::size_t(threads),
-                                         states * std::size_t(t + 1) / std::size_t(threads));
-                    const double spent = seconds_since(refresh_start);
-                    busy[std::size_t(t)] += spent;
-                    refresh_seconds[std::size_t(t)] += spent;
-                });
-            }
-            for (std::thread& w : workers) {
-                w.join();
-            }
+            on_threads(threads, [&](int t) {
+                const auto refresh_start = Clock::now();
+                guide->refresh_range(states * std::size_t(t) / std::size_t(threads),
+                                     states * std::size_t(t + 1) / std::size_t(threads));
+                const double spent = seconds_since(refresh_start);
+                busy[std::size_t(t)] += spent;
+                refresh_seconds[std::size_t(t)] += spent;
+            });
         }
         for (int t = 0; t < threads; ++t) {
             total.add(tallies[std::size_t(t)]);
@@ -845,15 +858,25 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
         throw std::invalid_argument("training passes and seconds must not be negative");
     }
     rlpg::WeightWindow{settings.window}; // throws, naming the setting, for a bad window
-    switch (settings.patches) {
-    case 32:
-        return render_with<rlpg::HemispherePatches<4, 8>>(scene, settings);
-    case 128:
-        return render_with<rlpg::HemispherePatches<8, 16>>(scene, settings);
-    case 512:
-        return render_with<rlpg::HemispherePatches<16, 32>>(scene, settings);
-    default:
-        throw std::invalid_argument("patches must be 32, 128 or 512");
+    const std::string film = std::to_string(scene.width) + " x " + std::to_string(scene.height);
+    if (std::size_t(scene.width) * std::size_t(scene.height) > max_film_pixels) {
+        throw std::invalid_argument("the film of " + film + " pixels is larger than " +
+                                    std::to_string(max_film_pixels) + " pixels (8192 x 4096)");
+    }
+    try {
+        switch (settings.patches) {
+        case 32:
+            return render_with<rlpg::HemispherePatches<4, 8>>(scene, settings);
+        case 128:
+            return render_with<rlpg::HemispherePatches<8, 16>>(scene, settings);
+        case 512:
+            return render_with<rlpg::HemispherePatches<16, 32>>(scene, settings);
+        default:
+            throw std::invalid_argument("patches must be 32, 128 or 512");
+        }
+    } catch (const std::bad_alloc&) {
+        throw std::runtime_error("out of memory for the render of a " + film +
+                                 " film (its buffers, the scene's BVH and the guide)");
     }
 }
 

@@ -3,6 +3,7 @@
 // rlpg learning from every path of every thread and refreshed between passes.
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -92,6 +93,11 @@ enum class Roulette { classic, guided };
 /// rendered before the guide has learned count less (see IterationCombiner in render.cpp).
 enum class PassCombination { equal, inverse_variance };
 
+/// The largest film render() takes, 2^25 pixels (8192 x 4096, four times 4K UHD): its
+/// buffers take about 150 bytes a pixel (sums and squares per pixel and per bounce count, the
+/// pixel estimate, the image), 5 GB at the limit.
+constexpr std::size_t max_film_pixels = std::size_t(1) << 25;
+
 /// Copies of one camera sample at most, the setting's upper limit.
 constexpr int max_branches_limit = 64;
 
@@ -162,8 +168,9 @@ struct RenderResult {
     bool guide_valid = true; ///< Guide::validate() after the last pass
 };
 
-/// Throws std::invalid_argument for bad settings or a scene without triangles, and
-/// std::runtime_error for a guide file that cannot be read or written.
+/// Throws std::invalid_argument for bad settings, a film above max_film_pixels or a scene
+/// without triangles, and std::runtime_error for a guide file that cannot be read or written,
+/// a thread that cannot start, or memory that cannot be allocated.
 [[nodiscard]] RenderResult render(const Scene& scene, const RenderSettings& settings);
 
 } // namespace pt

@@ -144,7 +144,7 @@ struct GuideStatistics {
     /// Rows updated since their last refresh: what sampling does not see yet. Positive after a
     /// pass means refresh() was not called; a guide never refreshed samples uniformly.
     std::size_t stale_rows = 0;
-    std::size_t cached_cells = 0;   ///< cells in the lookup cache
+    std::size_t cached_cells = 0; ///< cells in the lookup cache
 };
 
 /// @tparam Patches a hemisphere patch layout (see is_patch_layout_v), e.g.

@@ -1,8 +1,8 @@
 #pragma once
 /// @file
 /// Low-discrepancy state points: radical inverse, Hammersley and Halton sequences, points in a
-/// box, points on triangle meshes placed in proportion to area and on surfaces the renderer
-/// maps from the unit square, so that states lie only on the scene's surfaces.
+/// box, points on triangle meshes placed in proportion to area, on surfaces the renderer maps
+/// from the unit square and where its paths hit, so that states lie only on the surfaces.
 
 #include <algorithm>
 #include <array>
@@ -152,6 +152,29 @@ template <class Map>
     for (std::size_t i = 0; i < count; ++i) {
         points.push_back(map(glm::vec2(float(detail::sequence_value(sequence, 0, i, count)),
                                        float(detail::sequence_value(sequence, 1, i, count)))));
+    }
+    return points;
+}
+
+/// Up to `count` points where a renderer's paths meet its surfaces, so that the states follow
+/// what the camera sees: trace(attempt, emit) traces path number `attempt` (from the camera,
+/// say, bouncing a few times) and calls emit(StatePoint) for each hit it wants a state at,
+/// with the normal facing the incoming ray; emit returns whether more points are wanted. Stops
+/// at `count` points or after `max_attempts` paths, whichever comes first (a scene the paths
+/// never hit gives fewer points, possibly none).
+template <class Trace>
+[[nodiscard]] std::vector<StatePoint> points_from_paths(std::size_t count, std::size_t max_attempts,
+                                                        Trace&& trace) {
+    std::vector<StatePoint> points;
+    points.reserve(count);
+    const auto emit = [&](const StatePoint& p) {
+        if (points.size() < count) {
+            points.push_back(p);
+        }
+        return points.size() < count;
+    };
+    for (std::size_t attempt = 0; attempt < max_attempts && points.size() < count; ++attempt) {
+        trace(attempt, emit);
     }
     return points;
 }
