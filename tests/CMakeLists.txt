@@ -127,6 +127,12 @@ if(TARGET rlpg-pathtracer)
     set_tests_properties(render-cli-reports-memory-that-cannot-be-allocated PROPERTIES
       PASS_REGULAR_EXPRESSION "rlpg-render: out of memory for the render of a 5000 x 5000 film" LABELS pathtracer)
   endif()
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/unlit.obj "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+  add_test(NAME render-cli-warns-of-a-scene-without-light
+    COMMAND rlpg-render --scene ${CMAKE_CURRENT_BINARY_DIR}/unlit.obj --strategy nee --spp 1
+            --width 8 --height 8 --out ${CMAKE_CURRENT_BINARY_DIR}/unlit)
+  set_tests_properties(render-cli-warns-of-a-scene-without-light PROPERTIES
+    PASS_REGULAR_EXPRESSION "warning: .*unlit.obj has no emitter" LABELS pathtracer)
   add_test(NAME render-cli-rejects-non-xml-scene
     COMMAND rlpg-render --scene ${PROJECT_SOURCE_DIR}/README.md)
   set_tests_properties(render-cli-rejects-non-xml-scene PROPERTIES

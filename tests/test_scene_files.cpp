@@ -192,6 +192,15 @@ TEST_CASE("broken scene files fail with a message that names the problem", "[pat
          "a dielectric is two-sided already"},
         {"<scene>" + shape + "</scene>", "no <sensor>"},
         {"<scene>" + sensor + R"(<shape type="$what"/></scene>)", "no <default> for '$what'"},
+        // Misspelt attributes, which would otherwise be ignored, as Mitsuba refuses them.
+        {"<scene>" + sensor + R"(<shape type="rectangle"><transform name="to_world">
+           <translate yy="-0.5"/></transform></shape></scene>)",
+         ":4: <translate> has no attribute 'yy' (it takes value, x, y, z)"},
+        {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="diffuse">
+           <rgb name="reflectance" valeu="0.5"/></bsdf></shape></scene>)",
+         "<rgb> has no attribute 'valeu' (it takes name, value)"},
+        {"<scene>" + sensor + R"(<shape typ="rectangle"/></scene>)",
+         "<shape> has no attribute 'typ' (it takes type, id, name)"},
     };
     for (std::size_t i = 0; i < cases.size(); ++i) {
         const std::string path =

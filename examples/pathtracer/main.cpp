@@ -1,4 +1,5 @@
 // rlpg-render: the reference path tracer's command line.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -258,6 +259,13 @@ pt::Scene load_scene(const Options& o) {
     }
     scene.width = o.width ? o.width : scene.width;
     scene.height = o.height ? o.height : scene.height;
+    const bool lit =
+        std::any_of(scene.materials.begin(), scene.materials.end(),
+                    [](const pt::Material& m) { return m.emission != pt::Colour(0.0f); });
+    if (!lit) {
+        std::fprintf(stderr, "rlpg-render: warning: %s has no emitter: the image will be black\n",
+                     o.scene.c_str());
+    }
     return scene;
 }
 

@@ -63,8 +63,60 @@ class Loader {
         }
     }
 
+    /// Every attribute of every element Mitsuba knows is one that element takes, as Mitsuba's
+    /// own parser insists: a misspelt one (<translate yy="1"/>) would otherwise be ignored.
+    /// Elements Mitsuba does not know are left to the interpretation, which names them.
+    void check_attributes(const Element* e) const {
+        static const std::map<std::string, std::vector<std::string>> takes{
+            {"scene", {"version"}},
+            {"default", {"name", "value"}},
+            {"include", {"filename"}},
+            {"ref", {"id", "name"}},
+            {"transform", {"name"}},
+            {"matrix", {"value"}},
+            {"lookat", {"origin", "target", "up"}},
+            {"translate", {"value", "x", "y", "z"}},
+            {"scale", {"value", "x", "y", "z"}},
+            {"rotate", {"value", "x", "y", "z", "angle"}},
+            {"point", {"name", "value", "x", "y", "z"}},
+            {"vector", {"name", "value", "x", "y", "z"}},
+            {"spectrum", {"name", "value", "filename"}}};
+        static const std::vector<std::string> object{"type", "id", "name"};
+        static const std::vector<std::string> property{"name", "value"};
+        static const std::vector<std::string> objects{"integrator", "sensor", "film",  "sampler",
+                                                      "rfilter",    "bsdf",   "shape", "emitter",
+                                                      "texture",    "medium", "phase", "volume"};
+        static const std::vector<std::string> properties{"float", "integer", "boolean", "string",
+                                                         "rgb"};
+        const std::string tag = e->Name();
+        const auto is = [&](const std::vector<std::string>& tags) {
+            return std::find(tags.begin(), tags.end(), tag) != tags.end();
+        };
+        const auto known = takes.find(tag);
+        const std::vector<std::string>* allowed = known != takes.end() ? &known->second
+                                                  : is(objects)        ? &object
+                                                  : is(properties)     ? &property
+                                                                       : nullptr;
+        if (allowed) {
+            for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next()) {
+                if (std::find(allowed->begin(), allowed->end(), a->Name()) == allowed->end()) {
+                    std::string list;
+                    for (const std::string& name : *allowed) {
+                        list += (list.empty() ? "" : ", ") + name;
+                    }
+                    fail(e, "<" + tag + "> has no attribute '" + a->Name() + "' (it takes " + list +
+                                ")");
+                }
+            }
+        }
+        for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+            check_attributes(c);
+        }
+    }
+
     /// The top-level elements of a <scene>, its own or an included file's.
     void children(const Element* root) {
+        check_attributes(root);
         for (const Element* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
             const std::string tag = e->Name();
             if (tag == "default") {
