@@ -133,6 +133,14 @@ if(TARGET rlpg-pathtracer)
             --width 8 --height 8 --out ${CMAKE_CURRENT_BINARY_DIR}/unlit)
   set_tests_properties(render-cli-warns-of-a-scene-without-light PROPERTIES
     PASS_REGULAR_EXPRESSION "warning: .*unlit.obj has no emitter" LABELS pathtracer)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/flat-lamp.obj
+    "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nmtllib flat-lamp.mtl\nf 1 2 3\nusemtl lamp\nf 1 2 4\n")
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/flat-lamp.mtl "newmtl lamp\nKe 1 1 1\n")
+  add_test(NAME render-cli-warns-of-faces-and-emitters-without-area
+    COMMAND rlpg-render --scene ${CMAKE_CURRENT_BINARY_DIR}/flat-lamp.obj --strategy nee --spp 1
+            --width 8 --height 8 --out ${CMAKE_CURRENT_BINARY_DIR}/flat-lamp)
+  set_tests_properties(render-cli-warns-of-faces-and-emitters-without-area PROPERTIES
+    PASS_REGULAR_EXPRESSION "1 of 2 faces have no area.*has emitters of no area" LABELS pathtracer)
   add_test(NAME render-cli-rejects-non-xml-scene
     COMMAND rlpg-render --scene ${PROJECT_SOURCE_DIR}/README.md)
   set_tests_properties(render-cli-rejects-non-xml-scene PROPERTIES

@@ -12,6 +12,7 @@
 #include "obj.hpp"
 #include "render_support.hpp"
 #include "scene.hpp"
+#include "spectrum.hpp"
 
 namespace {
 /// Writes `text` to a file of its own in the temporary directory and returns its path.
@@ -461,4 +462,63 @@ TEST_CASE("a pinhole sensor accepts clip and focus distances, and warns of an ap
         <float name="near_clip" value="-1"/></sensor><shape type="rectangle"/></scene>)");
     CHECK_THROWS_WITH(pt::load_mitsuba(negative),
                       rlpg_test::contains("'near_clip' must be positive"));
+}
+
+TEST_CASE("spectra become linear sRGB: a flat list is its constant, a measured one integrates",
+          "[pathtracer][scenes]") {
+    // The colour-matching fit against the CIE 1931 table (published values) within 1%.
+    CHECK(pt::cie_1931(555.0).y == Approx(1.0).epsilon(0.01));
+    CHECK(pt::cie_1931(600.0).x == Approx(1.0622).epsilon(0.01));
+    CHECK(pt::cie_1931(450.0).z == Approx(1.7721).epsilon(0.01));
+    CHECK(pt::cie_1931(700.0).y == Approx(0.0041).margin(0.002));
+
+    const auto load = [](const std::string& name, const std::string& reflectance) {
+        const pt::Scene scene = pt::load_mitsuba(
+            scene_file("spectrum-" + name, "<scene>" + sensor + R"(<shape type="rectangle">
+            <bsdf type="diffuse"><spectrum name="reflectance" value=")" +
+                                               reflectance + R"("/></bsdf></shape></scene>)"));
+        return scene.materials[scene.material_of[0]].albedo;
+    };
+    CHECK(load("constant", "0.78") == pt::Colour(0.78f));
+    const pt::Colour flat = load("flat", "400:0.78, 550:0.78, 700:0.78");
+    for (int c = 0; c < 3; ++c) {
+        CHECK(flat[c] == Approx(0.78f).epsilon(1e-5));
+    }
+    // A red-ish reflectance, against the same integral done here by the trapezoid rule on a
+    // 0.05 nm grid with the sRGB matrix written out.
+    const pt::Colour red = load("red", "400:0.05, 550:0.05, 600:0.8, 700:0.8");
+    const auto reflectance = [](double nm) {
+        return nm <= 550 ? 0.05 : nm >= 600 ? 0.8 : 0.05 + 0.75 * (nm - 550) / 50;
+    };
+    double x = 0, y = 0, z = 0, wx = 0, wy = 0, wz = 0;
+    for (double nm = 360; nm < 830; nm += 0.05) {
+        for (const double l : {nm, nm + 0.05}) {
+            const glm::dvec3 cmf = pt::cie_1931(l) * 0.5;
+            x += reflectance(l) * cmf.x;
+            y += reflectance(l) * cmf.y;
+            z += reflectance(l) * cmf.z;
+            wx += cmf.x;
+            wy += cmf.y;
+            wz += cmf.z;
+        }
+    }
+    const auto srgb = [](double X, double Y, double Z) {
+        return glm::dvec3(3.2406 * X - 1.5372 * Y - 0.4986 * Z,
+                          -0.9689 * X + 1.8758 * Y + 0.0415 * Z,
+                          0.0557 * X - 0.2040 * Y + 1.0570 * Z);
+    };
+    const glm::dvec3 expected = srgb(x, y, z) / srgb(wx, wy, wz);
+    for (int c = 0; c < 3; ++c) {
+        INFO("channel " << c << ": " << red[c] << " against " << expected[c]);
+        CHECK(red[c] == Approx(expected[c]).epsilon(0.01));
+    }
+    CHECK(red.r > 3 * red.b);
+    // An emitter's radiance by spectrum, and lists that are not lists.
+    const pt::Scene lamp = pt::load_mitsuba(scene_file("spectrum-lamp", "<scene>" + sensor + R"(
+        <shape type="rectangle"><emitter type="area"><spectrum name="radiance" value="5"/>
+        </emitter></shape></scene>)"));
+    CHECK(lamp.materials[lamp.material_of[0]].emission == pt::Colour(5.0f));
+    CHECK_THROWS_WITH(load("decreasing", "500:0.5, 400:0.5"),
+                      rlpg_test::contains("not a wavelength:value pair in increasing wavelength"));
+    CHECK_THROWS_WITH(load("broken", "400:0.5, 500:x"), rlpg_test::contains("'500:x'"));
 }

@@ -1,5 +1,4 @@
 // rlpg-render: the reference path tracer's command line.
-#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,6 +11,8 @@
 #include <string>
 #include <type_traits>
 #include <vector>
+
+#include <glm/geometric.hpp>
 
 #include "image.hpp"
 #include "mitsuba.hpp"
@@ -259,12 +260,19 @@ pt::Scene load_scene(const Options& o) {
     }
     scene.width = o.width ? o.width : scene.width;
     scene.height = o.height ? o.height : scene.height;
-    const bool lit =
-        std::any_of(scene.materials.begin(), scene.materials.end(),
-                    [](const pt::Material& m) { return m.emission != pt::Colour(0.0f); });
-    if (!lit) {
-        std::fprintf(stderr, "rlpg-render: warning: %s has no emitter: the image will be black\n",
-                     o.scene.c_str());
+    double emitting_area = 0.0;
+    bool emitters = false;
+    for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
+        if (scene.materials[scene.material_of[t]].emission != pt::Colour(0.0f)) {
+            const glm::vec3 a = scene.vertex(t, 0);
+            emitting_area +=
+                glm::length(glm::cross(scene.vertex(t, 1) - a, scene.vertex(t, 2) - a)) / 2.0f;
+            emitters = true;
+        }
+    }
+    if (!emitters || emitting_area == 0.0) {
+        std::fprintf(stderr, "rlpg-render: warning: %s has %s: the image will be black\n",
+                     o.scene.c_str(), emitters ? "emitters of no area" : "no emitter");
     }
     return scene;
 }

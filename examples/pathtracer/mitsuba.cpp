@@ -8,14 +8,17 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <utility>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/matrix.hpp>
 #include <tinyxml2.h>
 
 #include "obj.hpp"
+#include "spectrum.hpp"
 
 namespace pt {
 namespace {
@@ -404,8 +407,44 @@ class Loader {
         return (std::filesystem::path(path_).parent_path() / name).string();
     }
 
+    /// An <rgb>, or a <spectrum>: a constant (value="0.5") or wavelength:value pairs
+    /// ("400:0.3, 500:0.6"), in linear sRGB (spectrum.hpp); out of gamut is clipped at 0.
+    Colour colour_value(const Element* e) const {
+        if (std::string(e->Name()) != "spectrum") {
+            return vec3_of(e, "value");
+        }
+        if (e->Attribute("filename")) {
+            fail(e, "spectrum files are not supported: give the values inline");
+        }
+        const std::string text = attribute(e, "value");
+        if (text.find(':') == std::string::npos) {
+            return Colour(numbers(e, "value", 1)[0]);
+        }
+        std::vector<std::pair<float, float>> samples;
+        std::istringstream pairs(text);
+        for (std::string pair; std::getline(pairs, pair, ',');) {
+            pair.erase(0, pair.find_first_not_of(" \t\r\n"));
+            pair.erase(pair.find_last_not_of(" \t\r\n") + 1);
+            const std::size_t colon = pair.find(':');
+            float nm = 0.0f;
+            float v = 0.0f;
+            std::istringstream a(pair.substr(0, colon));
+            std::istringstream b(colon == std::string::npos ? "" : pair.substr(colon + 1));
+            if (!(a >> nm) || !(b >> v) || !(a >> std::ws).eof() || !(b >> std::ws).eof() ||
+                !std::isfinite(nm) || !std::isfinite(v) || !(nm > 0.0f) ||
+                (!samples.empty() && !(nm > samples.back().first))) {
+                fail(e, "'" + pair + "' is not a wavelength:value pair in increasing wavelength");
+            }
+            samples.emplace_back(nm, v);
+        }
+        if (samples.empty()) {
+            fail(e, "a spectrum needs at least one wavelength:value pair");
+        }
+        return glm::max(spectrum_to_rgb(samples), Colour(0.0f));
+    }
+
     Colour reflectance_of(const Element* e) const {
-        const Colour c = vec3_of(e, "value");
+        const Colour c = colour_value(e);
         if (!(c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f) || max_component(c) > 1.0f) {
             fail(e, "a reflectance must lie in [0, 1]");
         }
@@ -441,7 +480,7 @@ class Loader {
             for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
                 const std::string tag = c->Name();
                 const std::string name = attribute(c, "name");
-                if (tag == "rgb" && (name == "color0" || name == "color1")) {
+                if ((tag == "rgb" || tag == "spectrum") && (name == "color0" || name == "color1")) {
                     (name == "color0" ? t.colour0 : t.colour1) = reflectance_of(c);
                 } else if (tag != "transform" || name != "to_uv") {
                     fail(c,
@@ -514,14 +553,14 @@ class Loader {
         for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
             const std::string tag = c->Name();
             const std::string name = attribute(c, "name");
-            const bool colour = tag == "rgb" || tag == "texture";
+            const bool colour = tag == "rgb" || tag == "spectrum" || tag == "texture";
             if (m.kind == BsdfKind::diffuse && colour && name == "reflectance") {
                 reflectance(c, m);
             } else if (m.kind == BsdfKind::conductor && colour && name == "specular_reflectance") {
                 reflectance(c, m);
-            } else if (m.kind == BsdfKind::conductor && tag == "rgb" &&
+            } else if (m.kind == BsdfKind::conductor && (tag == "rgb" || tag == "spectrum") &&
                        (name == "eta" || name == "k")) {
-                const Colour v = vec3_of(c, "value");
+                const Colour v = colour_value(c);
                 if (!(v.r >= 0.0f && v.g >= 0.0f && v.b >= 0.0f)) {
                     fail(c, "'" + name + "' must not be negative");
                 }
@@ -634,10 +673,11 @@ class Loader {
             fail(e, "unsupported emitter type '" + attribute(e, "type") + "'");
         }
         const Element* radiance = property(e, "rgb", "radiance");
+        radiance = radiance ? radiance : property(e, "spectrum", "radiance");
         if (!radiance) {
-            fail(e, "an area emitter needs <rgb name=\"radiance\">");
+            fail(e, "an area emitter needs <rgb name=\"radiance\"> or a <spectrum>");
         }
-        const Colour c = vec3_of(radiance, "value");
+        const Colour c = colour_value(radiance);
         if (!(c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f)) {
             fail(radiance, "radiance must not be negative");
         }

@@ -11,6 +11,7 @@
 #include <string>
 
 #include <glm/common.hpp>
+#include <glm/geometric.hpp>
 #include <tiny_obj_loader.h>
 
 namespace pt {
@@ -74,6 +75,7 @@ Mesh mesh_of(const std::string& path, const tinyobj::ObjReader& reader, bool fac
                    : nullptr;
     };
     Mesh mesh;
+    std::size_t degenerate = 0;
     for (const tinyobj::shape_t& shape : reader.GetShapes()) {
         for (std::size_t face = 0; face < shape.mesh.num_face_vertices.size(); ++face) {
             if (shape.mesh.num_face_vertices[face] != 3) {
@@ -100,12 +102,19 @@ Mesh mesh_of(const std::string& path, const tinyobj::ObjReader& reader, bool fac
                     mesh.normals.push_back(n ? glm::vec3(n[0], n[1], n[2]) : glm::vec3(0.0f));
                 }
             }
+            const glm::vec3* corners = &mesh.positions[first];
+            degenerate +=
+                glm::cross(corners[1] - corners[0], corners[2] - corners[0]) == glm::vec3(0.0f);
             mesh.faces.push_back({first, first + 1, first + 2});
             mesh.materials.push_back(material_of(shape, face));
         }
     }
     if (mesh.faces.empty()) {
         throw SceneFileError(path + ": the mesh has no faces");
+    }
+    if (degenerate > 0) { // kept, but no ray ever hits them
+        std::fprintf(stderr, "rlpg-render: warning: %s: %zu of %zu faces have no area\n",
+                     path.c_str(), degenerate, mesh.faces.size());
     }
     return mesh;
 }
