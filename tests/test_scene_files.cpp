@@ -521,4 +521,9 @@ TEST_CASE("spectra become linear sRGB: a flat list is its constant, a measured o
     CHECK_THROWS_WITH(load("decreasing", "500:0.5, 400:0.5"),
                       rlpg_test::contains("not a wavelength:value pair in increasing wavelength"));
     CHECK_THROWS_WITH(load("broken", "400:0.5, 500:x"), rlpg_test::contains("'500:x'"));
+    CHECK_THROWS_WITH(load("half", "400:"), rlpg_test::contains("'400:'"));
+    CHECK_THROWS_WITH(pt::load_mitsuba(scene_file("spectrum-file", "<scene>" + sensor + R"(
+        <shape type="rectangle"><bsdf type="diffuse"><spectrum name="reflectance"
+        filename="paint.spd"/></bsdf></shape></scene>)")),
+                      rlpg_test::contains("spectrum files are not supported"));
 }

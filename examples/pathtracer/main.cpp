@@ -1,4 +1,5 @@
 // rlpg-render: the reference path tracer's command line.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -12,9 +13,8 @@
 #include <type_traits>
 #include <vector>
 
-#include <glm/geometric.hpp>
-
 #include "image.hpp"
+#include "lights.hpp"
 #include "mitsuba.hpp"
 #include "obj.hpp"
 #include "render.hpp"
@@ -260,17 +260,11 @@ pt::Scene load_scene(const Options& o) {
     }
     scene.width = o.width ? o.width : scene.width;
     scene.height = o.height ? o.height : scene.height;
-    double emitting_area = 0.0;
-    bool emitters = false;
-    for (std::size_t t = 0; t < scene.triangle_count(); ++t) {
-        if (scene.materials[scene.material_of[t]].emission != pt::Colour(0.0f)) {
-            const glm::vec3 a = scene.vertex(t, 0);
-            emitting_area +=
-                glm::length(glm::cross(scene.vertex(t, 1) - a, scene.vertex(t, 2) - a)) / 2.0f;
-            emitters = true;
-        }
-    }
-    if (!emitters || emitting_area == 0.0) {
+    // The light sampler keeps the emitters that send light: none means a black image.
+    if (pt::LightSampler(scene).empty()) {
+        const bool emitters =
+            std::any_of(scene.materials.begin(), scene.materials.end(),
+                        [](const pt::Material& m) { return m.emission != pt::Colour(0.0f); });
         std::fprintf(stderr, "rlpg-render: warning: %s has %s: the image will be black\n",
                      o.scene.c_str(), emitters ? "emitters of no area" : "no emitter");
     }

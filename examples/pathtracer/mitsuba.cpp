@@ -437,9 +437,6 @@ class Loader {
             }
             samples.emplace_back(nm, v);
         }
-        if (samples.empty()) {
-            fail(e, "a spectrum needs at least one wavelength:value pair");
-        }
         return glm::max(spectrum_to_rgb(samples), Colour(0.0f));
     }
 
