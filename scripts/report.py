@@ -60,6 +60,8 @@ def scenes(quick):
               ROOT / "examples/references/door.exr"),
         Scene("cornell", "cornell", 128, 128, 4096, (0.1, 0.5, 0.5, 0.5),
               ROOT / "examples/references/cornell.exr"),
+        Scene("window", "window", 160, 120, 4096, (0.35, 0.45, 0.5, 0.5),
+              ROOT / "examples/references/window.exr"),
     ]
     for name, w, h, spp, crop in [("cornell-box", 128, 128, 4096, (0.1, 0.5, 0.5, 0.5)),
                                   ("veach-ajar", 320, 180, 4096, (0.0, 0.55, 0.5, 0.45)),
@@ -436,7 +438,7 @@ def main():
             f"At {fmt(budgets[-1])} s, medians of the seeds, training included, against the best "
             "`nee` row of the scene.", "",
             "| goal | reached | met |", "| --- | --- | --- |"]
-    for name, limit in [("door", 0.5), ("veach-ajar", 0.5)]:
+    for name, limit in [("door", 0.5), ("veach-ajar", 0.5), ("window", 0.5)]:
         if name in goals:
             g = goals[name]
             out.append(f"| {name}: relMSE of nee-guided <= {limit} x {g['best_nee']}'s "

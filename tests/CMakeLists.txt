@@ -133,6 +133,25 @@ if(TARGET rlpg-pathtracer)
             --width 8 --height 8 --out ${CMAKE_CURRENT_BINARY_DIR}/unlit)
   set_tests_properties(render-cli-warns-of-a-scene-without-light PROPERTIES
     PASS_REGULAR_EXPRESSION "warning: .*unlit.obj has no emitter" LABELS pathtracer)
+  add_test(NAME render-cli-strict-refuses-a-scene-with-warnings
+    COMMAND rlpg-render --scene ${CMAKE_CURRENT_BINARY_DIR}/unlit.obj --strict --spp 1
+            --width 8 --height 8 --out ${CMAKE_CURRENT_BINARY_DIR}/unlit-strict)
+  set_tests_properties(render-cli-strict-refuses-a-scene-with-warnings PROPERTIES
+    WILL_FAIL TRUE LABELS pathtracer)
+  add_test(NAME render-cli-strict-names-the-warning
+    COMMAND rlpg-render --scene ${CMAKE_CURRENT_BINARY_DIR}/unlit.obj --strict --spp 1
+            --width 8 --height 8 --out ${CMAKE_CURRENT_BINARY_DIR}/unlit-strict)
+  set_tests_properties(render-cli-strict-names-the-warning PROPERTIES
+    PASS_REGULAR_EXPRESSION "unlit.obj has no emitter.*--strict: a warning is an error"
+    LABELS pathtracer)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/no-mtl.obj
+    "v 0 0 0\nv 1 0 0\nv 0 1 0\nmtllib nowhere.mtl\nf 1 2 3\n")
+  add_test(NAME render-cli-warns-of-a-missing-mtllib
+    COMMAND rlpg-render --scene ${CMAKE_CURRENT_BINARY_DIR}/no-mtl.obj --strategy nee --spp 1
+            --width 8 --height 8 --out ${CMAKE_CURRENT_BINARY_DIR}/no-mtl)
+  set_tests_properties(render-cli-warns-of-a-missing-mtllib PROPERTIES
+    PASS_REGULAR_EXPRESSION "warning: .*no-mtl.obj: Material file \\[ nowhere.mtl \\] not found in a path : [^\n]*tests"
+    LABELS pathtracer)
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/flat-lamp.obj
     "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 2 0 0\nmtllib flat-lamp.mtl\nf 1 2 3\nusemtl lamp\nf 1 2 4\n")
   file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/flat-lamp.mtl "newmtl lamp\nKe 1 1 1\n")
@@ -177,7 +196,11 @@ if(TARGET rlpg-pathtracer)
   rlpg_cli_refuses(missing-guide "--load-guide .*: rlpg::Guide::load: |cannot open it"
     --strategy nee-guided --load-guide ${CMAKE_CURRENT_BINARY_DIR}/no-such.guide --spp 1)
   rlpg_cli_refuses(bad-roulette-depth "--roulette-depth must be at least 1" --roulette-depth 0)
-  rlpg_cli_refuses(negative-training "--train-spp and --train-time at least 0" --train-spp -2)
+  rlpg_cli_refuses(negative-training "--train-spp must be at least 0, got -2" --train-spp -2)
+  rlpg_cli_refuses(negative-training-time "--train-time must be at least 0, got -1"
+    --train-time -1)
+  rlpg_cli_refuses(zero-depth "--max-depth must be -1 \\(no limit\\) or at least 1, got 0"
+    --max-depth 0)
   rlpg_cli_refuses(bad-branches "max_branches must be in \\[1, 64\\]"
     --strategy nee-guided --max-branches 65 --spp 1)
   rlpg_cli_refuses(bad-window "width must be finite and above 1"

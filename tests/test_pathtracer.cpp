@@ -62,18 +62,40 @@ TEST_CASE("the furnace: every strategy and rule sees Le / (1 - albedo) within 3 
     }
 }
 
-TEST_CASE("guiding adds no bias: nee-guided and nee agree on the door scene", "[pathtracer]") {
-    const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
-    const pt::RenderResult guided =
-        tiny_render(pt::builtin_scene("door"), "nee-guided", 96, 64, 48);
-    const double combined = std::hypot(nee.mean_standard_error, guided.mean_standard_error);
-    INFO("nee " << nee.mean_luminance << " +- " << nee.mean_standard_error << ", nee-guided "
-                << guided.mean_luminance << " +- " << guided.mean_standard_error);
-    CHECK(combined < 0.1 * nee.mean_luminance);
-    CHECK(std::abs(nee.mean_luminance - guided.mean_luminance) < 3.0 * combined);
-    CHECK(guided.guide_statistics.updates > 0);
-    CHECK(guided.guide_statistics.rejected_targets == 0);
-    CHECK(guided.guide_valid);
+TEST_CASE("guiding adds no bias: nee-guided and nee agree on the door and window scenes",
+          "[pathtracer]") {
+    for (const std::string name : {"door", "window"}) {
+        const pt::RenderResult nee = tiny_render(pt::builtin_scene(name), "nee", 96, 64, 48);
+        const pt::RenderResult guided =
+            tiny_render(pt::builtin_scene(name), "nee-guided", 96, 64, 48);
+        const double combined = std::hypot(nee.mean_standard_error, guided.mean_standard_error);
+        INFO(name << ": nee " << nee.mean_luminance << " +- " << nee.mean_standard_error
+                  << ", nee-guided " << guided.mean_luminance << " +- "
+                  << guided.mean_standard_error);
+        CHECK(combined < 0.1 * nee.mean_luminance);
+        CHECK(std::abs(nee.mean_luminance - guided.mean_luminance) < 3.0 * combined);
+        CHECK(guided.guide_statistics.updates > 0);
+        CHECK(guided.guide_statistics.rejected_targets == 0);
+        CHECK(guided.guide_valid);
+    }
+}
+
+TEST_CASE("max_depth counts as Mitsuba's: the furnace sees Le (1 + r + ... + r^(d-1))",
+          "[pathtracer]") {
+    for (const int depth : {1, 2, 3, 5}) {
+        for (const std::string strategy : {"bsdf", "nee", "nee-guided"}) {
+            pt::RenderSettings settings = rlpg_test::tiny_settings(strategy, 8);
+            settings.max_depth = depth;
+            const pt::RenderResult r = tiny_render(pt::builtin_scene("furnace"), settings, 16, 16);
+            const double expected = pt::furnace_emission *
+                                    (1.0 - std::pow(pt::furnace_albedo, depth)) /
+                                    (1.0 - pt::furnace_albedo);
+            INFO(strategy << ", max_depth " << depth << ": " << r.mean_luminance << " +- "
+                          << r.mean_standard_error << ", expected " << expected);
+            CHECK(std::abs(r.mean_luminance - expected) <=
+                  std::max(3.0 * r.mean_standard_error, 1e-5 * expected));
+        }
+    }
 }
 
 TEST_CASE("every built-in scene renders finite and lit in every strategy", "[pathtracer]") {
@@ -306,7 +328,7 @@ TEST_CASE("light samples follow power over triangles and area within them (chi-s
     const int samples = 160000;
     std::vector<double> observed(4 * 16, 0.0);
     for (int i = 0; i < samples; ++i) {
-        const pt::LightSample ls = lights.sample(scene, rng.uniform(), rng.uniform2());
+        const pt::LightPoint ls = lights.sample_point(scene, rng.uniform(), rng.uniform2());
         int t = -1;
         glm::vec2 uv(0.0f);
         for (int k = 0; k < 4 && t < 0; ++k) {
@@ -688,4 +710,122 @@ TEST_CASE("a saved guide starts the next render where the last one stopped", "[p
     settings.load_guide = file;
     CHECK_THROWS_WITH(tiny_render(pt::builtin_scene("door"), settings, 64, 48),
                       rlpg_test::contains("--load-guide"));
+}
+
+namespace {
+/// An environment image of w x h texels: a gradient, one black texel and one 40 times the
+/// brightest of the rest, turned by 30 degrees about x.
+pt::Environment uneven_sky(int w, int h) {
+    pt::Environment env;
+    env.radiance = pt::Colour(0.7f);
+    env.image = pt::Image(w, h);
+    for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+            env.image.at(x, y) =
+                pt::Colour(0.2f + float(x) / float(w), 0.5f, float(y + 1) / float(h));
+        }
+    }
+    env.image.at(1, 1) = pt::Colour(0.0f);
+    env.image.at(w / 2, h / 4) = pt::Colour(40.0f);
+    const auto c = float(std::cos(pi_d / 6));
+    const auto s = float(std::sin(pi_d / 6));
+    env.to_world = glm::mat3(glm::vec3(1, 0, 0), glm::vec3(0, c, s), glm::vec3(0, -s, c));
+    return env;
+}
+
+/// A diffuse plane of albedo 0.6 at y = 0, seen from above under the scene's environment
+/// alone: every pixel sees the albedo times the irradiance over pi.
+pt::Scene open_plane(const pt::Environment& sky) {
+    pt::Scene s;
+    s.name = "open-plane";
+    s.add_quad({-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, s.add_material({pt::Colour(0.6f), {}}));
+    s.environment = sky;
+    s.camera = {{0, 2, 0}, {0, 0, 0}, {0, 0, -1}, 30.0f};
+    return s;
+}
+} // namespace
+
+TEST_CASE("environment samples follow their pdf over the sphere (chi-square)",
+          "[pathtracer][sampling]") {
+    pt::Environment constant;
+    constant.radiance = pt::Colour(2.0f);
+    for (const pt::Environment& env : {constant, uneven_sky(8, 4), uneven_sky(32, 16)}) {
+        const pt::EnvironmentSampler sampler(env);
+        INFO("image " << env.image.width << " x " << env.image.height);
+        // Equal-area cells of the world sphere: bands of z, sectors of phi.
+        constexpr int bands = 16;
+        constexpr int sectors = 32;
+        const auto cell = [&](const glm::vec3& d) {
+            const int band = std::min(bands - 1, int((d.z + 1.0f) / 2.0f * bands));
+            double phi = std::atan2(d.y, d.x);
+            phi = phi < 0 ? phi + 2 * pi_d : phi;
+            return band * sectors + std::min(sectors - 1, int(phi / (2 * pi_d) * sectors));
+        };
+        pt::Rng rng(41);
+        const int samples = 200000;
+        std::vector<double> observed(bands * sectors, 0.0);
+        int disagreeing = 0; // a direction rounded onto a texel's edge finds its neighbour
+        for (int i = 0; i < samples; ++i) {
+            const pt::LightSample ls = sampler.sample(rng.uniform2());
+            REQUIRE(std::isinf(ls.distance));
+            disagreeing += !(ls.pdf > 0.0f) ||
+                           std::abs(ls.pdf - sampler.pdf(ls.direction)) > 1e-3f * ls.pdf ||
+                           ls.emission != env.eval(ls.direction);
+            observed[std::size_t(cell(ls.direction))] += 1;
+        }
+        CHECK(disagreeing < samples / 1000);
+        // Expected counts: the pdf integrated over each cell (z and phi are area coordinates).
+        constexpr int steps = 64;
+        std::vector<double> expected(observed.size(), 0.0);
+        double total = 0.0;
+        for (int b = 0; b < bands * steps; ++b) {
+            const double z = -1.0 + 2.0 * (b + 0.5) / (bands * steps);
+            for (int k = 0; k < sectors * steps; ++k) {
+                const double phi = 2 * pi_d * (k + 0.5) / (sectors * steps);
+                const double r = std::sqrt(1 - z * z);
+                const glm::vec3 d(float(r * std::cos(phi)), float(r * std::sin(phi)), float(z));
+                const double p =
+                    sampler.pdf(d) * (2.0 / (bands * steps)) * (2 * pi_d / (sectors * steps));
+                expected[std::size_t(cell(d))] += samples * p;
+                total += p;
+            }
+        }
+        CHECK(total == Approx(1.0).epsilon(0.01));
+        const auto result =
+            rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 3));
+        INFO("p = " << result.p_value << " " << result.reason);
+        CHECK(result.passed);
+    }
+}
+
+TEST_CASE("under the sky alone a plane shows albedo x irradiance / pi in every strategy",
+          "[pathtracer]") {
+    pt::Environment constant;
+    constant.radiance = pt::Colour(1.5f);
+    for (const pt::Environment& sky : {constant, uneven_sky(16, 8)}) {
+        // The answer, integrated from the environment's radiance over the upper hemisphere.
+        double irradiance = 0.0;
+        constexpr int n = 512;
+        for (int i = 0; i < n; ++i) {
+            const double cos_theta = (i + 0.5) / n; // y, uniform: area coordinates
+            for (int k = 0; k < 4 * n; ++k) {
+                const double phi = 2 * pi_d * (k + 0.5) / (4 * n);
+                const double r = std::sqrt(1 - cos_theta * cos_theta);
+                const glm::vec3 d(float(r * std::cos(phi)), float(cos_theta),
+                                  float(r * std::sin(phi)));
+                irradiance +=
+                    pt::luminance(sky.eval(d)) * cos_theta * (1.0 / n) * (2 * pi_d / (4 * n));
+            }
+        }
+        const double expected = 0.6 * irradiance / pi_d;
+        for (const std::string& strategy : pt::strategy_names()) {
+            const pt::RenderResult r = tiny_render(open_plane(sky), strategy, 32, 16, 16);
+            INFO((sky.image.pixels.empty() ? "constant, " : "image, ")
+                 << strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error
+                 << ", expected " << expected);
+            CHECK(std::abs(r.mean_luminance - expected) <=
+                  std::max(3.0 * r.mean_standard_error, 2e-3 * expected));
+            CHECK(r.guide_valid);
+        }
+    }
 }

@@ -4,10 +4,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "image.hpp"
 #include "mitsuba.hpp"
 #include "obj.hpp"
 #include "render_support.hpp"
@@ -457,7 +459,15 @@ TEST_CASE("a pinhole sensor accepts clip and focus distances, and warns of an ap
         <float name="aperture_radius" value="0"/>
         <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/>
         </film></sensor><shape type="rectangle"/></scene>)");
-    CHECK(pt::load_mitsuba(path).width == 8);
+    const pt::Scene pinhole = pt::load_mitsuba(path);
+    CHECK(pinhole.width == 8);
+    CHECK(pinhole.warnings.empty());
+    const std::string lens = scene_file("sensor-lens", R"(<scene><sensor type="perspective">
+        <float name="aperture_radius" value="0.1"/></sensor><shape type="rectangle"/></scene>)");
+    const std::vector<std::string> warnings = pt::load_mitsuba(lens).warnings;
+    REQUIRE(warnings.size() == 1);
+    CHECK(warnings[0].find(":2: aperture_radius ignored: the camera is a pinhole") !=
+          std::string::npos);
     const std::string negative = scene_file("sensor-negative", R"(<scene><sensor type="perspective">
         <float name="near_clip" value="-1"/></sensor><shape type="rectangle"/></scene>)");
     CHECK_THROWS_WITH(pt::load_mitsuba(negative),
@@ -526,4 +536,93 @@ TEST_CASE("spectra become linear sRGB: a flat list is its constant, a measured o
         <shape type="rectangle"><bsdf type="diffuse"><spectrum name="reflectance"
         filename="paint.spd"/></bsdf></shape></scene>)")),
                       rlpg_test::contains("spectrum files are not supported"));
+}
+
+TEST_CASE("constant and envmap emitters light the scene from outside", "[pathtracer][scenes]") {
+    const pt::Scene constant = pt::load_mitsuba(scene_file("constant", "<scene>" + sensor + R"(
+        <emitter type="constant"><rgb name="radiance" value="0.5 1 2"/></emitter>
+        <shape type="rectangle"/></scene>)"));
+    CHECK(constant.environment.present());
+    CHECK(constant.environment.image.pixels.empty());
+    CHECK(constant.environment.eval({0, 0, 1}) == pt::Colour(0.5f, 1.0f, 2.0f));
+    CHECK(constant.warnings.empty());
+
+    // A 4 x 2 image, each texel its own colour, turned 90 degrees about +y and scaled by 3.
+    pt::Image texels(4, 2);
+    for (std::size_t i = 0; i < texels.pixels.size(); ++i) {
+        texels.pixels[i] = pt::Colour(float(i + 1));
+    }
+    const auto exr = std::filesystem::temp_directory_path() / "rlpg-sky.exr";
+    pt::save_hdr(texels, exr.string());
+    const pt::Scene envmap = pt::load_mitsuba(scene_file("envmap", "<scene>" + sensor +
+                                                                       R"(<emitter type="envmap">
+        <string name="filename" value=")" + exr.string() + R"("/>
+        <float name="scale" value="3"/>
+        <transform name="to_world"><rotate y="1" angle="90"/></transform></emitter>
+        <shape type="rectangle"/></scene>)"));
+    REQUIRE(envmap.environment.image.width == 4);
+    // Mitsuba's layout: the top row looks up; u = 0 along the map's -z, 1/4 along +x, 1/2
+    // along +z, 3/4 along -x; the rotation turns the map's +x to world -z, its +z to world +x.
+    const auto seen = [&](float x, float y, float z) {
+        return envmap.environment.eval(glm::normalize(glm::vec3(x, y, z))).r / 3.0f;
+    };
+    CHECK(seen(-1.0f, -0.3f, 0.0f) == Approx(5.0f).epsilon(1e-3));
+    CHECK(seen(0.0f, 0.3f, -1.0f) == Approx(2.0f).epsilon(1e-3));
+    CHECK(seen(1.0f, -0.3f, 0.0f) == Approx(7.0f).epsilon(1e-3));
+    CHECK(seen(0.0f, 0.3f, 1.0f) == Approx(4.0f).epsilon(1e-3));
+
+    const auto refused = [&](const std::string& name, const std::string& emitters) {
+        return pt::load_mitsuba(scene_file(name, "<scene>" + sensor + emitters +
+                                                     "<shape type=\"rectangle\"/></scene>"));
+    };
+    CHECK_THROWS_WITH(
+        refused("two-skies", R"(<emitter type="constant"/><emitter type="constant"/>)"),
+        rlpg_test::contains("a second environment emitter"));
+    CHECK_THROWS_WITH(refused("no-map", R"(<emitter type="envmap"/>)"),
+                      rlpg_test::contains("an envmap needs <string name=\"filename\">"));
+    CHECK_THROWS_WITH(refused("missing-map", R"(<emitter type="envmap">
+        <string name="filename" value="no-such-sky.exr"/></emitter>)"),
+                      rlpg_test::contains("no-such-sky.exr"));
+    CHECK_THROWS_WITH(refused("stretched-sky", R"(<emitter type="envmap">
+        <string name="filename" value=")" + exr.string() +
+                                                   R"("/>
+        <transform name="to_world"><scale x="2"/></transform></emitter>)"),
+                      rlpg_test::contains("must be a rotation"));
+    CHECK_THROWS_WITH(refused("negative-sky", R"(<emitter type="constant">
+        <rgb name="radiance" value="-1"/></emitter>)"),
+                      rlpg_test::contains("radiance must not be negative"));
+    CHECK(refused("black-sky", R"(<emitter type="constant"><rgb name="radiance" value="0"/>
+        </emitter>)")
+              .warnings.at(0)
+              .find("sends no light") != std::string::npos);
+}
+
+TEST_CASE("the integrator's max_depth and rr_depth count as in Mitsuba; the rest warns",
+          "[pathtracer][scenes]") {
+    const auto load = [&](const std::string& name, const std::string& integrator) {
+        return pt::load_mitsuba(scene_file(name, "<scene>" + integrator + sensor +
+                                                     "<shape type=\"rectangle\"/></scene>"));
+    };
+    const pt::Scene both = load("depths", R"(<integrator type="path">
+        <integer name="max_depth" value="7"/><integer name="rr_depth" value="4"/></integrator>)");
+    CHECK(both.max_depth == 7);
+    CHECK(both.roulette_depth == 4);
+    CHECK(both.warnings.empty());
+    CHECK(load("unlimited", R"(<integrator type="path"><integer name="max_depth" value="-1"/>
+        </integrator>)")
+              .max_depth == std::numeric_limits<int>::max());
+    const pt::Scene none = load("no-integrator", "");
+    CHECK_FALSE(none.max_depth.has_value());
+    CHECK_FALSE(none.roulette_depth.has_value());
+    const pt::Scene other = load("volpath", R"(<integrator type="volpath">
+        <boolean name="hide_emitters" value="true"/></integrator>)");
+    REQUIRE(other.warnings.size() == 2);
+    CHECK(other.warnings[0].find("integrator 'volpath' ignored") != std::string::npos);
+    CHECK(other.warnings[1].find("hide_emitters") != std::string::npos);
+    CHECK_THROWS_WITH(load("zero-depth", R"(<integrator type="path">
+        <integer name="max_depth" value="0"/></integrator>)"),
+                      rlpg_test::contains("max_depth must be -1 (unlimited) or at least 1"));
+    CHECK_THROWS_WITH(load("half-depth", R"(<integrator type="path">
+        <integer name="rr_depth" value="2.5"/></integrator>)"),
+                      rlpg_test::contains("'rr_depth' must be an integer"));
 }

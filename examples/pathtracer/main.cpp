@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -24,7 +26,7 @@ namespace {
 
 constexpr const char* usage = R"(usage: rlpg-render [options]
 
-  --scene NAME|FILE     built-in scene: cornell, door, furnace (default door), a
+  --scene NAME|FILE     built-in scene: cornell, door, furnace, window (default door), a
                         Mitsuba 3 XML file, or an OBJ file with its MTL (Kd, map_Kd, Ke)
   --strategy NAME       bsdf, guided, guided-pure, nee, nee-guided, nee-guided-pure
                         (default nee-guided)
@@ -43,10 +45,13 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --learning-rate X     0: 1 / (1 + visits) (default); in (0, 1]: that constant
   --guide-fraction X    share of guided samples in guided strategies (default 0.5)
   --min-alpha X         roughness from which conductors are guided (default 0.3)
-  --max-depth N         path vertices at most (default 32)
+  --max-depth N         path vertices at most, -1 for no limit, as Mitsuba counts them
+                        (1: emitters seen directly; default: the scene file's integrator's
+                        max_depth, else 32)
   --roulette R          guided strategies' Russian roulette: guided (default; rlpg's weight
                         window on learned radiance, with splitting) or classic (throughput)
-  --roulette-depth N    the classic roulette from this bounce on (default 3)
+  --roulette-depth N    the classic roulette from this bounce on (default: the scene
+                        file's rr_depth, else 3)
   --window-width X      the weight window's upper over lower edge (default 5)
   --max-split N         copies one splitting decision makes at most (default 4)
   --max-branches N      paths one camera sample may become by splitting, 1 to 64 (default 16)
@@ -65,8 +70,12 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --out PREFIX          writes PREFIX.exr and PREFIX.png (default out/SCENE-STRATEGY)
   --reference FILE      EXR or PFM to measure error against after every pass
   --csv FILE            per-pass statistics as CSV
+  --strict              refuse a scene that loads with warnings
   --help                this text
 )";
+
+/// An option not given: the scene file's value applies, else the renderer's default.
+constexpr int unset = std::numeric_limits<int>::min();
 
 struct Options {
     std::string scene = "door";
@@ -86,9 +95,9 @@ struct Options {
     float learning_rate = 0.0f;
     float guide_fraction = -1.0f; // the strategy's own
     float min_alpha = pt::RenderSettings{}.guide_min_alpha;
-    int max_depth = 32;
+    int max_depth = unset;
     std::string roulette = "guided";
-    int roulette_depth = pt::RenderSettings{}.roulette_depth;
+    int roulette_depth = unset;
     float window_width = rlpg::WeightWindowSettings{}.width;
     unsigned max_split = rlpg::WeightWindowSettings{}.max_split;
     int max_branches = pt::RenderSettings{}.max_branches;
@@ -100,6 +109,7 @@ struct Options {
     std::string load_guide;
     std::string learn = "unsampled";
     bool deterministic = false;
+    bool strict = false;
     int refresh_every = 1;
     std::string out;
     std::string reference;
@@ -184,8 +194,8 @@ Options parse(int argc, char** argv) {
             std::fputs(usage, stdout);
             std::exit(0);
         }
-        if (arg == "--deterministic" || arg == "--freeze") {
-            (arg == "--freeze" ? o.freeze : o.deterministic) = true;
+        if (arg == "--deterministic" || arg == "--freeze" || arg == "--strict") {
+            (arg == "--freeze" ? o.freeze : arg == "--strict" ? o.strict : o.deterministic) = true;
             continue;
         }
         const auto setter = setters.find(arg);
@@ -213,7 +223,8 @@ Options parse(int argc, char** argv) {
     require(o.threads >= 0, "--threads must be at least 0 (0: every core)", o.threads);
     require(o.width >= 0, "--width must not be negative (0: the scene's)", o.width);
     require(o.height >= 0, "--height must not be negative (0: the scene's)", o.height);
-    require(o.max_depth >= 1, "--max-depth must be at least 1", o.max_depth);
+    require(o.max_depth == unset || o.max_depth >= 1 || o.max_depth == -1,
+            "--max-depth must be -1 (no limit) or at least 1", o.max_depth);
     require(o.prior_visits >= 0.0f, "--prior-visits must be at least 0", o.prior_visits);
     require(o.refresh_every >= 1, "--refresh-every must be at least 1", o.refresh_every);
     require(o.learning_rate >= 0.0f && o.learning_rate <= 1.0f, "--learning-rate must be in [0, 1]",
@@ -236,10 +247,10 @@ Options parse(int argc, char** argv) {
     if (o.combine != "equal" && o.combine != "inverse-variance") {
         throw std::invalid_argument("--combine must be equal or inverse-variance");
     }
-    if (o.roulette_depth < 1 || o.train_spp < 0 || o.train_seconds < 0.0) {
-        throw std::invalid_argument(
-            "--roulette-depth must be at least 1, --train-spp and --train-time at least 0");
-    }
+    require(o.roulette_depth == unset || o.roulette_depth >= 1,
+            "--roulette-depth must be at least 1", o.roulette_depth);
+    require(o.train_spp >= 0, "--train-spp must be at least 0", o.train_spp);
+    require(o.train_seconds >= 0.0, "--train-time must be at least 0", o.train_seconds);
     return o;
 }
 
@@ -265,8 +276,16 @@ pt::Scene load_scene(const Options& o) {
         const bool emitters =
             std::any_of(scene.materials.begin(), scene.materials.end(),
                         [](const pt::Material& m) { return m.emission != pt::Colour(0.0f); });
-        std::fprintf(stderr, "rlpg-render: warning: %s has %s: the image will be black\n",
-                     o.scene.c_str(), emitters ? "emitters of no area" : "no emitter");
+        scene.warnings.push_back(o.scene + " has " +
+                                 (emitters ? "emitters of no area" : "no emitter") +
+                                 ": the image will be black");
+    }
+    if (o.strict && !scene.warnings.empty()) {
+        throw std::invalid_argument(scene.warnings.front() + " (--strict: a warning is an error; " +
+                                    std::to_string(scene.warnings.size()) + " in all)");
+    }
+    for (const std::string& warning : scene.warnings) {
+        std::fprintf(stderr, "rlpg-render: warning: %s\n", warning.c_str());
     }
     return scene;
 }
@@ -322,11 +341,17 @@ int run(int argc, char** argv) {
         settings.threads = o.threads;
         settings.seed = o.seed;
         settings.states = o.states;
-        settings.max_depth = o.max_depth;
+        const auto depth = [](int option, std::optional<int> file, int fallback) {
+            return option == unset ? file.value_or(fallback)
+                   : option == -1  ? std::numeric_limits<int>::max()
+                                   : option;
+        };
+        settings.max_depth = depth(o.max_depth, scene.max_depth, settings.max_depth);
+        settings.roulette_depth =
+            depth(o.roulette_depth, scene.roulette_depth, settings.roulette_depth);
         settings.deterministic = o.deterministic;
         settings.refresh_every = o.refresh_every;
         settings.roulette = o.roulette == "classic" ? pt::Roulette::classic : pt::Roulette::guided;
-        settings.roulette_depth = o.roulette_depth;
         settings.window = {o.window_width, o.max_split};
         settings.max_branches = o.max_branches;
         settings.train_spp = o.train_spp;

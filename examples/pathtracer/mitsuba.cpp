@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <utility>
@@ -19,6 +20,7 @@
 
 #include "obj.hpp"
 #include "spectrum.hpp"
+#include "texture.hpp"
 
 namespace pt {
 namespace {
@@ -127,13 +129,16 @@ class Loader {
             } else if (tag == "include") {
                 include(e);
             } else if (tag == "integrator") {
-                warn(e, "the integrator is the renderer's choice; ignored");
+                integrator(e);
             } else if (tag == "sensor") {
                 sensor(e);
                 has_sensor_ = true;
             } else if (tag == "bsdf") {
                 const std::string id = attribute(e, "id");
                 named_[id] = bsdf(e);
+            } else if (tag == "emitter" &&
+                       (attribute(e, "type") == "constant" || attribute(e, "type") == "envmap")) {
+                environment(e);
             } else if (tag == "emitter") {
                 if (!e->Attribute("id")) {
                     fail(e, "an area emitter belongs to a shape: nest it in one, or give it an id "
@@ -190,9 +195,8 @@ class Loader {
             path_ + ":" + std::to_string(e ? e->GetLineNum() : 0) + ": " + what +
             (what.find("(included from") == std::string::npos ? included_from() : ""));
     }
-    void warn(const Element* e, const std::string& what) const {
-        std::fprintf(stderr, "rlpg-render: warning: %s:%d: %s\n", path_.c_str(), e->GetLineNum(),
-                     what.c_str());
+    void warn(const Element* e, const std::string& what) {
+        scene_.warnings.push_back(path_ + ":" + std::to_string(e->GetLineNum()) + ": " + what);
     }
 
     /// An attribute with $name replaced by its <default>; missing is an error.
@@ -664,6 +668,98 @@ class Loader {
         scene_.add_mesh(mesh, to_world);
     }
 
+    /// <integrator>: its type is the renderer's choice (--strategy), its depths count.
+    void integrator(const Element* e) {
+        if (attribute(e, "type") != "path") {
+            warn(e, "integrator '" + attribute(e, "type") +
+                        "' ignored: rlpg-render traces paths (--strategy)");
+        }
+        for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+            const std::string tag = c->Name();
+            const std::string name = c->Attribute("name") ? attribute(c, "name") : "";
+            if (tag == "integer" && name == "max_depth") {
+                const int depth = integer(c);
+                if (depth != -1 && depth < 1) {
+                    fail(c, "max_depth must be -1 (unlimited) or at least 1, not " +
+                                std::to_string(depth));
+                }
+                scene_.max_depth = depth == -1 ? std::numeric_limits<int>::max() : depth;
+            } else if (tag == "integer" && name == "rr_depth") {
+                const int depth = integer(c);
+                if (depth < 1) {
+                    fail(c, "rr_depth must be at least 1, not " + std::to_string(depth));
+                }
+                scene_.roulette_depth = depth;
+            } else {
+                warn(c, "integrator property <" + tag + " name=\"" + name + "\"> ignored");
+            }
+        }
+    }
+
+    int integer(const Element* e) const {
+        const float v = numbers(e, "value", 1)[0];
+        if (v != std::floor(v) || std::abs(v) > 1e9f) {
+            fail(e, "'" + attribute(e, "name") + "' must be an integer");
+        }
+        return int(v);
+    }
+
+    /// <emitter type="constant"> or "envmap": the light from outside the scene, one of them.
+    void environment(const Element* e) {
+        if (has_environment_) {
+            fail(e, "a second environment emitter: a scene has one at most here");
+        }
+        has_environment_ = true;
+        const std::string type = attribute(e, "type");
+        Environment& env = scene_.environment;
+        env.radiance = Colour(1.0f);
+        std::string filename;
+        for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+            const std::string tag = c->Name();
+            const std::string name = c->Attribute("name") ? attribute(c, "name") : "";
+            if (type == "constant" && (tag == "rgb" || tag == "spectrum") && name == "radiance") {
+                env.radiance = colour_value(c);
+                if (!(env.radiance.r >= 0.0f && env.radiance.g >= 0.0f && env.radiance.b >= 0.0f)) {
+                    fail(c, "radiance must not be negative");
+                }
+            } else if (type == "envmap" && tag == "string" && name == "filename") {
+                filename = attribute(c, "value");
+            } else if (type == "envmap" && tag == "float" && name == "scale") {
+                env.radiance = Colour(numbers(c, "value", 1)[0]);
+                if (!(env.radiance.r >= 0.0f)) {
+                    fail(c, "scale must not be negative");
+                }
+            } else if (type == "envmap" && tag == "transform" && name == "to_world") {
+                const glm::mat3 m(transform(c));
+                const glm::mat3 gram = glm::transpose(m) * m;
+                for (int i = 0; i < 9; ++i) {
+                    if (std::abs(gram[i / 3][i % 3] - (i / 3 == i % 3 ? 1.0f : 0.0f)) > 1e-4f) {
+                        fail(c, "an envmap's to_world must be a rotation (or a mirror): it "
+                                "must not scale or shear directions");
+                    }
+                }
+                env.to_world = m;
+            } else if (type == "envmap" && (name == "filter_type" || name == "mis_compensation")) {
+                warn(c, name + " ignored: the envmap is piecewise constant over its texels");
+            } else {
+                fail(c, "unsupported " + type + " property <" + tag + " name=\"" + name + "\">");
+            }
+        }
+        if (type == "envmap") {
+            if (filename.empty()) {
+                fail(e, "an envmap needs <string name=\"filename\">");
+            }
+            try {
+                env.image = load_radiance_map(relative(filename));
+            } catch (const std::runtime_error& error) {
+                fail(e, error.what());
+            }
+        }
+        if (!env.present()) {
+            warn(e, "the " + type + " emitter sends no light");
+        }
+    }
+
     /// The radiance of an <emitter type="area">.
     Colour area_emission(const Element* e) const {
         if (attribute(e, "type") != "area") {
@@ -750,6 +846,7 @@ class Loader {
     std::map<std::string, Colour> emitters_;
     Scene scene_;
     bool has_sensor_ = false;
+    bool has_environment_ = false;
 };
 
 } // namespace

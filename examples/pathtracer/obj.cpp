@@ -40,7 +40,8 @@ void refuse_non_finite(const std::string& path) {
     }
 }
 
-tinyobj::ObjReader read(const std::string& path, bool with_materials) {
+tinyobj::ObjReader read(const std::string& path, bool with_materials,
+                        std::vector<std::string>& warnings) {
     if (!std::filesystem::is_regular_file(path)) {
         throw SceneFileError(path + ": not a readable file");
     }
@@ -52,9 +53,13 @@ tinyobj::ObjReader read(const std::string& path, bool with_materials) {
     if (!reader.ParseFromFile(path, config)) {
         throw SceneFileError(path + ": " + reader.Error());
     }
-    if (with_materials && !reader.Warning().empty()) {
-        std::fprintf(stderr, "rlpg-render: warning: %s: %s", path.c_str(),
-                     reader.Warning().c_str());
+    if (with_materials) { // tinyobjloader's warnings, a missing mtllib among them, one a line
+        std::istringstream lines(reader.Warning());
+        for (std::string line; std::getline(lines, line);) {
+            if (!line.empty()) {
+                warnings.push_back(path + ": " + line);
+            }
+        }
     }
     return reader;
 }
@@ -63,7 +68,7 @@ tinyobj::ObjReader read(const std::string& path, bool with_materials) {
 /// positions, uvs and normals apart); material_of(shape, face) gives each face's material.
 template <class MaterialOf>
 Mesh mesh_of(const std::string& path, const tinyobj::ObjReader& reader, bool face_normals,
-             MaterialOf material_of) {
+             MaterialOf material_of, std::vector<std::string>& warnings) {
     const tinyobj::attrib_t& attrib = reader.GetAttrib();
     const bool has_uvs = !attrib.texcoords.empty();
     const bool has_normals = !face_normals && !attrib.normals.empty();
@@ -113,8 +118,8 @@ Mesh mesh_of(const std::string& path, const tinyobj::ObjReader& reader, bool fac
         throw SceneFileError(path + ": the mesh has no faces");
     }
     if (degenerate > 0) { // kept, but no ray ever hits them
-        std::fprintf(stderr, "rlpg-render: warning: %s: %zu of %zu faces have no area\n",
-                     path.c_str(), degenerate, mesh.faces.size());
+        warnings.push_back(path + ": " + std::to_string(degenerate) + " of " +
+                           std::to_string(mesh.faces.size()) + " faces have no area");
     }
     return mesh;
 }
@@ -123,15 +128,16 @@ Mesh mesh_of(const std::string& path, const tinyobj::ObjReader& reader, bool fac
 
 std::size_t append_obj(Scene& scene, const std::string& path, const glm::mat4& to_world,
                        bool face_normals, std::uint32_t material) {
-    const Mesh mesh = mesh_of(path, read(path, false), face_normals,
-                              [&](const tinyobj::shape_t&, std::size_t) { return material; });
+    const Mesh mesh = mesh_of(
+        path, read(path, false, scene.warnings), face_normals,
+        [&](const tinyobj::shape_t&, std::size_t) { return material; }, scene.warnings);
     scene.add_mesh(mesh, to_world);
     return mesh.faces.size();
 }
 
 Scene load_obj_scene(const std::string& path) {
-    const tinyobj::ObjReader reader = read(path, true);
     Scene scene;
+    const tinyobj::ObjReader reader = read(path, true, scene.warnings);
     scene.name = std::filesystem::path(path).stem().string();
     const std::string folder = std::filesystem::path(path).parent_path().string();
     std::map<std::string, int> textures;
@@ -156,12 +162,14 @@ Scene load_obj_scene(const std::string& path) {
         scene.add_material(material);
     }
     const auto fallback = std::uint32_t(scene.materials.size());
-    scene.add_mesh(mesh_of(path, reader, false,
-                           [&](const tinyobj::shape_t& shape, std::size_t face) {
-                               const int id = shape.mesh.material_ids[face];
-                               return id >= 0 && std::size_t(id) < fallback ? std::uint32_t(id)
-                                                                            : fallback;
-                           }),
+    scene.add_mesh(mesh_of(
+                       path, reader, false,
+                       [&](const tinyobj::shape_t& shape, std::size_t face) {
+                           const int id = shape.mesh.material_ids[face];
+                           return id >= 0 && std::size_t(id) < fallback ? std::uint32_t(id)
+                                                                        : fallback;
+                       },
+                       scene.warnings),
                    glm::mat4(1.0f));
     scene.add_material(Material{}); // faces without a material: grey diffuse
     Bounds bounds;

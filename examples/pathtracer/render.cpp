@@ -267,7 +267,15 @@ class Tracer {
             Hit hit;
             ++tally.rays;
             if (!bvh_.intersect(b.ray, std::numeric_limits<float>::infinity(), hit)) {
-                time([&] { b.learner.escape(); }); // nothing arrives from outside
+                const Colour arriving = scene_.environment.eval(b.ray.direction);
+                if (arriving != Colour(0.0f)) {
+                    const float weight =
+                        strategy.light_sampling && !b.last_delta
+                            ? power_heuristic(b.last_pdf, lights_.pdf_environment(b.ray.direction))
+                            : 1.0f;
+                    add(b.depth, b.throughput * arriving * weight);
+                }
+                time([&] { b.learner.escape(luminance(arriving)); });
                 continue;
             }
             ++tally.vertices;
@@ -279,7 +287,7 @@ class Tracer {
                 if (strategy.light_sampling && !b.last_delta) {
                     const float cos_light = -glm::dot(x.geometric, b.ray.direction);
                     const float light_pdf =
-                        lights_.pdf_area(scene_, hit.triangle) * hit.t * hit.t / cos_light;
+                        lights_.pdf_hit(scene_, std::uint32_t(hit.triangle), hit.t, cos_light);
                     weight = power_heuristic(b.last_pdf, light_pdf);
                 }
                 add(b.depth, b.throughput * emitted * weight);
@@ -310,17 +318,14 @@ class Tracer {
 
             float direct = 0.0f; // the unweighted light sample, for the learner
             if (strategy.light_sampling && !lights_.empty() && !x.bsdf.delta()) {
-                const LightSample light = lights_.sample(scene_, rng.uniform(), rng.uniform2());
-                const glm::vec3 to_light = light.position - x.p;
-                const float distance2 = glm::dot(to_light, to_light);
-                const float distance = std::sqrt(distance2);
-                const glm::vec3 wi = to_light / distance;
+                const LightSample light =
+                    lights_.sample(scene_, x.p, rng.uniform(), rng.uniform2());
+                const glm::vec3 wi = light.direction;
                 const glm::vec3 wi_local = frame.to_local(wi);
-                const float cos_light = -glm::dot(light.normal, wi);
-                if (wi_local.z > 0.0f && glm::dot(x.geometric, wi) > 0.0f && cos_light > 0.0f) {
+                if (wi_local.z > 0.0f && glm::dot(x.geometric, wi) > 0.0f && light.pdf > 0.0f) {
                     ++tally.rays;
-                    if (visible(x.p, x.geometric, light.position, light.normal)) {
-                        const float light_pdf = light.pdf_area * distance2 / cos_light;
+                    if (visible(x.p, x.geometric, light)) {
+                        const float light_pdf = light.pdf;
                         const Colour unweighted =
                             x.bsdf.eval(wo, wi_local) * light.emission * (wi_local.z / light_pdf);
                         const float bsdf_pdf = x.bsdf.pdf(wo, wi_local);
@@ -518,12 +523,15 @@ class Tracer {
     [[nodiscard]] Ray spawn(const glm::vec3& p, const glm::vec3& n, const glm::vec3& w) const {
         return {p + margin(p) * n, w};
     }
-    /// Whether surface point p (normal n) sees light point q (normal m, facing p): both ends
-    /// are lifted off their surfaces, so the shadow ray hits neither.
-    [[nodiscard]] bool visible(const glm::vec3& p, const glm::vec3& n, const glm::vec3& q,
-                               const glm::vec3& m) const {
+    /// Whether surface point p (normal n) sees the light sample: both ends are lifted off
+    /// their surfaces, so the shadow ray hits neither.
+    [[nodiscard]] bool visible(const glm::vec3& p, const glm::vec3& n,
+                               const LightSample& light) const {
         const glm::vec3 from = p + margin(p) * n;
-        const glm::vec3 to = q + margin(q) * m;
+        if (std::isinf(light.distance)) {
+            return !bvh_.occluded({from, light.direction}, light.distance);
+        }
+        const glm::vec3 to = light.position + margin(light.position) * light.normal;
         const glm::vec3 d = to - from;
         const float length = glm::length(d);
         return !bvh_.occluded({from, d / length}, length);

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include <glm/vec3.hpp>
 
 #include "bsdf.hpp"
+#include "environment.hpp"
 #include "math.hpp"
 #include "texture.hpp"
 
@@ -86,9 +88,17 @@ struct Scene {
     std::vector<glm::vec2> uvs;
     std::vector<glm::vec3> normals;
     std::vector<Texture> textures;
+    Environment environment; ///< light from outside the triangles; none unless present()
     Camera camera;
     int width = 256;
     int height = 256;
+    /// The file's <integrator> max_depth and rr_depth in RenderSettings' terms (max_depth and
+    /// roulette_depth, which count as Mitsuba counts); unset: the renderer's own defaults.
+    std::optional<int> max_depth;
+    std::optional<int> roulette_depth;
+    /// What the loader accepted with a caveat, "file:line: what"; rlpg-render prints them, or
+    /// under --strict refuses the scene.
+    std::vector<std::string> warnings;
 
     [[nodiscard]] std::size_t triangle_count() const { return material_of.size(); }
     [[nodiscard]] glm::vec3 vertex(std::size_t triangle, int corner) const {
@@ -131,7 +141,8 @@ struct SceneFileError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
-/// The built-in scenes: "cornell", "door", "furnace". Throws std::invalid_argument otherwise.
+/// The built-in scenes: "cornell", "door", "furnace", "window". Throws std::invalid_argument
+/// otherwise.
 [[nodiscard]] Scene builtin_scene(const std::string& name);
 [[nodiscard]] const std::vector<std::string>& builtin_scene_names();
 

@@ -5,6 +5,7 @@
 #include <map>
 #include <stdexcept>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
 
@@ -144,6 +145,56 @@ Scene door() {
     return s;
 }
 
+/// The sky of `window`: blue above, brighter towards the horizon, a dim ground below it, and
+/// a sun of 2 x 2 texels 35 degrees above the horizon, low in the +x sky.
+Environment window_sky() {
+    Environment sky;
+    sky.radiance = Colour(1.0f);
+    sky.image = Image(128, 64);
+    for (int y = 0; y < sky.image.height; ++y) {
+        const float elevation = 0.5f - (float(y) + 0.5f) / float(sky.image.height); // of pi
+        for (int x = 0; x < sky.image.width; ++x) {
+            const float up = std::max(0.0f, std::sin(pi * elevation));
+            sky.image.at(x, y) = elevation > 0.0f ? glm::mix(Colour(1.1f, 1.05f, 1.0f),
+                                                             Colour(0.45f, 0.6f, 1.0f), up)
+                                                  : Colour(0.25f, 0.22f, 0.18f);
+        }
+    }
+    // Texel rows 19-20 are 53-59 degrees from the zenith; columns 35-36, 98-104 degrees
+    // round from -z, face the window at x = 5 from a little towards +z.
+    for (int y = 19; y <= 20; ++y) {
+        for (int x = 35; x <= 36; ++x) {
+            sky.image.at(x, y) = Colour(1600.0f, 1500.0f, 1300.0f);
+        }
+    }
+    return sky;
+}
+
+/// A closed room lit only through one small window by the sky and a sun, whose patch on the
+/// floor lights the rest of the room: light that paths must bounce to find.
+Scene window() {
+    Scene s;
+    s.name = "window";
+    const auto wall = s.add_material({{0.7f, 0.7f, 0.68f}, {}});
+    const auto floor = s.add_material({{0.45f, 0.35f, 0.25f}, {}});
+    const auto ceiling = s.add_material({{0.8f, 0.8f, 0.8f}, {}});
+    const auto wood = s.add_material({{0.5f, 0.32f, 0.2f}, {}});
+    const float height = 2.6f;
+    add_room(s, {0, 0, 0}, {5, height, 4}, floor, wall, ceiling, x_hi);
+    // The wall with the window, x in [5, 5.2]; the window z in [1.7, 2.5], y in [1.0, 1.8].
+    const float t = 0.2f;
+    s.add_block({5, 0, 0}, {t, 0, 0}, {0, height, 0}, {0, 0, 1.7f}, wall);
+    s.add_block({5, 0, 2.5f}, {t, 0, 0}, {0, height, 0}, {0, 0, 1.5f}, wall);
+    s.add_block({5, 0, 1.7f}, {t, 0, 0}, {0, 1.0f, 0}, {0, 0, 0.8f}, wall);
+    s.add_block({5, 1.8f, 1.7f}, {t, 0, 0}, {0, height - 1.8f, 0}, {0, 0, 0.8f}, wall);
+    s.add_box({1.6f, 0.0f, 2.4f}, {2.5f, 0.75f, 3.3f}, wood, 0.3f); // a crate beside the patch
+    s.environment = window_sky();
+    s.camera = {{0.3f, 1.5f, 0.3f}, {5.0f, 0.8f, 2.6f}, {0, 1, 0}, 60.0f};
+    s.width = 160;
+    s.height = 120;
+    return s;
+}
+
 /// A closed sphere, inward-facing, of albedo r emitting Le: radiance Le / (1 - r) everywhere.
 Scene furnace() {
     Scene s;
@@ -196,7 +247,7 @@ Scene furnace() {
 } // namespace
 
 const std::vector<std::string>& builtin_scene_names() {
-    static const std::vector<std::string> names{"cornell", "door", "furnace"};
+    static const std::vector<std::string> names{"cornell", "door", "furnace", "window"};
     return names;
 }
 
@@ -210,7 +261,11 @@ Scene builtin_scene(const std::string& name) {
     if (name == "furnace") {
         return furnace();
     }
-    throw std::invalid_argument("unknown scene '" + name + "' (built-in: cornell, door, furnace)");
+    if (name == "window") {
+        return window();
+    }
+    throw std::invalid_argument("unknown scene '" + name +
+                                "' (built-in: cornell, door, furnace, window)");
 }
 
 } // namespace pt

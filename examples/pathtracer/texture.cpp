@@ -2,8 +2,10 @@
 
 #include <array>
 #include <cmath>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
+#include <utility>
 
 #include <stb/stb_image.h>
 
@@ -55,6 +57,39 @@ Texture load_bitmap(const std::string& path) {
         t.texels[i] = {linear[p[0]], linear[p[1]], linear[p[2]]};
     }
     return t;
+}
+
+Image load_radiance_map(const std::string& path) {
+    Image image;
+    const std::string extension = std::filesystem::path(path).extension().string();
+    if (extension == ".exr" || extension == ".pfm") {
+        image = load_hdr(path);
+    } else if (extension == ".hdr") {
+        int width = 0;
+        int height = 0;
+        int channels = 0;
+        const std::unique_ptr<float, void (*)(void*)> data(
+            stbi_loadf(path.c_str(), &width, &height, &channels, 3), stbi_image_free);
+        if (!data) {
+            throw std::runtime_error(path + ": cannot read the image (" + stbi_failure_reason() +
+                                     ")");
+        }
+        image = Image(width, height);
+        for (std::size_t i = 0; i < image.pixels.size(); ++i) {
+            image.pixels[i] = {data.get()[3 * i], data.get()[3 * i + 1], data.get()[3 * i + 2]};
+        }
+    } else {
+        Texture t = load_bitmap(path);
+        image.width = t.width;
+        image.height = t.height;
+        image.pixels = std::move(t.texels);
+    }
+    for (const Colour& c : image.pixels) {
+        if (!(c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f) || !std::isfinite(c.r + c.g + c.b)) {
+            throw std::runtime_error(path + ": a texel is negative or not finite");
+        }
+    }
+    return image;
 }
 
 } // namespace pt

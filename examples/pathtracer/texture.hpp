@@ -8,6 +8,7 @@
 #include <glm/mat3x3.hpp>
 #include <glm/vec2.hpp>
 
+#include "image.hpp"
 #include "math.hpp"
 
 namespace pt {
@@ -29,5 +30,10 @@ struct Texture {
 /// An 8-bit image file (PNG, JPEG, ...) as a linear texture; throws std::runtime_error naming
 /// the file when it cannot be read.
 [[nodiscard]] Texture load_bitmap(const std::string& path);
+
+/// A radiance image for an environment, linear: OpenEXR or PFM (load_hdr), Radiance HDR, or
+/// an 8-bit image decoded from sRGB. Throws std::runtime_error naming the file when it cannot
+/// be read or holds a negative or non-finite texel.
+[[nodiscard]] Image load_radiance_map(const std::string& path);
 
 } // namespace pt
