@@ -162,3 +162,31 @@ TEST_CASE("a million states: exact answers, cached or not", "[state_index][hard]
         CHECK(distance2(index, index.nearest_uncached(p, n), p) == Approx(expected).epsilon(1e-5));
     }
 }
+
+TEST_CASE("the cache holds four cells a state up to 16384 cells, one a state beyond",
+          "[state_index]") {
+    CHECK(rlpg::default_max_cells(1000) == 4000);
+    CHECK(rlpg::default_max_cells(10000) == 16384);
+    CHECK(rlpg::default_max_cells(57600) == 57600);
+    // 64 states in a box, queried all over it: past the bound the tree answers, still exactly.
+    const std::vector<rlpg::StatePoint> points =
+        rlpg::points_in_box(glm::vec3(0), glm::vec3(1), 64);
+    for (const std::size_t bound : {std::size_t(0), std::size_t(32)}) {
+        rlpg::StateIndexSettings settings;
+        settings.max_cached_cells = bound;
+        const rlpg::StateIndex index(points, settings);
+        rlpg_test::Random random(29);
+        for (int i = 0; i < 20000; ++i) {
+            const glm::vec3 p(random.uniform(), random.uniform(), random.uniform());
+            const glm::vec3 none(0.0f);
+            REQUIRE(distance2(index, index.nearest(p, none), p) ==
+                    distance2(index, index.nearest_uncached(p, none), p));
+        }
+        INFO("bound " << bound << ", cells " << index.cached_cells());
+        if (bound) {
+            CHECK(index.cached_cells() == bound);
+        } else { // queries in more cells than there are states: four a state are cached
+            CHECK(index.cached_cells() == 4 * points.size());
+        }
+    }
+}

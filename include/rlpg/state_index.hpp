@@ -59,11 +59,20 @@ struct StateIndexSettings {
     float min_normal_cos = 0.5f;
     /// Edge of a cache cell, in units of the median nearest-neighbour spacing of the states.
     float cell_size_factor = 1.0f;
-    /// Upper bound on cached cells; 0 means one per state. Past it, queries in new cells go to
-    /// the tree. The example scenes reach it, yet a larger bound measured slower: building a
-    /// cell costs two tree searches and an allocation (docs/benchmarks.md, Lookup).
+    /// Upper bound on cached cells; 0: default_max_cells(states). Past it, queries in new
+    /// cells go to the tree.
     std::size_t max_cached_cells = 0;
 };
+
+/// Four cells per state up to 16384 cells, and one per state beyond: a room of a thousand
+/// states has paths in more cells than it has states (at one per state, the `window` scene
+/// sent a fifth of its queries to the tree), while the table of two 24-byte slots a cell must
+/// stay small enough to be cached (a bound of eight per state measured slower on veach-ajar's
+/// 57 600 states; docs/benchmarks.md, Lookup).
+[[nodiscard]] constexpr std::size_t default_max_cells(std::size_t states) {
+    const std::size_t small = std::min<std::size_t>(4 * states, 16384);
+    return states > small ? states : small;
+}
 
 namespace detail {
 
@@ -180,7 +189,8 @@ class StateIndex {
             const float magnitude = glm::max(glm::length(lo), glm::length(hi)) + cell_size;
             rounding_slack = 8.0f * magnitude * std::numeric_limits<float>::epsilon();
             half_diagonal = 0.5f * std::sqrt(3.0f) * cell_size * 1.001f + rounding_slack;
-            max_cells = settings.max_cached_cells ? settings.max_cached_cells : points.size();
+            max_cells = settings.max_cached_cells ? settings.max_cached_cells
+                                                  : default_max_cells(points.size());
             std::size_t capacity = 64;
             while (capacity < 2 * max_cells + 64) {
                 capacity *= 2;
