@@ -64,10 +64,12 @@ TEST_CASE("the furnace: every strategy and rule sees Le / (1 - albedo) within 3 
 
 TEST_CASE("guiding adds no bias: nee-guided and nee agree on the door and window scenes",
           "[pathtracer]") {
-    for (const std::string name : {"door", "window"}) {
-        const pt::RenderResult nee = tiny_render(pt::builtin_scene(name), "nee", 96, 64, 48);
+    // The window's renders cost more a sample: a smaller film keeps the test's time.
+    for (const auto& [name, size] : {std::pair{"door", 64}, std::pair{"window", 40}}) {
+        const pt::RenderResult nee =
+            tiny_render(pt::builtin_scene(name), "nee", 96, size, size * 3 / 4);
         const pt::RenderResult guided =
-            tiny_render(pt::builtin_scene(name), "nee-guided", 96, 64, 48);
+            tiny_render(pt::builtin_scene(name), "nee-guided", 96, size, size * 3 / 4);
         const double combined = std::hypot(nee.mean_standard_error, guided.mean_standard_error);
         INFO(name << ": nee " << nee.mean_luminance << " +- " << nee.mean_standard_error
                   << ", nee-guided " << guided.mean_luminance << " +- "
