@@ -35,7 +35,8 @@ struct LightSample {
     float pdf; ///< with respect to solid angle, the choice of light included; 0: no sample
 };
 
-/// The environment's directions: the sampling half of an Environment.
+/// The environment's directions: the sampling half of an Environment, which it refers to and
+/// must not outlive (as a LightSampler must not outlive its scene).
 class EnvironmentSampler {
   public:
     explicit EnvironmentSampler(const Environment& environment) : environment_(&environment) {
