@@ -113,32 +113,39 @@ Scene cornell() {
     return s;
 }
 
+/// The painted walls, wooden floor, white ceiling and wooden furniture of the built-in rooms.
+struct Interior {
+    std::uint32_t wall, floor, ceiling, wood;
+    explicit Interior(Scene& s)
+        : wall(s.add_material({{0.7f, 0.7f, 0.68f}, {}})),
+          floor(s.add_material({{0.45f, 0.35f, 0.25f}, {}})),
+          ceiling(s.add_material({{0.8f, 0.8f, 0.8f}, {}})),
+          wood(s.add_material({{0.5f, 0.32f, 0.2f}, {}})) {}
+};
+
 /// Two rooms joined by a door left ajar; the only light hangs in the far room, so the camera's
 /// room is lit through the gap beside the door.
 Scene door() {
     Scene s;
     s.name = "door";
-    const auto wall = s.add_material({{0.7f, 0.7f, 0.68f}, {}});
-    const auto floor = s.add_material({{0.45f, 0.35f, 0.25f}, {}});
-    const auto ceiling = s.add_material({{0.8f, 0.8f, 0.8f}, {}});
-    const auto wood = s.add_material({{0.5f, 0.32f, 0.2f}, {}});
+    const Interior m(s);
     const auto light = s.add_material({{0.8f, 0.8f, 0.8f}, {400.0f, 370.0f, 300.0f}});
     const float height = 2.5f;
-    add_room(s, {0, 0, 0}, {4, height, 4}, floor, wall, ceiling, x_hi);    // the camera's room
-    add_room(s, {4.2f, 0, 0}, {8, height, 4}, floor, wall, ceiling, x_lo); // the lit room
+    add_room(s, {0, 0, 0}, {4, height, 4}, m.floor, m.wall, m.ceiling, x_hi); // the camera's room
+    add_room(s, {4.2f, 0, 0}, {8, height, 4}, m.floor, m.wall, m.ceiling, x_lo); // the lit room
     // The wall between them, x in [4, 4.2], with a doorway z in [1.6, 2.4], y in [0, 2].
     const float t = 0.2f;
-    s.add_block({4, 0, 0}, {t, 0, 0}, {0, height, 0}, {0, 0, 1.6f}, wall);
-    s.add_block({4, 0, 2.4f}, {t, 0, 0}, {0, height, 0}, {0, 0, 1.6f}, wall);
-    s.add_block({4, 2.0f, 1.6f}, {t, 0, 0}, {0, height - 2.0f, 0}, {0, 0, 0.8f}, wall);
+    s.add_block({4, 0, 0}, {t, 0, 0}, {0, height, 0}, {0, 0, 1.6f}, m.wall);
+    s.add_block({4, 0, 2.4f}, {t, 0, 0}, {0, height, 0}, {0, 0, 1.6f}, m.wall);
+    s.add_block({4, 2.0f, 1.6f}, {t, 0, 0}, {0, height - 2.0f, 0}, {0, 0, 0.8f}, m.wall);
     // The door, hinged at (4, z = 1.6) and opened 9 degrees into the camera's room.
     const float ajar = 9.0f * pi / 180.0f;
     const glm::vec3 along(-std::sin(ajar), 0, std::cos(ajar));
     const glm::vec3 across(std::cos(ajar), 0, std::sin(ajar));
     s.add_block(glm::vec3(4.0f, 0.0f, 1.6f) - 0.05f * across, 0.05f * across, {0, 1.98f, 0},
-                0.78f * along, wood);
+                0.78f * along, m.wood);
     s.add_quad({5.6f, height - 0.01f, 1.4f}, {1.0f, 0, 0}, {0, 0, 1.2f}, light);
-    s.add_box({0.8f, 0.0f, 0.6f}, {1.6f, 0.8f, 1.4f}, wood, 0.4f); // a crate in the dark room
+    s.add_box({0.8f, 0.0f, 0.6f}, {1.6f, 0.8f, 1.4f}, m.wood, 0.4f); // a crate in the dark room
     s.camera = {{0.5f, 1.4f, 3.7f}, {4.0f, 1.0f, 1.4f}, {0, 1, 0}, 55.0f};
     s.width = 160;
     s.height = 120;
@@ -175,19 +182,16 @@ Environment window_sky() {
 Scene window() {
     Scene s;
     s.name = "window";
-    const auto wall = s.add_material({{0.7f, 0.7f, 0.68f}, {}});
-    const auto floor = s.add_material({{0.45f, 0.35f, 0.25f}, {}});
-    const auto ceiling = s.add_material({{0.8f, 0.8f, 0.8f}, {}});
-    const auto wood = s.add_material({{0.5f, 0.32f, 0.2f}, {}});
+    const Interior m(s);
     const float height = 2.6f;
-    add_room(s, {0, 0, 0}, {5, height, 4}, floor, wall, ceiling, x_hi);
+    add_room(s, {0, 0, 0}, {5, height, 4}, m.floor, m.wall, m.ceiling, x_hi);
     // The wall with the window, x in [5, 5.2]; the window z in [1.7, 2.5], y in [1.0, 1.8].
     const float t = 0.2f;
-    s.add_block({5, 0, 0}, {t, 0, 0}, {0, height, 0}, {0, 0, 1.7f}, wall);
-    s.add_block({5, 0, 2.5f}, {t, 0, 0}, {0, height, 0}, {0, 0, 1.5f}, wall);
-    s.add_block({5, 0, 1.7f}, {t, 0, 0}, {0, 1.0f, 0}, {0, 0, 0.8f}, wall);
-    s.add_block({5, 1.8f, 1.7f}, {t, 0, 0}, {0, height - 1.8f, 0}, {0, 0, 0.8f}, wall);
-    s.add_box({1.6f, 0.0f, 2.4f}, {2.5f, 0.75f, 3.3f}, wood, 0.3f); // a crate beside the patch
+    s.add_block({5, 0, 0}, {t, 0, 0}, {0, height, 0}, {0, 0, 1.7f}, m.wall);
+    s.add_block({5, 0, 2.5f}, {t, 0, 0}, {0, height, 0}, {0, 0, 1.5f}, m.wall);
+    s.add_block({5, 0, 1.7f}, {t, 0, 0}, {0, 1.0f, 0}, {0, 0, 0.8f}, m.wall);
+    s.add_block({5, 1.8f, 1.7f}, {t, 0, 0}, {0, height - 1.8f, 0}, {0, 0, 0.8f}, m.wall);
+    s.add_box({1.6f, 0.0f, 2.4f}, {2.5f, 0.75f, 3.3f}, m.wood, 0.3f); // a crate beside the patch
     s.environment = window_sky();
     s.camera = {{0.3f, 1.5f, 0.3f}, {5.0f, 0.8f, 2.6f}, {0, 1, 0}, 60.0f};
     s.width = 160;
