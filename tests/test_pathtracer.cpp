@@ -831,3 +831,33 @@ TEST_CASE("under the sky alone a plane shows albedo x irradiance / pi in every s
         }
     }
 }
+
+TEST_CASE("with an area light and an environment, each light sample's pdf is the one MIS uses",
+          "[pathtracer][sampling]") {
+    pt::Scene scene = open_plane(uneven_sky(16, 8));
+    scene.add_quad({-0.5f, 3, -0.5f}, {1, 0, 0}, {0, 0, 1},
+                   scene.add_material({pt::Colour(0.0f), pt::Colour(4.0f)})); // faces down
+    const pt::LightSampler lights(scene);
+    const glm::vec3 p(0.1f, 0.0f, 0.2f);
+    pt::Rng rng(53);
+    int to_sky = 0;
+    int disagreeing = 0; // a sky direction rounded onto a texel's edge finds its neighbour
+    for (int i = 0; i < 20000; ++i) {
+        const pt::LightSample s = lights.sample(scene, p, rng.uniform(), rng.uniform2());
+        if (!(s.pdf > 0.0f)) {
+            continue;
+        }
+        if (std::isinf(s.distance)) {
+            ++to_sky;
+            disagreeing += std::abs(s.pdf - lights.pdf_environment(s.direction)) > 1e-3f * s.pdf;
+        } else {
+            const std::uint32_t light = 2; // either triangle of the quad: the same density
+            const float cos_light = -glm::dot(s.normal, s.direction);
+            const float pdf = lights.pdf_hit(scene, light, s.distance, cos_light);
+            REQUIRE(s.pdf == Approx(pdf).epsilon(1e-4));
+        }
+    }
+    CHECK(disagreeing < 20);
+    // Each kind of light is chosen half the time.
+    CHECK(std::abs(to_sky - 10000) < 400);
+}
