@@ -160,6 +160,15 @@ if(TARGET rlpg-pathtracer)
             --width 8 --height 8 --out ${CMAKE_CURRENT_BINARY_DIR}/flat-lamp)
   set_tests_properties(render-cli-warns-of-faces-and-emitters-without-area PROPERTIES
     PASS_REGULAR_EXPRESSION "1 of 2 faces have no area.*has emitters of no area" LABELS pathtracer)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/point-lit.xml
+    "<scene><emitter type=\"point\"><point name=\"position\" value=\"0, 0, 2\"/></emitter>"
+    "<sensor type=\"perspective\"/><shape type=\"rectangle\"/></scene>")
+  add_test(NAME render-cli-warns-that-bsdf-sampling-misses-delta-lights
+    COMMAND rlpg-render --scene ${CMAKE_CURRENT_BINARY_DIR}/point-lit.xml --compare nee,guided
+            --spp 1 --width 8 --height 8 --out ${CMAKE_CURRENT_BINARY_DIR}/point-lit)
+  set_tests_properties(render-cli-warns-that-bsdf-sampling-misses-delta-lights PROPERTIES
+    PASS_REGULAR_EXPRESSION "warning: [^\n]*point-lit.xml has point, spot or directional lights, which only light samples find: guided renders without them"
+    FAIL_REGULAR_EXPRESSION "nee renders without them" LABELS pathtracer)
   add_test(NAME render-cli-rejects-non-xml-scene
     COMMAND rlpg-render --scene ${PROJECT_SOURCE_DIR}/README.md)
   set_tests_properties(render-cli-rejects-non-xml-scene PROPERTIES

@@ -52,6 +52,32 @@ TEST_CASE("a target is the emission and weights along the path to the next guide
     CHECK(entry(guide, some_patch + 1) == Approx(0.5 * (1.0 + 1.0)));
 }
 
+TEST_CASE("delta lights enter the target from every light sample on the way, under both settings",
+          "[learner]") {
+    for (const auto learns : {rlpg::LearnedRadiance::all, rlpg::LearnedRadiance::unsampled}) {
+        rlpg::GuideSettings settings;
+        settings.learns = learns;
+        Guide guide = one_state(settings);
+        const Vertex x = guide.vertex(glm::vec3(0.0f), up);
+        Learner learner(guide);
+        // y lit by a point light only: no Q can hold it, so it enters either way.
+        learner.scatter(x, 1, true);
+        learner.arrive(0.0f, 1.0f, 0.0f, 4.0f);
+        CHECK(entry(guide, 1) == Approx(1.0 + 4.0));
+        // A glossy vertex the guide passes through, lit by the sun, before y: its light
+        // sample enters at the carry before its own weight.
+        learner.scatter(x, 2, true);
+        learner.pass_through(0.0f, 0.5f, 3.0f);
+        learner.arrive(0.0f, 1.0f, 0.0f, 4.0f);
+        CHECK(entry(guide, 2) == Approx(3.0 + 0.5 * (1.0 + 4.0)));
+        // The path ends at such a vertex: what its light sample found is still the target.
+        learner.scatter(x, 3, true);
+        learner.pass_through(0.0f, 0.5f, 3.0f);
+        learner.escape();
+        CHECK(entry(guide, 3) == Approx(3.0));
+    }
+}
+
 TEST_CASE("learning what light sampling misses: direct emission out, the next light sample in",
           "[learner]") {
     rlpg::GuideSettings settings;

@@ -2,11 +2,13 @@
 #include "catch.hpp"
 #include "statistics.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -860,4 +862,175 @@ TEST_CASE("with an area light and an environment, each light sample's pdf is the
     CHECK(disagreeing < 20);
     // Each kind of light is chosen half the time.
     CHECK(std::abs(to_sky - 10000) < 400);
+}
+
+namespace {
+/// A diffuse plane of albedo 0.6 at y = 0 seen straight down from height 1 with a 40-degree
+/// field of view, lit by one delta light: the square film maps linearly onto the square
+/// |x|, |z| <= tan 20 degrees of the plane.
+pt::Scene lit_plane(const pt::DeltaLight& light) {
+    pt::Scene s;
+    s.name = "lit-plane";
+    s.add_quad({-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, s.add_material({pt::Colour(0.6f), {}}));
+    s.delta_lights.push_back(light);
+    s.camera = {{0, 1, 0}, {0, 0, 0}, {0, 0, -1}, 40.0f};
+    return s;
+}
+
+/// What that film shows on average: albedo / pi times the irradiance at each point of the
+/// square, integrated by the midpoint rule.
+template <class Irradiance>
+double mean_seen(Irradiance&& irradiance) {
+    const double half = std::tan(20.0 * pi_d / 180.0);
+    constexpr int n = 400;
+    double sum = 0.0;
+    for (int i = 0; i < n; ++i) {
+        for (int k = 0; k < n; ++k) {
+            sum +=
+                irradiance(half * (2.0 * (i + 0.5) / n - 1.0), half * (2.0 * (k + 0.5) / n - 1.0));
+        }
+    }
+    return 0.6 / pi_d * sum / (double(n) * n);
+}
+} // namespace
+
+TEST_CASE("point, spot and directional lights: a plane shows albedo x irradiance / pi",
+          "[pathtracer]") {
+    using Kind = pt::DeltaLight::Kind;
+    pt::DeltaLight point;
+    point.kind = Kind::point;
+    point.position = {0.3f, 0.8f, 0.1f};
+    point.intensity = pt::Colour(3.0f);
+    pt::DeltaLight spot = point;
+    spot.kind = Kind::spot;
+    spot.position = {0.1f, 1.5f, 0.0f};
+    spot.direction = {0.0f, -1.0f, 0.0f};
+    spot.cutoff = float(20.0 * pi_d / 180.0);
+    spot.beam = float(10.0 * pi_d / 180.0);
+    pt::DeltaLight sun;
+    sun.kind = Kind::directional;
+    sun.direction = glm::normalize(glm::vec3(0.3f, -1.0f, 0.2f));
+    sun.intensity = pt::Colour(2.0f);
+    // Irradiance I cos / r^2 of a light at height h above the plane, times a spot's falloff:
+    // full within the beam, linear in the angle down to zero at the cutoff (Mitsuba's).
+    const auto from = [](const pt::DeltaLight& light, bool falloff) {
+        return [=](double x, double z) {
+            const double dx = light.position.x - x;
+            const double dz = light.position.z - z;
+            const double h = light.position.y;
+            const double r = std::sqrt(dx * dx + dz * dz + h * h);
+            const double angle = std::acos(h / r);
+            double f = 1.0;
+            if (falloff) {
+                f = angle <= light.beam     ? 1.0
+                    : angle >= light.cutoff ? 0.0
+                                            : (light.cutoff - angle) / (light.cutoff - light.beam);
+            }
+            return 3.0 * f * h / (r * r * r);
+        };
+    };
+    const double cos_sun = -double(sun.direction.y);
+    const std::vector<std::pair<pt::DeltaLight, double>> cases{
+        {point, mean_seen(from(point, false))},
+        {spot, mean_seen(from(spot, true))},
+        {sun, mean_seen([&](double, double) { return 2.0 * cos_sun; })}};
+    for (const auto& [light, expected] : cases) {
+        for (const std::string& strategy : pt::strategy_names()) {
+            const pt::RenderResult r = tiny_render(lit_plane(light), strategy, 32, 16, 16);
+            INFO("light " << int(light.kind) << ", " << strategy << ": " << r.mean_luminance
+                          << " +- " << r.mean_standard_error << ", expected " << expected);
+            if (pt::parse_strategy(strategy).light_sampling) {
+                CHECK(std::abs(r.mean_luminance - expected) <=
+                      std::max(3.0 * r.mean_standard_error, 2e-3 * expected));
+            } else {
+                CHECK(r.mean_luminance == 0.0); // no ray finds a delta light
+            }
+            CHECK(r.guide_valid);
+        }
+    }
+}
+
+TEST_CASE("light samples of delta lights: each kind of light a third of the time, weight 1",
+          "[pathtracer][sampling]") {
+    pt::Scene scene = lit_plane({});
+    scene.environment.radiance = pt::Colour(0.5f);
+    scene.add_quad({-0.5f, 3, -0.5f}, {1, 0, 0}, {0, 0, 1},
+                   scene.add_material({pt::Colour(0.0f), pt::Colour(4.0f)})); // faces down
+    pt::DeltaLight spot;
+    spot.kind = pt::DeltaLight::Kind::spot;
+    spot.position = {0, 2, 0};
+    spot.direction = {0, -1, 0};
+    spot.intensity = pt::Colour(8.0f);
+    spot.cutoff = 0.5f;
+    spot.beam = 0.25f;
+    scene.delta_lights.push_back(spot);
+    const pt::LightSampler lights(scene);
+    pt::Rng rng(7);
+    std::array<int, 3> kinds{}; // environment, delta, area
+    for (int i = 0; i < 30000; ++i) {
+        const pt::LightSample s =
+            lights.sample(scene, {0.2f, 0.1f, 0.3f}, rng.uniform(), rng.uniform2());
+        const int kind = s.delta ? 1 : std::isinf(s.distance) ? 0 : 2;
+        ++kinds[std::size_t(kind)];
+        if (s.delta) {
+            // Two delta lights, each half of the delta share: probability 1/6.
+            REQUIRE(s.pdf == Approx(1.0 / 6.0));
+        }
+    }
+    for (const int count : kinds) {
+        CHECK(std::abs(count - 10000) < 400);
+    }
+    // The spot's falloff: full within the beam, half way down its ramp at 0.375, none beyond.
+    const auto arriving = [&](float angle) {
+        const glm::vec3 p(2.0f * std::tan(angle), 0.0f, 0.0f);
+        const pt::LightSample s = pt::LightSampler::delta_sample(spot, p, 1.0f);
+        return pt::luminance(s.emission) * glm::dot(p - spot.position, p - spot.position) / 8.0f;
+    };
+    CHECK(arriving(0.2f) == Approx(1.0f));
+    CHECK(arriving(0.375f) == Approx(0.5f).epsilon(1e-4));
+    CHECK(pt::LightSampler::delta_sample(spot, {2.0f * std::tan(0.6f), 0, 0}, 1.0f).pdf == 0.0f);
+}
+
+TEST_CASE("a wall lit only by a sunlit floor learns where the floor is, under both settings",
+          "[pathtracer][learning]") {
+    // A floor at y = 0 in the sun (straight down) and a wall at z = -1 facing +z, which the sun
+    // grazes: all the wall receives comes up from the floor, and only the floor's light
+    // samples see the sun.
+    pt::Scene scene;
+    scene.name = "sunlit-floor";
+    const std::uint32_t white = scene.add_material({pt::Colour(0.8f), {}});
+    scene.add_quad({-2, 0, -1}, {0, 0, 4}, {4, 0, 0}, white);
+    scene.add_quad({-2, 0, -1}, {4, 0, 0}, {0, 2, 0}, white);
+    pt::DeltaLight sun;
+    sun.kind = pt::DeltaLight::Kind::directional;
+    sun.direction = {0, -1, 0};
+    sun.intensity = pt::Colour(3.0f);
+    scene.delta_lights.push_back(sun);
+    scene.camera = {{0, 1, 2.5f}, {0, 1, -1}, {0, 1, 0}, 50.0f};
+    const std::string file =
+        (std::filesystem::temp_directory_path() / "rlpg-test-sunlit.guide").string();
+    for (const auto learns : {rlpg::LearnedRadiance::all, rlpg::LearnedRadiance::unsampled}) {
+        pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 32);
+        settings.guide.learns = learns;
+        settings.states = 32; // a few thousand updates a state
+        settings.save_guide = file;
+        (void)tiny_render(scene, settings, 32, 32);
+        std::ifstream in(file, std::ios::binary);
+        using Guide = rlpg::Guide<rlpg::DefaultPatches>;
+        const std::optional<Guide> guide = Guide::load(in);
+        REQUIRE(guide);
+        for (const glm::vec3& p : {glm::vec3(0.3f, 1.0f, -1.0f), glm::vec3(-0.8f, 0.6f, -1.0f)}) {
+            const Guide::Vertex v = guide->vertex(p, {0, 0, 1});
+            double downwards = 0.0; // the row's mass in directions towards the floor
+            for (unsigned k = 0; k < rlpg::DefaultPatches::count; ++k) {
+                if (v.frame().to_world(rlpg::DefaultPatches::centre<float>(k)).y < 0.0f) {
+                    downwards += double(v.pdf(k)) * rlpg::DefaultPatches::solid_angle;
+                }
+            }
+            INFO((learns == rlpg::LearnedRadiance::all ? "all" : "unsampled")
+                 << ", wall point " << p.x << ", " << p.y << ": " << downwards);
+            CHECK(downwards > 0.75); // 0.5 if nothing was learned
+        }
+    }
+    std::filesystem::remove(file);
 }

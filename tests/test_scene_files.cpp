@@ -597,6 +597,73 @@ TEST_CASE("constant and envmap emitters light the scene from outside", "[pathtra
               .find("sends no light") != std::string::npos);
 }
 
+TEST_CASE("point, spot and directional emitters: placed, aimed, and checked",
+          "[pathtracer][scenes]") {
+    const pt::Scene scene = pt::load_mitsuba(scene_file("delta-lights", "<scene>" + sensor + R"(
+        <emitter type="point"><point name="position" x="1" y="2" z="3"/>
+            <rgb name="intensity" value="4 5 6"/></emitter>
+        <emitter type="point"><transform name="to_world"><translate x="-1"/></transform>
+            <float name="intensity" value="2"/></emitter>
+        <emitter type="spot"><rgb name="intensity" value="7"/>
+            <float name="cutoff_angle" value="30"/>
+            <transform name="to_world"><lookat origin="0, 5, 0" target="0, 0, 0" up="0, 0, 1"/>
+            </transform></emitter>
+        <emitter type="directional"><vector name="direction" value="0, -2, 0"/>
+            <spectrum name="irradiance" value="3"/></emitter>
+        <emitter type="directional"><transform name="to_world"><rotate x="1" angle="90"/>
+            </transform></emitter>
+        <shape type="rectangle"/></scene>)"));
+    REQUIRE(scene.delta_lights.size() == 5);
+    CHECK(scene.warnings.empty());
+    using Kind = pt::DeltaLight::Kind;
+    const pt::DeltaLight& point = scene.delta_lights[0];
+    CHECK(point.kind == Kind::point);
+    CHECK(point.position == glm::vec3(1, 2, 3));
+    CHECK(point.intensity == pt::Colour(4, 5, 6));
+    CHECK(scene.delta_lights[1].position == glm::vec3(-1, 0, 0));
+    CHECK(scene.delta_lights[1].intensity == pt::Colour(2.0f));
+    const pt::DeltaLight& spot = scene.delta_lights[2];
+    CHECK(spot.kind == Kind::spot);
+    CHECK(spot.position == glm::vec3(0, 5, 0));
+    CHECK(glm::length(spot.direction - glm::vec3(0, -1, 0)) < 1e-6f);
+    CHECK(spot.cutoff == Approx(30.0 * 3.14159265358979 / 180.0));
+    CHECK(spot.beam == Approx(0.75 * spot.cutoff)); // Mitsuba's default beam_width
+    CHECK(scene.delta_lights[3].kind == Kind::directional);
+    CHECK(scene.delta_lights[3].direction == glm::vec3(0, -1, 0));
+    CHECK(scene.delta_lights[3].intensity == pt::Colour(3.0f));
+    // The default, +z, turned 90 degrees about +x: along -y; and Mitsuba's default irradiance.
+    CHECK(glm::length(scene.delta_lights[4].direction - glm::vec3(0, -1, 0)) < 1e-6f);
+    CHECK(scene.delta_lights[4].intensity == pt::Colour(1.0f));
+
+    const auto refused = [&](const std::string& name, const std::string& emitters) {
+        return pt::load_mitsuba(scene_file(name, "<scene>" + sensor + emitters +
+                                                     "<shape type=\"rectangle\"/></scene>"));
+    };
+    CHECK_THROWS_WITH(refused("point-twice", R"(<emitter type="point">
+        <point name="position" value="0, 1, 0"/>
+        <transform name="to_world"><translate y="1"/></transform></emitter>)"),
+                      rlpg_test::contains("to_world or its position, not both"));
+    CHECK_THROWS_WITH(refused("no-direction", R"(<emitter type="directional">
+        <vector name="direction" x="0" y="0" z="0"/></emitter>)"),
+                      rlpg_test::contains("a direction that is not zero"));
+    CHECK_THROWS_WITH(refused("wide-spot", R"(<emitter type="spot">
+        <float name="cutoff_angle" value="200"/></emitter>)"),
+                      rlpg_test::contains("cutoff_angle must be in (0, 180]"));
+    CHECK_THROWS_WITH(refused("wide-beam", R"(<emitter type="spot">
+        <float name="cutoff_angle" value="10"/><float name="beam_width" value="15"/></emitter>)"),
+                      rlpg_test::contains("beam_width must be in [0, cutoff_angle]"));
+    CHECK_THROWS_WITH(refused("negative-point", R"(<emitter type="point">
+        <rgb name="intensity" value="-1"/></emitter>)"),
+                      rlpg_test::contains("intensity must not be negative"));
+    CHECK_THROWS_WITH(refused("spot-texture", R"(<emitter type="spot">
+        <texture name="texture" type="bitmap"/></emitter>)"),
+                      rlpg_test::contains("unsupported spot property <texture name=\"texture\">"));
+    CHECK(refused("dark-point", R"(<emitter type="point"><rgb name="intensity" value="0"/>
+        </emitter>)")
+              .warnings.at(0)
+              .find("sends no light") != std::string::npos);
+}
+
 TEST_CASE("the integrator's max_depth and rr_depth count as in Mitsuba; the rest warns",
           "[pathtracer][scenes]") {
     const auto load = [&](const std::string& name, const std::string& integrator) {

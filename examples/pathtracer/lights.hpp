@@ -1,8 +1,9 @@
 #pragma once
 // Light sampling: emissive triangles chosen in proportion to their power, then a uniform point
-// on the chosen one (emission is one-sided, along the winding normal); and the environment,
+// on the chosen one (emission is one-sided, along the winding normal); the environment,
 // uniform over the sphere when constant, else texel by texel in proportion to luminance times
-// solid angle. With both, each is chosen half the time.
+// solid angle; and delta lights (point, spot, directional), one chosen uniformly. Each kind
+// the scene has is chosen with the same probability: 1/2 with two kinds, 1/3 with three.
 
 #include <algorithm>
 #include <cstdint>
@@ -28,11 +29,16 @@ struct LightPoint {
 /// A light sample as the point it lights sees it.
 struct LightSample {
     glm::vec3 direction; ///< unit, towards the light
-    float distance;      ///< to the light's point; infinity for the environment
-    glm::vec3 position;  ///< on an area light (the shadow ray's far end)
-    glm::vec3 normal;
+    float distance;      ///< to the light's point; infinity for the environment, directional light
+    glm::vec3 position;  ///< on an area light, or a point or spot light (the shadow ray's far end)
+    glm::vec3 normal;    ///< an area light's; zero for the others
+    /// Radiance; from a delta light, the irradiance on a surface facing it.
     Colour emission;
-    float pdf; ///< with respect to solid angle, the choice of light included; 0: no sample
+    /// With respect to solid angle, the choice of light included; from a delta light, the
+    /// probability of its choice alone. 0: no sample.
+    float pdf;
+    /// From a delta light: no other technique can find it, so its MIS weight is 1.
+    bool delta = false;
 };
 
 /// The environment's directions: the sampling half of an Environment, which it refers to and
@@ -160,12 +166,20 @@ class LightSampler {
             probability_[emitters_[i]] = float(powers[i] / total);
             cdf_.push_back((running += powers[i]) / total);
         }
-        if (scene.environment.present()) {
-            environment_probability_ = emitters_.empty() ? 1.0f : 0.5f;
-        }
+        const bool area_lights = !emitters_.empty();
+        const bool environment = scene.environment.present();
+        const bool delta_lights = !scene.delta_lights.empty();
+        const int kinds = int(area_lights) + int(environment) + int(delta_lights);
+        const float share = kinds > 0 ? 1.0f / float(kinds) : 0.0f;
+        area_probability_ = area_lights ? share : 0.0f;
+        environment_probability_ = environment ? share : 0.0f;
+        delta_probability_ = delta_lights ? share : 0.0f;
     }
 
-    [[nodiscard]] bool empty() const { return emitters_.empty() && environment_probability_ == 0; }
+    [[nodiscard]] bool empty() const {
+        return area_probability_ == 0.0f && environment_probability_ == 0.0f &&
+               delta_probability_ == 0.0f;
+    }
     /// Emissive triangles.
     [[nodiscard]] std::size_t count() const { return emitters_.size(); }
 
@@ -177,25 +191,61 @@ class LightSampler {
             s.pdf *= environment_probability_;
             return s;
         }
-        const float area_probability = 1.0f - environment_probability_;
-        const LightPoint light = sample_point(
-            scene,
-            environment_probability_ > 0.0f
-                ? std::min((u_pick - environment_probability_) / area_probability, 0x1.fffffep-1f)
-                : u_pick,
-            u);
+        u_pick -= environment_probability_;
+        if (u_pick < delta_probability_) {
+            const std::size_t n = scene.delta_lights.size();
+            const auto i = std::min(std::size_t(u_pick / delta_probability_ * float(n)), n - 1);
+            return delta_sample(scene.delta_lights[i], p, delta_probability_ / float(n));
+        }
+        u_pick -= delta_probability_;
+        if (emitters_.empty()) {
+            return {{}, 0.0f, {}, {}, {}, 0.0f}; // only by rounding at the last kind's edge
+        }
+        const LightPoint light =
+            sample_point(scene, std::min(u_pick / area_probability_, 0x1.fffffep-1f), u);
         const glm::vec3 to_light = light.position - p;
         const float distance2 = glm::dot(to_light, to_light);
         const float distance = std::sqrt(distance2);
         const glm::vec3 wi = to_light / distance;
         const float cos_light = -glm::dot(light.normal, wi);
         const float pdf = cos_light > 0.0f ? light.pdf_area * distance2 / cos_light : 0.0f;
-        return {wi,
-                distance,
-                light.position,
-                light.normal,
-                light.emission,
-                environment_probability_ > 0.0f ? pdf * area_probability : pdf};
+        return {wi,           distance,       light.position,
+                light.normal, light.emission, pdf * area_probability_};
+    }
+
+    /// What a delta light sends to point p: its sample, chosen with `probability`. A spot's
+    /// intensity falls off linearly in the angle from its beam to its cutoff, as Mitsuba's.
+    [[nodiscard]] static LightSample delta_sample(const DeltaLight& light, const glm::vec3& p,
+                                                  float probability) {
+        LightSample s{-light.direction,
+                      std::numeric_limits<float>::infinity(),
+                      light.position,
+                      glm::vec3(0.0f),
+                      light.intensity,
+                      probability,
+                      true};
+        if (light.kind == DeltaLight::Kind::directional) {
+            return s;
+        }
+        const glm::vec3 to_light = light.position - p;
+        const float distance2 = glm::dot(to_light, to_light);
+        float falloff = distance2 > 0.0f ? 1.0f : 0.0f;
+        s.distance = std::sqrt(distance2);
+        s.direction = falloff > 0.0f ? to_light / s.distance : glm::vec3(0.0f, 0.0f, 1.0f);
+        if (light.kind == DeltaLight::Kind::spot) {
+            const float off_axis =
+                std::acos(std::clamp(-glm::dot(s.direction, light.direction), -1.0f, 1.0f));
+            falloff *= off_axis <= light.beam ? 1.0f
+                       : off_axis >= light.cutoff
+                           ? 0.0f
+                           : (light.cutoff - off_axis) / (light.cutoff - light.beam);
+        }
+        if (!(falloff > 0.0f)) {
+            s.pdf = 0.0f; // no light arrives: no shadow ray either
+            return s;
+        }
+        s.emission = light.intensity * (falloff / distance2);
+        return s;
     }
 
     /// A uniform point on an area light chosen by power.
@@ -220,13 +270,11 @@ class LightSampler {
     /// normal at cos_light to the sample's direction: solid angle, the choice included.
     [[nodiscard]] float pdf_hit(const Scene& scene, std::uint32_t t, float d,
                                 float cos_light) const {
-        const float pdf = pdf_area(scene, t) * d * d / cos_light;
-        return environment_probability_ > 0.0f ? pdf * (1.0f - environment_probability_) : pdf;
+        return pdf_area(scene, t) * d * d / cos_light * area_probability_;
     }
     /// Density of sample() in an escaping world direction: solid angle, the choice included.
     [[nodiscard]] float pdf_environment(const glm::vec3& d) const {
-        return environment_probability_ > 0.0f ? environment_probability_ * environment_.pdf(d)
-                                               : 0.0f;
+        return environment_probability_ * environment_.pdf(d);
     }
 
     static float area(const Scene& scene, std::uint32_t t) {
@@ -239,7 +287,9 @@ class LightSampler {
     std::vector<double> cdf_;
     std::vector<float> probability_; ///< per triangle of the scene
     EnvironmentSampler environment_;
+    float area_probability_ = 0.0f; ///< the chance of each kind of light
     float environment_probability_ = 0.0f;
+    float delta_probability_ = 0.0f;
 };
 
 } // namespace pt

@@ -280,6 +280,16 @@ pt::Scene load_scene(const Options& o) {
                                  (emitters ? "emitters of no area" : "no emitter") +
                                  ": the image will be black");
     }
+    if (!scene.delta_lights.empty()) {
+        for (const std::string& name : o.strategies) {
+            if (!pt::parse_strategy(name).light_sampling) {
+                scene.warnings.push_back(o.scene +
+                                         " has point, spot or directional lights, "
+                                         "which only light samples find: " +
+                                         name + " renders without them");
+            }
+        }
+    }
     if (o.strict && !scene.warnings.empty()) {
         throw std::invalid_argument(scene.warnings.front() + " (--strict: a warning is an error; " +
                                     std::to_string(scene.warnings.size()) + " in all)");

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <limits>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <utility>
 #include <vector>
@@ -139,6 +140,10 @@ class Loader {
             } else if (tag == "emitter" &&
                        (attribute(e, "type") == "constant" || attribute(e, "type") == "envmap")) {
                 environment(e);
+            } else if (tag == "emitter" &&
+                       (attribute(e, "type") == "point" || attribute(e, "type") == "spot" ||
+                        attribute(e, "type") == "directional")) {
+                delta_light(e);
             } else if (tag == "emitter") {
                 if (!e->Attribute("id")) {
                     fail(e, "an area emitter belongs to a shape: nest it in one, or give it an id "
@@ -254,6 +259,14 @@ class Loader {
     glm::vec3 vec3_of(const Element* e, const char* name) const {
         const auto v = numbers(e, name, 3);
         return {v[0], v[1], v[2]};
+    }
+
+    /// A <point> or <vector>: value="x, y, z", or x, y and z each.
+    glm::vec3 xyz_of(const Element* e) const {
+        if (e->Attribute("value")) {
+            return vec3_of(e, "value");
+        }
+        return {numbers(e, "x", 1)[0], numbers(e, "y", 1)[0], numbers(e, "z", 1)[0]};
     }
 
     /// A child <tag name="..."> of e, or null.
@@ -627,7 +640,7 @@ class Loader {
             } else if (type == "obj" && tag == "string" && name == "filename") {
                 filename = attribute(c, "value");
             } else if (type == "sphere" && tag == "point" && name == "center") {
-                centre = {numbers(c, "x", 1)[0], numbers(c, "y", 1)[0], numbers(c, "z", 1)[0]};
+                centre = xyz_of(c);
             } else if (type == "sphere" && tag == "float" && name == "radius") {
                 radius = positive(c);
             } else {
@@ -758,6 +771,80 @@ class Loader {
         if (!env.present()) {
             warn(e, "the " + type + " emitter sends no light");
         }
+    }
+
+    /// <emitter type="point">, "spot" or "directional": lights no ray can hit. A point light
+    /// sits at `position` or to_world's origin; a spot at to_world's origin, pointing along
+    /// its +z; a directional light sends its light along `direction` or to_world's +z.
+    void delta_light(const Element* e) {
+        const std::string type = attribute(e, "type");
+        DeltaLight light;
+        light.kind = type == "point"  ? DeltaLight::Kind::point
+                     : type == "spot" ? DeltaLight::Kind::spot
+                                      : DeltaLight::Kind::directional;
+        const char* power = type == "directional" ? "irradiance" : "intensity";
+        std::optional<glm::mat4> to_world;
+        std::optional<glm::vec3> place; // position or direction
+        float cutoff_degrees = 20.0f;
+        std::optional<float> beam_degrees;
+        for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+            const std::string tag = c->Name();
+            const std::string name = c->Attribute("name") ? attribute(c, "name") : "";
+            if ((tag == "rgb" || tag == "spectrum" || tag == "float") && name == power) {
+                light.intensity =
+                    tag == "float" ? Colour(numbers(c, "value", 1)[0]) : colour_value(c);
+                if (!(light.intensity.r >= 0.0f && light.intensity.g >= 0.0f &&
+                      light.intensity.b >= 0.0f)) {
+                    fail(c, name + " must not be negative");
+                }
+            } else if (tag == "transform" && name == "to_world") {
+                to_world = transform(c);
+            } else if ((type == "point" && tag == "point" && name == "position") ||
+                       (type == "directional" && tag == "vector" && name == "direction")) {
+                place = xyz_of(c);
+            } else if (type == "spot" && tag == "float" && name == "cutoff_angle") {
+                cutoff_degrees = numbers(c, "value", 1)[0];
+                if (!(cutoff_degrees > 0.0f && cutoff_degrees <= 180.0f)) {
+                    fail(c, "cutoff_angle must be in (0, 180] degrees");
+                }
+            } else if (type == "spot" && tag == "float" && name == "beam_width") {
+                beam_degrees = numbers(c, "value", 1)[0];
+            } else {
+                fail(c, "unsupported " + type + " property <" + tag + " name=\"" + name + "\">");
+            }
+        }
+        if (to_world && place) {
+            fail(e, std::string("give a ") + type + " light to_world or its " +
+                        (type == "point" ? "position" : "direction") + ", not both");
+        }
+        const glm::mat4 m = to_world.value_or(glm::mat4(1.0f));
+        if (light.kind == DeltaLight::Kind::directional) {
+            const glm::vec3 d = place.value_or(glm::vec3(m * glm::vec4(0.0f, 0.0f, 1.0f, 0.0f)));
+            if (!(glm::length(d) > 0.0f)) {
+                fail(e, "a directional light needs a direction that is not zero");
+            }
+            light.direction = glm::normalize(d);
+        } else {
+            light.position = place.value_or(glm::vec3(m[3]));
+            const glm::vec3 axis(m * glm::vec4(0.0f, 0.0f, 1.0f, 0.0f));
+            if (light.kind == DeltaLight::Kind::spot && !(glm::length(axis) > 0.0f)) {
+                fail(e, "a spot's to_world must not flatten its axis");
+            }
+            light.direction = light.kind == DeltaLight::Kind::spot ? glm::normalize(axis)
+                                                                   : glm::vec3(0.0f, 0.0f, 1.0f);
+        }
+        if (light.kind == DeltaLight::Kind::spot) {
+            const float beam = beam_degrees.value_or(0.75f * cutoff_degrees);
+            if (!(beam >= 0.0f && beam <= cutoff_degrees)) {
+                fail(e, "a spot's beam_width must be in [0, cutoff_angle]");
+            }
+            light.cutoff = cutoff_degrees * pi / 180.0f;
+            light.beam = beam * pi / 180.0f;
+        }
+        if (light.intensity == Colour(0.0f)) {
+            warn(e, "the " + type + " emitter sends no light");
+        }
+        scene_.delta_lights.push_back(light);
     }
 
     /// The radiance of an <emitter type="area">.

@@ -316,7 +316,10 @@ class Tracer {
             }
             const float c = strategy.guide_fraction; // at guided vertices
 
-            float direct = 0.0f; // the unweighted light sample, for the learner
+            // The unweighted light sample, for the learner: from a light a ray can reach, or
+            // from a delta light, which only light samples find.
+            float direct = 0.0f;
+            float direct_delta = 0.0f;
             if (strategy.light_sampling && !lights_.empty() && !x.bsdf.delta()) {
                 const LightSample light =
                     lights_.sample(scene_, x.p, rng.uniform(), rng.uniform2());
@@ -328,13 +331,16 @@ class Tracer {
                         const float light_pdf = light.pdf;
                         const Colour unweighted =
                             x.bsdf.eval(wo, wi_local) * light.emission * (wi_local.z / light_pdf);
-                        const float bsdf_pdf = x.bsdf.pdf(wo, wi_local);
-                        const float pdf =
-                            guided_here ? time([&] { return v->mixture_pdf(c, wi, bsdf_pdf); })
-                                        : bsdf_pdf;
-                        add(b.depth + 1,
-                            b.throughput * unweighted * power_heuristic(light_pdf, pdf));
-                        direct = luminance(unweighted);
+                        float weight = 1.0f; // a delta light: no other technique finds it
+                        if (!light.delta) {
+                            const float bsdf_pdf = x.bsdf.pdf(wo, wi_local);
+                            const float pdf =
+                                guided_here ? time([&] { return v->mixture_pdf(c, wi, bsdf_pdf); })
+                                            : bsdf_pdf;
+                            weight = power_heuristic(light_pdf, pdf);
+                        }
+                        add(b.depth + 1, b.throughput * unweighted * weight);
+                        (light.delta ? direct_delta : direct) = luminance(unweighted);
                     }
                 }
             }
@@ -343,7 +349,8 @@ class Tracer {
             // this state's snapshot.
             const float reflected = reflected_estimate();
             if (guided_here) {
-                time([&] { b.learner.arrive(luminance(emitted), reflected, direct); });
+                time(
+                    [&] { b.learner.arrive(luminance(emitted), reflected, direct, direct_delta); });
             }
             // Splitting, before directions are drawn, so that every copy draws its own.
             int copies = 1;
@@ -364,7 +371,7 @@ class Tracer {
                 Branch<Guide> next{
                     {}, b.throughput / float(copies), 0.0f, x.bsdf.delta(), b.depth + 1, b.learner};
                 BsdfSample s{};
-                glm::vec3 wi;
+                glm::vec3 wi(0.0f);
                 unsigned patch = Guide::no_patch;
                 if (guided_here) {
                     const float u_select = rng.uniform();
@@ -399,7 +406,8 @@ class Tracer {
                 const bool transmitted = s.wi.z <= 0.0f;
                 if (!(s.pdf > 0.0f) || (glm::dot(x.geometric, wi) > 0.0f) == transmitted ||
                     s.weight == Colour(0.0f)) {
-                    next.learner.arrive(luminance(emitted), 0.0f); // it reflects nothing
+                    // It reflects nothing more (a guided vertex has taught already).
+                    next.learner.arrive(luminance(emitted), 0.0f, 0.0f, direct_delta);
                     continue;
                 }
                 next.throughput *= s.weight;
@@ -407,7 +415,8 @@ class Tracer {
                 if (guided_here) {
                     next.learner.scatter(*v, patch, strategy.light_sampling);
                 } else {
-                    next.learner.pass_through(luminance(emitted), luminance(s.weight));
+                    next.learner.pass_through(luminance(emitted), luminance(s.weight),
+                                              direct_delta);
                 }
                 const rlpg::RouletteDecision fate =
                     roulette(next, v ? &*v : nullptr, patch, survival, pixel_estimate, rng, time);

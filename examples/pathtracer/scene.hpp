@@ -35,6 +35,21 @@ struct Material {
     bool two_sided = true; ///< reflecting materials: black from behind when false
 };
 
+/// A light no ray can hit, found by light sampling alone: Mitsuba's point, spot and
+/// directional emitters. So MIS gives its samples weight 1, and no Q learns it from what a ray
+/// finds (PathLearner::arrive's delta_light carries it).
+struct DeltaLight {
+    enum class Kind { point, spot, directional };
+    Kind kind = Kind::point;
+    glm::vec3 position{0.0f};              ///< point and spot
+    glm::vec3 direction{0.0f, 0.0f, 1.0f}; ///< unit: where a spot points, or the light travels
+    /// Point and spot: radiant intensity (W/sr; a spot's on its axis). Directional: the
+    /// irradiance on a surface facing the light.
+    Colour intensity{1.0f};
+    float cutoff = 0.0f; ///< spot: radians off the axis where the light ends
+    float beam = 0.0f;   ///< spot: radians off the axis up to which it is full; linear between
+};
+
 /// A shape in its own space, for Scene::add_mesh: uvs and normals each empty or one per
 /// position (a zero normal: the face's own), and a material per face.
 struct Mesh {
@@ -89,6 +104,7 @@ struct Scene {
     std::vector<glm::vec3> normals;
     std::vector<Texture> textures;
     Environment environment; ///< light from outside the triangles; none unless present()
+    std::vector<DeltaLight> delta_lights;
     Camera camera;
     int width = 256;
     int height = 256;

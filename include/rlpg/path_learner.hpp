@@ -7,14 +7,18 @@
 /// LearnedRadiance::unsampled, what x's light sample cannot find). A path that leaves x along
 /// w reaches its next guided vertex y perhaps through vertices the guide does not handle
 /// (glass, mirrors, smooth metal). The target of Q(x, w) is then
-///   carried + carry * (Le(y) + reflected(y) [+ y's light sample, under unsampled])
+///   carried + carry * (Le(y) + reflected(y) [+ y's light sample, under unsampled]
+///                      + what y's light sample found of delta lights)
 /// where carry is the product of the pass-through vertices' sampled weights (f cos / pdf) and
-/// carried what they emitted, each times the carry before it. So the learner holds one
-/// pending update, and a path reports to it, in order:
+/// carried what they emitted and what their light samples found of delta lights, each times
+/// the carry before it. Delta lights (point, spot, directional) are the one light no ray
+/// finds, so the light samples of the path's vertices are the only way Q learns them. So the
+/// learner holds one pending update, and a path reports to it, in order:
 ///   scatter(x, patch)       the path leaves guided vertex x through a patch;
 ///   pass_through(Le, w)     a vertex the guide does not handle, its emission and weight;
 ///   arrive(Le, reflected)   the path reaches a guided vertex y: x's update is made with
-///                           y.reflected(...), the bounce term by the guide's rule;
+///                           y.reflected(...), the bounce term by the guide's rule (and
+///                           what y's light sample found, where Q(y) cannot hold it);
 ///   escape(Le_env)          the path leaves the scene (0 without an environment light);
 ///   kill()                  Russian roulette ended the path, or the depth limit did at a
 ///                           vertex the guide does not handle: no update, since an estimate
@@ -104,35 +108,44 @@ class PathLearner {
 
     /// The path went through a vertex the guide does not handle, which emits `emitted` towards
     /// it and was left with sampled weight f cos / pdf (`weight`; a delta lobe's throughput
-    /// factor over its probability).
-    void pass_through(float emitted, float weight) {
+    /// factor over its probability). `delta_light`: the unweighted estimate of its light
+    /// sample when that came from a delta light (see arrive), else 0.
+    void pass_through(float emitted, float weight, float delta_light = 0.0f) {
         if (pending_) {
             add_emission(emitted);
+            carried_ += carry_ * delta_light;
             carry_ *= weight;
             direct_ = false;
         }
     }
-    void pass_through(const glm::vec3& emitted, const glm::vec3& weight) {
+    void pass_through(const glm::vec3& emitted, const glm::vec3& weight,
+                      const glm::vec3& delta_light = glm::vec3(0.0f)) {
         if (pending_) {
-            pass_through(reduced(emitted), reduced(weight));
+            pass_through(reduced(emitted), reduced(weight), reduced(delta_light));
         }
     }
 
     /// The path reached guided vertex y, which emits `emitted` towards it; `reflected` is
     /// y.reflected(albedo or BSDF), `light_sample` the unweighted estimate of y's light sample
     /// (f cos Le / pdf, 0 without one), which enters only under LearnedRadiance::unsampled,
-    /// where Q(y) leaves it out. Makes the pending update.
-    void arrive(float emitted, float reflected, float light_sample = 0.0f) {
+    /// where Q(y) leaves it out. `delta_light` is the same estimate when y's light sample
+    /// came from a light no ray can hit (a point, spot or directional light; then
+    /// light_sample is 0): no Q can learn that light, so it enters under either setting.
+    /// Makes the pending update.
+    void arrive(float emitted, float reflected, float light_sample = 0.0f,
+                float delta_light = 0.0f) {
         if (pending_) {
             add_emission(emitted);
             const bool unsampled = guide_->settings().learns == LearnedRadiance::unsampled;
-            finish(carried_ + carry_ * (reflected + (unsampled ? light_sample : 0.0f)));
+            finish(carried_ +
+                   carry_ * (reflected + (unsampled ? light_sample : 0.0f) + delta_light));
         }
     }
     void arrive(const glm::vec3& emitted, float reflected,
-                const glm::vec3& light_sample = glm::vec3(0.0f)) {
+                const glm::vec3& light_sample = glm::vec3(0.0f),
+                const glm::vec3& delta_light = glm::vec3(0.0f)) {
         if (pending_) {
-            arrive(reduced(emitted), reflected, reduced(light_sample));
+            arrive(reduced(emitted), reflected, reduced(light_sample), reduced(delta_light));
         }
     }
 
