@@ -2,6 +2,7 @@ find_package(Threads REQUIRED)
 find_package(tinyexr CONFIG REQUIRED)
 find_package(tinyxml2 CONFIG REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
+find_package(ZLIB REQUIRED)
 find_library(RLPG_STB_LIBRARY stb REQUIRED)
 find_path(RLPG_STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
 
@@ -9,6 +10,7 @@ find_path(RLPG_STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
 add_library(rlpg-pathtracer STATIC
   pathtracer/bvh.cpp
   pathtracer/image.cpp
+  pathtracer/meshes.cpp
   pathtracer/mitsuba.cpp
   pathtracer/obj.cpp
   pathtracer/render.cpp
@@ -16,7 +18,7 @@ add_library(rlpg-pathtracer STATIC
   pathtracer/texture.cpp)
 target_include_directories(rlpg-pathtracer PUBLIC pathtracer ${RLPG_STB_INCLUDE_DIR})
 target_link_libraries(rlpg-pathtracer PUBLIC rlpg::rlpg Threads::Threads tinyexr::tinyexr
-  tinyxml2::tinyxml2 tinyobjloader::tinyobjloader
+  tinyxml2::tinyxml2 tinyobjloader::tinyobjloader ZLIB::ZLIB
   ${RLPG_STB_LIBRARY} PRIVATE rlpg_project_options)
 
 add_executable(rlpg-render pathtracer/main.cpp)

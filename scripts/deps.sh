@@ -3,7 +3,7 @@
 # missing. Needs root (or sudo) the first time; a no-op once they are there.
 set -euo pipefail
 packages=(cmake g++ clang libclang-rt-14-dev clang-format libglm-dev libnanoflann-dev catch2
-          libbenchmark-dev libtinyexr-dev libstb-dev libtinyxml2-dev libtinyobjloader-dev
+          libbenchmark-dev libtinyexr-dev libstb-dev libtinyxml2-dev libtinyobjloader-dev zlib1g-dev
           python3 python3-matplotlib python3-pil)
 missing=()
 for p in "${packages[@]}"; do

@@ -1,20 +1,28 @@
 // Scene files: the Mitsuba 3 XML subset and OBJ/MTL, the shared scenes, and broken files.
 #include "catch.hpp"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "image.hpp"
+#include "meshes.hpp"
 #include "mitsuba.hpp"
 #include "obj.hpp"
 #include "render_support.hpp"
 #include "scene.hpp"
 #include "spectrum.hpp"
+
+#include <zlib.h>
 
 namespace {
 /// Writes `text` to a file of its own in the temporary directory and returns its path.
@@ -175,8 +183,8 @@ TEST_CASE("broken scene files fail with a message that names the problem", "[pat
         {"<scene>" + sensor + R"(<shape type="obj"><string name="filename" value="m.obj"/>
            <bsdf type="diffuse"/></shape></scene>)",
          "m.obj: not a readable file"}, // a missing mesh
-        {"<scene>" + sensor + R"(<shape type="disk"><bsdf type="diffuse"/></shape></scene>)",
-         "unsupported shape type 'disk'"},
+        {"<scene>" + sensor + R"(<shape type="cylinder"><bsdf type="diffuse"/></shape></scene>)",
+         "unsupported shape type 'cylinder'"},
         {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="roughconductor">
            <string name="distribution" value="phong"/></bsdf></shape></scene>)",
          "unsupported microfacet distribution 'phong'"},
@@ -692,4 +700,313 @@ TEST_CASE("the integrator's max_depth and rr_depth count as in Mitsuba; the rest
     CHECK_THROWS_WITH(load("half-depth", R"(<integrator type="path">
         <integer name="rr_depth" value="2.5"/></integrator>)"),
                       rlpg_test::contains("'rr_depth' must be an integer"));
+}
+
+namespace {
+/// Writes `bytes` to a file of its own in the temporary directory and returns its path.
+std::string binary_file(const std::string& name, const std::string& bytes) {
+    const auto path = std::filesystem::temp_directory_path() / ("rlpg-" + name);
+    std::ofstream(path, std::ios::binary) << bytes;
+    return path.string();
+}
+
+/// Appends v's bytes, little-endian or big-endian.
+template <class T>
+void put(std::string& out, T v, bool big_endian = false) {
+    char bytes[sizeof(T)];
+    std::memcpy(bytes, &v, sizeof(T));
+    const std::uint16_t probe = 1;
+    if ((*reinterpret_cast<const char*>(&probe) == 1) == big_endian) {
+        std::reverse(bytes, bytes + sizeof(T));
+    }
+    out.append(bytes, sizeof(T));
+}
+
+/// A unit square as a quad and a triangle above it, with normals, uvs as s and t, a colour
+/// the loader skips, a property after the face list and an element it does not know.
+const std::string ply_header_rest = R"(comment a square and a tent
+element vertex 5
+property float x
+property float y
+property float z
+property float nx
+property float ny
+property float nz
+property uchar red
+property float s
+property float t
+element face 2
+property list uchar int vertex_indices
+property int flags
+element edge 1
+property int vertex1
+property int vertex2
+end_header
+)";
+constexpr float ply_vertices[5][8] = {{0, 0, 0, 0, 0, 1, 0, 0},
+                                      {1, 0, 0, 0, 0, 1, 1, 0},
+                                      {1, 1, 0, 0, 0, 1, 1, 1},
+                                      {0, 1, 0, 0, 0, 1, 0, 1},
+                                      {0.5f, 0.5f, 1, 0, 0, 1, 0.5f, 0.5f}};
+
+std::string ply_file(const std::string& format) {
+    std::string text = "ply\nformat " + format + " 1.0\n" + ply_header_rest;
+    const bool big = format == "binary_big_endian";
+    if (format == "ascii") {
+        std::ostringstream body;
+        for (const auto& v : ply_vertices) {
+            body << v[0] << " " << v[1] << " " << v[2] << " " << v[3] << " " << v[4] << " " << v[5]
+                 << " 255 " << v[6] << " " << v[7] << "\n";
+        }
+        body << "4 0 1 2 3 7\n3 0 1 4 7\n0 1\n";
+        return text + body.str();
+    }
+    for (const auto& v : ply_vertices) {
+        for (int k = 0; k < 6; ++k) {
+            put(text, v[k], big);
+        }
+        put(text, std::uint8_t(255), big);
+        put(text, v[6], big);
+        put(text, v[7], big);
+    }
+    for (const std::vector<std::int32_t>& face :
+         {std::vector<std::int32_t>{0, 1, 2, 3}, {0, 1, 4}}) {
+        put(text, std::uint8_t(face.size()), big);
+        for (const std::int32_t i : face) {
+            put(text, i, big);
+        }
+        put(text, std::int32_t(7), big);
+    }
+    put(text, std::int32_t(0), big);
+    put(text, std::int32_t(1), big);
+    return text;
+}
+
+/// A serialized file's part for one mesh: its header, then `payload` compressed.
+std::string serialized_part(std::uint16_t version, const std::string& payload) {
+    std::vector<unsigned char> compressed(compressBound(uLong(payload.size())));
+    uLongf size = uLongf(compressed.size());
+    REQUIRE(compress2(compressed.data(), &size,
+                      reinterpret_cast<const unsigned char*>(payload.data()), uLong(payload.size()),
+                      9) == Z_OK);
+    std::string out;
+    put(out, std::uint16_t(0x041C));
+    put(out, version);
+    out.append(reinterpret_cast<const char*>(compressed.data()), size);
+    return out;
+}
+
+/// One mesh's part of a serialized file.
+std::string serialized_mesh(std::uint16_t version, std::uint32_t flags,
+                            const std::vector<double>& positions,
+                            const std::vector<double>& extra, // normals, uvs, colours in order
+                            const std::vector<std::uint32_t>& indices) {
+    std::string payload;
+    put(payload, flags);
+    if (version == 4) {
+        payload += std::string("a mesh") + '\0';
+    }
+    put(payload, std::uint64_t(positions.size() / 3));
+    put(payload, std::uint64_t(indices.size() / 3));
+    for (const std::vector<double>* list : {&positions, &extra}) {
+        for (const double v : *list) {
+            if (flags & 0x2000u) {
+                put(payload, v);
+            } else {
+                put(payload, float(v));
+            }
+        }
+    }
+    for (const std::uint32_t i : indices) {
+        put(payload, i);
+    }
+    return serialized_part(version, payload);
+}
+} // namespace
+
+TEST_CASE("PLY meshes: ASCII and binary of either byte order read alike", "[pathtracer][scenes]") {
+    const pt::Mesh ascii = pt::read_ply(binary_file("ascii.ply", ply_file("ascii")));
+    REQUIRE(ascii.positions.size() == 5);
+    CHECK(ascii.positions[4] == glm::vec3(0.5f, 0.5f, 1.0f));
+    REQUIRE(ascii.normals.size() == 5);
+    CHECK(ascii.normals[2] == glm::vec3(0, 0, 1));
+    REQUIRE(ascii.uvs.size() == 5);
+    CHECK(ascii.uvs[1] == glm::vec2(1, 0));
+    // The quad fanned from its first corner, then the triangle.
+    REQUIRE(ascii.faces.size() == 3);
+    CHECK(ascii.faces[0] == std::array<std::uint32_t, 3>{0, 1, 2});
+    CHECK(ascii.faces[1] == std::array<std::uint32_t, 3>{0, 2, 3});
+    CHECK(ascii.faces[2] == std::array<std::uint32_t, 3>{0, 1, 4});
+    for (const std::string format : {"binary_little_endian", "binary_big_endian"}) {
+        INFO(format);
+        const pt::Mesh binary = pt::read_ply(binary_file(format + ".ply", ply_file(format)));
+        CHECK(binary.positions == ascii.positions);
+        CHECK(binary.normals == ascii.normals);
+        CHECK(binary.uvs == ascii.uvs);
+        CHECK(binary.faces == ascii.faces);
+    }
+
+    const auto refused = [](const std::string& name, const std::string& text) {
+        return pt::read_ply(binary_file(name + ".ply", text));
+    };
+    const std::string ascii_text = ply_file("ascii");
+    CHECK_THROWS_WITH(refused("short", ascii_text.substr(0, ascii_text.size() - 12)),
+                      rlpg_test::contains("ends before its elements do"));
+    const std::string binary_text = ply_file("binary_little_endian");
+    CHECK_THROWS_WITH(refused("short-binary", binary_text.substr(0, binary_text.size() - 3)),
+                      rlpg_test::contains("ends before its elements do"));
+    std::string far = ascii_text;
+    far.replace(far.find("3 0 1 4"), 7, "3 0 1 9");
+    CHECK_THROWS_WITH(refused("far", far), rlpg_test::contains("face 1 refers to vertex 9 of 5"));
+    std::string flat = ascii_text;
+    flat.replace(flat.find("property float z"), 16, "property float w");
+    CHECK_THROWS_WITH(refused("flat", flat), rlpg_test::contains("needs properties x, y and z"));
+    CHECK_THROWS_WITH(refused("not-ply", "plx\n" + ascii_text.substr(4)),
+                      rlpg_test::contains("not a PLY file"));
+    std::string float_list = ascii_text;
+    float_list.replace(float_list.find("list uchar"), 10, "list float");
+    CHECK_THROWS_WITH(refused("float-list", float_list),
+                      rlpg_test::contains("a list's length must be an integer type"));
+    CHECK_THROWS_WITH(refused("no-end", "ply\nformat ascii 1.0\nelement vertex 0\n"),
+                      rlpg_test::contains("no end_header"));
+    CHECK_THROWS_WITH(pt::read_ply("/no/such/mesh.ply"), rlpg_test::contains("cannot open it"));
+}
+
+TEST_CASE("Mitsuba serialized meshes: versions 3 and 4, either precision, any shape_index",
+          "[pathtracer][scenes]") {
+    const std::vector<double> square{0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0};
+    const std::vector<double> normals_and_uvs{0, 0, 1, 0, 0, 1, 0, 0, 1, 0,
+                                              0, 1, 0, 0, 1, 0, 1, 1, 0, 1};
+    const std::vector<std::uint32_t> two{0, 1, 2, 0, 2, 3};
+    // Mesh 0: single precision with normals and uvs. Mesh 1: double precision, normals that
+    // the face-normals flag discards, and colours, which are skipped.
+    const std::string first = serialized_mesh(4, 0x1000 | 0x1 | 0x2, square, normals_and_uvs, two);
+    std::vector<double> extra(9, 0.0);
+    extra.insert(extra.end(), {1, 0, 0, 0, 1, 0, 0, 0, 1}); // colours
+    const std::string second = serialized_mesh(4, 0x2000 | 0x1 | 0x8 | 0x10,
+                                               {0, 0, 0, 2, 0, 0, 0, 2, 0.5}, extra, {0, 1, 2});
+    std::string file = first + second;
+    put(file, std::uint64_t(0));
+    put(file, std::uint64_t(first.size()));
+    put(file, std::uint32_t(2));
+    const std::string path = binary_file("two.serialized", file);
+
+    const pt::Mesh m0 = pt::read_serialized(path, 0);
+    REQUIRE(m0.positions.size() == 4);
+    CHECK(m0.positions[2] == glm::vec3(1, 1, 0));
+    REQUIRE(m0.normals.size() == 4);
+    CHECK(m0.normals[3] == glm::vec3(0, 0, 1));
+    REQUIRE(m0.uvs.size() == 4);
+    CHECK(m0.uvs[1] == glm::vec2(1, 0));
+    CHECK(m0.faces == std::vector<std::array<std::uint32_t, 3>>{{0, 1, 2}, {0, 2, 3}});
+    const pt::Mesh m1 = pt::read_serialized(path, 1);
+    REQUIRE(m1.positions.size() == 3);
+    CHECK(m1.positions[2] == glm::vec3(0, 2, 0.5f));
+    CHECK(m1.normals.empty());
+    CHECK(m1.uvs.empty());
+    CHECK(m1.faces.size() == 1);
+
+    // Version 3: no name, 32-bit offsets.
+    std::string old = serialized_mesh(3, 0x1000, square, {}, two);
+    put(old, std::uint32_t(0));
+    put(old, std::uint32_t(1));
+    const std::string old_path = binary_file("v3.serialized", old);
+    CHECK(pt::read_serialized(old_path, 0).faces.size() == 2);
+    CHECK_THROWS_WITH(pt::read_serialized(old_path, 1),
+                      rlpg_test::contains("shape_index 1 but the file holds 1 meshes"));
+
+    const auto refused = [](const std::string& name, const std::string& bytes) {
+        return pt::read_serialized(binary_file(name + ".serialized", bytes), 0);
+    };
+    CHECK_THROWS_WITH(refused("cut", first.substr(0, first.size() / 2)),
+                      rlpg_test::contains("truncated or corrupt"));
+    std::string magic = first;
+    magic[0] = 'x';
+    CHECK_THROWS_WITH(refused("magic", magic), rlpg_test::contains("format id 0x041C"));
+    std::string later = first;
+    later[2] = 5;
+    CHECK_THROWS_WITH(refused("later", later), rlpg_test::contains("serialized version 5"));
+    CHECK_THROWS_WITH(refused("far", serialized_mesh(4, 0x1000, square, {}, {0, 1, 7})),
+                      rlpg_test::contains("face 0 refers to vertex 7 of 4"));
+    // A header claiming far more data than its stream can hold.
+    std::string huge;
+    put(huge, std::uint32_t(0x1000));
+    huge += '\0';
+    put(huge, std::uint64_t(1) << 31);
+    put(huge, std::uint64_t(1));
+    const std::string claim = serialized_part(4, huge);
+    CHECK_THROWS_WITH(refused("claim", claim), rlpg_test::contains("cannot be in this file"));
+}
+
+TEST_CASE("ply, serialized and disk shapes load from a scene file and render lit",
+          "[pathtracer][scenes]") {
+    // The PLY without its normals and uvs: smooth normals are made, as Mitsuba makes them.
+    std::string bare = ply_file("ascii");
+    for (const char* line : {"property float nx\n", "property float ny\n", "property float nz\n",
+                             "property uchar red\n", "property float s\n", "property float t\n"}) {
+        bare.erase(bare.find(line), std::strlen(line));
+    }
+    std::ostringstream body;
+    for (const auto& v : ply_vertices) {
+        body << v[0] << " " << v[1] << " " << v[2] << "\n";
+    }
+    bare = bare.substr(0, bare.find("end_header\n") + 11) + body.str() +
+           "4 0 1 2 3 7\n3 0 1 4 7\n0 1\n";
+    const std::string ply = binary_file("bare.ply", bare);
+    std::string file = serialized_mesh(4, 0x1000, {0, 0, 0, 1, 0, 0, 0, 1, 0}, {}, {0, 1, 2});
+    const std::size_t second = file.size();
+    file +=
+        serialized_mesh(4, 0x1000, {0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0}, {}, {0, 1, 2, 0, 2, 3});
+    put(file, std::uint64_t(0));
+    put(file, std::uint64_t(second));
+    put(file, std::uint32_t(2));
+    const std::string serialized = binary_file("scene.serialized", file);
+    const pt::Scene scene = pt::load_mitsuba(scene_file("meshes", R"(<scene>
+        <sensor type="perspective"><float name="fov" value="60"/>
+            <transform name="to_world"><lookat origin="0.5, -2.5, 3" target="0.5, 0.5, 0"
+                up="0, 0, 1"/></transform>
+            <film type="hdrfilm"><integer name="width" value="16"/>
+                <integer name="height" value="16"/></film></sensor>
+        <shape type="ply"><string name="filename" value=")" + ply + R"("/></shape>
+        <shape type="serialized"><string name="filename" value=")" + serialized +
+                                                                      R"("/>
+            <integer name="shape_index" value="1"/>
+            <transform name="to_world"><translate z="-0.5"/></transform></shape>
+        <shape type="disk"><emitter type="area"><rgb name="radiance" value="2"/></emitter>
+            <transform name="to_world"><scale value="0.5"/><rotate x="1" angle="180"/>
+                <translate x="0.5" y="0.5" z="3"/></transform></shape>
+        </scene>)"));
+    REQUIRE(scene.triangle_count() == 3 + 2 + 64);
+    CHECK(scene.warnings.empty());
+    // A corner of the square under the tent: the sum of its faces' normals, each weighted
+    // by the face's angle there (a right angle of the square's, 65.9 degrees of the tent's).
+    REQUIRE(scene.normals.size() == scene.vertices.size());
+    const glm::vec3 smooth =
+        glm::normalize(1.5707963f * glm::vec3(0, 0, 1) +
+                       std::acos(0.5f / std::sqrt(1.5f)) * glm::normalize(glm::vec3(0, -1, 0.5f)));
+    CHECK(glm::length(scene.normals[0] - smooth) < 1e-5f);
+    // The disk's fan has the area of its circle, and faces down, towards the meshes.
+    double area = 0.0;
+    for (std::size_t t = 5; t < scene.triangle_count(); ++t) {
+        const glm::vec3 n = glm::cross(scene.vertex(t, 1) - scene.vertex(t, 0),
+                                       scene.vertex(t, 2) - scene.vertex(t, 0));
+        area += 0.5 * glm::length(n);
+        CHECK(n.z < 0.0f);
+    }
+    CHECK(area == Approx(3.14159265358979 * 0.25).epsilon(1e-5));
+    check_renders(scene, 16, 16);
+
+    const auto refused = [&](const std::string& name, const std::string& shape) {
+        return pt::load_mitsuba(scene_file(name, "<scene>" + sensor + shape + "</scene>"));
+    };
+    CHECK_THROWS_WITH(refused("ply-nameless", R"(<shape type="ply"/>)"),
+                      rlpg_test::contains("a ply shape needs <string name=\"filename\">"));
+    CHECK_THROWS_WITH(refused("ply-missing", R"(<shape type="ply">
+        <string name="filename" value="no-such.ply"/></shape>)"),
+                      rlpg_test::contains("no-such.ply: cannot open it"));
+    CHECK_THROWS_WITH(refused("serialized-index", R"(<shape type="serialized">
+        <string name="filename" value=")" + serialized +
+                                                      R"("/>
+        <integer name="shape_index" value="-1"/></shape>)"),
+                      rlpg_test::contains("shape_index must not be negative"));
 }

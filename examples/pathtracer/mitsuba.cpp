@@ -19,6 +19,7 @@
 #include <glm/matrix.hpp>
 #include <tinyxml2.h>
 
+#include "meshes.hpp"
 #include "obj.hpp"
 #include "spectrum.hpp"
 #include "texture.hpp"
@@ -600,9 +601,12 @@ class Loader {
 
     void shape(const Element* e) {
         const std::string type = attribute(e, "type");
-        if (type != "rectangle" && type != "cube" && type != "obj" && type != "sphere") {
+        static const std::vector<std::string> types{"rectangle", "cube", "disk",      "sphere",
+                                                    "obj",       "ply",  "serialized"};
+        if (std::find(types.begin(), types.end(), type) == types.end()) {
             fail(e, "unsupported shape type '" + type + "'");
         }
+        const bool from_file = type == "obj" || type == "ply" || type == "serialized";
         glm::mat4 to_world(1.0f);
         Material material;
         bool has_bsdf = false;
@@ -610,6 +614,7 @@ class Loader {
         std::string filename;
         glm::vec3 centre(0.0f);
         float radius = 1.0f;
+        std::uint32_t shape_index = 0;
         for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
             const std::string tag = c->Name();
             const std::string name = c->Attribute("name") ? attribute(c, "name") : "";
@@ -637,8 +642,14 @@ class Loader {
                     fail(c, "a boolean is true or false, not '" + v + "'");
                 }
                 face_normals = v == "true";
-            } else if (type == "obj" && tag == "string" && name == "filename") {
+            } else if (from_file && tag == "string" && name == "filename") {
                 filename = attribute(c, "value");
+            } else if (type == "serialized" && tag == "integer" && name == "shape_index") {
+                const int index = integer(c);
+                if (index < 0) {
+                    fail(c, "shape_index must not be negative");
+                }
+                shape_index = std::uint32_t(index);
             } else if (type == "sphere" && tag == "point" && name == "center") {
                 centre = xyz_of(c);
             } else if (type == "sphere" && tag == "float" && name == "radius") {
@@ -659,20 +670,35 @@ class Loader {
             fail(e, "emitters must be diffuse here");
         }
         const std::uint32_t id = scene_.add_material(material);
-        if (type == "obj") {
-            if (filename.empty()) {
-                fail(e, "an obj shape needs <string name=\"filename\">");
-            }
-            try {
-                append_obj(scene_, relative(filename), to_world, face_normals, id);
-            } catch (const SceneFileError& error) {
-                fail(e, error.what());
-            }
-            return;
+        if (from_file && filename.empty()) {
+            fail(e, "a" + std::string(type == "obj" ? "n " : " ") + type +
+                        " shape needs <string name=\"filename\">");
         }
-        Mesh mesh = type == "rectangle" ? rectangle()
-                    : type == "cube"    ? cube()
-                                        : sphere(face_normals);
+        Mesh mesh;
+        try {
+            if (type == "obj") {
+                append_obj(scene_, relative(filename), to_world, face_normals, id);
+                return;
+            }
+            if (type == "ply" || type == "serialized") {
+                mesh = type == "ply" ? read_ply(relative(filename))
+                                     : read_serialized(relative(filename), shape_index);
+                // Mitsuba's: smooth normals where the file has none, unless face_normals.
+                if (face_normals) {
+                    mesh.normals.clear();
+                } else if (mesh.normals.empty()) {
+                    add_vertex_normals(mesh);
+                }
+            }
+        } catch (const SceneFileError& error) {
+            fail(e, error.what());
+        }
+        if (!from_file) {
+            mesh = type == "rectangle" ? rectangle()
+                   : type == "cube"    ? cube()
+                   : type == "disk"    ? disk()
+                                       : sphere(face_normals);
+        }
         mesh.materials.assign(mesh.faces.size(), id);
         if (type == "sphere") {
             to_world = to_world * glm::mat4(glm::vec4(radius, 0, 0, 0), glm::vec4(0, radius, 0, 0),
@@ -876,6 +902,22 @@ class Loader {
                 {},
                 {{0, 1, 2}, {0, 2, 3}},
                 {}};
+    }
+    /// The unit disk at z = 0, facing +z, as a fan of 64 triangles whose area is pi (the rim
+    /// a little outside the circle), uvs polar (r, phi / 2 pi).
+    static Mesh disk() {
+        constexpr int segments = 64;
+        const float rim = std::sqrt(pi / (0.5f * segments * std::sin(2.0f * pi / segments)));
+        Mesh m;
+        m.positions.emplace_back(0.0f);
+        m.uvs.emplace_back(0.0f);
+        for (int i = 0; i < segments; ++i) {
+            const float phi = 2.0f * pi * float(i) / segments;
+            m.positions.emplace_back(rim * std::cos(phi), rim * std::sin(phi), 0.0f);
+            m.uvs.emplace_back(1.0f, float(i) / segments);
+            m.faces.push_back({0, std::uint32_t(1 + i), std::uint32_t(1 + (i + 1) % segments)});
+        }
+        return m;
     }
     static Mesh cube() { // [-1, 1]^3, faces outwards
         Mesh m;
