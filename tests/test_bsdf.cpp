@@ -5,11 +5,13 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 #include <vector>
 
 #include <stb/stb_image_write.h>
 
 #include "bsdf.hpp"
+#include "materials.hpp"
 #include "texture.hpp"
 
 namespace {
@@ -49,67 +51,74 @@ glm::vec3 outgoing(float cos_o) {
     return {std::sqrt(1.0f - cos_o * cos_o), 0.0f, cos_o};
 }
 
+/// Chi-square of a BSDF's samples for wo against its pdf integrated over cells of the
+/// hemisphere above (or, given the whole sphere, both sides): bands of theta, sectors of phi,
+/// and one cell more for the samples the sampler gives up on, expected to be the pdf's
+/// missing mass. Sidak-corrected for `tests` such tests. Sets `mass` to the pdf's integral.
+rlpg_test::ChiSquareResult sampling_chi_square(const pt::Bsdf& bsdf, const glm::vec3& wo,
+                                               bool whole_sphere, int tests, double& mass) {
+    const int bands = whole_sphere ? 32 : 16;
+    constexpr int sectors = 24;
+    const int cells = bands * sectors;
+    constexpr int samples = 100000;
+    const double theta_max = whole_sphere ? pi_d : pi_d / 2;
+    std::vector<double> observed(std::size_t(cells + 1), 0.0);
+    rlpg_test::Random rng(7);
+    for (int i = 0; i < samples; ++i) {
+        pt::BsdfSample s{};
+        const float u_lobe = rng.uniform();
+        const float u1 = rng.uniform();
+        if (!bsdf.sample(wo, u_lobe, {u1, rng.uniform()}, s)) {
+            observed[std::size_t(cells)] += 1;
+            continue;
+        }
+        const double theta = std::acos(std::clamp(double(s.wi.z), -1.0, 1.0));
+        double phi = std::atan2(double(s.wi.y), double(s.wi.x));
+        phi += phi < 0 ? 2 * pi_d : 0;
+        const int b = std::min(bands - 1, int(theta / theta_max * bands));
+        const int c = std::min(sectors - 1, int(phi / (2 * pi_d) * sectors));
+        observed[std::size_t(b * sectors + c)] += 1;
+    }
+    // Expected mass per cell by the midpoint rule on a 24 x 24 grid inside each cell.
+    std::vector<double> expected(std::size_t(cells + 1), 0.0);
+    constexpr int sub = 24;
+    mass = 0.0;
+    for (int b = 0; b < bands; ++b) {
+        for (int c = 0; c < sectors; ++c) {
+            double cell = 0.0;
+            for (int i = 0; i < sub; ++i) {
+                const double theta = theta_max * (b + (i + 0.5) / sub) / bands;
+                for (int j = 0; j < sub; ++j) {
+                    const double phi = 2 * pi_d * (c + (j + 0.5) / sub) / sectors;
+                    const glm::vec3 wi(float(std::sin(theta) * std::cos(phi)),
+                                       float(std::sin(theta) * std::sin(phi)),
+                                       float(std::cos(theta)));
+                    cell += double(bsdf.pdf(wo, wi)) * std::sin(theta);
+                }
+            }
+            cell *= (theta_max / bands / sub) * (2 * pi_d / sectors / sub);
+            expected[std::size_t(b * sectors + c)] = samples * cell;
+            mass += cell;
+        }
+    }
+    expected[std::size_t(cells)] = samples * std::max(0.0, 1.0 - mass);
+    return rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, tests));
+}
+
 } // namespace
 
 TEST_CASE("rough conductor sampling follows its pdf (chi-square, GGX and Beckmann)",
           "[bsdf][sampling]") {
-    constexpr int bands = 16;
-    constexpr int sectors = 24;
-    constexpr int cells = bands * sectors;
-    constexpr int samples = 100000;
     const std::vector<Config> all = configs();
     for (const Config& config : all) {
-        const pt::Bsdf bsdf = conductor(config);
-        const glm::vec3 wo = outgoing(config.cos_o);
-        // One cell more than the grid: samples the sampler gives up on (below the horizon),
-        // expected to be the pdf's missing mass.
-        std::vector<double> observed(cells + 1, 0.0);
-        rlpg_test::Random rng(7);
-        for (int i = 0; i < samples; ++i) {
-            pt::BsdfSample s{};
-            const float u_lobe = rng.uniform();
-            const float u1 = rng.uniform();
-            if (!bsdf.sample(wo, u_lobe, {u1, rng.uniform()}, s)) {
-                observed[cells] += 1;
-                continue;
-            }
-            const double theta = std::acos(std::clamp(double(s.wi.z), 0.0, 1.0));
-            double phi = std::atan2(double(s.wi.y), double(s.wi.x));
-            phi += phi < 0 ? 2 * pi_d : 0;
-            const int b = std::min(bands - 1, int(theta / (pi_d / 2) * bands));
-            const int c = std::min(sectors - 1, int(phi / (2 * pi_d) * sectors));
-            observed[std::size_t(b * sectors + c)] += 1;
-        }
-        // Expected mass per cell by the midpoint rule on a 24 x 24 grid inside each cell.
-        std::vector<double> expected(cells + 1, 0.0);
-        constexpr int sub = 24;
-        double total = 0.0;
-        for (int b = 0; b < bands; ++b) {
-            for (int c = 0; c < sectors; ++c) {
-                double mass = 0.0;
-                for (int i = 0; i < sub; ++i) {
-                    const double theta = pi_d / 2 * (b + (i + 0.5) / sub) / bands;
-                    for (int j = 0; j < sub; ++j) {
-                        const double phi = 2 * pi_d * (c + (j + 0.5) / sub) / sectors;
-                        const glm::vec3 wi(float(std::sin(theta) * std::cos(phi)),
-                                           float(std::sin(theta) * std::sin(phi)),
-                                           float(std::cos(theta)));
-                        mass += double(bsdf.pdf(wo, wi)) * std::sin(theta);
-                    }
-                }
-                mass *= (pi_d / 2 / bands / sub) * (2 * pi_d / sectors / sub);
-                expected[std::size_t(b * sectors + c)] = samples * mass;
-                total += mass;
-            }
-        }
-        expected[cells] = samples * std::max(0.0, 1.0 - total);
+        double mass = 0.0;
+        const auto result = sampling_chi_square(conductor(config), outgoing(config.cos_o), false,
+                                                int(all.size()), mass);
         INFO("distribution " << (config.type == pt::Microfacet::ggx ? "ggx" : "beckmann")
                              << ", alpha " << config.alpha << ", cos_o " << config.cos_o
-                             << ", pdf mass " << total);
-        CHECK(total <= 1.0 + 1e-3);
-        const auto result = rlpg_test::chi_square(observed, expected,
-                                                  rlpg_test::sidak_alpha(0.01, int(all.size())));
-        INFO("p = " << result.p_value << " " << result.reason);
+                             << ", pdf mass " << mass << ", p = " << result.p_value << " "
+                             << result.reason);
+        CHECK(mass <= 1.0 + 1e-3);
         CHECK(result.passed);
     }
 }
@@ -280,4 +289,146 @@ TEST_CASE("bitmaps decode sRGB to linear and filter bilinearly", "[texture]") {
     CHECK(t.eval({0.25f, 0.5f}).r == Approx(0.0f).margin(1e-6));
     std::filesystem::remove(path);
     CHECK_THROWS_WITH(pt::load_bitmap(path), rlpg_test::contains("rlpg-texture.png"));
+}
+
+namespace {
+pt::Bsdf rough_glass(pt::Microfacet type, float alpha, float eta) {
+    pt::Bsdf b;
+    b.kind = pt::BsdfKind::rough_dielectric;
+    b.reflectance = pt::Colour(1.0f);
+    b.microfacet = {type, alpha};
+    b.eta = pt::Colour(eta);
+    return b;
+}
+
+struct GlassConfig {
+    pt::Microfacet type;
+    float alpha;
+    float cos_o;
+    float eta; ///< 1.5 entering glass, 1 / 1.5 leaving it
+};
+
+std::vector<GlassConfig> glass_configs() {
+    std::vector<GlassConfig> all;
+    for (const pt::Microfacet type : {pt::Microfacet::ggx, pt::Microfacet::beckmann}) {
+        for (const float alpha : {0.1f, 0.5f}) {
+            for (const float cos_o : {0.9f, 0.3f}) {
+                for (const float eta : {1.5f, 1.0f / 1.5f}) {
+                    all.push_back({type, alpha, cos_o, eta});
+                }
+            }
+        }
+    }
+    return all;
+}
+} // namespace
+
+TEST_CASE("rough dielectric sampling follows its pdf over the sphere (chi-square)",
+          "[bsdf][sampling]") {
+    const std::vector<GlassConfig> all = glass_configs();
+    for (const GlassConfig& config : all) {
+        double mass = 0.0;
+        const auto result =
+            sampling_chi_square(rough_glass(config.type, config.alpha, config.eta),
+                                outgoing(config.cos_o), true, int(all.size()), mass);
+        INFO("distribution " << (config.type == pt::Microfacet::ggx ? "ggx" : "beckmann")
+                             << ", alpha " << config.alpha << ", cos_o " << config.cos_o << ", eta "
+                             << config.eta << ", pdf mass " << mass << ", p = " << result.p_value
+                             << " " << result.reason);
+        CHECK(mass <= 1.0 + 2e-3);
+        CHECK(result.passed);
+    }
+}
+
+TEST_CASE("rough dielectric: weights are eval |cos| / pdf, energy is kept but for masking",
+          "[bsdf][energy]") {
+    for (const GlassConfig& config : glass_configs()) {
+        const pt::Bsdf bsdf = rough_glass(config.type, config.alpha, config.eta);
+        const glm::vec3 wo = outgoing(config.cos_o);
+        rlpg_test::Random rng(23);
+        constexpr int samples = 100000;
+        double sum = 0.0;
+        double sum2 = 0.0;
+        int transmitted = 0;
+        for (int i = 0; i < samples; ++i) {
+            pt::BsdfSample s{};
+            const float u_lobe = rng.uniform();
+            const float u1 = rng.uniform();
+            if (!bsdf.sample(wo, u_lobe, {u1, rng.uniform()}, s)) {
+                continue;
+            }
+            REQUIRE(s.pdf == Approx(bsdf.pdf(wo, s.wi)).epsilon(1e-3));
+            const float expected = bsdf.eval(wo, s.wi).x * std::abs(s.wi.z) / s.pdf;
+            REQUIRE(s.weight.x == Approx(expected).epsilon(1e-3));
+            // Radiance entering a denser medium is (1 / eta)^2 of what energy says.
+            const double energy = s.weight.x * (s.wi.z < 0 ? config.eta * config.eta : 1.0f);
+            sum += energy;
+            sum2 += energy * energy;
+            transmitted += s.wi.z < 0;
+        }
+        const double albedo = sum / samples;
+        const double se = std::sqrt(std::max(0.0, sum2 / samples - albedo * albedo) / samples);
+        INFO("alpha " << config.alpha << ", cos_o " << config.cos_o << ", eta " << config.eta
+                      << ": albedo " << albedo << " +- " << se << ", transmitted " << transmitted);
+        CHECK(albedo <= 1.0 + 3 * se);
+        if (config.alpha <= 0.1f && config.cos_o > 0.5f) {
+            CHECK(albedo > 0.97); // smooth, near normal incidence: almost nothing lost
+        }
+        CHECK(albedo > 0.5);
+    }
+    // Snell's direction through the macro surface has density; the mirror image of wo below
+    // the surface none, since no microfacet refracts wo there.
+    const pt::Bsdf glass = rough_glass(pt::Microfacet::ggx, 0.3f, 1.5f);
+    const glm::vec3 wo = outgoing(0.5f);
+    const float sin_t = wo.x / 1.5f;
+    const glm::vec3 snell(-sin_t, 0.0f, -std::sqrt(1.0f - sin_t * sin_t));
+    CHECK(glass.pdf(wo, snell) > 0.0f);
+    CHECK(glass.eval(wo, snell).x > 0.0f);
+    CHECK(glass.pdf(wo, glm::vec3(wo.x, wo.y, -wo.z)) == 0.0f);
+    CHECK(glass.transmits());
+    CHECK_FALSE(glass.delta());
+}
+
+TEST_CASE("a smooth conductor mirrors with its Fresnel term; a thin pane reflects 2R / (1 + R)",
+          "[bsdf]") {
+    pt::Bsdf mirror;
+    mirror.kind = pt::BsdfKind::smooth_conductor;
+    mirror.reflectance = pt::Colour(0.5f, 1.0f, 1.0f);
+    const std::optional<pt::NamedConductor> gold = pt::named_conductor("Au");
+    REQUIRE(gold);
+    mirror.eta = gold->eta;
+    mirror.k = gold->k;
+    const glm::vec3 wo = outgoing(0.6f);
+    pt::BsdfSample s{};
+    REQUIRE(mirror.sample(wo, 0.3f, {0.2f, 0.7f}, s));
+    CHECK(s.wi == glm::vec3(-wo.x, -wo.y, wo.z));
+    const pt::Colour f = pt::fresnel_conductor(0.6f, gold->eta, gold->k);
+    CHECK(s.weight == mirror.reflectance * f);
+    CHECK(mirror.delta());
+    CHECK(mirror.eval(wo, s.wi) == pt::Colour(0.0f));
+    // Gold is gold: red and green reflect, blue much less.
+    const pt::Colour f0 = pt::fresnel_conductor(1.0f, gold->eta, gold->k);
+    CHECK(f0.r > 0.9f);
+    CHECK(f0.g > 0.7f);
+    CHECK(f0.b < 0.45f);
+    CHECK(pt::fresnel_conductor(0.3f, pt::named_conductor("none")->eta,
+                                pt::named_conductor("none")->k) == pt::Colour(1.0f));
+    CHECK_FALSE(pt::named_conductor("Unobtainium"));
+    CHECK(*pt::named_ior("bk7") == 1.5046f);
+    CHECK(*pt::named_ior("acrylic glass") == 1.49f);
+    CHECK_FALSE(pt::named_ior("glass"));
+
+    pt::Bsdf pane;
+    pane.kind = pt::BsdfKind::thin_dielectric;
+    pane.eta = pt::Colour(1.5f);
+    float cos_t = 0.0f;
+    const float r = pt::fresnel_dielectric(0.6f, 1.5f, cos_t);
+    const float reflected = 2 * r / (1 + r);
+    REQUIRE(pane.sample(wo, reflected * 0.99f, {0.5f, 0.5f}, s));
+    CHECK(s.wi == glm::vec3(-wo.x, -wo.y, wo.z));
+    CHECK(s.pdf == Approx(reflected));
+    REQUIRE(pane.sample(wo, reflected * 1.01f, {0.5f, 0.5f}, s));
+    CHECK(s.wi == -wo); // straight through: both faces are parallel
+    CHECK(s.pdf == Approx(1 - reflected));
+    CHECK(s.weight == pt::Colour(1.0f));
 }

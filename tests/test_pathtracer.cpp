@@ -17,6 +17,7 @@
 #include "film.hpp"
 #include "image.hpp"
 #include "lights.hpp"
+#include "materials.hpp"
 #include "render.hpp"
 #include "render_support.hpp"
 #include "scene.hpp"
@@ -416,6 +417,51 @@ TEST_CASE("glass and rough metal: guided renders agree with light sampling and k
     scene.add_box({0.6f, 0.0f, 0.6f}, {0.85f, 0.2f, 0.85f}, scene.add_material(rough), 0.3f);
     scene.add_box({0.4f, 0.0f, 0.1f}, {0.6f, 0.4f, 0.3f}, scene.add_material(smooth), -0.2f);
     check_agrees_with_nee(scene, {"nee-guided", "guided", "nee-guided-pure"}, 96, 32);
+}
+
+TEST_CASE("rough glass, a thin pane and a gold mirror: every strategy agrees with light sampling",
+          "[pathtracer][hard]") {
+    // Light samples through rough glass (transmission weighed by MIS against BSDF sampling)
+    // and delta lobes of every kind; bsdf, without light samples, checks MIS's other half.
+    pt::Scene scene = pt::builtin_scene("cornell");
+    pt::Material frosted;
+    frosted.kind = pt::BsdfKind::rough_dielectric;
+    frosted.albedo = pt::Colour(1.0f);
+    frosted.alpha = 0.3f;
+    frosted.distribution = pt::Microfacet::ggx;
+    pt::Material pane = frosted;
+    pane.kind = pt::BsdfKind::thin_dielectric;
+    pt::Material gold;
+    gold.kind = pt::BsdfKind::smooth_conductor;
+    gold.albedo = pt::Colour(1.0f);
+    gold.eta = pt::named_conductor("Au")->eta;
+    gold.k = pt::named_conductor("Au")->k;
+    scene.add_box({0.25f, 0.0f, 0.3f}, {0.75f, 0.45f, 0.8f}, scene.add_material(frosted), 0.2f);
+    scene.add_quad({0.2f, 0.75f, 0.2f}, {0.6f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.6f},
+                   scene.add_material(pane)); // under the light, which shines through it
+    scene.add_box({0.78f, 0.0f, 0.1f}, {0.95f, 0.2f, 0.3f}, scene.add_material(gold), 0.3f);
+    check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 96, 32);
+}
+
+TEST_CASE(
+    "light through a frosted pane: light samples through rough glass agree with BSDF sampling",
+    "[pathtracer][hard]") {
+    // A floor lit only through a rough glass slab under the light: the floor's own light
+    // samples are blocked, so light arrives by paths whose last vertex inside the slab takes
+    // a light sample through its top face, weighed by MIS against BSDF sampling's.
+    pt::Scene scene;
+    scene.name = "frosted-pane";
+    scene.add_quad({-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, scene.add_material({pt::Colour(0.8f), {}}));
+    pt::Material frosted;
+    frosted.kind = pt::BsdfKind::rough_dielectric;
+    frosted.albedo = pt::Colour(1.0f);
+    frosted.alpha = 0.3f;
+    frosted.distribution = pt::Microfacet::ggx;
+    scene.add_box({-2, 0.5f, -2}, {2, 0.6f, 2}, scene.add_material(frosted));
+    scene.add_quad({-0.5f, 1.0f, -0.5f}, {1, 0, 0}, {0, 0, 1},
+                   scene.add_material({pt::Colour(0.0f), pt::Colour(5.0f)})); // faces down
+    scene.camera = {{0, 0.3f, 0}, {0, 0, 0}, {0, 0, -1}, 60.0f};
+    check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 64, 24);
 }
 
 TEST_CASE("scene units do not matter: millimetres to kilometres render the same",

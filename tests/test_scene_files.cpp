@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "image.hpp"
+#include "materials.hpp"
 #include "meshes.hpp"
 #include "mitsuba.hpp"
 #include "obj.hpp"
@@ -1009,4 +1010,81 @@ TEST_CASE("ply, serialized and disk shapes load from a scene file and render lit
                                                       R"("/>
         <integer name="shape_index" value="-1"/></shape>)"),
                       rlpg_test::contains("shape_index must not be negative"));
+}
+
+TEST_CASE("conductors by name, rough and thin dielectrics, named indices of refraction",
+          "[pathtracer][scenes]") {
+    // Seven squares side by side, each of its own material, the last a light; the camera
+    // looks at them from +z.
+    std::string squares;
+    int place = -3;
+    for (const std::string id : {"gold", "aluminium", "mirror", "frosted", "pane", "bk7", ""}) {
+        squares += "<shape type=\"rectangle\"><transform name=\"to_world\"><scale value=\"0.4\"/>"
+                   "<translate x=\"" +
+                   std::to_string(0.9 * place++) + "\"/></transform>" +
+                   (id.empty() ? "<emitter type=\"area\"><rgb name=\"radiance\" value=\"1\"/>"
+                                 "</emitter>"
+                               : "<ref id=\"" + id + "\"/>") +
+                   "</shape>";
+    }
+    const pt::Scene scene = pt::load_mitsuba(scene_file("materials", R"(<scene>
+        <sensor type="perspective"><float name="fov" value="60"/>
+            <transform name="to_world"><lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/>
+            </transform>
+            <film type="hdrfilm"><integer name="width" value="8"/>
+                <integer name="height" value="8"/></film></sensor>
+        <bsdf type="conductor" id="gold"><string name="material" value="Au"/></bsdf>
+        <bsdf type="roughconductor" id="aluminium"><string name="material" value="Al"/>
+            <float name="alpha" value="0.4"/><string name="distribution" value="ggx"/></bsdf>
+        <bsdf type="conductor" id="mirror"/>
+        <bsdf type="roughdielectric" id="frosted"><float name="alpha" value="0.2"/>
+            <string name="int_ior" value="acrylic glass"/><string name="ext_ior" value="water"/>
+        </bsdf>
+        <bsdf type="thindielectric" id="pane"><float name="int_ior" value="1.6"/></bsdf>
+        <bsdf type="dielectric" id="bk7"><string name="int_ior" value="bk7"/></bsdf>)" +
+                                                                         squares + "</scene>"));
+    REQUIRE(scene.materials.size() == 7);
+    const auto& m = scene.materials;
+    CHECK(m[0].kind == pt::BsdfKind::smooth_conductor);
+    CHECK(m[0].eta == pt::named_conductor("Au")->eta);
+    CHECK(m[0].k == pt::named_conductor("Au")->k);
+    CHECK(m[1].kind == pt::BsdfKind::conductor);
+    CHECK(m[1].eta == pt::named_conductor("Al")->eta);
+    CHECK(m[1].alpha == 0.4f);
+    CHECK(m[2].eta == pt::Colour(0.0f)); // Mitsuba's default, "none": a perfect mirror
+    CHECK(m[2].k == pt::Colour(1.0f));
+    CHECK(m[3].kind == pt::BsdfKind::rough_dielectric);
+    CHECK(m[3].alpha == 0.2f);
+    CHECK(m[3].distribution == pt::Microfacet::beckmann); // Mitsuba's default
+    CHECK(m[3].ior == Approx(1.49 / 1.3330));
+    CHECK(m[4].kind == pt::BsdfKind::thin_dielectric);
+    CHECK(m[4].ior == Approx(1.6 / 1.000277));
+    CHECK(m[5].ior == Approx(1.5046 / 1.000277));
+    CHECK(scene.warnings.empty());
+
+    const auto refused = [&](const std::string& name, const std::string& bsdf) {
+        return pt::load_mitsuba(scene_file(name, "<scene>" + sensor + "<shape type=\"rectangle\">" +
+                                                     bsdf + "</shape></scene>"));
+    };
+    CHECK_THROWS_WITH(refused("both", R"(<bsdf type="conductor">
+        <string name="material" value="Cu"/><rgb name="eta" value="1"/></bsdf>)"),
+                      rlpg_test::contains("its material or its eta and k, not both"));
+    CHECK_THROWS_WITH(
+        refused("unknown-metal", R"(<bsdf type="conductor">
+        <string name="material" value="Unobtainium"/></bsdf>)"),
+        rlpg_test::contains("unknown conductor material 'Unobtainium' (Mitsuba's: Ag, Al"));
+    CHECK_THROWS_WITH(refused("unknown-ior", R"(<bsdf type="roughdielectric">
+        <string name="int_ior" value="glass"/></bsdf>)"),
+                      rlpg_test::contains("unknown index of refraction 'glass'"));
+    CHECK_THROWS_WITH(refused("two-sided-glass", R"(<bsdf type="twosided">
+        <bsdf type="thindielectric"/></bsdf>)"),
+                      rlpg_test::contains("a dielectric is two-sided already"));
+    CHECK_THROWS_WITH(refused("smooth-alpha", R"(<bsdf type="conductor">
+        <float name="alpha" value="0.2"/></bsdf>)"),
+                      rlpg_test::contains("unsupported conductor property <float name=\"alpha\">"));
+    CHECK_THROWS_WITH(
+        refused("anisotropic", R"(<bsdf type="roughdielectric">
+        <float name="alpha_u" value="0.2"/></bsdf>)"),
+        rlpg_test::contains("unsupported roughdielectric property <float name=\"alpha_u\">"));
+    check_renders(scene, 8, 8);
 }

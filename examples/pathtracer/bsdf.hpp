@@ -1,8 +1,11 @@
 #pragma once
-// The materials the shared scenes need: diffuse, rough conductor (GGX or Beckmann) and smooth
-// dielectric. Everything works in a local frame whose z axis is the shading normal turned
-// towards the outgoing direction, so wo.z > 0. Densities are with respect to solid angle;
-// eval() is f_s without the cosine; a sample's weight is f_s cos / pdf.
+// The tracer's materials: diffuse; conductors smooth and rough (GGX or Beckmann); dielectrics
+// smooth, rough (Walter et al. 2007, "Microfacet Models for Refraction through Rough
+// Surfaces") and thin. Everything works in a local frame whose z axis is the shading normal
+// turned towards the outgoing direction, so wo.z > 0; a transmitted direction has wi.z < 0.
+// Densities are with respect to solid angle; eval() is f_s without the cosine; a sample's
+// weight is f_s |cos| / pdf. Transmission into a denser medium carries radiance, scaled by
+// (eta_i / eta_t)^2 as the beam narrows.
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +19,20 @@
 
 namespace pt {
 
-enum class BsdfKind : std::uint8_t { diffuse, conductor, dielectric };
+enum class BsdfKind : std::uint8_t {
+    diffuse,
+    conductor, ///< rough
+    smooth_conductor,
+    dielectric, ///< smooth
+    rough_dielectric,
+    thin_dielectric ///< a pane: both faces smooth, light inside reflected back and forth
+};
+
+/// Dielectrics take eta as the ratio of the indices across the surface from wo's side.
+[[nodiscard]] constexpr bool dielectric(BsdfKind kind) {
+    return kind == BsdfKind::dielectric || kind == BsdfKind::rough_dielectric ||
+           kind == BsdfKind::thin_dielectric;
+}
 enum class Microfacet : std::uint8_t { ggx, beckmann };
 
 /// A microfacet normal distribution, sampled in proportion to D(m) cos theta_m.
@@ -106,7 +122,7 @@ struct BsdfSample {
     float pdf;     ///< solid angle; for a delta lobe the lobe's probability
 };
 
-/// A material at one surface point, its textures looked up. For the dielectric, eta is the
+/// A material at one surface point, its textures looked up. For a dielectric, eta is the
 /// ratio of the indices across the surface as seen from wo's side.
 struct Bsdf {
     BsdfKind kind = BsdfKind::diffuse;
@@ -115,24 +131,34 @@ struct Bsdf {
     Colour eta{1.0f};
     Colour k{0.0f};
 
-    [[nodiscard]] bool delta() const { return kind == BsdfKind::dielectric; }
+    [[nodiscard]] bool delta() const {
+        return kind == BsdfKind::dielectric || kind == BsdfKind::smooth_conductor ||
+               kind == BsdfKind::thin_dielectric;
+    }
+    /// Whether a direction below the surface (wi.z < 0) can have f_s > 0: light samples
+    /// from the other side count.
+    [[nodiscard]] bool transmits() const { return kind == BsdfKind::rough_dielectric; }
 
     /// Roughly the share of light leaving along wo that is reflected (or transmitted): the
     /// reflectance, and for a conductor its Fresnel term at normal-ish incidence.
     [[nodiscard]] Colour albedo(const glm::vec3& wo) const {
-        switch (kind) {
-        case BsdfKind::diffuse:
+        if (kind == BsdfKind::diffuse) {
             return reflectance;
-        case BsdfKind::conductor:
+        }
+        if (kind == BsdfKind::conductor || kind == BsdfKind::smooth_conductor) {
             return reflectance * fresnel_conductor(std::max(wo.z, 0.0f), eta, k);
-        case BsdfKind::dielectric:
-            break;
         }
         return Colour(1.0f);
     }
 
     [[nodiscard]] Colour eval(const glm::vec3& wo, const glm::vec3& wi) const {
-        if (wi.z <= 0.0f || wo.z <= 0.0f || delta()) {
+        if (wo.z <= 0.0f || delta()) {
+            return Colour(0.0f);
+        }
+        if (kind == BsdfKind::rough_dielectric) {
+            return Colour(rough_dielectric(wo, wi).f);
+        }
+        if (wi.z <= 0.0f) {
             return Colour(0.0f);
         }
         if (kind == BsdfKind::diffuse) {
@@ -145,7 +171,13 @@ struct Bsdf {
     }
 
     [[nodiscard]] float pdf(const glm::vec3& wo, const glm::vec3& wi) const {
-        if (wi.z <= 0.0f || wo.z <= 0.0f || delta()) {
+        if (wo.z <= 0.0f || delta()) {
+            return 0.0f;
+        }
+        if (kind == BsdfKind::rough_dielectric) {
+            return rough_dielectric(wo, wi).pdf;
+        }
+        if (wi.z <= 0.0f) {
             return 0.0f;
         }
         if (kind == BsdfKind::diffuse) {
@@ -155,28 +187,68 @@ struct Bsdf {
         return microfacet.D(m) * m.z / (4.0f * glm::dot(wo, m));
     }
 
-    /// False when the sample falls below the surface (a conductor's lost mass) or wo does.
+    /// False when the sample falls below the surface (a conductor's lost mass), on the wrong
+    /// side for its lobe (a rough dielectric's), or wo does.
     [[nodiscard]] bool sample(const glm::vec3& wo, float u_lobe, const glm::vec2& u,
                               BsdfSample& s) const {
         if (wo.z <= 0.0f) {
             return false;
         }
-        if (kind == BsdfKind::diffuse) {
+        switch (kind) {
+        case BsdfKind::diffuse:
             s.wi = cosine_hemisphere(u);
             s.pdf = s.wi.z / pi;
             s.weight = reflectance;
             return s.pdf > 0.0f;
-        }
-        if (kind == BsdfKind::conductor) {
+        case BsdfKind::conductor: {
             const glm::vec3 m = microfacet.sample(u);
             const float wo_m = glm::dot(wo, m);
             s.wi = 2.0f * wo_m * m - wo;
             if (wo_m <= 0.0f || s.wi.z <= 0.0f) {
                 return false;
             }
-            s.pdf = pdf(wo, s.wi);
-            s.weight = eval(wo, s.wi) * (s.wi.z / s.pdf);
+            return weigh(wo, s);
+        }
+        case BsdfKind::smooth_conductor:
+            s.wi = {-wo.x, -wo.y, wo.z};
+            s.pdf = 1.0f;
+            s.weight = reflectance * fresnel_conductor(wo.z, eta, k);
+            return true;
+        case BsdfKind::rough_dielectric: {
+            const glm::vec3 m = microfacet.sample(u);
+            const float wo_m = glm::dot(wo, m);
+            if (wo_m <= 0.0f) {
+                return false;
+            }
+            float cos_t = 0.0f;
+            const float f = fresnel_dielectric(wo_m, eta.x, cos_t);
+            if (u_lobe < f) {
+                s.wi = 2.0f * wo_m * m - wo;
+                if (s.wi.z <= 0.0f) {
+                    return false;
+                }
+            } else {
+                s.wi = glm::normalize((wo_m / eta.x - cos_t) * m - wo / eta.x);
+                if (s.wi.z >= 0.0f) {
+                    return false;
+                }
+            }
+            return weigh(wo, s);
+        }
+        case BsdfKind::thin_dielectric: {
+            // Inside the pane, light reflects back and forth: of what enters, R^2, R^4, ...
+            // comes back, so the pane reflects R + T^2 R / (1 - R^2) = 2R / (1 + R) in all.
+            float cos_t = 0.0f;
+            const float r = fresnel_dielectric(wo.z, eta.x, cos_t);
+            const float reflected = 2.0f * r / (1.0f + r);
+            const bool reflect = u_lobe < reflected;
+            s.wi = reflect ? glm::vec3(-wo.x, -wo.y, wo.z) : -wo;
+            s.pdf = reflect ? reflected : 1.0f - reflected;
+            s.weight = Colour(1.0f);
             return s.pdf > 0.0f;
+        }
+        case BsdfKind::dielectric:
+            break;
         }
         float cos_t = 0.0f;
         const float f = fresnel_dielectric(wo.z, eta.x, cos_t);
@@ -185,12 +257,62 @@ struct Bsdf {
             s.pdf = f;
             s.weight = Colour(1.0f);
         } else {
-            // Radiance is scaled by (eta_i / eta_t)^2 as the beam narrows.
             s.wi = glm::normalize(glm::vec3(-wo.x / eta.x, -wo.y / eta.x, -cos_t));
             s.pdf = 1.0f - f;
             s.weight = Colour(1.0f / (eta.x * eta.x));
         }
         return true;
+    }
+
+  private:
+    /// A sampled direction's pdf and weight f_s |cos| / pdf, from eval and pdf.
+    bool weigh(const glm::vec3& wo, BsdfSample& s) const {
+        s.pdf = pdf(wo, s.wi);
+        if (!(s.pdf > 0.0f)) {
+            return false;
+        }
+        s.weight = eval(wo, s.wi) * (std::abs(s.wi.z) / s.pdf);
+        return true;
+    }
+
+    struct Lobe {
+        float f;
+        float pdf;
+    };
+    /// The rough dielectric's f_s and pdf for wi on either side. The half vector is
+    /// wo + wi for a reflection and wo + eta wi for a refraction, turned to face wo's side;
+    /// a refraction's pdf carries the Jacobian eta^2 |wi.m| / (wo.m + eta wi.m)^2 of the
+    /// half-vector map, and its f_s the (1 / eta)^2 of radiance entering a denser medium.
+    [[nodiscard]] Lobe rough_dielectric(const glm::vec3& wo, const glm::vec3& wi) const {
+        const float e = eta.x;
+        const bool reflection = wi.z > 0.0f;
+        if (wi.z == 0.0f) {
+            return {0.0f, 0.0f};
+        }
+        glm::vec3 m = reflection ? wo + wi : wo + e * wi;
+        const float length = glm::length(m);
+        if (!(length > 0.0f)) {
+            return {0.0f, 0.0f};
+        }
+        m = (m.z < 0.0f ? -m : m) / length;
+        const float wo_m = glm::dot(wo, m);
+        const float wi_m = glm::dot(wi, m);
+        // Each direction on its own side of the microfacet, as of the macro surface.
+        if (wo_m <= 0.0f || (reflection ? wi_m <= 0.0f : wi_m >= 0.0f)) {
+            return {0.0f, 0.0f};
+        }
+        float cos_t = 0.0f;
+        const float f = fresnel_dielectric(wo_m, e, cos_t);
+        const float d = microfacet.D(m);
+        const float g = microfacet.G(wo, wi);
+        if (reflection) {
+            return {f * d * g / (4.0f * wo.z * wi.z), f * d * m.z / (4.0f * wo_m)};
+        }
+        const float denominator = wo_m + e * wi_m;
+        const float jacobian = e * e * std::abs(wi_m) / (denominator * denominator);
+        return {(1.0f - f) * d * g * wo_m * std::abs(wi_m) /
+                    (wo.z * std::abs(wi.z) * denominator * denominator),
+                (1.0f - f) * d * m.z * jacobian};
     }
 };
 

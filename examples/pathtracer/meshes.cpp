@@ -103,42 +103,43 @@ class PlyValues {
             }
             return v;
         }
-        static constexpr std::array<std::size_t, 8> sizes{1, 1, 2, 2, 4, 4, 4, 8};
-        unsigned char bytes[8];
-        const std::size_t size = sizes[std::size_t(type)];
-        if (!in_.read(reinterpret_cast<char*>(bytes), std::streamsize(size))) {
+        switch (type) {
+        case PlyType::i8:
+            return binary<std::int8_t>();
+        case PlyType::u8:
+            return binary<std::uint8_t>();
+        case PlyType::i16:
+            return binary<std::int16_t>();
+        case PlyType::u16:
+            return binary<std::uint16_t>();
+        case PlyType::i32:
+            return binary<std::int32_t>();
+        case PlyType::u32:
+            return binary<std::uint32_t>();
+        case PlyType::f32:
+            return binary<float>();
+        default:
+            return binary<double>();
+        }
+    }
+
+  private:
+    template <class T>
+    double binary() {
+        std::array<char, sizeof(T)> bytes;
+        if (!in_.read(bytes.data(), std::streamsize(bytes.size()))) {
             fail(path_, "the file ends before its elements do");
         }
         const std::uint16_t probe = 1;
         const bool little_host = *reinterpret_cast<const unsigned char*>(&probe) == 1;
         if (little_host != (format_ == PlyFormat::little_endian)) {
-            std::reverse(bytes, bytes + size);
+            std::reverse(bytes.begin(), bytes.end());
         }
-        const auto as = [&](auto value) {
-            std::memcpy(&value, bytes, sizeof(value));
-            return double(value);
-        };
-        switch (type) {
-        case PlyType::i8:
-            return as(std::int8_t());
-        case PlyType::u8:
-            return as(std::uint8_t());
-        case PlyType::i16:
-            return as(std::int16_t());
-        case PlyType::u16:
-            return as(std::uint16_t());
-        case PlyType::i32:
-            return as(std::int32_t());
-        case PlyType::u32:
-            return as(std::uint32_t());
-        case PlyType::f32:
-            return as(float());
-        default:
-            return as(double());
-        }
+        T value;
+        std::memcpy(&value, bytes.data(), sizeof(T));
+        return double(value);
     }
 
-  private:
     std::istream& in_;
     PlyFormat format_;
     const std::string& path_;

@@ -19,6 +19,7 @@
 #include <glm/matrix.hpp>
 #include <tinyxml2.h>
 
+#include "materials.hpp"
 #include "meshes.hpp"
 #include "obj.hpp"
 #include "spectrum.hpp"
@@ -540,7 +541,7 @@ class Loader {
                 fail(e, "twosided needs exactly one nested <bsdf>");
             }
             Material m = bsdf(inner);
-            if (m.kind == BsdfKind::dielectric) {
+            if (dielectric(m.kind)) {
                 fail(inner, "a dielectric is two-sided already");
             }
             m.two_sided = true;
@@ -552,51 +553,91 @@ class Loader {
         float ext_ior = 1.000277f;
         if (type == "diffuse") {
             m.kind = BsdfKind::diffuse;
-        } else if (type == "roughconductor") {
-            m.kind = BsdfKind::conductor;
+        } else if (type == "roughconductor" || type == "conductor") {
+            m.kind = type == "conductor" ? BsdfKind::smooth_conductor : BsdfKind::conductor;
             m.albedo = Colour(1.0f);
             m.alpha = 0.1f;
             m.distribution = Microfacet::beckmann;
-            m.eta = Colour(0.0f); // Mitsuba's default: a perfect mirror's Fresnel term, 1
+            m.eta = Colour(0.0f); // Mitsuba's default, material "none": a perfect mirror
             m.k = Colour(1.0f);
-        } else if (type == "dielectric") {
-            m.kind = BsdfKind::dielectric;
+        } else if (type == "dielectric" || type == "roughdielectric" || type == "thindielectric") {
+            m.kind = type == "dielectric"        ? BsdfKind::dielectric
+                     : type == "roughdielectric" ? BsdfKind::rough_dielectric
+                                                 : BsdfKind::thin_dielectric;
             m.albedo = Colour(1.0f);
+            m.alpha = 0.1f;
+            m.distribution = Microfacet::beckmann;
         } else {
             fail(e, "unsupported bsdf type '" + type + "'");
         }
+        const bool metal = m.kind == BsdfKind::conductor || m.kind == BsdfKind::smooth_conductor;
+        const bool rough = m.kind == BsdfKind::conductor || m.kind == BsdfKind::rough_dielectric;
+        bool named = false;
+        bool measured = false;
         for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
             const std::string tag = c->Name();
             const std::string name = attribute(c, "name");
             const bool colour = tag == "rgb" || tag == "spectrum" || tag == "texture";
             if (m.kind == BsdfKind::diffuse && colour && name == "reflectance") {
                 reflectance(c, m);
-            } else if (m.kind == BsdfKind::conductor && colour && name == "specular_reflectance") {
+            } else if (metal && colour && name == "specular_reflectance") {
                 reflectance(c, m);
-            } else if (m.kind == BsdfKind::conductor && (tag == "rgb" || tag == "spectrum") &&
+            } else if (metal && (tag == "rgb" || tag == "spectrum") &&
                        (name == "eta" || name == "k")) {
                 const Colour v = colour_value(c);
                 if (!(v.r >= 0.0f && v.g >= 0.0f && v.b >= 0.0f)) {
                     fail(c, "'" + name + "' must not be negative");
                 }
                 (name == "eta" ? m.eta : m.k) = v;
-            } else if (m.kind == BsdfKind::conductor && tag == "float" && name == "alpha") {
+                measured = true;
+            } else if (metal && tag == "string" && name == "material") {
+                const std::string value = attribute(c, "value");
+                const std::optional<NamedConductor> known = named_conductor(value);
+                if (!known) {
+                    std::string names;
+                    for (const NamedConductor& n : named_conductors) {
+                        names += (names.empty() ? "" : ", ") + std::string(n.name);
+                    }
+                    fail(c,
+                         "unknown conductor material '" + value + "' (Mitsuba's: " + names + ")");
+                }
+                m.eta = known->eta;
+                m.k = known->k;
+                named = true;
+            } else if (rough && tag == "float" && name == "alpha") {
                 m.alpha = positive(c);
-            } else if (m.kind == BsdfKind::conductor && tag == "string" && name == "distribution") {
+            } else if (rough && tag == "string" && name == "distribution") {
                 const std::string d = attribute(c, "value");
                 if (d != "ggx" && d != "beckmann") {
                     fail(c, "unsupported microfacet distribution '" + d + "' (ggx, beckmann)");
                 }
                 m.distribution = d == "ggx" ? Microfacet::ggx : Microfacet::beckmann;
-            } else if (m.kind == BsdfKind::dielectric && tag == "float" &&
+            } else if (dielectric(m.kind) && (tag == "float" || tag == "string") &&
                        (name == "int_ior" || name == "ext_ior")) {
-                (name == "int_ior" ? int_ior : ext_ior) = positive(c);
+                (name == "int_ior" ? int_ior : ext_ior) = ior(c);
             } else {
                 fail(c, "unsupported " + type + " property <" + tag + " name=\"" + name + "\">");
             }
         }
+        if (named && measured) {
+            fail(e, "give a conductor its material or its eta and k, not both");
+        }
         m.ior = int_ior / ext_ior;
         return m;
+    }
+
+    /// An index of refraction: a number, or one of the names Mitsuba knows ("bk7", "water").
+    float ior(const Element* e) const {
+        if (std::string(e->Name()) == "float") {
+            return positive(e);
+        }
+        const std::string value = attribute(e, "value");
+        const std::optional<float> known = named_ior(value);
+        if (!known) {
+            fail(e, "unknown index of refraction '" + value +
+                        "' (a number, or a name such as bk7, acrylic glass, water, air)");
+        }
+        return *known;
     }
 
     void shape(const Element* e) {

@@ -325,12 +325,16 @@ class Tracer {
                     lights_.sample(scene_, x.p, rng.uniform(), rng.uniform2());
                 const glm::vec3 wi = light.direction;
                 const glm::vec3 wi_local = frame.to_local(wi);
-                if (wi_local.z > 0.0f && glm::dot(x.geometric, wi) > 0.0f && light.pdf > 0.0f) {
+                // Through the surface only where it transmits, and never against the side
+                // the surface itself puts wi on.
+                const bool above = glm::dot(x.geometric, wi) > 0.0f;
+                if ((wi_local.z > 0.0f || x.bsdf.transmits()) && (wi_local.z > 0.0f) == above &&
+                    wi_local.z != 0.0f && light.pdf > 0.0f) {
                     ++tally.rays;
-                    if (visible(x.p, x.geometric, light)) {
+                    if (visible(x.p, above ? x.geometric : -x.geometric, light)) {
                         const float light_pdf = light.pdf;
-                        const Colour unweighted =
-                            x.bsdf.eval(wo, wi_local) * light.emission * (wi_local.z / light_pdf);
+                        const Colour unweighted = x.bsdf.eval(wo, wi_local) * light.emission *
+                                                  (std::abs(wi_local.z) / light_pdf);
                         float weight = 1.0f; // a delta light: no other technique finds it
                         if (!light.delta) {
                             const float bsdf_pdf = x.bsdf.pdf(wo, wi_local);
@@ -502,12 +506,14 @@ class Tracer {
                                  hit.v * scene_.uvs[corner(2)];
             x.bsdf.reflectance = scene_.textures[std::size_t(m.texture)].eval(uv);
         }
-        if (!m.two_sided && !x.front && m.kind != BsdfKind::dielectric) {
+        if (!m.two_sided && !x.front && !dielectric(m.kind)) {
             x.bsdf.reflectance = Colour(0.0f); // the back of a one-sided surface is black
         }
         x.bsdf.microfacet = {m.distribution, m.alpha};
-        x.bsdf.eta =
-            m.kind == BsdfKind::dielectric ? Colour(x.front ? m.ior : 1.0f / m.ior) : m.eta;
+        x.bsdf.eta = m.kind == BsdfKind::thin_dielectric
+                         ? Colour(m.ior) // a pane: air on both sides
+                     : dielectric(m.kind) ? Colour(x.front ? m.ior : 1.0f / m.ior)
+                                          : m.eta;
         x.bsdf.k = m.k;
         x.guidable = guidable(m, settings_.guide_min_alpha);
         return x;
