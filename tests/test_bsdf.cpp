@@ -5,7 +5,10 @@
 
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <optional>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <stb/stb_image_write.h>
@@ -53,8 +56,9 @@ glm::vec3 outgoing(float cos_o) {
 
 /// Chi-square of a BSDF's samples for wo against its pdf integrated over cells of the
 /// hemisphere above (or, given the whole sphere, both sides): bands of theta, sectors of phi,
-/// and one cell more for the samples the sampler gives up on, expected to be the pdf's
-/// missing mass. Sidak-corrected for `tests` such tests. Sets `mass` to the pdf's integral.
+/// and one cell more for the samples the sampler gives up on or draws from a delta lobe,
+/// expected to be the pdf's missing mass. Sidak-corrected for `tests` such tests. Sets `mass` to
+/// the pdf's integral.
 rlpg_test::ChiSquareResult sampling_chi_square(const pt::Bsdf& bsdf, const glm::vec3& wo,
                                                bool whole_sphere, int tests, double& mass) {
     const int bands = whole_sphere ? 32 : 16;
@@ -68,7 +72,7 @@ rlpg_test::ChiSquareResult sampling_chi_square(const pt::Bsdf& bsdf, const glm::
         pt::BsdfSample s{};
         const float u_lobe = rng.uniform();
         const float u1 = rng.uniform();
-        if (!bsdf.sample(wo, u_lobe, {u1, rng.uniform()}, s)) {
+        if (!bsdf.sample(wo, u_lobe, {u1, rng.uniform()}, s) || s.delta) {
             observed[std::size_t(cells)] += 1;
             continue;
         }
@@ -431,4 +435,104 @@ TEST_CASE("a smooth conductor mirrors with its Fresnel term; a thin pane reflect
     CHECK(s.wi == -wo); // straight through: both faces are parallel
     CHECK(s.pdf == Approx(1 - reflected));
     CHECK(s.weight == pt::Colour(1.0f));
+}
+
+namespace {
+/// Mitsuba's plastic defaults but the base: polypropylene (1.49) in air.
+pt::Bsdf plastic(bool rough, pt::Colour base, float alpha = 0.3f, bool nonlinear = false,
+                 pt::Microfacet type = pt::Microfacet::beckmann) {
+    static std::vector<std::unique_ptr<pt::CoatTable>> tables; // outlive the Bsdfs
+    pt::Bsdf b;
+    b.kind = rough ? pt::BsdfKind::rough_plastic : pt::BsdfKind::plastic;
+    b.reflectance = base;
+    b.microfacet = {type, alpha};
+    b.eta = pt::Colour(1.49f / 1.000277f);
+    b.nonlinear = nonlinear;
+    tables.push_back(
+        std::make_unique<pt::CoatTable>(pt::CoatTable::make(b.eta.x, b.microfacet, !rough)));
+    b.coat = tables.back().get();
+    return b;
+}
+
+/// The mean sample weight (max channel) for wo, and its standard error.
+std::pair<double, double> albedo_of(const pt::Bsdf& bsdf, const glm::vec3& wo) {
+    rlpg_test::Random rng(29);
+    constexpr int samples = 100000;
+    double sum = 0.0;
+    double sum2 = 0.0;
+    for (int i = 0; i < samples; ++i) {
+        pt::BsdfSample s{};
+        const float u_lobe = rng.uniform();
+        const float u1 = rng.uniform();
+        if (bsdf.sample(wo, u_lobe, {u1, rng.uniform()}, s)) {
+            if (!s.delta) {
+                REQUIRE(s.pdf == Approx(bsdf.pdf(wo, s.wi)).epsilon(1e-4));
+                REQUIRE(s.weight.x == Approx(bsdf.eval(wo, s.wi).x * s.wi.z / s.pdf).epsilon(1e-4));
+            }
+            const double w = pt::max_component(s.weight);
+            sum += w;
+            sum2 += w * w;
+        }
+    }
+    const double mean = sum / samples;
+    return {mean, std::sqrt(std::max(0.0, sum2 / samples - mean * mean) / samples)};
+}
+} // namespace
+
+TEST_CASE("plastic sampling follows its pdf, the coat's delta lobe beside it (chi-square)",
+          "[bsdf][sampling]") {
+    struct Case {
+        std::string name;
+        pt::Bsdf bsdf;
+        float cos_o;
+    };
+    std::vector<Case> all;
+    for (const float cos_o : {0.9f, 0.4f}) {
+        all.push_back({"smooth", plastic(false, pt::Colour(0.6f)), cos_o});
+        for (const pt::Microfacet type : {pt::Microfacet::ggx, pt::Microfacet::beckmann}) {
+            for (const float alpha : {0.1f, 0.5f}) {
+                all.push_back({"rough " + std::to_string(alpha),
+                               plastic(true, pt::Colour(0.6f), alpha, false, type), cos_o});
+            }
+        }
+    }
+    for (const Case& c : all) {
+        double mass = 0.0;
+        const auto result =
+            sampling_chi_square(c.bsdf, outgoing(c.cos_o), false, int(all.size()), mass);
+        INFO(c.name << ", cos_o " << c.cos_o << ", pdf mass " << mass << ", p = " << result.p_value
+                    << " " << result.reason);
+        CHECK(mass <= 1.0 + 1e-3);
+        CHECK(result.passed);
+    }
+}
+
+TEST_CASE("white furnace: a white plastic under a smooth coat reflects all, a rough one at most",
+          "[bsdf][energy]") {
+    for (const float cos_o : {0.95f, 0.6f, 0.2f}) {
+        const glm::vec3 wo = outgoing(cos_o);
+        // Smooth: the coat's reflectance and transmittance add to 1 both ways, and a white
+        // base returns all it receives, so everything comes back out.
+        for (const bool nonlinear : {false, true}) {
+            const auto [white, se] =
+                albedo_of(plastic(false, pt::Colour(1.0f), 0.0f, nonlinear), wo);
+            INFO("smooth, cos_o " << cos_o << ": " << white << " +- " << se);
+            CHECK(std::abs(white - 1.0) < std::max(3 * se, 5e-3));
+        }
+        const auto [grey, grey_se] = albedo_of(plastic(false, pt::Colour(0.5f)), wo);
+        CHECK(grey < 0.75);
+        // Nonlinear: the base's colour takes part in every internal bounce, so a grey base
+        // returns more than linearly, and never more than white.
+        const auto [saturated, saturated_se] =
+            albedo_of(plastic(false, pt::Colour(0.5f), 0.0f, true), wo);
+        CHECK(saturated < grey);
+        for (const float alpha : {0.1f, 0.5f}) {
+            const auto [rough, rough_se] = albedo_of(plastic(true, pt::Colour(1.0f), alpha), wo);
+            INFO("rough " << alpha << ", cos_o " << cos_o << ": " << rough << " +- " << rough_se);
+            CHECK(rough <= 1.0 + 3 * rough_se + 5e-3);
+            // What the rough coat's single-scattering model loses to masking, on the way in
+            // and out: 1% at alpha 0.1, a fifth at 0.5.
+            CHECK(rough > (alpha < 0.2f ? 0.98 : 0.75));
+        }
+    }
 }

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -461,6 +462,35 @@ TEST_CASE(
     scene.add_quad({-0.5f, 1.0f, -0.5f}, {1, 0, 0}, {0, 0, 1},
                    scene.add_material({pt::Colour(0.0f), pt::Colour(5.0f)})); // faces down
     scene.camera = {{0, 0.3f, 0}, {0, 0, 0}, {0, 0, -1}, 60.0f};
+    check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 64, 24);
+}
+
+TEST_CASE("plastic: the coat's mirror image of the light is weighed as a delta lobe",
+          "[pathtracer][hard]") {
+    // A light's mirror image in a smooth plastic floor, seen at a grazing angle where the
+    // coat reflects much: a coat sample that meets the light has MIS weight 1 (no light sample
+    // finds its direction), a base sample the power heuristic's. A rough plastic block too.
+    pt::Scene scene;
+    scene.name = "plastic-floor";
+    const auto coated = [&](pt::BsdfKind kind, float alpha) {
+        pt::Material m;
+        m.kind = kind;
+        m.albedo = pt::Colour(0.1f, 0.2f, 0.3f);
+        m.alpha = alpha;
+        m.distribution = pt::Microfacet::ggx;
+        m.ior = 1.49f;
+        m.coat = std::make_shared<const pt::CoatTable>(
+            pt::CoatTable::make(m.ior, {m.distribution, m.alpha}, kind == pt::BsdfKind::plastic));
+        return scene.add_material(m);
+    };
+    scene.add_quad({-3, 0, -6}, {0, 0, 8}, {6, 0, 0}, coated(pt::BsdfKind::plastic, 0.0f));
+    scene.add_box({0.3f, 0.0f, -1.5f}, {0.7f, 0.3f, -1.1f},
+                  coated(pt::BsdfKind::rough_plastic, 0.2f));
+    // A small light, mirrored into the middle of the picture: light samples find it rarely,
+    // so a coat sample's MIS weight decides how bright its image is.
+    scene.add_quad({-0.5f, 0.6f, -5.5f}, {1, 0, 0}, {0, 0, 1},
+                   scene.add_material({pt::Colour(0.0f), pt::Colour(30.0f)})); // faces down
+    scene.camera = {{0, 0.3f, 1}, {0, 0, -1}, {0, 1, 0}, 40.0f};
     check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 64, 24);
 }
 

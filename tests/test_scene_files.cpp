@@ -1088,3 +1088,52 @@ TEST_CASE("conductors by name, rough and thin dielectrics, named indices of refr
         rlpg_test::contains("unsupported roughdielectric property <float name=\"alpha_u\">"));
     check_renders(scene, 8, 8);
 }
+
+TEST_CASE("plastic and roughplastic: Mitsuba's defaults, a coat table, nonlinear",
+          "[pathtracer][scenes]") {
+    const pt::Scene scene = pt::load_mitsuba(scene_file("plastics", "<scene>" + sensor + R"(
+        <shape type="rectangle"><bsdf type="plastic"/></shape>
+        <shape type="rectangle"><bsdf type="roughplastic">
+            <rgb name="diffuse_reflectance" value="0.2 0.4 0.6"/>
+            <rgb name="specular_reflectance" value="0.9"/>
+            <float name="alpha" value="0.3"/><string name="distribution" value="ggx"/>
+            <string name="int_ior" value="bk7"/><boolean name="nonlinear" value="true"/>
+            <boolean name="sample_visible" value="false"/></bsdf></shape></scene>)"));
+    REQUIRE(scene.materials.size() == 2);
+    const pt::Material& smooth = scene.materials[0];
+    CHECK(smooth.kind == pt::BsdfKind::plastic);
+    CHECK(smooth.albedo == pt::Colour(0.5f));
+    CHECK(smooth.ior == Approx(1.49 / 1.000277)); // polypropylene in air
+    CHECK_FALSE(smooth.nonlinear);
+    REQUIRE(smooth.coat);
+    // A smooth coat lets 1 - F through: 4% of normal light is reflected at 1.49.
+    CHECK(smooth.coat->transmittance_at(1.0f) == Approx(1.0 - 0.0387).epsilon(1e-3));
+    const pt::Material& rough = scene.materials[1];
+    CHECK(rough.kind == pt::BsdfKind::rough_plastic);
+    CHECK(rough.albedo == pt::Colour(0.2f, 0.4f, 0.6f));
+    CHECK(rough.specular == pt::Colour(0.9f));
+    CHECK(rough.alpha == 0.3f);
+    CHECK(rough.distribution == pt::Microfacet::ggx);
+    CHECK(rough.nonlinear);
+    REQUIRE(rough.coat);
+    // From inside, a smooth coat reflects 1 - (1 - r) / eta^2 of diffuse light, r what it
+    // reflects of diffuse light from outside (integrated here on its own, finely); most of it
+    // by total internal reflection. A rough coat reflects less: its model loses some.
+    const float eta = 1.5046f / 1.000277f;
+    double outside = 0.0;
+    constexpr int n = 20000;
+    for (int i = 0; i < n; ++i) {
+        const double mu = (i + 0.5) / n;
+        float cos_t = 0.0f;
+        outside += 2.0 * double(pt::fresnel_dielectric(float(mu), eta, cos_t)) * mu / n;
+    }
+    const pt::CoatTable bk7 = pt::CoatTable::make(eta, {}, true);
+    CHECK(bk7.internal_reflectance ==
+          Approx(1.0 - (1.0 - outside) / (double(eta) * eta)).epsilon(2e-3));
+    CHECK(rough.coat->internal_reflectance < bk7.internal_reflectance);
+    CHECK(rough.coat->internal_reflectance > 0.3f);
+    CHECK_THROWS_WITH(pt::load_mitsuba(scene_file("plastic-k", "<scene>" + sensor + R"(
+        <shape type="rectangle"><bsdf type="plastic"><rgb name="k" value="1"/></bsdf></shape>
+        </scene>)")),
+                      rlpg_test::contains("unsupported plastic property <rgb name=\"k\">"));
+}

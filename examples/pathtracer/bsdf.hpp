@@ -1,13 +1,15 @@
 #pragma once
 // The tracer's materials: diffuse; conductors smooth and rough (GGX or Beckmann); dielectrics
 // smooth, rough (Walter et al. 2007, "Microfacet Models for Refraction through Rough
-// Surfaces") and thin. Everything works in a local frame whose z axis is the shading normal
-// turned towards the outgoing direction, so wo.z > 0; a transmitted direction has wi.z < 0.
-// Densities are with respect to solid angle; eval() is f_s without the cosine; a sample's
-// weight is f_s |cos| / pdf. Transmission into a denser medium carries radiance, scaled by
-// (eta_i / eta_t)^2 as the beam narrows.
+// Surfaces") and thin; plastics, a diffuse base under a smooth or rough dielectric coat (as
+// Mitsuba models them: light enters the coat, scatters diffusely in the base, and leaves).
+// Everything works in a local frame whose z axis is the shading normal turned towards the outgoing
+// direction, so wo.z > 0; a transmitted direction has wi.z < 0. Densities are with respect to solid
+// angle; eval() is f_s without the cosine; a sample's weight is f_s |cos| / pdf. Transmission into
+// a denser medium carries radiance, scaled by (eta_i / eta_t)^2 as the beam narrows.
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -25,7 +27,9 @@ enum class BsdfKind : std::uint8_t {
     smooth_conductor,
     dielectric, ///< smooth
     rough_dielectric,
-    thin_dielectric ///< a pane: both faces smooth, light inside reflected back and forth
+    thin_dielectric, ///< a pane: both faces smooth, light inside reflected back and forth
+    plastic,         ///< a diffuse base under a smooth coat
+    rough_plastic    ///< the same under a rough coat
 };
 
 /// Dielectrics take eta as the ratio of the indices across the surface from wo's side.
@@ -118,18 +122,84 @@ struct MicrofacetDistribution {
 
 struct BsdfSample {
     glm::vec3 wi;
-    Colour weight; ///< f_s cos / pdf, or for a delta lobe its throughput factor
-    float pdf;     ///< solid angle; for a delta lobe the lobe's probability
+    Colour weight;      ///< f_s cos / pdf, or for a delta lobe its throughput factor
+    float pdf;          ///< solid angle; for a delta lobe the lobe's probability
+    bool delta = false; ///< drawn from a delta lobe: no light sample could have found wi
+};
+
+/// What a plastic's coat lets through: its transmittance towards the base as a function of
+/// cos theta (1 - F for a smooth coat, one minus the rough specular albedo for a rough one),
+/// and the share of the base's diffuse light the coat reflects back into it. Computed once
+/// per material by deterministic quadrature.
+struct CoatTable {
+    static constexpr int size = 33;
+    std::array<float, size> transmittance{}; ///< at cos theta = i / (size - 1)
+    float internal_reflectance = 0.0f;
+
+    [[nodiscard]] float transmittance_at(float cos_theta) const {
+        const float x = std::clamp(cos_theta, 0.0f, 1.0f) * float(size - 1);
+        const int i = std::min(int(x), size - 2);
+        const float t = x - float(i);
+        return (1.0f - t) * transmittance[std::size_t(i)] + t * transmittance[std::size_t(i + 1)];
+    }
+
+    /// For a coat of index ratio eta (coat over outside); alpha 0: smooth.
+    [[nodiscard]] static CoatTable make(float eta, MicrofacetDistribution rough, bool smooth) {
+        const auto transmitted = [&](float cos_theta, float e) {
+            float cos_t = 0.0f;
+            if (smooth) {
+                return 1.0f - fresnel_dielectric(cos_theta, e, cos_t);
+            }
+            // The coat's specular albedo, by its own sampling on a 64 x 64 grid: a sample's
+            // weight is F G (wo.m) / (wo.z m.z).
+            const glm::vec3 wo(std::sqrt(std::max(0.0f, 1.0f - cos_theta * cos_theta)), 0.0f,
+                               cos_theta);
+            constexpr int n = 64;
+            double albedo = 0.0;
+            for (int i = 0; i < n; ++i) {
+                for (int j = 0; j < n; ++j) {
+                    const glm::vec3 m =
+                        rough.sample({(float(i) + 0.5f) / n, (float(j) + 0.5f) / n});
+                    const float wo_m = glm::dot(wo, m);
+                    const glm::vec3 wi = 2.0f * wo_m * m - wo;
+                    if (wo_m > 0.0f && wi.z > 0.0f) {
+                        albedo += fresnel_dielectric(wo_m, e, cos_t) * rough.G(wo, wi) * wo_m /
+                                  (wo.z * m.z);
+                    }
+                }
+            }
+            return float(std::clamp(1.0 - albedo / (n * n), 0.0, 1.0));
+        };
+        CoatTable table;
+        for (int i = 0; i < size; ++i) {
+            // The grazing end by its neighbour's limit: cos 0 has no direction to integrate.
+            const float cos_theta = std::max(float(i) / float(size - 1), 1e-3f);
+            table.transmittance[std::size_t(i)] = transmitted(cos_theta, eta);
+        }
+        // From inside, light meets the coat from all of the hemisphere, cosine-weighted:
+        // 1 - 2 (integral of t(mu) mu dmu) of it is reflected back.
+        constexpr int n = 64;
+        double through = 0.0;
+        for (int i = 0; i < n; ++i) {
+            const float mu = (float(i) + 0.5f) / n;
+            through += 2.0 * transmitted(mu, 1.0f / eta) * mu / n;
+        }
+        table.internal_reflectance = float(1.0 - through);
+        return table;
+    }
 };
 
 /// A material at one surface point, its textures looked up. For a dielectric, eta is the
 /// ratio of the indices across the surface as seen from wo's side.
 struct Bsdf {
     BsdfKind kind = BsdfKind::diffuse;
-    Colour reflectance{0.8f};
+    Colour reflectance{0.8f}; ///< diffuse, or a plastic's base
     MicrofacetDistribution microfacet;
-    Colour eta{1.0f};
+    Colour eta{1.0f}; ///< a plastic's: its coat's index over the outside's
     Colour k{0.0f};
+    Colour specular{1.0f};           ///< a plastic coat's specular reflectance
+    const CoatTable* coat = nullptr; ///< a plastic's; outlives the Bsdf
+    bool nonlinear = false;          ///< a plastic's: Mitsuba's colour shift of the base
 
     [[nodiscard]] bool delta() const {
         return kind == BsdfKind::dielectric || kind == BsdfKind::smooth_conductor ||
@@ -148,6 +218,10 @@ struct Bsdf {
         if (kind == BsdfKind::conductor || kind == BsdfKind::smooth_conductor) {
             return reflectance * fresnel_conductor(std::max(wo.z, 0.0f), eta, k);
         }
+        if (kind == BsdfKind::plastic || kind == BsdfKind::rough_plastic) {
+            const float t = coat->transmittance_at(wo.z);
+            return specular * (1.0f - t) + reflectance * t;
+        }
         return Colour(1.0f);
     }
 
@@ -164,10 +238,17 @@ struct Bsdf {
         if (kind == BsdfKind::diffuse) {
             return reflectance / pi;
         }
+        if (kind == BsdfKind::plastic) {
+            return base(wo, wi);
+        }
         const glm::vec3 m = glm::normalize(wo + wi);
-        const float d = microfacet.D(m);
-        return reflectance * fresnel_conductor(glm::dot(wo, m), eta, k) *
-               (d * microfacet.G(wo, wi) / (4.0f * wo.z * wi.z));
+        const float d = microfacet.D(m) * microfacet.G(wo, wi) / (4.0f * wo.z * wi.z);
+        if (kind == BsdfKind::rough_plastic) {
+            float cos_t = 0.0f;
+            return specular * (fresnel_dielectric(glm::dot(wo, m), eta.x, cos_t) * d) +
+                   base(wo, wi);
+        }
+        return reflectance * fresnel_conductor(glm::dot(wo, m), eta, k) * d;
     }
 
     [[nodiscard]] float pdf(const glm::vec3& wo, const glm::vec3& wi) const {
@@ -183,14 +264,23 @@ struct Bsdf {
         if (kind == BsdfKind::diffuse) {
             return wi.z / pi;
         }
+        if (kind == BsdfKind::plastic) {
+            return (1.0f - coat_probability(wo)) * wi.z / pi;
+        }
         const glm::vec3 m = glm::normalize(wo + wi);
-        return microfacet.D(m) * m.z / (4.0f * glm::dot(wo, m));
+        const float glossy = microfacet.D(m) * m.z / (4.0f * glm::dot(wo, m));
+        if (kind == BsdfKind::rough_plastic) {
+            const float p = coat_probability(wo);
+            return p * glossy + (1.0f - p) * wi.z / pi;
+        }
+        return glossy;
     }
 
     /// False when the sample falls below the surface (a conductor's lost mass), on the wrong
     /// side for its lobe (a rough dielectric's), or wo does.
     [[nodiscard]] bool sample(const glm::vec3& wo, float u_lobe, const glm::vec2& u,
                               BsdfSample& s) const {
+        s.delta = false;
         if (wo.z <= 0.0f) {
             return false;
         }
@@ -200,20 +290,31 @@ struct Bsdf {
             s.pdf = s.wi.z / pi;
             s.weight = reflectance;
             return s.pdf > 0.0f;
-        case BsdfKind::conductor: {
-            const glm::vec3 m = microfacet.sample(u);
-            const float wo_m = glm::dot(wo, m);
-            s.wi = 2.0f * wo_m * m - wo;
-            if (wo_m <= 0.0f || s.wi.z <= 0.0f) {
-                return false;
-            }
-            return weigh(wo, s);
-        }
+        case BsdfKind::conductor:
+            return reflect_off_microfacet(wo, u, s) && weigh(wo, s);
         case BsdfKind::smooth_conductor:
             s.wi = {-wo.x, -wo.y, wo.z};
             s.pdf = 1.0f;
             s.weight = reflectance * fresnel_conductor(wo.z, eta, k);
+            s.delta = true;
             return true;
+        case BsdfKind::plastic:
+        case BsdfKind::rough_plastic: {
+            const float p = coat_probability(wo);
+            if (u_lobe >= p) {
+                s.wi = cosine_hemisphere(u);
+            } else if (kind == BsdfKind::plastic) {
+                s.wi = {-wo.x, -wo.y, wo.z};
+                s.pdf = p;
+                float cos_t = 0.0f;
+                s.weight = specular * (fresnel_dielectric(wo.z, eta.x, cos_t) / p);
+                s.delta = true;
+                return p > 0.0f;
+            } else if (!reflect_off_microfacet(wo, u, s)) {
+                return false;
+            }
+            return weigh(wo, s);
+        }
         case BsdfKind::rough_dielectric: {
             const glm::vec3 m = microfacet.sample(u);
             const float wo_m = glm::dot(wo, m);
@@ -245,6 +346,7 @@ struct Bsdf {
             s.wi = reflect ? glm::vec3(-wo.x, -wo.y, wo.z) : -wo;
             s.pdf = reflect ? reflected : 1.0f - reflected;
             s.weight = Colour(1.0f);
+            s.delta = true;
             return s.pdf > 0.0f;
         }
         case BsdfKind::dielectric:
@@ -261,10 +363,41 @@ struct Bsdf {
             s.pdf = 1.0f - f;
             s.weight = Colour(1.0f / (eta.x * eta.x));
         }
+        s.delta = true;
         return true;
     }
 
   private:
+    /// The chance a plastic samples its coat rather than its base: what the coat reflects,
+    /// times the specular share of the two reflectances, against what reaches the base.
+    [[nodiscard]] float coat_probability(const glm::vec3& wo) const {
+        const float s_mean = (specular.r + specular.g + specular.b) / 3.0f;
+        const float d_mean = (reflectance.r + reflectance.g + reflectance.b) / 3.0f;
+        const float share = s_mean + d_mean > 0.0f ? s_mean / (s_mean + d_mean) : 0.5f;
+        const float t = coat->transmittance_at(wo.z);
+        const float coat_part = (1.0f - t) * share;
+        const float base_part = t * (1.0f - share);
+        return coat_part + base_part > 0.0f ? coat_part / (coat_part + base_part) : 1.0f;
+    }
+    /// A plastic's base: light through the coat both ways, scattered diffusely between, each
+    /// internal reflection off the coat sending it back for another bounce (nonlinear: the
+    /// base's colour takes part in each, which saturates it). Radiance inside the coat is
+    /// 1 / eta^2 of what crosses it.
+    [[nodiscard]] Colour base(const glm::vec3& wo, const glm::vec3& wi) const {
+        const float r = coat->internal_reflectance;
+        const Colour diffuse =
+            nonlinear ? reflectance / (Colour(1.0f) - reflectance * r) : reflectance / (1.0f - r);
+        return diffuse *
+               (coat->transmittance_at(wo.z) * coat->transmittance_at(wi.z) / (pi * eta.x * eta.x));
+    }
+
+    /// wo mirrored by a microfacet normal drawn from D(m) cos; false below either surface.
+    bool reflect_off_microfacet(const glm::vec3& wo, const glm::vec2& u, BsdfSample& s) const {
+        const glm::vec3 m = microfacet.sample(u);
+        const float wo_m = glm::dot(wo, m);
+        s.wi = 2.0f * wo_m * m - wo;
+        return wo_m > 0.0f && s.wi.z > 0.0f;
+    }
     /// A sampled direction's pdf and weight f_s |cos| / pdf, from eval and pdf.
     bool weigh(const glm::vec3& wo, BsdfSample& s) const {
         s.pdf = pdf(wo, s.wi);

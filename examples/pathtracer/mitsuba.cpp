@@ -524,6 +524,14 @@ class Loader {
         }
     }
 
+    bool boolean(const Element* e) const {
+        const std::string v = attribute(e, "value");
+        if (v != "true" && v != "false") {
+            fail(e, "a boolean is true or false, not '" + v + "'");
+        }
+        return v == "true";
+    }
+
     float positive(const Element* e) const {
         const float v = numbers(e, "value", 1)[0];
         if (!(v > 0.0f)) {
@@ -560,6 +568,12 @@ class Loader {
             m.distribution = Microfacet::beckmann;
             m.eta = Colour(0.0f); // Mitsuba's default, material "none": a perfect mirror
             m.k = Colour(1.0f);
+        } else if (type == "plastic" || type == "roughplastic") {
+            m.kind = type == "plastic" ? BsdfKind::plastic : BsdfKind::rough_plastic;
+            m.albedo = Colour(0.5f); // Mitsuba's defaults: a grey base under polypropylene
+            m.alpha = 0.1f;
+            m.distribution = Microfacet::beckmann;
+            int_ior = 1.49f;
         } else if (type == "dielectric" || type == "roughdielectric" || type == "thindielectric") {
             m.kind = type == "dielectric"        ? BsdfKind::dielectric
                      : type == "roughdielectric" ? BsdfKind::rough_dielectric
@@ -571,7 +585,9 @@ class Loader {
             fail(e, "unsupported bsdf type '" + type + "'");
         }
         const bool metal = m.kind == BsdfKind::conductor || m.kind == BsdfKind::smooth_conductor;
-        const bool rough = m.kind == BsdfKind::conductor || m.kind == BsdfKind::rough_dielectric;
+        const bool rough = m.kind == BsdfKind::conductor || m.kind == BsdfKind::rough_dielectric ||
+                           m.kind == BsdfKind::rough_plastic;
+        const bool plastic = m.kind == BsdfKind::plastic || m.kind == BsdfKind::rough_plastic;
         bool named = false;
         bool measured = false;
         for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
@@ -612,9 +628,22 @@ class Loader {
                     fail(c, "unsupported microfacet distribution '" + d + "' (ggx, beckmann)");
                 }
                 m.distribution = d == "ggx" ? Microfacet::ggx : Microfacet::beckmann;
-            } else if (dielectric(m.kind) && (tag == "float" || tag == "string") &&
+            } else if ((dielectric(m.kind) || plastic) && (tag == "float" || tag == "string") &&
                        (name == "int_ior" || name == "ext_ior")) {
                 (name == "int_ior" ? int_ior : ext_ior) = ior(c);
+            } else if (plastic && colour && name == "diffuse_reflectance") {
+                reflectance(c, m);
+            } else if (plastic && (tag == "rgb" || tag == "spectrum") &&
+                       name == "specular_reflectance") {
+                m.specular = colour_value(c);
+                if (!(m.specular.r >= 0.0f && m.specular.g >= 0.0f && m.specular.b >= 0.0f)) {
+                    fail(c, "specular_reflectance must not be negative");
+                }
+            } else if (plastic && tag == "boolean" && name == "nonlinear") {
+                m.nonlinear = boolean(c);
+            } else if (m.kind == BsdfKind::rough_plastic && tag == "boolean" &&
+                       name == "sample_visible") {
+                (void)boolean(c); // how the coat is sampled, not what it looks like
             } else {
                 fail(c, "unsupported " + type + " property <" + tag + " name=\"" + name + "\">");
             }
@@ -623,6 +652,10 @@ class Loader {
             fail(e, "give a conductor its material or its eta and k, not both");
         }
         m.ior = int_ior / ext_ior;
+        if (plastic) {
+            m.coat = std::make_shared<const CoatTable>(
+                CoatTable::make(m.ior, {m.distribution, m.alpha}, m.kind == BsdfKind::plastic));
+        }
         return m;
     }
 
@@ -678,11 +711,7 @@ class Loader {
             } else if (tag == "emitter") {
                 material.emission = area_emission(c);
             } else if (tag == "boolean" && name == "face_normals") {
-                const std::string v = attribute(c, "value");
-                if (v != "true" && v != "false") {
-                    fail(c, "a boolean is true or false, not '" + v + "'");
-                }
-                face_normals = v == "true";
+                face_normals = boolean(c);
             } else if (from_file && tag == "string" && name == "filename") {
                 filename = attribute(c, "value");
             } else if (type == "serialized" && tag == "integer" && name == "shape_index") {

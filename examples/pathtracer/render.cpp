@@ -416,6 +416,7 @@ class Tracer {
                 }
                 next.throughput *= s.weight;
                 next.last_pdf = s.pdf;
+                next.last_delta = s.delta;
                 if (guided_here) {
                     next.learner.scatter(*v, patch, strategy.light_sampling);
                 } else {
@@ -510,11 +511,17 @@ class Tracer {
             x.bsdf.reflectance = Colour(0.0f); // the back of a one-sided surface is black
         }
         x.bsdf.microfacet = {m.distribution, m.alpha};
-        x.bsdf.eta = m.kind == BsdfKind::thin_dielectric
-                         ? Colour(m.ior) // a pane: air on both sides
+        // A pane has air on both sides, a plastic's coat is seen from outside only; other
+        // dielectrics are seen from inside from their back.
+        const bool outside_only = m.kind == BsdfKind::thin_dielectric ||
+                                  m.kind == BsdfKind::plastic || m.kind == BsdfKind::rough_plastic;
+        x.bsdf.eta = outside_only         ? Colour(m.ior)
                      : dielectric(m.kind) ? Colour(x.front ? m.ior : 1.0f / m.ior)
                                           : m.eta;
         x.bsdf.k = m.k;
+        x.bsdf.specular = m.specular;
+        x.bsdf.coat = m.coat.get();
+        x.bsdf.nonlinear = m.nonlinear;
         x.guidable = guidable(m, settings_.guide_min_alpha);
         return x;
     }

@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -28,11 +29,14 @@ struct Material {
     BsdfKind kind = BsdfKind::diffuse;
     int texture = -1; ///< index into Scene::textures, replacing albedo; -1 for none
     Microfacet distribution = Microfacet::ggx;
-    float alpha = 0.1f;    ///< conductor roughness
-    Colour eta{1.0f};      ///< conductor: real part of the index of refraction
-    Colour k{0.0f};        ///< conductor: imaginary part
-    float ior = 1.5f;      ///< dielectric: interior over exterior index of refraction
-    bool two_sided = true; ///< reflecting materials: black from behind when false
+    float alpha = 0.1f;     ///< conductor roughness
+    Colour eta{1.0f};       ///< conductor: real part of the index of refraction
+    Colour k{0.0f};         ///< conductor: imaginary part
+    float ior = 1.5f;       ///< dielectric, plastic coat: interior over exterior index
+    bool two_sided = true;  ///< reflecting materials: black from behind when false
+    Colour specular{1.0f};  ///< plastic: the coat's specular reflectance
+    bool nonlinear = false; ///< plastic: Mitsuba's nonlinear base colour
+    std::shared_ptr<const CoatTable> coat{}; ///< plastic: what its coat lets through
 };
 
 /// A light no ray can hit, found by light sampling alone: Mitsuba's point, spot and
