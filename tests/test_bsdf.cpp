@@ -519,8 +519,13 @@ TEST_CASE("white furnace: a white plastic under a smooth coat reflects all, a ro
             INFO("smooth, cos_o " << cos_o << ": " << white << " +- " << se);
             CHECK(std::abs(white - 1.0) < std::max(3 * se, 5e-3));
         }
-        const auto [grey, grey_se] = albedo_of(plastic(false, pt::Colour(0.5f)), wo);
+        const pt::Bsdf grey_plastic = plastic(false, pt::Colour(0.5f));
+        const auto [grey, grey_se] = albedo_of(grey_plastic, wo);
         CHECK(grey < 0.75);
+        // The coat's and the base's albedos, as the guide's bounce term takes them, add up to
+        // what sampling finds.
+        CHECK(pt::max_component(grey_plastic.base_albedo(wo) + grey_plastic.coat_reflectance(wo)) ==
+              Approx(grey).margin(3 * grey_se + 2e-3));
         // Nonlinear: the base's colour takes part in every internal bounce, so a grey base
         // returns more than linearly, and never more than white.
         const auto [saturated, saturated_se] =

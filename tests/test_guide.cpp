@@ -864,6 +864,44 @@ TEST_CASE("the one-sample mixture samples the density it reports (chi-square)", 
         rlpg_test::AssertionFailure);
 }
 
+TEST_CASE("a delta lobe beside a smooth one keeps its probability in the mixture",
+          "[guide][vertex]") {
+    // A plastic-like BSDF: with probability 0.3 a mirror (a delta lobe), else cosine.
+    LearnedCone c(67, glm::vec3(0.5f, 0.5f, 0.0f));
+    const Guide::Vertex v = c.guide.vertex(glm::vec3(0.5f, 0.5f, 0.0f), c.normal);
+    const glm::vec3 mirror = c.frame.to_world(glm::normalize(glm::vec3(0.3f, 0.1f, 0.9f)));
+    const auto coated = [&] {
+        if (c.random.uniform() < 0.3f) {
+            return rlpg::BsdfDirection{mirror, 0.3f, true};
+        }
+        rlpg::BsdfDirection d = CosineSampler{c.frame, c.random}();
+        d.pdf *= 0.7f; // the BSDF's density: the cosine lobe is drawn 0.7 of the time
+        return d;
+    };
+    const auto smooth_pdf = [&](const glm::vec3& w) { // the cosine lobe's part of the density
+        return 0.7f * std::max(0.0f, glm::dot(w, c.normal)) / pi;
+    };
+    constexpr int samples = 100000;
+    constexpr float p = 0.4f;
+    int deltas = 0;
+    for (int i = 0; i < samples; ++i) {
+        const rlpg::MixtureSample m =
+            v.sample_mixture(p, c.random.uniform(),
+                             glm::vec2(c.random.uniform(), c.random.uniform()), coated, smooth_pdf);
+        if (m.delta) {
+            ++deltas;
+            REQUIRE(m.technique == rlpg::Technique::bsdf);
+            REQUIRE(m.direction == mirror);
+            REQUIRE(m.pdf == Approx((1 - p) * 0.3f)); // a probability: nothing else draws it
+            REQUIRE(m.patch == v.patch(mirror));
+        } else if (m.patch == v.patch(m.direction)) {
+            REQUIRE(m.pdf ==
+                    Approx(v.mixture_pdf(p, m.direction, smooth_pdf(m.direction))).epsilon(1e-4));
+        }
+    }
+    CHECK(deltas == Approx((1 - p) * 0.3 * samples).margin(5 * std::sqrt(samples * 0.25)));
+}
+
 TEST_CASE("a vertex refuses a normal that is not unit length", "[guide][vertex]") {
     Guide guide(floor_states(8));
     CHECK_THROWS_AS(guide.vertex(glm::vec3(0.5f), glm::vec3(0, 0, 2)), rlpg_test::AssertionFailure);

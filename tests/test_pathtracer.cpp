@@ -467,9 +467,11 @@ TEST_CASE(
 
 TEST_CASE("plastic: the coat's mirror image of the light is weighed as a delta lobe",
           "[pathtracer][hard]") {
-    // A light's mirror image in a smooth plastic floor, seen at a grazing angle where the
-    // coat reflects much: a coat sample that meets the light has MIS weight 1 (no light sample
-    // finds its direction), a base sample the power heuristic's. A rough plastic block too.
+    // A light's mirror image in a smooth plastic floor: a coat sample that meets the light has
+    // MIS weight 1 (no light sample finds its direction), a base sample the power heuristic's;
+    // under guiding, the coat's draw keeps its probability beside the guide's share of the
+    // base (a large share at this angle, where the coat reflects 6%). A rough plastic block
+    // too.
     pt::Scene scene;
     scene.name = "plastic-floor";
     const auto coated = [&](pt::BsdfKind kind, float alpha) {
@@ -486,12 +488,12 @@ TEST_CASE("plastic: the coat's mirror image of the light is weighed as a delta l
     scene.add_quad({-3, 0, -6}, {0, 0, 8}, {6, 0, 0}, coated(pt::BsdfKind::plastic, 0.0f));
     scene.add_box({0.3f, 0.0f, -1.5f}, {0.7f, 0.3f, -1.1f},
                   coated(pt::BsdfKind::rough_plastic, 0.2f));
-    // A small light, mirrored into the middle of the picture: light samples find it rarely,
-    // so a coat sample's MIS weight decides how bright its image is.
-    scene.add_quad({-0.5f, 0.6f, -5.5f}, {1, 0, 0}, {0, 0, 1},
-                   scene.add_material({pt::Colour(0.0f), pt::Colour(30.0f)})); // faces down
-    scene.camera = {{0, 0.3f, 1}, {0, 0, -1}, {0, 1, 0}, 40.0f};
-    check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 64, 24);
+    // A light mirrored into the middle of the picture: the coat samples' weights decide how
+    // bright its image is.
+    scene.add_quad({-1, 0.6f, -6}, {2, 0, 0}, {0, 0, 2},
+                   scene.add_material({pt::Colour(0.0f), pt::Colour(8.0f)})); // faces down
+    scene.camera = {{0, 1.5f, 1}, {0, 0, -3.3f}, {0, 1, 0}, 40.0f};
+    check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 128, 24);
 }
 
 TEST_CASE("scene units do not matter: millimetres to kilometres render the same",

@@ -135,6 +135,9 @@ struct CoatTable {
     static constexpr int size = 33;
     std::array<float, size> transmittance{}; ///< at cos theta = i / (size - 1)
     float internal_reflectance = 0.0f;
+    /// What the coat lets through of light arriving from all of the hemisphere outside,
+    /// cosine-weighted: 2 (integral of t(mu) mu dmu).
+    float diffuse_transmittance = 0.0f;
 
     [[nodiscard]] float transmittance_at(float cos_theta) const {
         const float x = std::clamp(cos_theta, 0.0f, 1.0f) * float(size - 1);
@@ -176,15 +179,18 @@ struct CoatTable {
             const float cos_theta = std::max(float(i) / float(size - 1), 1e-3f);
             table.transmittance[std::size_t(i)] = transmitted(cos_theta, eta);
         }
-        // From inside, light meets the coat from all of the hemisphere, cosine-weighted:
-        // 1 - 2 (integral of t(mu) mu dmu) of it is reflected back.
+        // Light from all of the hemisphere, cosine-weighted, from outside and from inside
+        // (where 1 - 2 (integral of t(mu) mu dmu) is reflected back).
         constexpr int n = 64;
-        double through = 0.0;
+        double outside = 0.0;
+        double inside = 0.0;
         for (int i = 0; i < n; ++i) {
             const float mu = (float(i) + 0.5f) / n;
-            through += 2.0 * transmitted(mu, 1.0f / eta) * mu / n;
+            outside += 2.0 * transmitted(mu, eta) * mu / n;
+            inside += 2.0 * transmitted(mu, 1.0f / eta) * mu / n;
         }
-        table.internal_reflectance = float(1.0 - through);
+        table.diffuse_transmittance = float(outside);
+        table.internal_reflectance = float(1.0 - inside);
         return table;
     }
 };
@@ -367,7 +373,6 @@ struct Bsdf {
         return true;
     }
 
-  private:
     /// The chance a plastic samples its coat rather than its base: what the coat reflects,
     /// times the specular share of the two reflectances, against what reaches the base.
     [[nodiscard]] float coat_probability(const glm::vec3& wo) const {
@@ -379,6 +384,19 @@ struct Bsdf {
         const float base_part = t * (1.0f - share);
         return coat_part + base_part > 0.0f ? coat_part / (coat_part + base_part) : 1.0f;
     }
+    /// What a plastic's coat reflects of light arriving along wo (so, by reciprocity, towards
+    /// wo of light from around its mirror direction); for a smooth coat, its delta lobe.
+    [[nodiscard]] Colour coat_reflectance(const glm::vec3& wo) const {
+        return specular * (1.0f - coat->transmittance_at(wo.z));
+    }
+    /// What a plastic's base sends towards wo of light arriving evenly from all directions:
+    /// eval's base part integrated against the cosine.
+    [[nodiscard]] Colour base_albedo(const glm::vec3& wo) const {
+        return base(wo, glm::vec3(0.0f, 0.0f, 1.0f)) * (pi / coat->transmittance_at(1.0f)) *
+               coat->diffuse_transmittance;
+    }
+
+  private:
     /// A plastic's base: light through the coat both ways, scattered diffusely between, each
     /// internal reflection off the coat sending it back for another bounce (nonlinear: the
     /// base's colour takes part in each, which saturates it). Radiance inside the coat is

@@ -314,7 +314,12 @@ class Tracer {
                 }
                 continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
             }
-            const float c = strategy.guide_fraction; // at guided vertices
+            // At guided vertices; on a plastic the guide takes its share of the base's
+            // directions only, the BSDF sampling the coat.
+            const bool coated =
+                x.bsdf.kind == BsdfKind::plastic || x.bsdf.kind == BsdfKind::rough_plastic;
+            const float c = coated ? strategy.guide_fraction * (1.0f - x.bsdf.coat_probability(wo))
+                                   : strategy.guide_fraction;
 
             // The unweighted light sample, for the learner: from a light a ray can reach, or
             // from a delta light, which only light samples find.
@@ -383,7 +388,7 @@ class Tracer {
                     const auto sample_bsdf = [&] {
                         const float u_lobe = rng.uniform();
                         return x.bsdf.sample(wo, u_lobe, rng.uniform2(), s)
-                                   ? rlpg::BsdfDirection{frame.to_world(s.wi), s.pdf}
+                                   ? rlpg::BsdfDirection{frame.to_world(s.wi), s.pdf, s.delta}
                                    : rlpg::BsdfDirection{{}, 0.0f};
                     };
                     const auto bsdf_pdf = [&](const glm::vec3& w) {
@@ -396,10 +401,12 @@ class Tracer {
                     if (m.technique == rlpg::Technique::guide) {
                         s.wi = frame.to_local(wi);
                     }
-                    s.pdf = m.pdf;
-                    if (m.pdf > 0.0f) {
+                    if (m.delta) { // the coat's mirror: its weight over the mixture's chance
+                        s.weight *= s.pdf / m.pdf;
+                    } else if (m.pdf > 0.0f) {
                         s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / m.pdf);
                     }
+                    s.pdf = m.pdf;
                 } else {
                     const float u_lobe = rng.uniform();
                     if (x.bsdf.sample(wo, u_lobe, rng.uniform2(), s)) {
@@ -418,7 +425,8 @@ class Tracer {
                 next.last_pdf = s.pdf;
                 next.last_delta = s.delta;
                 if (guided_here) {
-                    next.learner.scatter(*v, patch, strategy.light_sampling);
+                    // No light sample finds a direction a delta lobe drew.
+                    next.learner.scatter(*v, patch, strategy.light_sampling && !s.delta);
                 } else {
                     next.learner.pass_through(luminance(emitted), luminance(s.weight),
                                               direct_delta);
@@ -527,11 +535,18 @@ class Tracer {
     }
 
     /// What Q says guided vertex y reflects towards wo: on a rough conductor from its BSDF over
-    /// the row, elsewhere from the diffuse albedo and the snapshot.
+    /// the row; on a plastic, its base as a diffuse surface of the base's albedo and its coat
+    /// as a mirror (Q's entry for the mirror direction), cheap where the BSDF over the row
+    /// would cost a row of evaluations; elsewhere from the diffuse albedo and the snapshot.
     [[nodiscard]] static float reflected(const Vertex& y, const Bsdf& bsdf, const glm::vec3& wo) {
         if (bsdf.kind == BsdfKind::conductor) {
             return y.reflected(
                 [&](const glm::vec3& w) { return bsdf.eval(wo, y.frame().to_local(w)); });
+        }
+        if (bsdf.kind == BsdfKind::plastic || bsdf.kind == BsdfKind::rough_plastic) {
+            const glm::vec3 mirror = y.frame().to_world(glm::vec3(-wo.x, -wo.y, wo.z));
+            return y.reflected(bsdf.base_albedo(wo)) +
+                   luminance(bsdf.coat_reflectance(wo)) * y.radiance(y.patch(mirror));
         }
         return y.reflected(bsdf.albedo(wo));
     }

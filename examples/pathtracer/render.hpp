@@ -31,12 +31,15 @@ struct Strategy {
 [[nodiscard]] Strategy parse_strategy(const std::string& name);
 [[nodiscard]] const std::vector<std::string>& strategy_names();
 
-/// The roughness rule: the guide samples and learns on diffuse surfaces and on conductors at
-/// least as rough as min_alpha. A smoother lobe is narrower than most of the directions the
-/// guide proposes (it samples Q, not Q times the BSDF), so its samples would mostly be wasted;
-/// such vertices, and glass, pass the learning on to the next guided vertex instead.
+/// The roughness rule: the guide samples and learns on diffuse surfaces, on plastics (their
+/// diffuse base; the BSDF samples their coat) and on conductors at least as rough as
+/// min_alpha. A smoother lobe is narrower than most of the directions the guide proposes (it
+/// samples Q, not Q times the BSDF), so its samples would mostly be wasted; such vertices, and
+/// glass, pass the learning on to the next guided vertex instead.
 [[nodiscard]] inline bool guidable(const Material& m, float min_alpha) {
-    return m.kind == BsdfKind::diffuse || (m.kind == BsdfKind::conductor && m.alpha >= min_alpha);
+    return m.kind == BsdfKind::diffuse || m.kind == BsdfKind::plastic ||
+           m.kind == BsdfKind::rough_plastic ||
+           (m.kind == BsdfKind::conductor && m.alpha >= min_alpha);
 }
 
 /// Paths are told apart by how many bounces they took before reaching light: 0 (emission

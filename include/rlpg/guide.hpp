@@ -117,20 +117,27 @@ enum class Technique { guide, bsdf };
 
 /// A direction drawn by Guide::Vertex::sample_mixture: `pdf` is the mixture's density with
 /// respect to solid angle (0: no sample), `patch` the direction's patch at the vertex (for
-/// radiance() and PathLearner::scatter), `no_patch` below the hemisphere.
+/// radiance() and PathLearner::scatter), `no_patch` below the hemisphere. `delta`: the BSDF
+/// drew it from a delta lobe, and `pdf` is the probability of that draw, (1 - guide
+/// probability) times the BSDF's: the sample's weight is the lobe's factor over it.
 struct MixtureSample {
     glm::vec3 direction;
     float pdf;
     Technique technique;
     unsigned patch;
+    bool delta = false;
 };
 
 /// What the renderer's BSDF sampler returns to sample_mixture: a unit world direction and its
-/// density with respect to solid angle; pdf 0 (or NaN) means it drew nothing. Not for delta
-/// lobes, which have no density to mix: pass those vertices through (PathLearner).
+/// density with respect to solid angle; pdf 0 (or NaN) means it drew nothing. A BSDF with a
+/// delta lobe beside smooth ones (a plastic's smooth coat over its diffuse base) sets `delta`
+/// for the lobe's draws and gives the probability it chose the lobe as `pdf`: the guide never
+/// draws those directions, so they are not mixed. A vertex whose BSDF is a delta lobe alone
+/// (glass, a mirror) is passed through instead (PathLearner).
 struct BsdfDirection {
     glm::vec3 direction;
     float pdf;
+    bool delta = false;
 };
 
 struct GuideStatistics {
@@ -721,7 +728,9 @@ class Guide<Patches>::Vertex {
     /// probability guide_probability (in [0, 1]), chosen by u_select, drawing with u; else
     /// sample_bsdf() -> BsdfDirection, which draws its own numbers. The pdf is the mixture's,
     /// guide_probability * guide pdf + (1 - guide_probability) * BSDF pdf, whichever drew, with
-    /// bsdf_pdf(world direction) -> float evaluated only for the guide's directions.
+    /// bsdf_pdf(world direction) -> float (the BSDF's density without its delta lobes)
+    /// evaluated only for the guide's directions; a delta lobe's draw keeps its probability
+    /// (see BsdfDirection).
     template <class SampleBsdf, class BsdfPdf>
     [[nodiscard]] MixtureSample sample_mixture(float guide_probability, float u_select,
                                                const glm::vec2& u, SampleBsdf&& sample_bsdf,
@@ -744,6 +753,9 @@ class Guide<Patches>::Vertex {
             return {b.direction, 0.0f, Technique::bsdf, no_patch};
         }
         const unsigned k = patch(b.direction);
+        if (b.delta) {
+            return {b.direction, (1.0f - guide_probability) * b.pdf, Technique::bsdf, k, true};
+        }
         const float pdf = guide_probability * this->pdf(k) + (1.0f - guide_probability) * b.pdf;
         return {b.direction, pdf, Technique::bsdf, k};
     }
