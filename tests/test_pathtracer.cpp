@@ -420,6 +420,36 @@ TEST_CASE("glass and rough metal: guided renders agree with light sampling and k
     check_agrees_with_nee(scene, {"nee-guided", "guided", "nee-guided-pure"}, 96, 32);
 }
 
+TEST_CASE("glossy metal guided below the roughness rule stays unbiased", "[pathtracer][hard]") {
+    // --min-alpha 0.05 guides conductors of alpha 0.1, whose lobes are narrower than a few
+    // patches: the bounce term takes them as mirrors (albedo times Q's entry for the mirror
+    // direction), which changes what the guide learns, never the image's expectation.
+    pt::Scene scene = pt::builtin_scene("cornell");
+    pt::Material glossy;
+    glossy.kind = pt::BsdfKind::conductor;
+    glossy.albedo = pt::Colour(0.9f);
+    glossy.alpha = 0.1f;
+    glossy.distribution = pt::Microfacet::ggx;
+    glossy.eta = pt::Colour(0.2f);
+    glossy.k = pt::Colour(3.0f);
+    scene.add_quad({0.0f, 0.001f, 0.0f}, {0, 0, 1}, {1, 0, 0}, scene.add_material(glossy));
+    scene.add_box({0.6f, 0.0f, 0.6f}, {0.85f, 0.2f, 0.85f}, scene.add_material(glossy), 0.3f);
+    scene.width = 32;
+    scene.height = 32;
+    const pt::RenderResult nee = pt::render(scene, rlpg_test::tiny_settings("nee", 96));
+    for (const std::string strategy : {"nee-guided", "guided"}) {
+        pt::RenderSettings settings = rlpg_test::tiny_settings(strategy, 96);
+        settings.guide_min_alpha = 0.05f;
+        const pt::RenderResult r = pt::render(scene, settings);
+        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error << ", nee "
+                      << nee.mean_luminance << " +- " << nee.mean_standard_error);
+        const double combined = std::hypot(r.mean_standard_error, nee.mean_standard_error);
+        CHECK(std::abs(r.mean_luminance - nee.mean_luminance) < 3.0 * combined);
+        CHECK(r.guide_valid);
+        CHECK(r.guide_statistics.rejected_targets == 0);
+    }
+}
+
 TEST_CASE("rough glass, a thin pane and a gold mirror: every strategy agrees with light sampling",
           "[pathtracer][hard]") {
     // Light samples through rough glass (transmission weighed by MIS against BSDF sampling)

@@ -535,18 +535,25 @@ class Tracer {
     }
 
     /// What Q says guided vertex y reflects towards wo: on a rough conductor from its BSDF over
-    /// the row; on a plastic, its base as a diffuse surface of the base's albedo and its coat
-    /// as a mirror (Q's entry for the mirror direction), cheap where the BSDF over the row
-    /// would cost a row of evaluations; elsewhere from the diffuse albedo and the snapshot.
+    /// the row, or for a lobe narrower than a few patches (alpha < 0.3) as a mirror, its
+    /// albedo times Q's entry for the mirror direction; on a plastic, its base as a diffuse
+    /// surface of the base's albedo and its coat as a mirror; elsewhere from the diffuse
+    /// albedo and the snapshot. A row of BSDF evaluations costs as much as the rest of a
+    /// vertex several times over: it is kept where the lobe spans the row.
     [[nodiscard]] static float reflected(const Vertex& y, const Bsdf& bsdf, const glm::vec3& wo) {
+        const auto mirrored = [&] {
+            return y.radiance(y.patch(y.frame().to_world(glm::vec3(-wo.x, -wo.y, wo.z))));
+        };
         if (bsdf.kind == BsdfKind::conductor) {
+            if (bsdf.microfacet.alpha < 0.3f) {
+                return luminance(bsdf.albedo(wo)) * mirrored();
+            }
             return y.reflected(
                 [&](const glm::vec3& w) { return bsdf.eval(wo, y.frame().to_local(w)); });
         }
         if (bsdf.kind == BsdfKind::plastic || bsdf.kind == BsdfKind::rough_plastic) {
-            const glm::vec3 mirror = y.frame().to_world(glm::vec3(-wo.x, -wo.y, wo.z));
             return y.reflected(bsdf.base_albedo(wo)) +
-                   luminance(bsdf.coat_reflectance(wo)) * y.radiance(y.patch(mirror));
+                   luminance(bsdf.coat_reflectance(wo)) * mirrored();
         }
         return y.reflected(bsdf.albedo(wo));
     }
