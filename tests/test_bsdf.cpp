@@ -109,6 +109,39 @@ rlpg_test::ChiSquareResult sampling_chi_square(const pt::Bsdf& bsdf, const glm::
     return rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, tests));
 }
 
+/// The mean of energy(sample) over a BSDF's samples for wo, and its standard error; each
+/// sample of a smooth lobe is checked on the way: its pdf is pdf(), its weight eval |cos| /
+/// pdf, within `tolerance`.
+template <class Energy>
+std::pair<double, double> albedo_of(const pt::Bsdf& bsdf, const glm::vec3& wo, Energy&& energy,
+                                    double tolerance = 1e-4) {
+    rlpg_test::Random rng(29);
+    constexpr int samples = 100000;
+    double sum = 0.0;
+    double sum2 = 0.0;
+    for (int i = 0; i < samples; ++i) {
+        pt::BsdfSample s{};
+        const float u_lobe = rng.uniform();
+        const float u1 = rng.uniform();
+        if (!bsdf.sample(wo, u_lobe, {u1, rng.uniform()}, s)) {
+            continue;
+        }
+        if (!s.delta) {
+            REQUIRE(s.pdf == Approx(bsdf.pdf(wo, s.wi)).epsilon(tolerance));
+            REQUIRE(s.weight.x ==
+                    Approx(bsdf.eval(wo, s.wi).x * std::abs(s.wi.z) / s.pdf).epsilon(tolerance));
+        }
+        const double e = energy(s);
+        sum += e;
+        sum2 += e * e;
+    }
+    const double mean = sum / samples;
+    return {mean, std::sqrt(std::max(0.0, sum2 / samples - mean * mean) / samples)};
+}
+std::pair<double, double> albedo_of(const pt::Bsdf& bsdf, const glm::vec3& wo) {
+    return albedo_of(bsdf, wo, [](const pt::BsdfSample& s) { return pt::max_component(s.weight); });
+}
+
 } // namespace
 
 TEST_CASE("rough conductor sampling follows its pdf (chi-square, GGX and Beckmann)",
@@ -158,30 +191,13 @@ TEST_CASE("white furnace: a conductor reflects at most what arrives", "[bsdf][en
         const pt::Bsdf mirror = conductor(config, pt::Colour(0.0f), pt::Colour(1.0f));
         const pt::Bsdf metal = conductor(config);
         const glm::vec3 wo = outgoing(config.cos_o);
-        rlpg_test::Random rng(13);
-        constexpr int samples = 100000;
-        double sum = 0.0;
-        double sum2 = 0.0;
-        double metal_sum = 0.0;
-        for (int i = 0; i < samples; ++i) {
-            pt::BsdfSample s{};
-            const float u_lobe = rng.uniform();
-            const float u1 = rng.uniform();
-            const glm::vec2 u(u1, rng.uniform());
-            if (mirror.sample(wo, u_lobe, u, s)) {
-                sum += s.weight.x;
-                sum2 += double(s.weight.x) * s.weight.x;
-            }
-            if (metal.sample(wo, u_lobe, u, s)) {
-                metal_sum += pt::max_component(s.weight);
-            }
-        }
-        const double albedo = sum / samples;
-        const double se = std::sqrt(std::max(0.0, sum2 / samples - albedo * albedo) / samples);
+        const auto [albedo, se] = albedo_of(mirror, wo);
+        // The same random numbers for both: sample by sample, a Fresnel term below 1.
+        const double metal_albedo = albedo_of(metal, wo).first;
         INFO("alpha " << config.alpha << ", cos_o " << config.cos_o << ": albedo " << albedo
                       << " +- " << se);
         CHECK(albedo <= 1.0 + 3 * se);
-        CHECK(metal_sum / samples <= albedo + 1e-6);
+        CHECK(metal_albedo <= albedo + 1e-6);
         // Smooth, near normal incidence: almost nothing is lost.
         if (config.alpha <= 0.1f && config.cos_o > 0.9f) {
             CHECK(albedo > 0.97);
@@ -349,31 +365,15 @@ TEST_CASE("rough dielectric: weights are eval |cos| / pdf, energy is kept but fo
     for (const GlassConfig& config : glass_configs()) {
         const pt::Bsdf bsdf = rough_glass(config.type, config.alpha, config.eta);
         const glm::vec3 wo = outgoing(config.cos_o);
-        rlpg_test::Random rng(23);
-        constexpr int samples = 100000;
-        double sum = 0.0;
-        double sum2 = 0.0;
-        int transmitted = 0;
-        for (int i = 0; i < samples; ++i) {
-            pt::BsdfSample s{};
-            const float u_lobe = rng.uniform();
-            const float u1 = rng.uniform();
-            if (!bsdf.sample(wo, u_lobe, {u1, rng.uniform()}, s)) {
-                continue;
-            }
-            REQUIRE(s.pdf == Approx(bsdf.pdf(wo, s.wi)).epsilon(1e-3));
-            const float expected = bsdf.eval(wo, s.wi).x * std::abs(s.wi.z) / s.pdf;
-            REQUIRE(s.weight.x == Approx(expected).epsilon(1e-3));
-            // Radiance entering a denser medium is (1 / eta)^2 of what energy says.
-            const double energy = s.weight.x * (s.wi.z < 0 ? config.eta * config.eta : 1.0f);
-            sum += energy;
-            sum2 += energy * energy;
-            transmitted += s.wi.z < 0;
-        }
-        const double albedo = sum / samples;
-        const double se = std::sqrt(std::max(0.0, sum2 / samples - albedo * albedo) / samples);
+        // Radiance entering a denser medium is (1 / eta)^2 of what energy says.
+        const auto [albedo, se] = albedo_of(
+            bsdf, wo,
+            [&](const pt::BsdfSample& s) {
+                return s.weight.x * (s.wi.z < 0 ? config.eta * config.eta : 1.0f);
+            },
+            1e-3);
         INFO("alpha " << config.alpha << ", cos_o " << config.cos_o << ", eta " << config.eta
-                      << ": albedo " << albedo << " +- " << se << ", transmitted " << transmitted);
+                      << ": albedo " << albedo << " +- " << se);
         CHECK(albedo <= 1.0 + 3 * se);
         if (config.alpha <= 0.1f && config.cos_o > 0.5f) {
             CHECK(albedo > 0.97); // smooth, near normal incidence: almost nothing lost
@@ -454,29 +454,6 @@ pt::Bsdf plastic(bool rough, pt::Colour base, float alpha = 0.3f, bool nonlinear
     return b;
 }
 
-/// The mean sample weight (max channel) for wo, and its standard error.
-std::pair<double, double> albedo_of(const pt::Bsdf& bsdf, const glm::vec3& wo) {
-    rlpg_test::Random rng(29);
-    constexpr int samples = 100000;
-    double sum = 0.0;
-    double sum2 = 0.0;
-    for (int i = 0; i < samples; ++i) {
-        pt::BsdfSample s{};
-        const float u_lobe = rng.uniform();
-        const float u1 = rng.uniform();
-        if (bsdf.sample(wo, u_lobe, {u1, rng.uniform()}, s)) {
-            if (!s.delta) {
-                REQUIRE(s.pdf == Approx(bsdf.pdf(wo, s.wi)).epsilon(1e-4));
-                REQUIRE(s.weight.x == Approx(bsdf.eval(wo, s.wi).x * s.wi.z / s.pdf).epsilon(1e-4));
-            }
-            const double w = pt::max_component(s.weight);
-            sum += w;
-            sum2 += w * w;
-        }
-    }
-    const double mean = sum / samples;
-    return {mean, std::sqrt(std::max(0.0, sum2 / samples - mean * mean) / samples)};
-}
 } // namespace
 
 TEST_CASE("plastic sampling follows its pdf, the coat's delta lobe beside it (chi-square)",

@@ -48,6 +48,18 @@ void check_agrees_with_nee(const pt::Scene& scene, const std::vector<std::string
     }
 }
 
+/// A rough metal of albedo 0.9 (eta 0.2, k 3).
+pt::Material metal(float alpha, pt::Microfacet distribution = pt::Microfacet::ggx) {
+    pt::Material m;
+    m.kind = pt::BsdfKind::conductor;
+    m.albedo = pt::Colour(0.9f);
+    m.alpha = alpha;
+    m.distribution = distribution;
+    m.eta = pt::Colour(0.2f);
+    m.k = pt::Colour(3.0f);
+    return m;
+}
+
 } // namespace
 
 TEST_CASE("the furnace: every strategy and rule sees Le / (1 - albedo) within 3 standard errors",
@@ -405,15 +417,8 @@ TEST_CASE("glass and rough metal: guided renders agree with light sampling and k
     pt::Material glass;
     glass.kind = pt::BsdfKind::dielectric;
     glass.albedo = pt::Colour(1.0f);
-    pt::Material rough;
-    rough.kind = pt::BsdfKind::conductor;
-    rough.albedo = pt::Colour(0.9f);
-    rough.alpha = 0.5f;
-    rough.eta = pt::Colour(0.2f);
-    rough.k = pt::Colour(3.0f);
-    pt::Material smooth = rough;
-    smooth.alpha = 0.05f;
-    smooth.distribution = pt::Microfacet::beckmann;
+    const pt::Material rough = metal(0.5f);
+    const pt::Material smooth = metal(0.05f, pt::Microfacet::beckmann);
     scene.add_box({0.1f, 0.0f, 0.6f}, {0.35f, 0.3f, 0.85f}, scene.add_material(glass));
     scene.add_box({0.6f, 0.0f, 0.6f}, {0.85f, 0.2f, 0.85f}, scene.add_material(rough), 0.3f);
     scene.add_box({0.4f, 0.0f, 0.1f}, {0.6f, 0.4f, 0.3f}, scene.add_material(smooth), -0.2f);
@@ -425,13 +430,7 @@ TEST_CASE("glossy metal guided below the roughness rule stays unbiased", "[patht
     // patches: the bounce term takes them as mirrors (albedo times Q's entry for the mirror
     // direction), which changes what the guide learns, never the image's expectation.
     pt::Scene scene = pt::builtin_scene("cornell");
-    pt::Material glossy;
-    glossy.kind = pt::BsdfKind::conductor;
-    glossy.albedo = pt::Colour(0.9f);
-    glossy.alpha = 0.1f;
-    glossy.distribution = pt::Microfacet::ggx;
-    glossy.eta = pt::Colour(0.2f);
-    glossy.k = pt::Colour(3.0f);
+    const pt::Material glossy = metal(0.1f);
     scene.add_quad({0.0f, 0.001f, 0.0f}, {0, 0, 1}, {1, 0, 0}, scene.add_material(glossy));
     scene.add_box({0.6f, 0.0f, 0.6f}, {0.85f, 0.2f, 0.85f}, scene.add_material(glossy), 0.3f);
     scene.width = 32;

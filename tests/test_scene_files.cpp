@@ -37,6 +37,19 @@ const std::string sensor = R"(<sensor type="perspective"><float name="fov" value
   <film type="hdrfilm"><integer name="width" value="8"/><integer name="height" value="8"/></film>
 </sensor>)";
 
+/// A scene file of the 8 x 8 sensor and `body`, written under `name` and loaded.
+pt::Scene scene_of(const std::string& name, const std::string& body) {
+    return pt::load_mitsuba(scene_file(name, "<scene>" + sensor + body + "</scene>"));
+}
+/// The same with `emitters` beside a rectangle.
+pt::Scene with_emitters(const std::string& name, const std::string& emitters) {
+    return scene_of(name, emitters + "<shape type=\"rectangle\"/>");
+}
+/// Whether the scene's first warning says `what`.
+bool first_warning_says(const pt::Scene& scene, const std::string& what) {
+    return !scene.warnings.empty() && scene.warnings.front().find(what) != std::string::npos;
+}
+
 /// A shared scene, loaded; none (with a warning saying so) when ../shared is absent.
 std::optional<pt::Scene> shared_scene(const std::string& name) {
     const auto path = std::filesystem::path(RLPG_SHARED_SCENES) / name / "scene.xml";
@@ -580,35 +593,30 @@ TEST_CASE("constant and envmap emitters light the scene from outside", "[pathtra
     CHECK(seen(1.0f, -0.3f, 0.0f) == Approx(7.0f).epsilon(1e-3));
     CHECK(seen(0.0f, 0.3f, 1.0f) == Approx(4.0f).epsilon(1e-3));
 
-    const auto refused = [&](const std::string& name, const std::string& emitters) {
-        return pt::load_mitsuba(scene_file(name, "<scene>" + sensor + emitters +
-                                                     "<shape type=\"rectangle\"/></scene>"));
-    };
     CHECK_THROWS_WITH(
-        refused("two-skies", R"(<emitter type="constant"/><emitter type="constant"/>)"),
+        with_emitters("two-skies", R"(<emitter type="constant"/><emitter type="constant"/>)"),
         rlpg_test::contains("a second environment emitter"));
-    CHECK_THROWS_WITH(refused("no-map", R"(<emitter type="envmap"/>)"),
+    CHECK_THROWS_WITH(with_emitters("no-map", R"(<emitter type="envmap"/>)"),
                       rlpg_test::contains("an envmap needs <string name=\"filename\">"));
-    CHECK_THROWS_WITH(refused("missing-map", R"(<emitter type="envmap">
+    CHECK_THROWS_WITH(with_emitters("missing-map", R"(<emitter type="envmap">
         <string name="filename" value="no-such-sky.exr"/></emitter>)"),
                       rlpg_test::contains("no-such-sky.exr"));
-    CHECK_THROWS_WITH(refused("stretched-sky", R"(<emitter type="envmap">
+    CHECK_THROWS_WITH(with_emitters("stretched-sky", R"(<emitter type="envmap">
         <string name="filename" value=")" + exr.string() +
-                                                   R"("/>
+                                                         R"("/>
         <transform name="to_world"><scale x="2"/></transform></emitter>)"),
                       rlpg_test::contains("must be a rotation"));
-    CHECK_THROWS_WITH(refused("negative-sky", R"(<emitter type="constant">
+    CHECK_THROWS_WITH(with_emitters("negative-sky", R"(<emitter type="constant">
         <rgb name="radiance" value="-1"/></emitter>)"),
                       rlpg_test::contains("radiance must not be negative"));
-    CHECK(refused("black-sky", R"(<emitter type="constant"><rgb name="radiance" value="0"/>
-        </emitter>)")
-              .warnings.at(0)
-              .find("sends no light") != std::string::npos);
+    CHECK(first_warning_says(with_emitters("black-sky", R"(<emitter type="constant">
+        <rgb name="radiance" value="0"/></emitter>)"),
+                             "sends no light"));
 }
 
 TEST_CASE("point, spot and directional emitters: placed, aimed, and checked",
           "[pathtracer][scenes]") {
-    const pt::Scene scene = pt::load_mitsuba(scene_file("delta-lights", "<scene>" + sensor + R"(
+    const pt::Scene scene = with_emitters("delta-lights", R"(
         <emitter type="point"><point name="position" x="1" y="2" z="3"/>
             <rgb name="intensity" value="4 5 6"/></emitter>
         <emitter type="point"><transform name="to_world"><translate x="-1"/></transform>
@@ -620,8 +628,7 @@ TEST_CASE("point, spot and directional emitters: placed, aimed, and checked",
         <emitter type="directional"><vector name="direction" value="0, -2, 0"/>
             <spectrum name="irradiance" value="3"/></emitter>
         <emitter type="directional"><transform name="to_world"><rotate x="1" angle="90"/>
-            </transform></emitter>
-        <shape type="rectangle"/></scene>)"));
+            </transform></emitter>)");
     REQUIRE(scene.delta_lights.size() == 5);
     CHECK(scene.warnings.empty());
     using Kind = pt::DeltaLight::Kind;
@@ -644,33 +651,28 @@ TEST_CASE("point, spot and directional emitters: placed, aimed, and checked",
     CHECK(glm::length(scene.delta_lights[4].direction - glm::vec3(0, -1, 0)) < 1e-6f);
     CHECK(scene.delta_lights[4].intensity == pt::Colour(1.0f));
 
-    const auto refused = [&](const std::string& name, const std::string& emitters) {
-        return pt::load_mitsuba(scene_file(name, "<scene>" + sensor + emitters +
-                                                     "<shape type=\"rectangle\"/></scene>"));
-    };
-    CHECK_THROWS_WITH(refused("point-twice", R"(<emitter type="point">
+    CHECK_THROWS_WITH(with_emitters("point-twice", R"(<emitter type="point">
         <point name="position" value="0, 1, 0"/>
         <transform name="to_world"><translate y="1"/></transform></emitter>)"),
                       rlpg_test::contains("to_world or its position, not both"));
-    CHECK_THROWS_WITH(refused("no-direction", R"(<emitter type="directional">
+    CHECK_THROWS_WITH(with_emitters("no-direction", R"(<emitter type="directional">
         <vector name="direction" x="0" y="0" z="0"/></emitter>)"),
                       rlpg_test::contains("a direction that is not zero"));
-    CHECK_THROWS_WITH(refused("wide-spot", R"(<emitter type="spot">
+    CHECK_THROWS_WITH(with_emitters("wide-spot", R"(<emitter type="spot">
         <float name="cutoff_angle" value="200"/></emitter>)"),
                       rlpg_test::contains("cutoff_angle must be in (0, 180]"));
-    CHECK_THROWS_WITH(refused("wide-beam", R"(<emitter type="spot">
+    CHECK_THROWS_WITH(with_emitters("wide-beam", R"(<emitter type="spot">
         <float name="cutoff_angle" value="10"/><float name="beam_width" value="15"/></emitter>)"),
                       rlpg_test::contains("beam_width must be in [0, cutoff_angle]"));
-    CHECK_THROWS_WITH(refused("negative-point", R"(<emitter type="point">
+    CHECK_THROWS_WITH(with_emitters("negative-point", R"(<emitter type="point">
         <rgb name="intensity" value="-1"/></emitter>)"),
                       rlpg_test::contains("intensity must not be negative"));
-    CHECK_THROWS_WITH(refused("spot-texture", R"(<emitter type="spot">
+    CHECK_THROWS_WITH(with_emitters("spot-texture", R"(<emitter type="spot">
         <texture name="texture" type="bitmap"/></emitter>)"),
                       rlpg_test::contains("unsupported spot property <texture name=\"texture\">"));
-    CHECK(refused("dark-point", R"(<emitter type="point"><rgb name="intensity" value="0"/>
-        </emitter>)")
-              .warnings.at(0)
-              .find("sends no light") != std::string::npos);
+    CHECK(first_warning_says(with_emitters("dark-point", R"(<emitter type="point">
+        <rgb name="intensity" value="0"/></emitter>)"),
+                             "sends no light"));
 }
 
 TEST_CASE("the integrator's max_depth and rr_depth count as in Mitsuba; the rest warns",
@@ -997,17 +999,14 @@ TEST_CASE("ply, serialized and disk shapes load from a scene file and render lit
     CHECK(area == Approx(3.14159265358979 * 0.25).epsilon(1e-5));
     check_renders(scene, 16, 16);
 
-    const auto refused = [&](const std::string& name, const std::string& shape) {
-        return pt::load_mitsuba(scene_file(name, "<scene>" + sensor + shape + "</scene>"));
-    };
-    CHECK_THROWS_WITH(refused("ply-nameless", R"(<shape type="ply"/>)"),
+    CHECK_THROWS_WITH(scene_of("ply-nameless", R"(<shape type="ply"/>)"),
                       rlpg_test::contains("a ply shape needs <string name=\"filename\">"));
-    CHECK_THROWS_WITH(refused("ply-missing", R"(<shape type="ply">
+    CHECK_THROWS_WITH(scene_of("ply-missing", R"(<shape type="ply">
         <string name="filename" value="no-such.ply"/></shape>)"),
                       rlpg_test::contains("no-such.ply: cannot open it"));
-    CHECK_THROWS_WITH(refused("serialized-index", R"(<shape type="serialized">
+    CHECK_THROWS_WITH(scene_of("serialized-index", R"(<shape type="serialized">
         <string name="filename" value=")" + serialized +
-                                                      R"("/>
+                                                       R"("/>
         <integer name="shape_index" value="-1"/></shape>)"),
                       rlpg_test::contains("shape_index must not be negative"));
 }
@@ -1062,9 +1061,8 @@ TEST_CASE("conductors by name, rough and thin dielectrics, named indices of refr
     CHECK(m[5].ior == Approx(1.5046 / 1.000277));
     CHECK(scene.warnings.empty());
 
-    const auto refused = [&](const std::string& name, const std::string& bsdf) {
-        return pt::load_mitsuba(scene_file(name, "<scene>" + sensor + "<shape type=\"rectangle\">" +
-                                                     bsdf + "</shape></scene>"));
+    const auto refused = [](const std::string& name, const std::string& bsdf) {
+        return scene_of(name, "<shape type=\"rectangle\">" + bsdf + "</shape>");
     };
     CHECK_THROWS_WITH(refused("both", R"(<bsdf type="conductor">
         <string name="material" value="Cu"/><rgb name="eta" value="1"/></bsdf>)"),
@@ -1091,14 +1089,14 @@ TEST_CASE("conductors by name, rough and thin dielectrics, named indices of refr
 
 TEST_CASE("plastic and roughplastic: Mitsuba's defaults, a coat table, nonlinear",
           "[pathtracer][scenes]") {
-    const pt::Scene scene = pt::load_mitsuba(scene_file("plastics", "<scene>" + sensor + R"(
+    const pt::Scene scene = scene_of("plastics", R"(
         <shape type="rectangle"><bsdf type="plastic"/></shape>
         <shape type="rectangle"><bsdf type="roughplastic">
             <rgb name="diffuse_reflectance" value="0.2 0.4 0.6"/>
             <rgb name="specular_reflectance" value="0.9"/>
             <float name="alpha" value="0.3"/><string name="distribution" value="ggx"/>
             <string name="int_ior" value="bk7"/><boolean name="nonlinear" value="true"/>
-            <boolean name="sample_visible" value="false"/></bsdf></shape></scene>)"));
+            <boolean name="sample_visible" value="false"/></bsdf></shape>)");
     REQUIRE(scene.materials.size() == 2);
     const pt::Material& smooth = scene.materials[0];
     CHECK(smooth.kind == pt::BsdfKind::plastic);
@@ -1132,8 +1130,7 @@ TEST_CASE("plastic and roughplastic: Mitsuba's defaults, a coat table, nonlinear
           Approx(1.0 - (1.0 - outside) / (double(eta) * eta)).epsilon(2e-3));
     CHECK(rough.coat->internal_reflectance < bk7.internal_reflectance);
     CHECK(rough.coat->internal_reflectance > 0.3f);
-    CHECK_THROWS_WITH(pt::load_mitsuba(scene_file("plastic-k", "<scene>" + sensor + R"(
-        <shape type="rectangle"><bsdf type="plastic"><rgb name="k" value="1"/></bsdf></shape>
-        </scene>)")),
+    CHECK_THROWS_WITH(scene_of("plastic-k", R"(<shape type="rectangle"><bsdf type="plastic">
+        <rgb name="k" value="1"/></bsdf></shape>)"),
                       rlpg_test::contains("unsupported plastic property <rgb name=\"k\">"));
 }

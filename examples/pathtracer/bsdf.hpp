@@ -32,6 +32,11 @@ enum class BsdfKind : std::uint8_t {
     rough_plastic    ///< the same under a rough coat
 };
 
+/// A diffuse base under a dielectric coat.
+[[nodiscard]] constexpr bool plastic(BsdfKind kind) {
+    return kind == BsdfKind::plastic || kind == BsdfKind::rough_plastic;
+}
+
 /// Dielectrics take eta as the ratio of the indices across the surface from wo's side.
 [[nodiscard]] constexpr bool dielectric(BsdfKind kind) {
     return kind == BsdfKind::dielectric || kind == BsdfKind::rough_dielectric ||
@@ -224,7 +229,7 @@ struct Bsdf {
         if (kind == BsdfKind::conductor || kind == BsdfKind::smooth_conductor) {
             return reflectance * fresnel_conductor(std::max(wo.z, 0.0f), eta, k);
         }
-        if (kind == BsdfKind::plastic || kind == BsdfKind::rough_plastic) {
+        if (plastic(kind)) {
             const float t = coat->transmittance_at(wo.z);
             return specular * (1.0f - t) + reflectance * t;
         }

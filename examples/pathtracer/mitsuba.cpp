@@ -587,7 +587,7 @@ class Loader {
         const bool metal = m.kind == BsdfKind::conductor || m.kind == BsdfKind::smooth_conductor;
         const bool rough = m.kind == BsdfKind::conductor || m.kind == BsdfKind::rough_dielectric ||
                            m.kind == BsdfKind::rough_plastic;
-        const bool plastic = m.kind == BsdfKind::plastic || m.kind == BsdfKind::rough_plastic;
+        const bool coated = plastic(m.kind);
         bool named = false;
         bool measured = false;
         for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
@@ -628,18 +628,18 @@ class Loader {
                     fail(c, "unsupported microfacet distribution '" + d + "' (ggx, beckmann)");
                 }
                 m.distribution = d == "ggx" ? Microfacet::ggx : Microfacet::beckmann;
-            } else if ((dielectric(m.kind) || plastic) && (tag == "float" || tag == "string") &&
+            } else if ((dielectric(m.kind) || coated) && (tag == "float" || tag == "string") &&
                        (name == "int_ior" || name == "ext_ior")) {
                 (name == "int_ior" ? int_ior : ext_ior) = ior(c);
-            } else if (plastic && colour && name == "diffuse_reflectance") {
+            } else if (coated && colour && name == "diffuse_reflectance") {
                 reflectance(c, m);
-            } else if (plastic && (tag == "rgb" || tag == "spectrum") &&
+            } else if (coated && (tag == "rgb" || tag == "spectrum") &&
                        name == "specular_reflectance") {
                 m.specular = colour_value(c);
                 if (!(m.specular.r >= 0.0f && m.specular.g >= 0.0f && m.specular.b >= 0.0f)) {
                     fail(c, "specular_reflectance must not be negative");
                 }
-            } else if (plastic && tag == "boolean" && name == "nonlinear") {
+            } else if (coated && tag == "boolean" && name == "nonlinear") {
                 m.nonlinear = boolean(c);
             } else if (m.kind == BsdfKind::rough_plastic && tag == "boolean" &&
                        name == "sample_visible") {
@@ -652,7 +652,7 @@ class Loader {
             fail(e, "give a conductor its material or its eta and k, not both");
         }
         m.ior = int_ior / ext_ior;
-        if (plastic) {
+        if (coated) {
             m.coat = std::make_shared<const CoatTable>(
                 CoatTable::make(m.ior, {m.distribution, m.alpha}, m.kind == BsdfKind::plastic));
         }

@@ -316,10 +316,9 @@ class Tracer {
             }
             // At guided vertices; on a plastic the guide takes its share of the base's
             // directions only, the BSDF sampling the coat.
-            const bool coated =
-                x.bsdf.kind == BsdfKind::plastic || x.bsdf.kind == BsdfKind::rough_plastic;
-            const float c = coated ? strategy.guide_fraction * (1.0f - x.bsdf.coat_probability(wo))
-                                   : strategy.guide_fraction;
+            const float c = plastic(x.bsdf.kind)
+                                ? strategy.guide_fraction * (1.0f - x.bsdf.coat_probability(wo))
+                                : strategy.guide_fraction;
 
             // The unweighted light sample, for the learner: from a light a ray can reach, or
             // from a delta light, which only light samples find.
@@ -377,8 +376,9 @@ class Tracer {
                     ? std::min(0.95f, max_component(b.throughput * x.bsdf.albedo(wo)))
                     : 1.0f;
             for (int copy = 0; copy < copies; ++copy) {
-                Branch<Guide> next{
-                    {}, b.throughput / float(copies), 0.0f, x.bsdf.delta(), b.depth + 1, b.learner};
+                // Its ray, pdf and whether a delta lobe drew it are set once it is drawn.
+                Branch<Guide> next{{},       b.throughput / float(copies), 0.0f, false, b.depth + 1,
+                                   b.learner};
                 BsdfSample s{};
                 glm::vec3 wi(0.0f);
                 unsigned patch = Guide::no_patch;
@@ -521,8 +521,7 @@ class Tracer {
         x.bsdf.microfacet = {m.distribution, m.alpha};
         // A pane has air on both sides, a plastic's coat is seen from outside only; other
         // dielectrics are seen from inside from their back.
-        const bool outside_only = m.kind == BsdfKind::thin_dielectric ||
-                                  m.kind == BsdfKind::plastic || m.kind == BsdfKind::rough_plastic;
+        const bool outside_only = m.kind == BsdfKind::thin_dielectric || plastic(m.kind);
         x.bsdf.eta = outside_only         ? Colour(m.ior)
                      : dielectric(m.kind) ? Colour(x.front ? m.ior : 1.0f / m.ior)
                                           : m.eta;
@@ -551,7 +550,7 @@ class Tracer {
             return y.reflected(
                 [&](const glm::vec3& w) { return bsdf.eval(wo, y.frame().to_local(w)); });
         }
-        if (bsdf.kind == BsdfKind::plastic || bsdf.kind == BsdfKind::rough_plastic) {
+        if (plastic(bsdf.kind)) {
             return y.reflected(bsdf.base_albedo(wo)) +
                    luminance(bsdf.coat_reflectance(wo)) * mirrored();
         }

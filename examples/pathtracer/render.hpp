@@ -37,8 +37,7 @@ struct Strategy {
 /// samples Q, not Q times the BSDF), so its samples would mostly be wasted; such vertices, and
 /// glass, pass the learning on to the next guided vertex instead.
 [[nodiscard]] inline bool guidable(const Material& m, float min_alpha) {
-    return m.kind == BsdfKind::diffuse || m.kind == BsdfKind::plastic ||
-           m.kind == BsdfKind::rough_plastic ||
+    return m.kind == BsdfKind::diffuse || plastic(m.kind) ||
            (m.kind == BsdfKind::conductor && m.alpha >= min_alpha);
 }
 
