@@ -1133,4 +1133,8 @@ TEST_CASE("plastic and roughplastic: Mitsuba's defaults, a coat table, nonlinear
     CHECK_THROWS_WITH(scene_of("plastic-k", R"(<shape type="rectangle"><bsdf type="plastic">
         <rgb name="k" value="1"/></bsdf></shape>)"),
                       rlpg_test::contains("unsupported plastic property <rgb name=\"k\">"));
+    CHECK_THROWS_WITH(scene_of("plastic-negative", R"(<shape type="rectangle">
+        <bsdf type="roughplastic"><rgb name="specular_reflectance" value="-0.5"/></bsdf>
+        </shape>)"),
+                      rlpg_test::contains("specular_reflectance must not be negative"));
 }
