@@ -259,7 +259,7 @@ SWEEPS = [
     ("learning rate", "--learning-rate", ["0", "0.1", "0.02"], "0"),
     ("update rule", "--rule", ["sarsa", "max"], "sarsa"),
     ("guided share of samples", "--guide-fraction", ["0.25", "0.5", "0.75", "1"], "0.5"),
-    ("conductors guided from alpha", "--min-alpha", ["0.05", "0.3"], "0.3"),
+    ("conductors guided from alpha", "--min-alpha", ["0.05", "0.3"], "0.05"),
 ]
 
 

@@ -614,6 +614,45 @@ TEST_CASE("the path budget bounds splitting, and one branch means no splitting",
     CHECK_THROWS_WITH(pt::render(pt::builtin_scene("furnace"), bad), rlpg_test::contains("width"));
 }
 
+TEST_CASE("past a mirror the guided roulette keeps the paths Q sent there",
+          "[pathtracer][roulette]") {
+    // A floor that sees a light only in a mirror above it: the light faces up, so the floor
+    // sees its unlit back. The guide learns to send the floor's paths to the mirror, with
+    // small weights; the classic roulette, from the mirror on, kills most of them, while what
+    // the floor's Q expected of them is still their pixel's share.
+    pt::Scene scene;
+    scene.name = "mirror-lit floor";
+    const std::uint32_t white = scene.add_material({pt::Colour(0.8f), {}});
+    pt::Material mirror;
+    mirror.kind = pt::BsdfKind::smooth_conductor;
+    mirror.albedo = pt::Colour(0.9f);
+    mirror.eta = pt::Colour(0.2f);
+    mirror.k = pt::Colour(3.0f);
+    pt::Material lamp{pt::Colour(0.0f), pt::Colour(40.0f)};
+    scene.add_quad({-2, 0, -2}, {0, 0, 4}, {4, 0, 0}, white);
+    scene.add_quad({-2, 2, -2}, {4, 0, 0}, {0, 0, 4}, scene.add_material(mirror));
+    scene.add_quad({-0.2f, 1, -0.2f}, {0, 0, 0.4f}, {0.4f, 0, 0}, scene.add_material(lamp));
+    scene.camera = {{0, 1.2f, 3}, {0, 0, 0}, {0, 1, 0}, 50.0f};
+    pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 64);
+    settings.roulette_depth = 2; // the mirror's vertex is the first the roulette may end
+    settings.states = 64;
+    const auto render_with = [&](pt::Roulette roulette) {
+        settings.roulette = roulette;
+        return tiny_render(scene, settings, 32, 32);
+    };
+    const pt::RenderResult classic = render_with(pt::Roulette::classic);
+    const pt::RenderResult guided = render_with(pt::Roulette::guided);
+    INFO("path length " << classic.last.mean_path_length << " classic, "
+                        << guided.last.mean_path_length << " guided; standard error "
+                        << classic.mean_standard_error << " classic, " << guided.mean_standard_error
+                        << " guided; means " << classic.mean_luminance << ", "
+                        << guided.mean_luminance);
+    CHECK(guided.last.mean_path_length > 1.1 * classic.last.mean_path_length);
+    CHECK(guided.mean_standard_error < 0.8 * classic.mean_standard_error);
+    CHECK(std::abs(guided.mean_luminance - classic.mean_luminance) <
+          3.0 * std::hypot(guided.mean_standard_error, classic.mean_standard_error));
+}
+
 TEST_CASE("the classic roulette is the unguided strategies' whatever is asked",
           "[pathtracer][roulette]") {
     for (const auto roulette : {pt::Roulette::classic, pt::Roulette::guided}) {

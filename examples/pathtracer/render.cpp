@@ -126,6 +126,11 @@ struct Branch {
     bool last_delta; ///< a delta lobe (or the camera) chose it: no MIS weight
     int depth;
     rlpg::PathLearner<Guide> learner;
+    /// What the path is expected to bring (luminance), for the guided roulette: its throughput
+    /// times Q of the direction its last guided vertex took; NaN before any. A vertex the
+    /// guide does not handle keeps it, since the chain beyond passes on, in expectation, what
+    /// Q said arrives; roulette weights scale it with the throughput.
+    float expected;
 };
 
 /// The copies of a camera sample's path that wait to be traced: storage for max_branches_limit
@@ -260,7 +265,8 @@ class Tracer {
         BranchStack<Guide> pending;
         int budget = settings_.max_branches - 1;
         pending.push({camera_ray, Colour(1.0f), 0.0f, true, 0,
-                      guided_ && !frozen_ ? Learner(*guide_, deferred) : Learner()});
+                      guided_ && !frozen_ ? Learner(*guide_, deferred) : Learner(),
+                      std::numeric_limits<float>::quiet_NaN()});
         ++tally.branches;
         while (!pending.empty()) {
             Branch<Guide> b = pending.pop();
@@ -377,8 +383,9 @@ class Tracer {
                     : 1.0f;
             for (int copy = 0; copy < copies; ++copy) {
                 // Its ray, pdf and whether a delta lobe drew it are set once it is drawn.
-                Branch<Guide> next{{},       b.throughput / float(copies), 0.0f, false, b.depth + 1,
-                                   b.learner};
+                Branch<Guide> next{
+                    {},        b.throughput / float(copies), 0.0f, false, b.depth + 1,
+                    b.learner, b.expected / float(copies)};
                 BsdfSample s{};
                 glm::vec3 wi(0.0f);
                 unsigned patch = Guide::no_patch;
@@ -437,6 +444,7 @@ class Tracer {
                     continue; // the kill knows nothing of w's light: it teaches nothing, no bias
                 }
                 next.throughput *= fate.weight;
+                next.expected *= fate.weight;
                 next.ray = spawn(x.p, transmitted ? -x.geometric : x.geometric, wi);
                 pending.push(next);
             }
@@ -451,22 +459,22 @@ class Tracer {
 
   private:
     /// Whether a path goes on after its vertex. The guided roulette weighs what the path is
-    /// expected to bring, its throughput (after this vertex) times the radiance Q learned for
-    /// the direction taken, against its pixel's estimate, with the renderer's own survival as
-    /// the floor; elsewhere, and where Q knows nothing, it is the renderer's own roulette.
+    /// expected to bring against its pixel's estimate, with the renderer's own survival as the
+    /// floor: at a guided vertex its throughput (after the vertex) times the radiance Q learned
+    /// for the direction taken, elsewhere what the path's last guided vertex expected. Without
+    /// either, it is the renderer's own roulette. Sets b.expected.
     template <class Time>
-    rlpg::RouletteDecision roulette(const Branch<Guide>& b, const Vertex* v, unsigned patch,
+    rlpg::RouletteDecision roulette(Branch<Guide>& b, const Vertex* v, unsigned patch,
                                     float survival, float pixel_estimate, Rng& rng,
                                     Time& time) const {
-        const bool informed = guided_roulette_ && v;
-        if (!informed && survival >= 1.0f) {
+        if (guided_roulette_ && v) {
+            b.expected = luminance(b.throughput) * time([&] { return v->radiance(patch); });
+        }
+        if (std::isnan(b.expected) && survival >= 1.0f) {
             return {1, 1.0f}; // the renderer's own roulette draws nothing where it cannot kill
         }
         // Without information (NaN) the window plays the renderer's roulette alone.
-        const float expected =
-            informed ? luminance(b.throughput) * time([&] { return v->radiance(patch); })
-                     : std::numeric_limits<float>::quiet_NaN();
-        return window_.roulette(expected, pixel_estimate, survival, rng.uniform());
+        return window_.roulette(b.expected, pixel_estimate, survival, rng.uniform());
     }
 
     /// A hit point as shading sees it; both normals face the incoming ray's side.

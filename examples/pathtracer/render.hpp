@@ -135,7 +135,7 @@ struct RenderSettings {
         g.learns = rlpg::LearnedRadiance::unsampled;
         return g;
     }();
-    float guide_min_alpha = 0.3f; ///< see guidable()
+    float guide_min_alpha = 0.05f; ///< see guidable()
     unsigned patches = 128;       ///< direction patches per state: 32, 128 or 512
     StatePlacement placement = StatePlacement::surfaces;
     /// Bitwise-reproducible images whatever the thread count: updates wait until the end of

@@ -98,6 +98,10 @@ class WeightWindow {
     /// 1 / survival; without information, min_survival alone. A renderer plays it once the
     /// direction is drawn, weighing the throughput after the vertex times Q of that direction
     /// (Guide::radiance), so that a path heading where Q saw no light is the one that ends.
+    /// At the vertices after it that the guide does not handle (glass, mirrors) the path is
+    /// still expected to bring what that product said, times the roulette weights it took
+    /// since: Q(x, w) holds what arrives through them (PathLearner). The throughput alone
+    /// would judge it as the renderer's roulette does, lowered by the guided vertex's weight.
     [[nodiscard]] RouletteDecision roulette(float expected, float pixel_estimate,
                                             float min_survival, float u) const {
         const float floor = min_survival >= 0.0f ? std::min(min_survival, 1.0f)
