@@ -60,7 +60,7 @@ def scenes(quick):
               ROOT / "examples/references/door.exr"),
         Scene("cornell", "cornell", 128, 128, 4096, (0.1, 0.5, 0.5, 0.5),
               ROOT / "examples/references/cornell.exr"),
-        Scene("window", "window", 160, 120, 4096, (0.35, 0.45, 0.5, 0.5),
+        Scene("window", "window", 160, 120, 16384, (0.35, 0.45, 0.5, 0.5),
               ROOT / "examples/references/window.exr"),
     ]
     for name, w, h, spp, crop in [("cornell-box", 128, 128, 4096, (0.1, 0.5, 0.5, 0.5)),
