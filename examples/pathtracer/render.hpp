@@ -136,7 +136,7 @@ struct RenderSettings {
         return g;
     }();
     float guide_min_alpha = 0.05f; ///< see guidable()
-    unsigned patches = 128;       ///< direction patches per state: 32, 128 or 512
+    unsigned patches = 128;        ///< direction patches per state: 32, 128 or 512
     StatePlacement placement = StatePlacement::surfaces;
     /// Bitwise-reproducible images whatever the thread count: updates wait until the end of
     /// each pass and are applied in tile order (the table would otherwise depend on the order
