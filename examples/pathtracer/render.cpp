@@ -180,6 +180,10 @@ class GuideTimer {
 };
 constexpr std::uint64_t timing_stride = 64;
 
+/// A guided conductor smoother than this has a lobe narrower than a few patches: the bounce
+/// term takes it as a mirror.
+constexpr float mirror_below_alpha = 0.3f;
+
 /// Where state points go. Surfaces: low-discrepancy points on the guided triangles, on both
 /// sides (a state serves only points whose normal faces its way). Box: Halton points in the
 /// scene's bounds without normals, as a baseline. Hit points: where camera paths (cosine
@@ -542,7 +546,7 @@ class Tracer {
     }
 
     /// What Q says guided vertex y reflects towards wo: on a rough conductor from its BSDF over
-    /// the row, or for a lobe narrower than a few patches (alpha < 0.3) as a mirror, its
+    /// the row, or for a lobe narrower than a few patches (mirror_below_alpha) as a mirror, its
     /// albedo times Q's entry for the mirror direction; on a plastic, its base as a diffuse
     /// surface of the base's albedo and its coat as a mirror; elsewhere from the diffuse
     /// albedo and the snapshot. A row of BSDF evaluations costs as much as the rest of a
@@ -552,7 +556,7 @@ class Tracer {
             return y.radiance(y.patch(y.frame().to_world(glm::vec3(-wo.x, -wo.y, wo.z))));
         };
         if (bsdf.kind == BsdfKind::conductor) {
-            if (bsdf.microfacet.alpha < 0.3f) {
+            if (bsdf.microfacet.alpha < mirror_below_alpha) {
                 return luminance(bsdf.albedo(wo)) * mirrored();
             }
             return y.reflected(
