@@ -71,6 +71,15 @@ TEST_CASE("lookups match brute force", "[state_index]") {
     SECTION("states on the walls of a box, normal-aware") {
         check_against_brute_force(box_walls(3000, glm::vec3(0)), glm::vec3(0.5f), 1.0f, true);
     }
+    SECTION("states with and without normals, normal-aware") {
+        // A state without a normal is compatible with every query, wherever it sits in a
+        // cell's list.
+        std::vector<rlpg::StatePoint> points = box_walls(3000, glm::vec3(0));
+        for (std::size_t i = 0; i < points.size(); i += 7) {
+            points[i].normal = glm::vec3(0.0f);
+        }
+        check_against_brute_force(points, glm::vec3(0.5f), 1.0f, true);
+    }
     SECTION("1e5 units from the origin") {
         check_against_brute_force(box_walls(3000, glm::vec3(1e5f, -1e5f, 1e5f)),
                                   glm::vec3(1e5f + 0.5f, -1e5f + 0.5f, 1e5f + 0.5f), 1.0f, true);

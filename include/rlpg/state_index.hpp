@@ -17,9 +17,10 @@
 ///   the cell's diagonal); a query in the cell whose best compatible candidate is nearer than
 ///   d + h provably has no better state outside the list, so the cache is exact. Otherwise the
 ///   tree answers. Memory follows the cells that paths visit, not the scene's bounding box.
-///   Candidates are kept in order of distance r from the centre, so that a scan stops at the
-///   first one with r > best + |query - centre|: by the triangle inequality no later one can be
-///   nearer. This reads a third of a cell's list on the example scenes.
+///   Candidates are kept in order of distance r from the centre, in blocks of four, so that a
+///   scan stops before the first block with r > best + |query - centre|: by the triangle
+///   inequality no later one can be nearer. This reads a third of a cell's list on the example
+///   scenes.
 ///
 /// Concurrency: nearest() and every const member may run concurrently from any number of
 /// threads (the cache is filled lock-free, insert-only). Construction, move and destruction are
@@ -34,6 +35,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -138,21 +140,29 @@ class StateIndex {
     [[nodiscard]] std::size_t bytes_used() const { return impl_->bytes_used(); }
 
   private:
-    struct Candidate {
-        glm::vec3 position;
-        glm::vec3 normal;
-        StateId id;
-        float centre_distance; ///< from the cell's centre; lists are sorted by it
+    /// A cell's candidates, four to a block of two cache lines, one array per coordinate: a
+    /// block's distances and normal tests are computed together and without a branch per
+    /// candidate, which mispredicted often enough to cost more than the arithmetic. Blocks of
+    /// eight were slower where the lists are out of cache (docs/benchmarks.md, Lookup).
+    static constexpr unsigned block_size = 4;
+    struct alignas(64) CandidateBlock {
+        float x[block_size], y[block_size], z[block_size];
+        float nx[block_size], ny[block_size], nz[block_size];
+        StateId id[block_size];
+        /// Distance from the cell's centre to the next block's nearest candidate.
+        float next_distance;
+        /// Bit i: lane i's state has no normal, and is compatible with every query.
+        std::uint32_t without_normal;
     };
     /// A cached cell, kept in its hash slot so that a lookup costs two dependent loads: the
-    /// slot, then its candidates. The claiming thread writes exact_within2 and count before it
+    /// slot, then its candidates. The claiming thread writes exact_within2 and blocks before it
     /// publishes the candidates (release); readers read them after loading the pointer
     /// (acquire).
     struct Slot {
         std::atomic<std::uint64_t> key{0};
-        std::atomic<const Candidate*> candidates{nullptr};
+        std::atomic<const CandidateBlock*> candidates{nullptr};
         float exact_within2 = 0.0f; ///< a compatible candidate this near (squared) is the answer
-        std::uint32_t count = 0;
+        std::uint32_t blocks = 0;
     };
     static constexpr std::uint64_t no_key = 0;
     static constexpr int key_bits = 21;
@@ -172,7 +182,7 @@ class StateIndex {
         int slot_shift = 64; ///< 64 - log2(slot count)
         std::unique_ptr<Slot[]> slots;
         mutable std::atomic<std::size_t> cells_used{0};
-        mutable std::atomic<std::size_t> cached_candidates{0};
+        mutable std::atomic<std::size_t> cached_blocks{0};
 
         Impl(std::vector<StatePoint> input, const StateIndexSettings& s)
             : points(check(std::move(input), s)), settings(s),
@@ -298,6 +308,17 @@ class StateIndex {
             }
         };
 
+        static std::uint32_t float_bits(float f) {
+            std::uint32_t u;
+            std::memcpy(&u, &f, sizeof u);
+            return u;
+        }
+        static float bits_float(std::uint32_t u) {
+            float f;
+            std::memcpy(&f, &u, sizeof f);
+            return f;
+        }
+
         static bool finite(const glm::vec3& v) {
             return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
         }
@@ -346,22 +367,51 @@ class StateIndex {
             std::vector<detail::NanoflannMatch> matches;
             (void)tree.radiusSearch(&centre.x, reach * reach * 1.0001f, matches,
                                     detail::NanoflannSearchParams());
-            auto* candidates = new Candidate[matches.size()];
+            struct Candidate {
+                StateId id;
+                float centre_distance;
+            };
+            std::vector<Candidate> order(matches.size());
             for (std::size_t i = 0; i < matches.size(); ++i) {
-                const StatePoint& p = points[matches[i].first];
-                candidates[i] = {p.position, p.normal, matches[i].first,
-                                 std::sqrt(detail::distance2(p.position, centre))};
+                const glm::vec3& p = points[matches[i].first].position;
+                order[i] = {matches[i].first, std::sqrt(detail::distance2(p, centre))};
             }
-            std::sort(candidates, candidates + matches.size(),
-                      [](const Candidate& a, const Candidate& b) {
-                          return a.centre_distance < b.centre_distance ||
-                                 (a.centre_distance == b.centre_distance && a.id < b.id);
-                      });
+            // Nearest to the centre first, for the scan's stop rule.
+            std::sort(order.begin(), order.end(), [](const Candidate& a, const Candidate& b) {
+                return a.centre_distance < b.centre_distance ||
+                       (a.centre_distance == b.centre_distance && a.id < b.id);
+            });
+            const std::size_t blocks = (order.size() + block_size - 1) / block_size;
+            auto* candidates = new CandidateBlock[blocks];
+            for (std::size_t i = 0; i < blocks * block_size; ++i) {
+                // The last block is padded with copies of the last candidate: a repeat cannot
+                // be strictly nearer than itself, so it never changes the answer.
+                const Candidate& k = order[std::min(i, order.size() - 1)];
+                const StatePoint& p = points[k.id];
+                CandidateBlock& b = candidates[i / block_size];
+                const std::size_t lane = i % block_size;
+                b.x[lane] = p.position.x;
+                b.y[lane] = p.position.y;
+                b.z[lane] = p.position.z;
+                b.nx[lane] = p.normal.x;
+                b.ny[lane] = p.normal.y;
+                b.nz[lane] = p.normal.z;
+                if (lane == 0) {
+                    b.without_normal = 0;
+                }
+                b.without_normal |= std::uint32_t(p.normal == glm::vec3(0.0f)) << lane;
+                b.id[lane] = k.id;
+            }
+            for (std::size_t j = 0; j < blocks; ++j) {
+                candidates[j].next_distance = j + 1 < blocks
+                                                  ? order[(j + 1) * block_size].centre_distance
+                                                  : std::numeric_limits<float>::infinity();
+            }
             const float exact_within = reach - half_diagonal;
             slot.exact_within2 = exact_within * exact_within;
-            slot.count = std::uint32_t(matches.size());
+            slot.blocks = std::uint32_t(blocks);
             slot.candidates.store(candidates, std::memory_order_release);
-            cached_candidates.fetch_add(matches.size(), std::memory_order_relaxed);
+            cached_blocks.fetch_add(blocks, std::memory_order_relaxed);
         }
 
         /// The filled slot for `key`, built if this thread is first to claim it; null when
@@ -396,28 +446,45 @@ class StateIndex {
             std::uint64_t key;
             glm::vec3 c;
             const Slot* cell = cell_key(position, key, c) ? find_cell(key, c) : nullptr;
-            if (cell) {
+            // A cell's list is empty only where distances overflow.
+            if (cell && cell->blocks) {
                 // The stop bound carries slack for the rounding of the distances.
                 const float offset =
                     std::sqrt(detail::distance2(position, cell_centre(c))) * 1.0001f +
                     4.0f * rounding_slack;
+                const bool any_normal = normal == glm::vec3(0.0f);
+                const float min_cos = settings.min_normal_cos;
+                // The nearest compatible candidate so far, as the bits of its squared distance
+                // (non-negative floats order as their bits do) above its place in the cell:
+                // one integer minimum, free of branches, keeps the first of equal distances.
+                std::uint64_t best = ~std::uint64_t(0);
                 float best2 = std::numeric_limits<float>::infinity();
-                float stop_beyond = best2;
-                StateId best = 0;
-                const Candidate* candidates = cell->candidates.load(std::memory_order_relaxed);
-                for (const Candidate* k = candidates; k != candidates + cell->count; ++k) {
-                    if (k->centre_distance > stop_beyond) {
-                        break;
+                const CandidateBlock* blocks = cell->candidates.load(std::memory_order_relaxed);
+                for (std::uint32_t j = 0;; ++j) {
+                    const CandidateBlock& b = blocks[j];
+                    for (unsigned i = 0; i < block_size; ++i) {
+                        const float dx = b.x[i] - position.x;
+                        const float dy = b.y[i] - position.y;
+                        const float dz = b.z[i] - position.z;
+                        const float cosine =
+                            b.nx[i] * normal.x + b.ny[i] * normal.y + b.nz[i] * normal.z;
+                        const bool ok =
+                            (cosine >= min_cos) | any_normal | bool((b.without_normal >> i) & 1u);
+                        const std::uint64_t ranked =
+                            std::uint64_t(float_bits(dx * dx + dy * dy + dz * dz)) << 32 |
+                            (j * block_size + i);
+                        best = std::min(best, ranked | (std::uint64_t(ok) - 1));
                     }
-                    const float d2 = detail::distance2(position, k->position);
-                    if (d2 < best2 && compatible(k->normal, normal)) {
-                        best2 = d2;
-                        best = k->id;
-                        stop_beyond = (std::sqrt(d2) + offset) * 1.0001f;
+                    best2 = bits_float(std::uint32_t(best >> 32));
+                    // By the triangle inequality no later candidate can be nearer.
+                    if (j + 1 == cell->blocks ||
+                        b.next_distance > (std::sqrt(best2) + offset) * 1.0001f) {
+                        break;
                     }
                 }
                 if (best2 <= cell->exact_within2) {
-                    return best;
+                    const std::uint32_t k = std::uint32_t(best);
+                    return blocks[k / block_size].id[k % block_size];
                 }
             }
             return nearest_in_tree(position, normal);
@@ -428,7 +495,7 @@ class StateIndex {
             auto& tree_view = const_cast<detail::StateTree&>(tree);
             return sizeof(*this) + points.capacity() * sizeof(StatePoint) +
                    tree_view.usedMemory(tree_view) + (slot_mask + 1) * sizeof(Slot) +
-                   cached_candidates.load(std::memory_order_relaxed) * sizeof(Candidate);
+                   cached_blocks.load(std::memory_order_relaxed) * sizeof(CandidateBlock);
         }
     };
 
