@@ -175,6 +175,8 @@ class StateIndex {
         detail::StateTree tree;
         glm::vec3 origin{0.0f};
         float cell_size = 1.0f;
+        /// A product rounds like the quotient up to rounding_slack, which half_diagonal holds.
+        float inverse_cell_size = 1.0f;
         float half_diagonal = 0.0f;
         float rounding_slack = 0.0f; ///< bounds the rounding of a distance in the scene's scale
         std::size_t max_cells = 0;
@@ -194,6 +196,7 @@ class StateIndex {
                 hi = glm::max(hi, p.position);
             }
             cell_size = settings.cell_size_factor * typical_spacing(lo, hi);
+            inverse_cell_size = 1.0f / cell_size;
             origin = lo;
             // Slack for the rounding of a query's cell coordinates, in the scene's own scale.
             const float magnitude = glm::max(glm::length(lo), glm::length(hi)) + cell_size;
@@ -342,7 +345,7 @@ class StateIndex {
 
         /// The key of the cell holding `position`, and the cell's coordinates in `c`.
         bool cell_key(const glm::vec3& position, std::uint64_t& key, glm::vec3& c) const {
-            c = glm::floor((position - origin) / cell_size);
+            c = glm::floor((position - origin) * inverse_cell_size);
             key = 0;
             for (int axis = 0; axis < 3; ++axis) {
                 const float shifted = c[axis] + float(key_offset);
@@ -477,8 +480,9 @@ class StateIndex {
                     }
                     best2 = bits_float(std::uint32_t(best >> 32));
                     // By the triangle inequality no later candidate can be nearer.
-                    if (j + 1 == cell->blocks ||
-                        b.next_distance > (std::sqrt(best2) + offset) * 1.0001f) {
+                    // Squared, so that no square root waits on the block's minimum.
+                    const float later = b.next_distance * (1.0f / 1.0001f) - offset;
+                    if (j + 1 == cell->blocks || (later > 0.0f && later * later > best2)) {
                         break;
                     }
                 }
