@@ -19,8 +19,7 @@
 ///   tree answers. Memory follows the cells that paths visit, not the scene's bounding box.
 ///   Candidates are kept in order of distance r from the centre, in blocks of four, so that a
 ///   scan stops before the first block with r > best + |query - centre|: by the triangle
-///   inequality no later one can be nearer. This reads a third of a cell's list on the example
-///   scenes.
+///   inequality no later one can be nearer.
 ///
 /// Concurrency: nearest() and every const member may run concurrently from any number of
 /// threads (the cache is filled lock-free, insert-only). Construction, move and destruction are
