@@ -99,8 +99,8 @@ struct PatchGrid {
 
     /// The sector of phi = atan2(y, x) in [0, 2 pi), with the pole (0, 0) in sector 0. For an
     /// even count without atan2, which costs more than the rest of a lookup: the half plane
-    /// first, then a binary search over the borders inside it, where the sign of a cross
-    /// product orders angles. Both round like atan2 does on a border.
+    /// first, then the borders inside it, where the sign of a cross product orders angles.
+    /// Both round like atan2 does on a border.
     template <class Float>
     [[nodiscard]] static unsigned sector(Float x, Float y) {
         if constexpr (PhiCount % 2 != 0) {
@@ -112,16 +112,14 @@ struct PatchGrid {
             const bool lower = y < 0 || (y == 0 && x < 0);
             const Float sx = lower ? -x : x;
             const Float sy = lower ? -y : y;
-            unsigned lo = 0; // phi in [border lo, border hi)
-            unsigned hi = PhiCount / 2;
-            while (hi - lo > 1) {
-                const unsigned mid = (lo + hi) / 2;
-                const bool past = Float(border_cos[mid]) * sy - Float(border_sin[mid]) * sx >= 0;
-                lo = past ? mid : lo;
-                hi = past ? hi : mid;
+            // The borders it is past, counted: independent tests, where a search would chain
+            // them (the angles increase with k, so the count is the sector).
+            unsigned passed = 0;
+            for (unsigned k = 1; k < PhiCount / 2; ++k) {
+                passed += unsigned(Float(border_cos[k]) * sy - Float(border_sin[k]) * sx >= 0);
             }
             const bool pole = x == 0 && y == 0;
-            return pole ? 0 : lo + (lower ? PhiCount / 2 : 0);
+            return pole ? 0 : passed + (lower ? PhiCount / 2 : 0);
         }
     }
 

@@ -7,8 +7,9 @@
 /// estimator stays unbiased wherever the BSDF is non-zero. A row that is all zero, or holds a
 /// negative, NaN or infinite weight, yields the uniform distribution (and build() says so).
 ///
-/// sample(u) finds the first k with cdf[k] > u by a branch-free binary search, so that any
-/// u in [0, 1) maps to an index in range and never to a zero-probability entry.
+/// sample(u) finds the first k with cdf[k] > u by counting the entries at most u (the CDF
+/// rises, so the count is k), so that any u in [0, 1) maps to an index in range and never to a
+/// zero-probability entry.
 ///
 /// Concurrency: a built Cdf is immutable; any number of threads may sample it. build() must
 /// not run while others sample the same object.
@@ -86,14 +87,19 @@ class Cdf {
     /// u in [0, 1); values outside are clamped into it, NaN counts as 0.
     [[nodiscard]] DiscreteSample sample(float u) const {
         u = u > 0.0f ? std::min(u, one_minus_epsilon) : 0.0f;
-        unsigned lo = 0;
-        for (unsigned length = Size; length > 1;) {
-            const unsigned half = length / 2;
-            // Arithmetic rather than ?: keeps the search free of branches, which a random u
-            // would mispredict at every level.
-            lo += unsigned(cdf_[lo + half - 1] <= u) * half;
-            length -= half;
+        // Counted, not searched: the blocks whose last entry is at most u, then the entries
+        // of the block that holds u. The comparisons are independent and vectorize, where a
+        // binary search waits on a load at every level (docs/benchmarks.md, Sampling).
+        unsigned first = 0;
+        for (unsigned end = block - 1; end + 1 < Size; end += block) {
+            first += unsigned(cdf_[end] <= u);
         }
+        first *= block;
+        unsigned lo = first;
+        for (unsigned k = 0; k < block; ++k) {
+            lo += unsigned(cdf_[first + k] <= u);
+        }
+        RLPG_ASSERT(lo < Size, "the last entry is not 1");
         const float begin = lo ? cdf_[lo - 1] : 0.0f;
         const float probability = cdf_[lo] - begin;
         const float remapped = std::min((u - begin) / probability, one_minus_epsilon);
@@ -108,6 +114,12 @@ class Cdf {
     [[nodiscard]] const float* data() const { return cdf_; }
 
   private:
+    /// Entries in a block: the largest power of two that divides Size, up to 32 (faster than
+    /// 64 or 128 at 128 and 512 entries, with and without AVX2).
+    static constexpr unsigned largest_block(unsigned b) {
+        return b > 1 && (Size % b != 0 || b > 32) ? largest_block(b / 2) : b;
+    }
+    static constexpr unsigned block = largest_block(32);
     float cdf_[Size];
 };
 

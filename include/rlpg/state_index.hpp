@@ -14,9 +14,10 @@
 /// - in front of it, a sparse grid cache whose cells are filled lazily, by the first query that
 ///   lands in them, with every state that can be a cell's answer. A cell's candidates are the
 ///   states within d + 2h of its centre (d: distance from the centre to its nearest state, h: half
-///   the cell's diagonal); a query in the cell whose best compatible candidate is nearer than
-///   d + h provably has no better state outside the list, so the cache is exact. Otherwise the
-///   tree answers. Memory follows the cells that paths visit, not the scene's bounding box.
+///   the cell's diagonal); a query at distance t from the centre whose best compatible
+///   candidate is nearer than d + 2h - t provably has no better state outside the list, so the
+///   cache is exact. Otherwise the tree answers (where surfaces meet, and the nearest state
+///   faces the other way). Memory follows the cells that paths visit, not the scene's bounding box.
 ///   Candidates are kept in order of distance r from the centre, in blocks of four, so that a
 ///   scan stops before the first block with r > best + |query - centre|: by the triangle
 ///   inequality no later one can be nearer.
@@ -154,13 +155,13 @@ class StateIndex {
         std::uint32_t without_normal;
     };
     /// A cached cell, kept in its hash slot so that a lookup costs two dependent loads: the
-    /// slot, then its candidates. The claiming thread writes exact_within2 and blocks before it
+    /// slot, then its candidates. The claiming thread writes reach and blocks before it
     /// publishes the candidates (release); readers read them after loading the pointer
     /// (acquire).
     struct Slot {
         std::atomic<std::uint64_t> key{0};
         std::atomic<const CandidateBlock*> candidates{nullptr};
-        float exact_within2 = 0.0f; ///< a compatible candidate this near (squared) is the answer
+        float reach = 0.0f; ///< the list holds every state this near the cell's centre
         std::uint32_t blocks = 0;
     };
     static constexpr std::uint64_t no_key = 0;
@@ -409,8 +410,7 @@ class StateIndex {
                                                   ? order[(j + 1) * block_size].centre_distance
                                                   : std::numeric_limits<float>::infinity();
             }
-            const float exact_within = reach - half_diagonal;
-            slot.exact_within2 = exact_within * exact_within;
+            slot.reach = reach;
             slot.blocks = std::uint32_t(blocks);
             slot.candidates.store(candidates, std::memory_order_release);
             cached_blocks.fetch_add(blocks, std::memory_order_relaxed);
@@ -485,7 +485,9 @@ class StateIndex {
                         break;
                     }
                 }
-                if (best2 <= cell->exact_within2) {
+                // No state outside the list is nearer than reach - |query - centre|.
+                const float proven = cell->reach - offset;
+                if (proven > 0.0f && best2 <= proven * proven) {
                     const std::uint32_t k = std::uint32_t(best);
                     return blocks[k / block_size].id[k % block_size];
                 }
