@@ -27,14 +27,12 @@ void check_distribution(const rlpg::Cdf<N>& cdf, const std::vector<double>& expe
     INFO("p = " << result.p_value << " " << result.reason);
     REQUIRE(result.passed);
 }
-} // namespace
 
-TEST_CASE("sample() follows the row's probabilities (chi-square, Sidak over all rows)",
-          "[sampler]") {
-    constexpr unsigned N = 128;
-    constexpr int rows = 60;
+/// Random rows of N entries, each sampled and chi-square tested against its probabilities.
+template <unsigned N>
+void check_random_rows(int rows, std::uint64_t seed) {
     const double significance = rlpg_test::sidak_alpha(0.01, rows);
-    rlpg_test::Random random(23);
+    rlpg_test::Random random(seed);
     for (int r = 0; r < rows; ++r) {
         std::vector<float> w(N);
         for (unsigned k = 0; k < N; ++k) {
@@ -57,8 +55,66 @@ TEST_CASE("sample() follows the row's probabilities (chi-square, Sidak over all 
             p[k] = (1.0 - floor) * w[k] / total + floor / N;
             CHECK(cdf.probability(k) == Approx(p[k]).margin(1e-6));
         }
+        INFO(N << " entries, row " << r);
         check_distribution(cdf, p, random, significance);
     }
+}
+} // namespace
+
+TEST_CASE("sample() follows the row's probabilities (chi-square, Sidak over all rows)",
+          "[sampler]") {
+    check_random_rows<128>(60, 23);
+}
+
+namespace {
+/// The definition sample() implements: the first entry whose CDF value exceeds u.
+template <unsigned N>
+unsigned first_above(const rlpg::Cdf<N>& cdf, float u) {
+    unsigned k = 0;
+    while (k + 1 < N && !(cdf.data()[k] > u)) {
+        ++k;
+    }
+    return k;
+}
+
+template <unsigned N>
+void check_against_definition(std::uint64_t seed) {
+    rlpg_test::Random random(seed);
+    for (int r = 0; r < 20; ++r) {
+        std::vector<float> w(N);
+        for (unsigned k = 0; k < N; ++k) {
+            const float u = random.uniform();
+            w[k] = r % 2 ? u : (u < 0.7f ? 0.0f : u); // dense, or with runs of zeros
+        }
+        w[random.next() % N] = 1.0f;
+        rlpg::Cdf<N> cdf;
+        REQUIRE(cdf.build(w.data(), r % 4 < 2 ? 0.0f : 0.05f));
+        std::vector<float> us;
+        for (unsigned k = 0; k < N; ++k) { // every boundary, and just below it
+            us.push_back(cdf.data()[k]);
+            us.push_back(std::nextafter(cdf.data()[k], 0.0f));
+        }
+        for (int i = 0; i < 200; ++i) {
+            us.push_back(random.uniform());
+        }
+        for (const float u : us) {
+            if (u < 1.0f) {
+                INFO(N << " entries, row " << r << ", u = " << u);
+                REQUIRE(cdf.sample(u).index == first_above(cdf, u));
+            }
+        }
+    }
+}
+} // namespace
+
+// sample() counts blocks, then entries: blocks of one at 7 entries, one block at 32, blocks
+// of 32 at 96 and 128, blocks of 128 at 512.
+TEST_CASE("sample() picks the first entry above u, at sizes with other blocks", "[sampler]") {
+    check_against_definition<7>(41);
+    check_against_definition<32>(43);
+    check_against_definition<96>(47);
+    check_against_definition<128>(53);
+    check_against_definition<512>(59);
 }
 
 TEST_CASE("zero-probability entries are never chosen, at any u", "[sampler]") {

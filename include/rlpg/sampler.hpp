@@ -114,12 +114,12 @@ class Cdf {
     [[nodiscard]] const float* data() const { return cdf_; }
 
   private:
-    /// Entries in a block: the largest power of two that divides Size, up to 32 (faster than
-    /// 64 or 128 at 128 and 512 entries, with and without AVX2).
+    /// Entries in a block: the largest power of two that divides Size, up to 32 or a quarter of
+    /// Size (the best of the sizes tried at 32, 128 and 512 entries, with and without AVX2).
     static constexpr unsigned largest_block(unsigned b) {
-        return b > 1 && (Size % b != 0 || b > 32) ? largest_block(b / 2) : b;
+        return b > 1 && (Size % b != 0 || b > std::max(32u, Size / 4)) ? largest_block(b / 2) : b;
     }
-    static constexpr unsigned block = largest_block(32);
+    static constexpr unsigned block = largest_block(1u << 30);
     float cdf_[Size];
 };
 
