@@ -77,6 +77,52 @@ TEST_CASE("bad meshes are refused with a clear error", "[points]") {
     CHECK(rlpg::points_on_mesh(vertices, {0, 1, 2}, 0).empty());
 }
 
+TEST_CASE("cover_triangles gives a state to each face that placement by area missed", "[points]") {
+    // A unit floor facing +z, a 1 cm square 4 m off facing +x, and the floor's underside, one
+    // triangle facing -z.
+    const std::vector<glm::vec3> v{{0, 0, 0}, {1, 0, 0},     {1, 1, 0},         {0, 1, 0},
+                                   {5, 0, 0}, {5, 0.01f, 0}, {5, 0.01f, 0.01f}, {5, 0, 0.01f}};
+    const std::vector<std::uint32_t> floor_and_square{0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7};
+    const auto placed = rlpg::points_on_mesh(v, floor_and_square, 100);
+    for (const rlpg::StatePoint& p : placed) {
+        REQUIRE(p.position.x <= 1.0f); // the square, 1e-4 of the area, got none
+    }
+    const float spacing = 0.1f; // sqrt(area / count), the default
+    const auto covered = rlpg::cover_triangles(placed, v, floor_and_square);
+    REQUIRE(covered.size() == placed.size() + 1); // one for the square's two triangles
+    CHECK(covered.back().position.x == Approx(5.0f));
+    CHECK(covered.back().position.y == Approx(0.01f * 2 / 3).margin(1e-6));
+    CHECK(covered.back().normal.x == Approx(1.0f));
+    CHECK(std::equal(placed.begin(), placed.end(), covered.begin(),
+                     [](const rlpg::StatePoint& a, const rlpg::StatePoint& b) {
+                         return a.position == b.position && a.normal == b.normal;
+                     }));
+
+    // The floor's states face up: the underside needs its own, the normal rule decides.
+    std::vector<std::uint32_t> with_underside = floor_and_square;
+    with_underside.insert(with_underside.end(), {0, 2, 1});
+    const auto both = rlpg::cover_triangles(placed, v, with_underside, spacing);
+    REQUIRE(both.size() == placed.size() + 2);
+    CHECK(std::count_if(both.begin() + std::ptrdiff_t(placed.size()), both.end(),
+                        [](const rlpg::StatePoint& p) { return p.normal.z < -0.99f; }) == 1);
+    CHECK(rlpg::cover_triangles(placed, v, with_underside, spacing, -1.0f).size() ==
+          placed.size() + 1);
+
+    // Nothing to add to a set that covers everything, and no face from an empty mesh.
+    CHECK(rlpg::cover_triangles(covered, v, floor_and_square, spacing).size() == covered.size());
+    CHECK(rlpg::cover_triangles({}, v, {}, spacing).empty());
+    CHECK(rlpg::cover_triangles(placed, v, {0, 0, 0}).size() == placed.size()); // no area
+    CHECK(rlpg::cover_triangles(placed, v, floor_and_square, spacing).size() == covered.size());
+    CHECK_THROWS_WITH(rlpg::cover_triangles(placed, v, floor_and_square, -1.0f),
+                      rlpg_test::contains("radius"));
+    CHECK_THROWS_WITH(rlpg::cover_triangles({}, v, floor_and_square),
+                      rlpg_test::contains("radius"));
+    CHECK_THROWS_WITH(rlpg::cover_triangles(placed, v, {0, 1, 9}, spacing),
+                      rlpg_test::contains("out of range"));
+    CHECK_THROWS_WITH(rlpg::cover_triangles({{{0, NAN, 0}, {0, 0, 1}}}, v, floor_and_square),
+                      rlpg_test::contains("not finite"));
+}
+
 TEST_CASE("both_sides doubles every point with the opposite normal", "[points]") {
     const auto points = rlpg::both_sides({{{1, 2, 3}, {0, 0, 1}}, {{4, 5, 6}, {0.0f, 0.0f, 0.0f}}});
     REQUIRE(points.size() == 4);

@@ -184,15 +184,18 @@ constexpr std::uint64_t timing_stride = 64;
 /// term takes it as a mirror.
 constexpr float mirror_below_alpha = 0.3f;
 
-/// Where state points go. Surfaces: low-discrepancy points on the guided triangles, on both
-/// sides (a state serves only points whose normal faces its way). Box: Halton points in the
+/// Where state points go. Surfaces: low-discrepancy points on the guided triangles, with one
+/// more on each face they leave without a state, on both sides (a state serves only points
+/// whose normal faces its way). Box: Halton points in the
 /// scene's bounds without normals, as a baseline. Hit points: where camera paths (cosine
 /// bounces) meet guided surfaces, facing the rays, so the states follow what the camera sees.
 std::vector<rlpg::StatePoint> state_points(const Scene& scene, const RenderSettings& settings,
                                            std::size_t count, const Bvh& bvh, const Lens& camera) {
     const std::vector<std::uint32_t> triangles = guided_triangles(scene, settings);
     if (settings.placement == StatePlacement::surfaces) {
-        return rlpg::both_sides(rlpg::points_on_mesh(scene.vertices, triangles, (count + 1) / 2));
+        return rlpg::both_sides(
+            rlpg::cover_triangles(rlpg::points_on_mesh(scene.vertices, triangles, (count + 1) / 2),
+                                  scene.vertices, triangles));
     }
     Bounds bounds;
     for (const std::uint32_t i : triangles) {

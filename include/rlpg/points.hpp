@@ -11,8 +11,10 @@
 #include <cstdint>
 #include <stdexcept>
 #include <type_traits>
+#include <unordered_map>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -82,6 +84,32 @@ inline double sequence_value(Sequence sequence, unsigned dimension, std::uint64_
     return points;
 }
 
+namespace detail {
+inline void check_index_count(const std::vector<std::uint32_t>& indices) {
+    if (indices.size() % 3 != 0) {
+        throw std::invalid_argument("rlpg: a mesh's index count is not a multiple of 3");
+    }
+}
+
+/// Triangle t's corners; throws on an index out of range or a non-finite vertex.
+inline std::array<glm::dvec3, 3> checked_triangle(const std::vector<glm::vec3>& vertices,
+                                                  const std::vector<std::uint32_t>& indices,
+                                                  std::size_t t) {
+    std::array<glm::dvec3, 3> v;
+    for (unsigned c = 0; c < 3; ++c) {
+        const std::uint32_t i = indices[3 * t + c];
+        if (i >= vertices.size()) {
+            throw std::invalid_argument("rlpg: a mesh's vertex index is out of range");
+        }
+        v[c] = glm::dvec3(vertices[i]);
+        if (!std::isfinite(v[c].x + v[c].y + v[c].z)) {
+            throw std::invalid_argument("rlpg: a mesh has a non-finite vertex");
+        }
+    }
+    return v;
+}
+} // namespace detail
+
 /// `count` points on a triangle mesh, each triangle receiving points in proportion to its area,
 /// with the triangle's geometric normal (winding order: counter-clockwise faces the normal).
 /// Throws std::invalid_argument on an index out of range, a non-finite vertex or a mesh of zero
@@ -89,23 +117,11 @@ inline double sequence_value(Sequence sequence, unsigned dimension, std::uint64_
 [[nodiscard]] inline std::vector<StatePoint>
 points_on_mesh(const std::vector<glm::vec3>& vertices, const std::vector<std::uint32_t>& indices,
                std::size_t count, Sequence sequence = Sequence::hammersley) {
-    if (indices.size() % 3 != 0) {
-        throw std::invalid_argument("rlpg::points_on_mesh: index count is not a multiple of 3");
-    }
+    detail::check_index_count(indices);
     const std::size_t triangles = indices.size() / 3;
     std::vector<double> area_cdf(triangles + 1, 0.0);
     for (std::size_t t = 0; t < triangles; ++t) {
-        std::array<glm::dvec3, 3> v;
-        for (unsigned c = 0; c < 3; ++c) {
-            const std::uint32_t i = indices[3 * t + c];
-            if (i >= vertices.size()) {
-                throw std::invalid_argument("rlpg::points_on_mesh: vertex index out of range");
-            }
-            v[c] = glm::dvec3(vertices[i]);
-            if (!std::isfinite(v[c].x + v[c].y + v[c].z)) {
-                throw std::invalid_argument("rlpg::points_on_mesh: non-finite vertex");
-            }
-        }
+        const std::array<glm::dvec3, 3> v = detail::checked_triangle(vertices, indices, t);
         area_cdf[t + 1] = area_cdf[t] + 0.5 * glm::length(glm::cross(v[1] - v[0], v[2] - v[0]));
     }
     const double total = area_cdf.back();
@@ -133,6 +149,105 @@ points_on_mesh(const std::vector<glm::vec3>& vertices, const std::vector<std::ui
         const glm::dvec3 c(vertices[indices[3 * t + 2]]);
         points[i].position = glm::vec3(b0 * a + b1 * b + (1.0 - b0 - b1) * c);
         points[i].normal = glm::vec3(glm::normalize(glm::cross(b - a, c - a)));
+    }
+    return points;
+}
+
+/// `points` with a state added at the centroid of every triangle that has none near it: none
+/// within `radius` of the centroid whose normal the lookup's normal rule accepts for the
+/// triangle's (cosine at least min_normal_cos, or no normal). Placement by area leaves small
+/// faces (a door's edge, the side of a shelf) without a state of their own; their points then
+/// learn in the row of a state metres away, and their lookups are the ones the cache cannot
+/// prove and the k-d tree answers slowly (docs/benchmarks.md). Larger triangles go first, so
+/// that one state serves a small face of several triangles. The default radius, 0, stands for
+/// sqrt(mesh area / points), the spacing of a placement by area: states are added only where
+/// placement left a hole. Degenerate triangles get none. Throws std::invalid_argument on a
+/// negative or non-finite radius, on radius 0 with no points, on a non-finite point, and on
+/// the meshes points_on_mesh refuses (zero area aside).
+[[nodiscard]] inline std::vector<StatePoint>
+cover_triangles(std::vector<StatePoint> points, const std::vector<glm::vec3>& vertices,
+                const std::vector<std::uint32_t>& indices, float radius = 0.0f,
+                float min_normal_cos = 0.5f) {
+    if (!(radius >= 0.0f) || !std::isfinite(radius) || (radius == 0.0f && points.empty())) {
+        throw std::invalid_argument(
+            "rlpg::cover_triangles: radius must be finite and >= 0, and > 0 without points");
+    }
+    for (const StatePoint& p : points) {
+        if (!std::isfinite(p.position.x + p.position.y + p.position.z)) {
+            throw std::invalid_argument("rlpg::cover_triangles: a point is not finite");
+        }
+    }
+    detail::check_index_count(indices);
+    struct Face {
+        double area;
+        glm::dvec3 centroid;
+        glm::dvec3 normal;
+    };
+    std::vector<Face> faces;
+    double area = 0.0;
+    for (std::size_t t = 0; t < indices.size() / 3; ++t) {
+        const std::array<glm::dvec3, 3> v = detail::checked_triangle(vertices, indices, t);
+        const glm::dvec3 cross = glm::cross(v[1] - v[0], v[2] - v[0]);
+        const double length = glm::length(cross);
+        if (length > 0.0) {
+            faces.push_back({0.5 * length, (v[0] + v[1] + v[2]) / 3.0, cross / length});
+            area += 0.5 * length;
+        }
+    }
+    if (radius == 0.0f) {
+        radius = float(std::sqrt(area / double(points.size())));
+    }
+    if (!(radius > 0.0f)) {
+        return points; // no area: no face to cover
+    }
+    std::stable_sort(faces.begin(), faces.end(),
+                     [](const Face& a, const Face& b) { return a.area > b.area; });
+
+    // A hash grid of cells one radius wide: a point's neighbours within the radius lie in
+    // the 27 cells around its own.
+    const auto cell_of = [radius](const glm::vec3& p) {
+        return glm::floor(glm::dvec3(p) / double(radius));
+    };
+    const auto key = [](const glm::dvec3& c) {
+        // Collisions only add candidates, which the distance test then rejects.
+        const auto part = [](double x, std::uint64_t prime) {
+            return std::uint64_t(std::int64_t(std::clamp(x, -4e18, 4e18))) * prime;
+        };
+        return part(c.x, 73856093u) ^ part(c.y, 19349663u) ^ part(c.z, 83492791u);
+    };
+    std::unordered_map<std::uint64_t, std::vector<std::size_t>> grid;
+    const auto insert = [&](std::size_t i) { grid[key(cell_of(points[i].position))].push_back(i); };
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        insert(i);
+    }
+    const float radius2 = radius * radius;
+    const auto served = [&](const glm::vec3& centroid, const glm::vec3& normal) {
+        const glm::dvec3 home = cell_of(centroid);
+        for (int dz = -1; dz <= 1; ++dz) {
+            for (int dy = -1; dy <= 1; ++dy) {
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const auto cell = grid.find(key(home + glm::dvec3(dx, dy, dz)));
+                    for (std::size_t k = 0; cell != grid.end() && k < cell->second.size(); ++k) {
+                        const StatePoint& p = points[cell->second[k]];
+                        const glm::vec3 d = p.position - centroid;
+                        if (glm::dot(d, d) <= radius2 &&
+                            (glm::dot(p.normal, normal) >= min_normal_cos ||
+                             p.normal == glm::vec3(0.0f))) {
+                            return true;
+                        }
+                    }
+                }
+            }
+        }
+        return false;
+    };
+    for (const Face& face : faces) {
+        const glm::vec3 centroid(face.centroid);
+        const glm::vec3 normal(face.normal);
+        if (!served(centroid, normal)) {
+            points.push_back({centroid, normal});
+            insert(points.size() - 1);
+        }
     }
     return points;
 }
