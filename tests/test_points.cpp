@@ -77,6 +77,16 @@ TEST_CASE("bad meshes are refused with a clear error", "[points]") {
     CHECK(rlpg::points_on_mesh(vertices, {0, 1, 2}, 0).empty());
 }
 
+TEST_CASE("normals_compatible is the lookup's rule: within the cosine, or no normal", "[points]") {
+    const glm::vec3 up(0, 0, 1);
+    CHECK(rlpg::normals_compatible(up, glm::normalize(glm::vec3(1, 0, 1)), 0.5f)); // 45 degrees
+    CHECK_FALSE(rlpg::normals_compatible(up, glm::vec3(1, 0, 0), 0.5f));
+    CHECK_FALSE(rlpg::normals_compatible(up, -up, 0.5f));
+    CHECK(rlpg::normals_compatible(up, -up, -1.0f));
+    CHECK(rlpg::normals_compatible(glm::vec3(0.0f), -up, 0.5f));
+    CHECK(rlpg::normals_compatible(up, glm::vec3(0.0f), 0.5f));
+}
+
 TEST_CASE("cover_triangles gives a state to each face that placement by area missed", "[points]") {
     // A unit floor facing +z, a 1 cm square 4 m off facing +x, and the floor's underside, one
     // triangle facing -z.
@@ -117,6 +127,8 @@ TEST_CASE("cover_triangles gives a state to each face that placement by area mis
                       rlpg_test::contains("radius"));
     CHECK_THROWS_WITH(rlpg::cover_triangles({}, v, floor_and_square),
                       rlpg_test::contains("radius"));
+    CHECK_THROWS_WITH(rlpg::cover_triangles(placed, v, floor_and_square, spacing, NAN),
+                      rlpg_test::contains("min_normal_cos"));
     CHECK_THROWS_WITH(rlpg::cover_triangles(placed, v, {0, 1, 9}, spacing),
                       rlpg_test::contains("out of range"));
     CHECK_THROWS_WITH(rlpg::cover_triangles({{{0, NAN, 0}, {0, 0, 1}}}, v, floor_and_square),

@@ -186,9 +186,9 @@ constexpr float mirror_below_alpha = 0.3f;
 
 /// Where state points go. Surfaces: low-discrepancy points on the guided triangles, with one
 /// more on each face they leave without a state, on both sides (a state serves only points
-/// whose normal faces its way). Box: Halton points in the
-/// scene's bounds without normals, as a baseline. Hit points: where camera paths (cosine
-/// bounces) meet guided surfaces, facing the rays, so the states follow what the camera sees.
+/// whose normal faces its way). Box: Halton points in the scene's bounds without normals, as a
+/// baseline. Hit points: where camera paths (cosine bounces) meet guided surfaces, facing the
+/// rays, so the states follow what the camera sees.
 std::vector<rlpg::StatePoint> state_points(const Scene& scene, const RenderSettings& settings,
                                            std::size_t count, const Bvh& bvh, const Lens& camera) {
     const std::vector<std::uint32_t> triangles = guided_triangles(scene, settings);

@@ -42,6 +42,14 @@ struct StatePoint {
     return result < 1.0 ? result : std::nextafter(1.0, 0.0);
 }
 
+/// The lookup's normal rule (StateIndexSettings::min_normal_cos): a state serves a query whose
+/// normal is within that cosine of its own; a state or a query without a normal matches any.
+[[nodiscard]] inline bool normals_compatible(const glm::vec3& state_normal,
+                                             const glm::vec3& query_normal, float min_normal_cos) {
+    return glm::dot(state_normal, query_normal) >= min_normal_cos ||
+           state_normal == glm::vec3(0.0f) || query_normal == glm::vec3(0.0f);
+}
+
 /// Component `dimension` (0-based, up to 15) of the Halton point `index`.
 [[nodiscard]] inline double halton(unsigned dimension, std::uint64_t index) {
     static constexpr std::array<unsigned, 16> primes{2,  3,  5,  7,  11, 13, 17, 19,
@@ -154,16 +162,16 @@ points_on_mesh(const std::vector<glm::vec3>& vertices, const std::vector<std::ui
 }
 
 /// `points` with a state added at the centroid of every triangle that has none near it: none
-/// within `radius` of the centroid whose normal the lookup's normal rule accepts for the
-/// triangle's (cosine at least min_normal_cos, or no normal). Placement by area leaves small
+/// within `radius` of the centroid that normals_compatible accepts for the triangle's normal.
+/// Placement by area leaves small
 /// faces (a door's edge, the side of a shelf) without a state of their own; their points then
 /// learn in the row of a state metres away, and their lookups are the ones the cache cannot
 /// prove and the k-d tree answers slowly (docs/benchmarks.md). Larger triangles go first, so
 /// that one state serves a small face of several triangles. The default radius, 0, stands for
 /// sqrt(mesh area / points), the spacing of a placement by area: states are added only where
 /// placement left a hole. Degenerate triangles get none. Throws std::invalid_argument on a
-/// negative or non-finite radius, on radius 0 with no points, on a non-finite point, and on
-/// the meshes points_on_mesh refuses (zero area aside).
+/// negative or non-finite radius, on radius 0 with no points, on a min_normal_cos outside
+/// [-1, 1], on a non-finite point, and on the meshes points_on_mesh refuses (zero area aside).
 [[nodiscard]] inline std::vector<StatePoint>
 cover_triangles(std::vector<StatePoint> points, const std::vector<glm::vec3>& vertices,
                 const std::vector<std::uint32_t>& indices, float radius = 0.0f,
@@ -171,6 +179,9 @@ cover_triangles(std::vector<StatePoint> points, const std::vector<glm::vec3>& ve
     if (!(radius >= 0.0f) || !std::isfinite(radius) || (radius == 0.0f && points.empty())) {
         throw std::invalid_argument(
             "rlpg::cover_triangles: radius must be finite and >= 0, and > 0 without points");
+    }
+    if (!(min_normal_cos >= -1.0f && min_normal_cos <= 1.0f)) {
+        throw std::invalid_argument("rlpg::cover_triangles: min_normal_cos must be in [-1, 1]");
     }
     for (const StatePoint& p : points) {
         if (!std::isfinite(p.position.x + p.position.y + p.position.z)) {
@@ -223,19 +234,15 @@ cover_triangles(std::vector<StatePoint> points, const std::vector<glm::vec3>& ve
     const float radius2 = radius * radius;
     const auto served = [&](const glm::vec3& centroid, const glm::vec3& normal) {
         const glm::dvec3 home = cell_of(centroid);
-        for (int dz = -1; dz <= 1; ++dz) {
-            for (int dy = -1; dy <= 1; ++dy) {
-                for (int dx = -1; dx <= 1; ++dx) {
-                    const auto cell = grid.find(key(home + glm::dvec3(dx, dy, dz)));
-                    for (std::size_t k = 0; cell != grid.end() && k < cell->second.size(); ++k) {
-                        const StatePoint& p = points[cell->second[k]];
-                        const glm::vec3 d = p.position - centroid;
-                        if (glm::dot(d, d) <= radius2 &&
-                            (glm::dot(p.normal, normal) >= min_normal_cos ||
-                             p.normal == glm::vec3(0.0f))) {
-                            return true;
-                        }
-                    }
+        for (int n = 0; n < 27; ++n) {
+            const glm::dvec3 neighbour = home + glm::dvec3(n % 3 - 1, n / 3 % 3 - 1, n / 9 - 1);
+            const auto cell = grid.find(key(neighbour));
+            for (std::size_t k = 0; cell != grid.end() && k < cell->second.size(); ++k) {
+                const StatePoint& p = points[cell->second[k]];
+                const glm::vec3 d = p.position - centroid;
+                if (glm::dot(d, d) <= radius2 &&
+                    normals_compatible(p.normal, normal, min_normal_cos)) {
+                    return true;
                 }
             }
         }

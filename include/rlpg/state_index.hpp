@@ -16,8 +16,9 @@
 ///   states within d + 2h of its centre (d: distance from the centre to its nearest state, h: half
 ///   the cell's diagonal); a query at distance t from the centre whose best compatible
 ///   candidate is nearer than d + 2h - t provably has no better state outside the list, so the
-///   cache is exact. Otherwise the tree answers (where surfaces meet, and the nearest state
-///   faces the other way). Memory follows the cells that paths visit, not the scene's bounding box.
+///   cache is exact. Otherwise the tree answers: where the nearest states face the other way,
+///   as at edges and on faces with no state of their own (points.hpp, cover_triangles). Memory
+///   follows the cells that paths visit, not the scene's bounding box.
 ///   Candidates are kept in order of distance r from the centre, in blocks of four, so that a
 ///   scan stops before the first block with r > best + |query - centre|: by the triangle
 ///   inequality no later one can be nearer.
@@ -283,8 +284,7 @@ class StateIndex {
         }
 
         bool compatible(const glm::vec3& state_normal, const glm::vec3& query_normal) const {
-            return glm::dot(state_normal, query_normal) >= settings.min_normal_cos ||
-                   state_normal == glm::vec3(0.0f) || query_normal == glm::vec3(0.0f);
+            return normals_compatible(state_normal, query_normal, settings.min_normal_cos);
         }
 
         /// nanoflann's result-set concept, keeping the nearest compatible state only: the
