@@ -107,6 +107,31 @@ TEMPLATE_TEST_CASE("index() inverts direction() inside every patch", "[patches]"
     CHECK(P::contains(V3(1, 0, TestType(-1e-7))));
 }
 
+TEMPLATE_TEST_CASE("direction() has the azimuth of its (z, phi) to four epsilons", "[patches]",
+                   (rlpg::HemispherePatches<2, 8>), (rlpg::HemispherePatches<8, 16>),
+                   (rlpg::SpherePatches<4, 32>), (rlpg::HemispherePatches<2, 6>)) {
+    // Eight sectors or more turn a tabled centre by a series; fewer call std::cos. The reference
+    // is in long double; std::cos of phi rounded to Float is about 4 epsilons off too.
+    using P = TestType;
+    const auto check = [](auto u) {
+        using F = decltype(u);
+        const F tolerance = 4 * std::numeric_limits<F>::epsilon();
+        for (unsigned patch = 0; patch < P::count; ++patch) {
+            for (const F v : {F(0), F(0.1), F(0.5), F(0.9), std::nextafter(F(1), F(0))}) {
+                const glm::vec<3, F> d = P::direction(patch, glm::vec<2, F>(u, v));
+                const long double phi =
+                    (patch % P::phi_count + (long double)v) * 2 * pi / P::phi_count;
+                const long double r = std::sqrt(1 - (long double)d.z * d.z);
+                INFO("patch " << patch << ", v " << v);
+                CHECK(std::abs(d.x - r * std::cos(phi)) <= tolerance);
+                CHECK(std::abs(d.y - r * std::sin(phi)) <= tolerance);
+            }
+        }
+    };
+    check(0.3f);
+    check(0.3);
+}
+
 TEST_CASE("samples on a patch's edge land in it or in a neighbour", "[patches]") {
     using P = rlpg::HemispherePatches<8, 16>;
     const float edge = std::nextafter(1.0f, 0.0f);

@@ -92,9 +92,9 @@ struct PatchGrid {
         const unsigned band = patch / PhiCount;
         const unsigned sector = patch % PhiCount;
         const Float z = Float(z_min) + (Float(band) + u.x) * Float(z_extent / CosCount);
-        const Float phi = (Float(sector) + u.y) * Float(2.0 * pi / PhiCount);
         const Float r = std::sqrt(std::max(Float(0), Float(1) - z * z));
-        return {r * std::cos(phi), r * std::sin(phi), z};
+        const glm::vec<2, Float> xy = unit_circle(sector, u.y);
+        return {r * xy.x, r * xy.y, z};
     }
 
     /// The sector of phi = atan2(y, x) in [0, 2 pi), with the pole (0, 0) in sector 0. For an
@@ -141,6 +141,36 @@ struct PatchGrid {
     }
 
   private:
+    static constexpr double sector_angle = 2.0 * pi / PhiCount;
+
+    /// (cos phi, sin phi) at phi = (sector + v) * sector_angle, v in [0, 1]. Narrow sectors turn
+    /// their centre's tabled direction by the small angle left, whose sine and cosine short
+    /// series give to full precision: cheaper than std::cos and std::sin, which must reduce
+    /// any argument.
+    template <class Float>
+    [[nodiscard]] static glm::vec<2, Float> unit_circle(unsigned sector, Float v) {
+        if constexpr (PhiCount < 8) {
+            const Float phi = (Float(sector) + v) * Float(sector_angle);
+            return {std::cos(phi), std::sin(phi)};
+        } else {
+            const Float d = (v - Float(0.5)) * Float(sector_angle); // |d| <= pi / 8
+            const Float d2 = d * d;
+            // Taylor series in Horner form, cut where the first term left out is below half an
+            // ulp at pi / 8: d^8 / 8! < 2e-8 for float, d^16 / 16! < 1e-19 for double.
+            constexpr int terms = sizeof(Float) > 4 ? 8 : 4;
+            Float sin_d = 1;
+            Float cos_d = 1;
+            for (int k = terms - 1; k >= 1; --k) {
+                sin_d = Float(1) - d2 * Float(1.0 / ((2 * k) * (2 * k + 1))) * sin_d;
+                cos_d = Float(1) - d2 * Float(1.0 / ((2 * k - 1) * (2 * k))) * cos_d;
+            }
+            sin_d *= d;
+            const Float cos_c = Float(centre_cos[sector]);
+            const Float sin_c = Float(centre_sin[sector]);
+            return {cos_c * cos_d - sin_c * sin_d, sin_c * cos_d + cos_c * sin_d};
+        }
+    }
+
     /// cos and sin of the sector borders 2 pi k / PhiCount in [0, pi).
     static constexpr auto border_table(int component) {
         std::array<double, PhiCount / 2 + 1> table{};
@@ -151,6 +181,19 @@ struct PatchGrid {
     }
     static constexpr auto border_sin = border_table(0);
     static constexpr auto border_cos = border_table(1);
+    /// cos and sin of the sector centres (k + 1/2) 2 pi / PhiCount, mirrored from [0, pi).
+    static constexpr auto centre_table(int component) {
+        std::array<double, PhiCount> table{};
+        for (unsigned k = 0; k < PhiCount; ++k) {
+            const double phi = (k + 0.5) * sector_angle;
+            const bool lower = phi > pi;
+            const double value = detail::constexpr_sin_cos(lower ? 2.0 * pi - phi : phi)[component];
+            table[k] = lower && component == 0 ? -value : value;
+        }
+        return table;
+    }
+    static constexpr auto centre_sin = centre_table(0);
+    static constexpr auto centre_cos = centre_table(1);
 };
 
 template <unsigned CosCount, unsigned PhiCount>
