@@ -54,6 +54,10 @@ void check_against_brute_force(const std::vector<rlpg::StatePoint>& points, cons
         const glm::vec3 n =
             with_normals ? points[random.next() % points.size()].normal : glm::vec3(0.0f);
         const float expected = brute_force_distance2(points, p, n, index.settings().min_normal_cos);
+        if (i % 2) { // the staged lookup's hints, which must change nothing
+            index.prefetch(p);
+            index.prefetch_candidates(p);
+        }
         const rlpg::StateId cached = index.nearest(p, n);
         const rlpg::StateId uncached = index.nearest_uncached(p, n);
         REQUIRE(distance2(index, uncached, p) == Approx(expected).epsilon(1e-5));
@@ -84,6 +88,23 @@ TEST_CASE("lookups match brute force", "[state_index]") {
         check_against_brute_force(box_walls(3000, glm::vec3(1e5f, -1e5f, 1e5f)),
                                   glm::vec3(1e5f + 0.5f, -1e5f + 0.5f, 1e5f + 0.5f), 1.0f, true);
     }
+}
+
+TEST_CASE("prefetch hints take any position", "[state_index]") {
+    const rlpg::StateIndex index(box_walls(500, glm::vec3(0)));
+    const float inf = std::numeric_limits<float>::infinity();
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const glm::vec3 inside(0.5f, 0.5f, 0.01f);
+    for (const glm::vec3& p : {inside, glm::vec3(1e30f), glm::vec3(-1e30f, 0.0f, 0.0f),
+                               glm::vec3(inf, 0.0f, 0.0f), glm::vec3(nan)}) {
+        index.prefetch(p);
+        index.prefetch_candidates(p);
+    }
+    CHECK(index.cached_cells() == 0); // hints never fill the cache
+    const rlpg::StateId id = index.nearest(inside, glm::vec3(0, 0, 1));
+    index.prefetch_candidates(inside); // a cached cell
+    CHECK(index.nearest(inside, glm::vec3(0, 0, 1)) == id);
+    CHECK(id == index.nearest_uncached(inside, glm::vec3(0, 0, 1)));
 }
 
 TEST_CASE("the normal decides between states on either side of a corner", "[state_index]") {

@@ -18,6 +18,7 @@
 #include <type_traits>
 #include <utility>
 
+#include <time.h>
 #include <unistd.h>
 
 #include "bvh.hpp"
@@ -64,6 +65,14 @@ using Frame = rlpg::Frame<float>;
 
 double seconds_since(Clock::time_point start) {
     return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+/// The calling thread's CPU time: what a render thread spent, without the time other jobs held
+/// its core, which the wall clock would count.
+double thread_cpu_seconds() {
+    timespec now{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+    return double(now.tv_sec) + 1e-9 * double(now.tv_nsec);
 }
 
 /// The triangles the guide works on, as an index list.
@@ -292,6 +301,9 @@ class Tracer {
                 continue;
             }
             ++tally.vertices;
+            if (guided_) {
+                guide_->prefetch(b.ray.origin + hit.t * b.ray.direction);
+            }
             const Surface x = surface(b.ray, hit);
             const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
             const Colour emitted = x.front ? material.emission : Colour(0.0f);
@@ -310,9 +322,6 @@ class Tracer {
             const glm::vec3 wo = frame.to_local(-b.ray.direction);
             const bool guided_here = guided_ && x.guidable;
             std::optional<Vertex> v;
-            if (guided_here) {
-                v = time([&] { return guide_->vertex(x.p, frame); });
-            }
             // What Q expects this vertex to reflect towards wo: the previous vertex's bounce
             // term, and what the splitting decision weighs; computed only for them (on a rough
             // conductor it integrates the BSDF over the row).
@@ -323,6 +332,7 @@ class Tracer {
             };
             if (b.depth + 1 >= settings_.max_depth) {
                 if (guided_here) {
+                    v = time([&] { return guide_->vertex(x.p, frame); });
                     b.learner.arrive(luminance(emitted), reflected_estimate());
                 }
                 continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
@@ -333,13 +343,25 @@ class Tracer {
                                 ? strategy.guide_fraction * (1.0f - x.bsdf.coat_probability(wo))
                                 : strategy.guide_fraction;
 
+            // The lookup's loads depend on each other: the slot started at the hit, its
+            // candidates start here, the light sample is drawn while they arrive, and its
+            // shadow ray hides the snapshot's.
+            if (guided_here) {
+                time([&] { guide_->prefetch_candidates(x.p); });
+            }
             // The unweighted light sample, for the learner: from a light a ray can reach, or
             // from a delta light, which only light samples find.
+            const bool light_sampled =
+                strategy.light_sampling && !lights_.empty() && !x.bsdf.delta();
+            const LightSample light =
+                light_sampled ? lights_.sample(scene_, x.p, rng.uniform(), rng.uniform2())
+                              : LightSample{};
+            if (guided_here) {
+                v = time([&] { return guide_->vertex(x.p, frame); });
+            }
             float direct = 0.0f;
             float direct_delta = 0.0f;
-            if (strategy.light_sampling && !lights_.empty() && !x.bsdf.delta()) {
-                const LightSample light =
-                    lights_.sample(scene_, x.p, rng.uniform(), rng.uniform2());
+            if (light_sampled) {
                 const glm::vec3 wi = light.direction;
                 const glm::vec3 wi_local = frame.to_local(wi);
                 // Through the surface only where it transmits, and never against the side
@@ -736,7 +758,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         std::vector<double> busy(std::size_t(threads), 0.0);
         std::vector<double> refresh_seconds(std::size_t(threads), 0.0);
         on_threads(threads, [&](int t) {
-            const auto thread_start = Clock::now();
+            const double thread_start = thread_cpu_seconds();
             // Counted in a local: neighbouring threads' tallies share cache lines.
             Tally tally;
             for (int k; (k = next_tile.fetch_add(1)) < tiles;) {
@@ -764,14 +786,14 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                 }
             }
             tallies[std::size_t(t)] = tally;
-            busy[std::size_t(t)] = seconds_since(thread_start);
+            busy[std::size_t(t)] = thread_cpu_seconds() - thread_start;
         });
         if (learning && settings.deterministic) { // in tile order, whichever thread traced them
-            const auto apply_start = Clock::now();
+            const double apply_start = thread_cpu_seconds();
             for (rlpg::UpdateBuffer& updates : deferred) {
                 updates.apply(*guide);
             }
-            const double spent = seconds_since(apply_start);
+            const double spent = thread_cpu_seconds() - apply_start;
             busy[0] += spent;
             refresh_seconds[0] += spent;
         }
@@ -779,10 +801,10 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
             // The snapshot takes in what the passes since the last refresh learned.
             const std::size_t states = guide->index().size();
             on_threads(threads, [&](int t) {
-                const auto refresh_start = Clock::now();
+                const double refresh_start = thread_cpu_seconds();
                 guide->refresh_range(states * std::size_t(t) / std::size_t(threads),
                                      states * std::size_t(t + 1) / std::size_t(threads));
-                const double spent = seconds_since(refresh_start);
+                const double spent = thread_cpu_seconds() - refresh_start;
                 busy[std::size_t(t)] += spent;
                 refresh_seconds[std::size_t(t)] += spent;
             });

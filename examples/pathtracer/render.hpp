@@ -77,8 +77,8 @@ struct PassReport {
     /// 1 / (R^2 + 0.01), R the reference or else the pixel's mean), the share each number of
     /// bounces before light brings (see bounce_buckets). NaN before two passes.
     BounceShares variance_by_bounces;
-    /// Thread time (tracing, learning and refreshing) per path vertex so far, in nanoseconds:
-    /// what a vertex costs, whatever the path lengths.
+    /// Thread CPU time (tracing, learning and refreshing) per path vertex so far, in
+    /// nanoseconds: what a vertex costs, whatever the path lengths and other jobs.
     double vertex_nanoseconds;
 };
 

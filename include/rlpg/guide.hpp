@@ -209,6 +209,17 @@ class Guide {
     /// known and do other work (a shadow ray) before sample() or pdf(): a cold snapshot is
     /// several dependent cache misses otherwise.
     void prefetch(StateId state) const { detail::prefetch(&snapshot(state), sizeof(Snapshot)); }
+    /// The lookup of a surface point in stages, for a renderer that has work to put between
+    /// them: its loads depend on each other (a cache slot, the slot's candidates, the state's
+    /// snapshot) and each misses the cache in a scene of a few thousand states. prefetch() as
+    /// soon as the hit point is known; prefetch_candidates() after some work (shading the
+    /// hit), since it reads the slot; vertex() after more (drawing a light sample), which
+    /// prefetches the snapshot for the work after it (the shadow ray). Each is only a hint:
+    /// any position is allowed and no result changes.
+    void prefetch(const glm::vec3& position) const { index_.prefetch(position); }
+    void prefetch_candidates(const glm::vec3& position) const {
+        index_.prefetch_candidates(position);
+    }
 
     /// A world direction from the state's distribution, in the hemisphere of `frame.n`; u in
     /// [0, 1)^2. Density with respect to solid angle.

@@ -49,6 +49,7 @@
 #include <nanoflann.hpp>
 
 #include "rlpg/assert.hpp"
+#include "rlpg/detail/prefetch.hpp"
 #include "rlpg/points.hpp"
 
 namespace rlpg {
@@ -123,6 +124,14 @@ class StateIndex {
     /// is unit length, or zero for none (asserted).
     [[nodiscard]] StateId nearest(const glm::vec3& position, const glm::vec3& normal) const {
         return impl_->nearest(position, normal);
+    }
+    /// Starts loading the cache slot that nearest(position) reads first. A hint: any position
+    /// is allowed, nothing changes.
+    void prefetch(const glm::vec3& position) const { impl_->prefetch(position); }
+    /// Reads that slot (prefetched some work before) and starts loading the first block of
+    /// the cell's candidates, which nearest() reads next; nothing where the cell is not cached.
+    void prefetch_candidates(const glm::vec3& position) const {
+        impl_->prefetch_candidates(position);
     }
     /// The same answer from the k-d tree alone: the reference the cache is tested against.
     [[nodiscard]] StateId nearest_uncached(const glm::vec3& position,
@@ -439,6 +448,30 @@ class StateIndex {
                 }
                 if (seen == key) {
                     return s.candidates.load(std::memory_order_acquire) ? &s : nullptr;
+                }
+            }
+        }
+
+        void prefetch(const glm::vec3& position) const {
+            std::uint64_t key;
+            glm::vec3 c;
+            if (cell_key(position, key, c)) {
+                const Slot* slot = &slots[home_slot(key)];
+                detail::prefetch(slot, 1);
+                detail::prefetch(reinterpret_cast<const char*>(slot + 1) - 1, 1);
+            }
+        }
+
+        void prefetch_candidates(const glm::vec3& position) const {
+            std::uint64_t key;
+            glm::vec3 c;
+            if (cell_key(position, key, c)) {
+                const Slot& slot = slots[home_slot(key)];
+                if (slot.key.load(std::memory_order_relaxed) == key) {
+                    const CandidateBlock* b = slot.candidates.load(std::memory_order_acquire);
+                    if (b) {
+                        detail::prefetch(b, sizeof(CandidateBlock));
+                    }
                 }
             }
         }
