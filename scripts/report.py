@@ -249,7 +249,7 @@ def compiler(build):
 
 SWEEPS = [
     ("roulette", "--roulette", ["classic", "guided"], "guided"),
-    ("what Q learns", "--learn", ["all", "unsampled"], "unsampled"),
+    ("what Q learns", "--learn", ["all", "unsampled", "mis-weighted"], "mis-weighted"),
     ("weight window width", "--window-width", ["3", "5", "10"], "5"),
     ("copies per split at most", "--max-split", ["1", "2", "4"], "4"),
     ("training seconds", "--train-time", ["0", "1", "2"], "0"),
@@ -307,11 +307,11 @@ def main():
             "splitting made; bias z: the largest over the seeds of |mean - reference mean| over "
             "their combined standard error.",
             "- rows: `nee-guided` runs the defaults (guided roulette and splitting, Q learns what "
-            "light sampling misses); `nee-guided classic` is it with the classic roulette and Q "
+            "directions bring beside light samples, by their MIS weights); `nee-guided classic` is it with the classic roulette and Q "
             "learning all radiance, as before; `train` leaves the passes of its first seconds "
             "out of the image, within the same budget; `inverse-variance` weighs iterations of "
             "2, 4, 8, ... passes by their measured variance instead of counting every pass the "
-            "same; ns per vertex: thread time per path vertex.", ""]
+            "same; ns per vertex: thread CPU time per path vertex.", ""]
 
     notes = ROOT / "docs" / "results-notes.md"
     if not args.quick and notes.exists():

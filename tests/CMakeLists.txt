@@ -192,7 +192,7 @@ if(TARGET rlpg-pathtracer)
   rlpg_cli_refuses(bad-patches "patches must be 32, 128 or 512"
     --strategy nee-guided --patches 100 --spp 1)
   rlpg_cli_refuses(bad-roulette "--roulette must be guided or classic" --roulette sometimes)
-  rlpg_cli_refuses(bad-learn "--learn must be all or unsampled" --learn everything)
+  rlpg_cli_refuses(bad-learn "--learn must be all, unsampled or mis-weighted" --learn everything)
   rlpg_cli_refuses(bad-combine "--combine must be equal or inverse-variance" --combine best)
   rlpg_cli_refuses(zero-spp "--spp must be at least 1, got 0" --spp 0)
   rlpg_cli_refuses(bad-learning-rate "--learning-rate must be in \\[0, 1\\], got 2"

@@ -623,7 +623,7 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     rlpg::GuideSettings settings;
     settings.prior_visits = 2.5f;
     settings.uniform_floor = 0.2f;
-    settings.learns = rlpg::LearnedRadiance::unsampled;
+    settings.learns = rlpg::LearnedRadiance::mis_weighted;
     settings.reduction = rlpg::ColourReduction::max;
     LearnedCone learned(8, glm::vec3(0.5f, 0.5f, 0.0f), settings);
     const std::string bytes = saved(learned.guide);
@@ -634,7 +634,7 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     CHECK(saved(*copy) == bytes);
     CHECK(copy->settings().prior_visits == 2.5f);
     CHECK(copy->settings().uniform_floor == 0.2f);
-    CHECK(copy->settings().learns == rlpg::LearnedRadiance::unsampled);
+    CHECK(copy->settings().learns == rlpg::LearnedRadiance::mis_weighted);
     CHECK(copy->settings().reduction == rlpg::ColourReduction::max);
     for (unsigned k = 0; k < Patches::count; ++k) {
         CHECK(copy->pdf(learned.state, k) == learned.guide.pdf(learned.state, k));
@@ -689,6 +689,10 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_THAT(error, rlpg_test::contains("version 0"));
     std::string meaningless = bytes;
     meaningless[8 + 4 * 4 + 1 + 5 * 4 + 1 + 1] = 3; // colour reduction
+    CHECK_FALSE(loaded(meaningless, &error));
+    CHECK_THAT(error, rlpg_test::contains("has no meaning"));
+    meaningless = bytes;
+    meaningless[8 + 4 * 4 + 1 + 5 * 4 + 1] = 3; // what Q learns
     CHECK_FALSE(loaded(meaningless, &error));
     CHECK_THAT(error, rlpg_test::contains("has no meaning"));
     // Another layout: the same file read by a guide of 4 x 8 patches.

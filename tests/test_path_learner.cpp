@@ -2,6 +2,7 @@
 
 #include <rlpg/path_learner.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <thread>
@@ -52,9 +53,10 @@ TEST_CASE("a target is the emission and weights along the path to the next guide
     CHECK(entry(guide, some_patch + 1) == Approx(0.5 * (1.0 + 1.0)));
 }
 
-TEST_CASE("delta lights enter the target from every light sample on the way, under both settings",
+TEST_CASE("delta lights enter the target from every light sample on the way, under every setting",
           "[learner]") {
-    for (const auto learns : {rlpg::LearnedRadiance::all, rlpg::LearnedRadiance::unsampled}) {
+    for (const auto learns : {rlpg::LearnedRadiance::all, rlpg::LearnedRadiance::unsampled,
+                              rlpg::LearnedRadiance::mis_weighted}) {
         rlpg::GuideSettings settings;
         settings.learns = learns;
         Guide guide = one_state(settings);
@@ -103,6 +105,49 @@ TEST_CASE("learning what light sampling misses: direct emission out, the next li
     learner.escape(3.0f);
     CHECK(entry(guide, 4) == 0.0f);
     CHECK(guide.table().visits(0, 4) == 1);
+}
+
+TEST_CASE("learning what directions bring beside light samples: both enter by their MIS weights",
+          "[learner]") {
+    const rlpg::MisWeights mis{0.25f, 0.6f};
+    const auto learned = [&](rlpg::LearnedRadiance learns) {
+        rlpg::GuideSettings settings;
+        settings.learns = learns;
+        Guide guide = one_state(settings);
+        const Vertex x = guide.vertex(glm::vec3(0.0f), up);
+        Learner learner(guide);
+        // x sampled the light: emission 5 reached straight, y reflects 1, y's light sample 2.
+        learner.scatter(x, 1, true);
+        learner.arrive(5.0f, 1.0f, 2.0f, 0.0f, mis);
+        // A glowing pane reached straight, then, seen through it, what x's light sample could
+        // not find: that enters whole.
+        learner.scatter(x, 2, true);
+        learner.pass_through(2.0f, 0.5f, 0.0f, {0.1f, 1.0f});
+        learner.arrive(5.0f, 1.0f, 2.0f, 0.0f, mis);
+        // An x without a light sample: no weight can apply to what it reached.
+        learner.scatter(x, 3, false);
+        learner.arrive(5.0f, 1.0f, 2.0f, 0.0f, mis);
+        // The sky, weighed as the image weighed it.
+        learner.scatter(x, 4, true);
+        learner.escape(3.0f, 0.4f);
+        return std::array<float, 4>{entry(guide, 1), entry(guide, 2), entry(guide, 3),
+                                    entry(guide, 4)};
+    };
+    const auto weighted = learned(rlpg::LearnedRadiance::mis_weighted);
+    CHECK(weighted[0] == Approx(0.25 * 5.0 + 1.0 + 0.6 * 2.0));
+    CHECK(weighted[1] == Approx(0.1 * 2.0 + 0.5 * (5.0 + 1.0 + 0.6 * 2.0)));
+    CHECK(weighted[2] == Approx(5.0 + 1.0 + 0.6 * 2.0));
+    CHECK(weighted[3] == Approx(0.4 * 3.0));
+    // The other settings ignore the weights: a weight of 0 and 1 for what x's light sample
+    // finds, and y's light sample whole or not at all.
+    const auto unsampled = learned(rlpg::LearnedRadiance::unsampled);
+    CHECK(unsampled[0] == Approx(1.0 + 2.0));
+    CHECK(unsampled[1] == Approx(0.5 * (5.0 + 1.0 + 2.0)));
+    CHECK(unsampled[3] == 0.0f);
+    const auto all = learned(rlpg::LearnedRadiance::all);
+    CHECK(all[0] == Approx(5.0 + 1.0));
+    CHECK(all[1] == Approx(2.0 + 0.5 * (5.0 + 1.0)));
+    CHECK(all[3] == Approx(3.0));
 }
 
 TEST_CASE("escape to a constant sky teaches every patch the sky", "[learner]") {

@@ -708,7 +708,7 @@ TEST_CASE("a time budget includes training", "[pathtracer][training]") {
     CHECK(r.seconds >= 0.3);
 }
 
-TEST_CASE("learning all radiance or only what light sampling misses: both unbiased",
+TEST_CASE("learning all radiance, what light sampling misses or its MIS share: all unbiased",
           "[pathtracer][learning]") {
     const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
     pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 48);
@@ -721,6 +721,12 @@ TEST_CASE("learning all radiance or only what light sampling misses: both unbias
     CHECK(unsampled.guide_valid);
     CHECK(unsampled.guide_statistics.rejected_targets == 0);
     CHECK(unsampled.image.pixels != all.image.pixels);
+    settings.guide.learns = rlpg::LearnedRadiance::mis_weighted;
+    const pt::RenderResult weighted = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
+    check_mean(weighted, nee.mean_luminance, nee.mean_standard_error);
+    CHECK(weighted.guide_valid);
+    CHECK(weighted.guide_statistics.rejected_targets == 0);
+    CHECK(weighted.image.pixels != unsampled.image.pixels);
     // The furnace has no light to sample: learning the unsampled radiance changes nothing there.
     pt::RenderSettings hot = rlpg_test::tiny_settings("guided", 8);
     hot.guide.learns = rlpg::LearnedRadiance::all;
@@ -1155,7 +1161,8 @@ TEST_CASE("a wall lit only by a sunlit floor learns where the floor is, under bo
     scene.camera = {{0, 1, 2.5f}, {0, 1, -1}, {0, 1, 0}, 50.0f};
     const std::string file =
         (std::filesystem::temp_directory_path() / "rlpg-test-sunlit.guide").string();
-    for (const auto learns : {rlpg::LearnedRadiance::all, rlpg::LearnedRadiance::unsampled}) {
+    for (const auto learns : {rlpg::LearnedRadiance::all, rlpg::LearnedRadiance::unsampled,
+                              rlpg::LearnedRadiance::mis_weighted}) {
         pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 32);
         settings.guide.learns = learns;
         settings.states = 32; // a few thousand updates a state
@@ -1173,8 +1180,7 @@ TEST_CASE("a wall lit only by a sunlit floor learns where the floor is, under bo
                     downwards += double(v.pdf(k)) * rlpg::DefaultPatches::solid_angle;
                 }
             }
-            INFO((learns == rlpg::LearnedRadiance::all ? "all" : "unsampled")
-                 << ", wall point " << p.x << ", " << p.y << ": " << downwards);
+            INFO(int(learns) << ", wall point " << p.x << ", " << p.y << ": " << downwards);
             CHECK(downwards > 0.75); // 0.5 if nothing was learned
         }
     }

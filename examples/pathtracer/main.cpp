@@ -61,8 +61,10 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --freeze              the guide stops learning when training ends
   --combine HOW         how passes add up: equal (default) or inverse-variance (iterations
                         of 2, 4, 8, ... passes weighted by their measured variance)
-  --learn WHAT          unsampled (default): under light sampling, Q learns only what a
-                        vertex's light sample cannot find; all: all arriving radiance
+  --learn WHAT          under light sampling, what Q learns: mis-weighted (default) what
+                        directions bring to the image beside the light samples (emission
+                        times its MIS weight); unsampled: only what a vertex's light sample
+                        cannot find; all: all arriving radiance
   --save-guide FILE     saves the guide after the render (rlpg's format, docs/design.md)
   --load-guide FILE     starts from a saved guide: its states, settings and table
   --deterministic       the same image for any thread count (updates applied per pass)
@@ -107,7 +109,7 @@ struct Options {
     std::string combine = "equal";
     std::string save_guide;
     std::string load_guide;
-    std::string learn = "unsampled";
+    std::string learn = "mis-weighted";
     bool deterministic = false;
     bool strict = false;
     int refresh_every = 1;
@@ -241,8 +243,8 @@ Options parse(int argc, char** argv) {
     if (o.roulette != "guided" && o.roulette != "classic") {
         throw std::invalid_argument("--roulette must be guided or classic");
     }
-    if (o.learn != "all" && o.learn != "unsampled") {
-        throw std::invalid_argument("--learn must be all or unsampled");
+    if (o.learn != "all" && o.learn != "unsampled" && o.learn != "mis-weighted") {
+        throw std::invalid_argument("--learn must be all, unsampled or mis-weighted");
     }
     if (o.combine != "equal" && o.combine != "inverse-variance") {
         throw std::invalid_argument("--combine must be equal or inverse-variance");
@@ -371,8 +373,9 @@ int run(int argc, char** argv) {
         settings.load_guide = o.load_guide;
         settings.combination = o.combine == "equal" ? pt::PassCombination::equal
                                                     : pt::PassCombination::inverse_variance;
-        settings.guide.learns =
-            o.learn == "unsampled" ? rlpg::LearnedRadiance::unsampled : rlpg::LearnedRadiance::all;
+        settings.guide.learns = o.learn == "unsampled"      ? rlpg::LearnedRadiance::unsampled
+                                : o.learn == "mis-weighted" ? rlpg::LearnedRadiance::mis_weighted
+                                                            : rlpg::LearnedRadiance::all;
         settings.guide.prior_visits = o.prior_visits;
         settings.guide.learning_rate = o.learning_rate > 0.0f
                                            ? rlpg::LearningRate::fixed(o.learning_rate)

@@ -290,14 +290,15 @@ class Tracer {
             ++tally.rays;
             if (!bvh_.intersect(b.ray, std::numeric_limits<float>::infinity(), hit)) {
                 const Colour arriving = scene_.environment.eval(b.ray.direction);
+                float weight = 1.0f;
                 if (arriving != Colour(0.0f)) {
-                    const float weight =
+                    weight =
                         strategy.light_sampling && !b.last_delta
                             ? power_heuristic(b.last_pdf, lights_.pdf_environment(b.ray.direction))
                             : 1.0f;
                     add(b.depth, b.throughput * arriving * weight);
                 }
-                time([&] { b.learner.escape(luminance(arriving)); });
+                time([&] { b.learner.escape(luminance(arriving), weight); });
                 continue;
             }
             ++tally.vertices;
@@ -307,15 +308,16 @@ class Tracer {
             const Surface x = surface(b.ray, hit);
             const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
             const Colour emitted = x.front ? material.emission : Colour(0.0f);
+            // What the learner weighs what this vertex found by (MisWeights).
+            rlpg::MisWeights mis;
             if (emitted != Colour(0.0f)) {
-                float weight = 1.0f;
                 if (strategy.light_sampling && !b.last_delta) {
                     const float cos_light = -glm::dot(x.geometric, b.ray.direction);
                     const float light_pdf =
                         lights_.pdf_hit(scene_, std::uint32_t(hit.triangle), hit.t, cos_light);
-                    weight = power_heuristic(b.last_pdf, light_pdf);
+                    mis.emitted = power_heuristic(b.last_pdf, light_pdf);
                 }
-                add(b.depth, b.throughput * emitted * weight);
+                add(b.depth, b.throughput * emitted * mis.emitted);
             }
 
             const Frame frame = Frame::from_normal(x.shading);
@@ -333,7 +335,7 @@ class Tracer {
             if (b.depth + 1 >= settings_.max_depth) {
                 if (guided_here) {
                     v = time([&] { return guide_->vertex(x.p, frame); });
-                    b.learner.arrive(luminance(emitted), reflected_estimate());
+                    b.learner.arrive(luminance(emitted), reflected_estimate(), 0.0f, 0.0f, mis);
                 }
                 continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
             }
@@ -381,6 +383,7 @@ class Tracer {
                                 guided_here ? time([&] { return v->mixture_pdf(c, wi, bsdf_pdf); })
                                             : bsdf_pdf;
                             weight = power_heuristic(light_pdf, pdf);
+                            mis.light_sample = weight;
                         }
                         add(b.depth + 1, b.throughput * unweighted * weight);
                         (light.delta ? direct_delta : direct) = luminance(unweighted);
@@ -392,8 +395,9 @@ class Tracer {
             // this state's snapshot.
             const float reflected = reflected_estimate();
             if (guided_here) {
-                time(
-                    [&] { b.learner.arrive(luminance(emitted), reflected, direct, direct_delta); });
+                time([&] {
+                    b.learner.arrive(luminance(emitted), reflected, direct, direct_delta, mis);
+                });
             }
             // Splitting, before directions are drawn, so that every copy draws its own.
             int copies = 1;
@@ -454,7 +458,7 @@ class Tracer {
                 if (!(s.pdf > 0.0f) || (glm::dot(x.geometric, wi) > 0.0f) == transmitted ||
                     s.weight == Colour(0.0f)) {
                     // It reflects nothing more (a guided vertex has taught already).
-                    next.learner.arrive(luminance(emitted), 0.0f, 0.0f, direct_delta);
+                    next.learner.arrive(luminance(emitted), 0.0f, 0.0f, direct_delta, mis);
                     continue;
                 }
                 next.throughput *= s.weight;
@@ -464,8 +468,8 @@ class Tracer {
                     // No light sample finds a direction a delta lobe drew.
                     next.learner.scatter(*v, patch, strategy.light_sampling && !s.delta);
                 } else {
-                    next.learner.pass_through(luminance(emitted), luminance(s.weight),
-                                              direct_delta);
+                    next.learner.pass_through(luminance(emitted), luminance(s.weight), direct_delta,
+                                              mis);
                 }
                 const rlpg::RouletteDecision fate =
                     roulette(next, v ? &*v : nullptr, patch, survival, pixel_estimate, rng, time);

@@ -127,12 +127,12 @@ struct RenderSettings {
     /// the samples that fill it: on the built-in scenes at a few hundred spp, thousands of
     /// states learn faster and cost less memory than tens of thousands.
     std::size_t states = 0;
-    /// The library's defaults but one: under light sampling Q learns only what a vertex's
-    /// light sample cannot find (rlpg::LearnedRadiance::unsampled), which docs/results.md
-    /// measures better under nee-guided; `all` learns all arriving radiance.
+    /// The library's defaults but one: under light sampling Q learns what directions bring
+    /// to the image beside the light samples (rlpg::LearnedRadiance::mis_weighted), which
+    /// docs/results-notes.md measures better under nee-guided than `unsampled` and `all`.
     rlpg::GuideSettings guide = [] {
         rlpg::GuideSettings g;
-        g.learns = rlpg::LearnedRadiance::unsampled;
+        g.learns = rlpg::LearnedRadiance::mis_weighted;
         return g;
     }();
     float guide_min_alpha = 0.05f; ///< see guidable()

@@ -573,7 +573,7 @@ class Guide {
             reason = "truncated in the header";
             return std::nullopt;
         }
-        if (rule > 1 || cosine_product > 1 || learns > 1 || reduction > 2) {
+        if (rule > 1 || cosine_product > 1 || learns > 2 || reduction > 2) {
             reason = "rule, cosine_product, learns or reduction has no meaning";
             return std::nullopt;
         }

@@ -4,14 +4,17 @@
 /// a path as the renderer traces it, so that no renderer has to work out what Q means.
 ///
 /// Q(x, w) is the radiance arriving at guided vertex x from direction w (or, under
-/// LearnedRadiance::unsampled, what x's light sample cannot find). A path that leaves x along
-/// w reaches its next guided vertex y perhaps through vertices the guide does not handle
-/// (glass, mirrors, smooth metal). The target of Q(x, w) is then
-///   carried + carry * (Le(y) + reflected(y) [+ y's light sample, under unsampled]
+/// LearnedRadiance::unsampled and mis_weighted, what x's light sample leaves to directions).
+/// A path that leaves x along w reaches its next guided vertex y perhaps through vertices the
+/// guide does not handle (glass, mirrors, smooth metal). The target of Q(x, w) is then
+///   carried + carry * (Le(y) + reflected(y) [+ y's light sample]
 ///                      + what y's light sample found of delta lights)
-/// where carry is the product of the pass-through vertices' sampled weights (f cos / pdf) and
-/// carried what they emitted and what their light samples found of delta lights, each times
-/// the carry before it. Delta lights (point, spot, directional) are the one light no ray
+/// where y's light sample enters only where Q(y) leaves it out; under mis_weighted it and the
+/// emission x's light sample could have found (Le(y) with no pass-through vertex between)
+/// enter times their MIS weights, and under unsampled that emission stays out. carry is the
+/// product of the pass-through vertices' sampled weights (f cos / pdf) and carried what they
+/// emitted and what their light samples found of delta lights, each times the carry before
+/// it. Delta lights (point, spot, directional) are the one light no ray
 /// finds, so the light samples of the path's vertices are the only way Q learns them. So the
 /// learner holds one pending update, and a path reports to it, in order:
 ///   scatter(x, patch)       the path leaves guided vertex x through a patch;
@@ -72,6 +75,16 @@ class UpdateBuffer {
     std::vector<Update> updates_;
 };
 
+/// The MIS weights an image gave what a path found, for LearnedRadiance::mis_weighted (the
+/// other settings ignore them): `emitted`, the weight of the emission a direction reached
+/// against the light sample that could have found it; `light_sample`, the weight of a
+/// vertex's light sample against the directions that could have. 1 where nothing else could
+/// find it (no light sampling, a delta lobe's direction).
+struct MisWeights {
+    float emitted = 1.0f;
+    float light_sample = 1.0f;
+};
+
 /// @tparam Guide an rlpg::Guide<Patches>.
 template <class Guide>
 class PathLearner {
@@ -87,9 +100,9 @@ class PathLearner {
     /// The path leaves guided vertex x through `patch` (MixtureSample::patch,
     /// DirectionSample::patch or x.patch(direction)). `light_sampled`: x took a light sample,
     /// so that under LearnedRadiance::unsampled the emission the path reaches next stays out
-    /// of the target. Starts loading the entry the update will change: call it before tracing
-    /// the ray. Every earlier update of this path must have been made (arrive, escape or
-    /// kill), else it asserts.
+    /// of the target, and under mis_weighted enters times its MIS weight. Starts loading the entry
+    /// the update will change: call it before tracing the ray. Every earlier update of this path
+    /// must have been made (arrive, escape or kill), else it asserts.
     void scatter(const Vertex& x, unsigned patch, bool light_sampled = false) {
         if (!guide_) {
             return;
@@ -101,7 +114,7 @@ class PathLearner {
         patch_ = patch;
         carry_ = 1.0f;
         carried_ = 0.0f;
-        direct_ = light_sampled && guide_->settings().learns == LearnedRadiance::unsampled;
+        direct_ = light_sampled && guide_->settings().learns != LearnedRadiance::all;
         pending_ = true;
         guide_->prefetch_update(state_, patch_);
     }
@@ -109,53 +122,58 @@ class PathLearner {
     /// The path went through a vertex the guide does not handle, which emits `emitted` towards
     /// it and was left with sampled weight f cos / pdf (`weight`; a delta lobe's throughput
     /// factor over its probability). `delta_light`: the unweighted estimate of its light
-    /// sample when that came from a delta light (see arrive), else 0.
-    void pass_through(float emitted, float weight, float delta_light = 0.0f) {
+    /// sample when that came from a delta light (see arrive), else 0. `mis.emitted`: the MIS
+    /// weight the image gave `emitted` (see MisWeights).
+    void pass_through(float emitted, float weight, float delta_light = 0.0f, MisWeights mis = {}) {
         if (pending_) {
-            add_emission(emitted);
+            add_emission(emitted, mis.emitted);
             carried_ += carry_ * delta_light;
             carry_ *= weight;
             direct_ = false;
         }
     }
     void pass_through(const glm::vec3& emitted, const glm::vec3& weight,
-                      const glm::vec3& delta_light = glm::vec3(0.0f)) {
+                      const glm::vec3& delta_light = glm::vec3(0.0f), MisWeights mis = {}) {
         if (pending_) {
-            pass_through(reduced(emitted), reduced(weight), reduced(delta_light));
+            pass_through(reduced(emitted), reduced(weight), reduced(delta_light), mis);
         }
     }
 
     /// The path reached guided vertex y, which emits `emitted` towards it; `reflected` is
     /// y.reflected(albedo or BSDF), `light_sample` the unweighted estimate of y's light sample
-    /// (f cos Le / pdf, 0 without one), which enters only under LearnedRadiance::unsampled,
-    /// where Q(y) leaves it out. `delta_light` is the same estimate when y's light sample
-    /// came from a light no ray can hit (a point, spot or directional light; then
-    /// light_sample is 0): no Q can learn that light, so it enters under either setting.
-    /// Makes the pending update.
-    void arrive(float emitted, float reflected, float light_sample = 0.0f,
-                float delta_light = 0.0f) {
+    /// (f cos Le / pdf, 0 without one), which enters only where Q(y) leaves it out: under
+    /// LearnedRadiance::unsampled, and under mis_weighted times `mis.light_sample`.
+    /// `delta_light` is the same estimate when y's light sample came from a light no ray can
+    /// hit (a point, spot or directional light; then light_sample is 0): no Q can learn that
+    /// light, so it enters under every setting. Makes the pending update.
+    void arrive(float emitted, float reflected, float light_sample = 0.0f, float delta_light = 0.0f,
+                MisWeights mis = {}) {
         if (pending_) {
-            add_emission(emitted);
-            const bool unsampled = guide_->settings().learns == LearnedRadiance::unsampled;
-            finish(carried_ +
-                   carry_ * (reflected + (unsampled ? light_sample : 0.0f) + delta_light));
+            add_emission(emitted, mis.emitted);
+            const LearnedRadiance learns = guide_->settings().learns;
+            const float light_share = learns == LearnedRadiance::unsampled      ? 1.0f
+                                      : learns == LearnedRadiance::mis_weighted ? mis.light_sample
+                                                                                : 0.0f;
+            finish(carried_ + carry_ * (reflected + light_share * light_sample + delta_light));
         }
     }
     void arrive(const glm::vec3& emitted, float reflected,
                 const glm::vec3& light_sample = glm::vec3(0.0f),
-                const glm::vec3& delta_light = glm::vec3(0.0f)) {
+                const glm::vec3& delta_light = glm::vec3(0.0f), MisWeights mis = {}) {
         if (pending_) {
-            arrive(reduced(emitted), reflected, reduced(light_sample), reduced(delta_light));
+            arrive(reduced(emitted), reflected, reduced(light_sample), reduced(delta_light), mis);
         }
     }
 
     /// The path left the scene, where the environment sends `environment` along it (0 for
-    /// none). Under LearnedRadiance::unsampled the environment counts as a light that x's light
-    /// sample finds. Makes the pending update.
-    void escape(float environment = 0.0f) { arrive(environment, 0.0f); }
-    void escape(const glm::vec3& environment) {
+    /// none), which the image weighs by `mis_weight`. The environment counts as a light that
+    /// x's light sample finds. Makes the pending update.
+    void escape(float environment = 0.0f, float mis_weight = 1.0f) {
+        arrive(environment, 0.0f, 0.0f, 0.0f, {mis_weight, 1.0f});
+    }
+    void escape(const glm::vec3& environment, float mis_weight = 1.0f) {
         if (pending_) {
-            escape(reduced(environment));
+            escape(reduced(environment), mis_weight);
         }
     }
 
@@ -171,10 +189,12 @@ class PathLearner {
     [[nodiscard]] float reduced(const glm::vec3& rgb) const {
         return reduce(rgb, guide_->settings().reduction);
     }
-    void add_emission(float emitted) {
-        if (!direct_) { // else the light sample at x has counted it
-            carried_ += carry_ * emitted;
-        }
+    /// Emission reached straight from x, which x's light sample could find too, enters as
+    /// the setting says; any other as it is.
+    void add_emission(float emitted, float mis_weight) {
+        const bool weighted = guide_->settings().learns == LearnedRadiance::mis_weighted;
+        const float share = !direct_ ? 1.0f : weighted ? mis_weight : 0.0f;
+        carried_ += carry_ * share * emitted;
     }
     void finish(float target) {
         pending_ = false;
