@@ -130,6 +130,11 @@ TEST_CASE("learning what directions bring beside light samples: both enter by th
         // The sky, weighed as the image weighed it.
         learner.scatter(x, 4, true);
         learner.escape(3.0f, 0.4f);
+        // A NaN weight is a rejected target, under mis_weighted only.
+        learner.scatter(x, 5, true);
+        learner.arrive(5.0f, 1.0f, 0.0f, 0.0f, {std::nanf(""), 1.0f});
+        const bool weighed = learns == rlpg::LearnedRadiance::mis_weighted;
+        CHECK(guide.statistics().rejected_targets == (weighed ? 1u : 0u));
         return std::array<float, 4>{entry(guide, 1), entry(guide, 2), entry(guide, 3),
                                     entry(guide, 4)};
     };

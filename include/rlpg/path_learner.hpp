@@ -14,9 +14,9 @@
 /// enter times their MIS weights, and under unsampled that emission stays out. carry is the
 /// product of the pass-through vertices' sampled weights (f cos / pdf) and carried what they
 /// emitted and what their light samples found of delta lights, each times the carry before
-/// it. Delta lights (point, spot, directional) are the one light no ray
-/// finds, so the light samples of the path's vertices are the only way Q learns them. So the
-/// learner holds one pending update, and a path reports to it, in order:
+/// it. Delta lights (point, spot, directional) are the one light no ray finds, so the light
+/// samples of the path's vertices are the only way Q learns them. So the learner holds one
+/// pending update, and a path reports to it, in order:
 ///   scatter(x, patch)       the path leaves guided vertex x through a patch;
 ///   pass_through(Le, w)     a vertex the guide does not handle, its emission and weight;
 ///   arrive(Le, reflected)   the path reaches a guided vertex y: x's update is made with
@@ -79,7 +79,8 @@ class UpdateBuffer {
 /// other settings ignore them): `emitted`, the weight of the emission a direction reached
 /// against the light sample that could have found it; `light_sample`, the weight of a
 /// vertex's light sample against the directions that could have. 1 where nothing else could
-/// find it (no light sampling, a delta lobe's direction).
+/// find it (no light sampling, a delta lobe's direction). In [0, 1]; a NaN makes the target
+/// NaN, which the update rejects and counts (GuideStatistics::rejected_targets).
 struct MisWeights {
     float emitted = 1.0f;
     float light_sample = 1.0f;
