@@ -302,7 +302,7 @@ class Tracer {
                 continue;
             }
             ++tally.vertices;
-            if (guided_) {
+            if (guided_) { // the lookup's first load, started before shading (see below)
                 guide_->prefetch(b.ray.origin + hit.t * b.ray.direction);
             }
             const Surface x = surface(b.ray, hit);
