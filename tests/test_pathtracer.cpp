@@ -712,27 +712,27 @@ TEST_CASE("learning all radiance, what light sampling misses or its MIS share: a
           "[pathtracer][learning]") {
     const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
     pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 48);
-    settings.guide.learns = rlpg::LearnedRadiance::all;
-    const pt::RenderResult all = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
-    check_mean(all, nee.mean_luminance, nee.mean_standard_error);
-    settings.guide.learns = rlpg::LearnedRadiance::unsampled;
-    const pt::RenderResult unsampled = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
-    check_mean(unsampled, nee.mean_luminance, nee.mean_standard_error);
-    CHECK(unsampled.guide_valid);
-    CHECK(unsampled.guide_statistics.rejected_targets == 0);
-    CHECK(unsampled.image.pixels != all.image.pixels);
-    settings.guide.learns = rlpg::LearnedRadiance::mis_weighted;
-    const pt::RenderResult weighted = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
-    check_mean(weighted, nee.mean_luminance, nee.mean_standard_error);
-    CHECK(weighted.guide_valid);
-    CHECK(weighted.guide_statistics.rejected_targets == 0);
-    CHECK(weighted.image.pixels != unsampled.image.pixels);
-    // The furnace has no light to sample: learning the unsampled radiance changes nothing there.
+    std::vector<pt::Colour> previous;
+    for (const auto learns : {rlpg::LearnedRadiance::all, rlpg::LearnedRadiance::unsampled,
+                              rlpg::LearnedRadiance::mis_weighted}) {
+        INFO("learns " << int(learns));
+        settings.guide.learns = learns;
+        const pt::RenderResult r = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
+        check_mean(r, nee.mean_luminance, nee.mean_standard_error);
+        CHECK(r.guide_valid);
+        CHECK(r.guide_statistics.rejected_targets == 0);
+        CHECK(r.image.pixels != previous); // each setting teaches something else
+        previous = r.image.pixels;
+    }
+    // The furnace has no light to sample: what Q learns is the same under every setting.
     pt::RenderSettings hot = rlpg_test::tiny_settings("guided", 8);
     hot.guide.learns = rlpg::LearnedRadiance::all;
     const auto plain = tiny_render(pt::builtin_scene("furnace"), hot, 16, 16).image.pixels;
-    hot.guide.learns = rlpg::LearnedRadiance::unsampled;
-    CHECK(tiny_render(pt::builtin_scene("furnace"), hot, 16, 16).image.pixels == plain);
+    for (const auto learns :
+         {rlpg::LearnedRadiance::unsampled, rlpg::LearnedRadiance::mis_weighted}) {
+        hot.guide.learns = learns;
+        CHECK(tiny_render(pt::builtin_scene("furnace"), hot, 16, 16).image.pixels == plain);
+    }
 }
 
 TEST_CASE("the variance breakdown puts each path's light under its number of bounces",
