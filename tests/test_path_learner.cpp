@@ -21,6 +21,12 @@ const glm::vec3 up(0, 0, 1);
 Guide one_state(const rlpg::GuideSettings& settings = {}) {
     return Guide({{glm::vec3(0.0f), up}}, settings);
 }
+/// The same, learning as `learns` says.
+Guide one_state(rlpg::LearnedRadiance learns) {
+    rlpg::GuideSettings settings;
+    settings.learns = learns;
+    return one_state(settings);
+}
 
 /// The entry a fresh table learned exactly, since the first update of an entry under the
 /// harmonic rate replaces it with the target.
@@ -57,9 +63,7 @@ TEST_CASE("delta lights enter the target from every light sample on the way, und
           "[learner]") {
     for (const auto learns : {rlpg::LearnedRadiance::all, rlpg::LearnedRadiance::unsampled,
                               rlpg::LearnedRadiance::mis_weighted}) {
-        rlpg::GuideSettings settings;
-        settings.learns = learns;
-        Guide guide = one_state(settings);
+        Guide guide = one_state(learns);
         const Vertex x = guide.vertex(glm::vec3(0.0f), up);
         Learner learner(guide);
         // y lit by a point light only: no Q can hold it, so it enters either way.
@@ -82,9 +86,7 @@ TEST_CASE("delta lights enter the target from every light sample on the way, und
 
 TEST_CASE("learning what light sampling misses: direct emission out, the next light sample in",
           "[learner]") {
-    rlpg::GuideSettings settings;
-    settings.learns = rlpg::LearnedRadiance::unsampled;
-    Guide guide = one_state(settings);
+    Guide guide = one_state(rlpg::LearnedRadiance::unsampled);
     const Vertex x = guide.vertex(glm::vec3(0.0f), up);
     Learner learner(guide);
     // x sampled the light: the light reached next is left out, y's light sample goes in.
@@ -111,9 +113,7 @@ TEST_CASE("learning what directions bring beside light samples: both enter by th
           "[learner]") {
     const rlpg::MisWeights mis{0.25f, 0.6f};
     const auto learned = [&](rlpg::LearnedRadiance learns) {
-        rlpg::GuideSettings settings;
-        settings.learns = learns;
-        Guide guide = one_state(settings);
+        Guide guide = one_state(learns);
         const Vertex x = guide.vertex(glm::vec3(0.0f), up);
         Learner learner(guide);
         // x sampled the light: emission 5 reached straight, y reflects 1, y's light sample 2.
