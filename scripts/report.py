@@ -258,7 +258,7 @@ SWEEPS = [
     ("state placement", "--placement", ["surfaces", "box", "hits"], "surfaces"),
     ("learning rate", "--learning-rate", ["0", "0.1", "0.02"], "0"),
     ("update rule", "--rule", ["sarsa", "max"], "sarsa"),
-    ("guided share of samples", "--guide-fraction", ["0.25", "0.5", "0.75", "1"], "0.5"),
+    ("guided share of samples", "--guide-fraction", ["0.25", "0.5", "0.75", "1"], "0.75"),
     ("conductors guided from alpha", "--min-alpha", ["0.05", "0.3"], "0.05"),
 ]
 
@@ -298,8 +298,10 @@ def main():
             f"- threads: {args.threads or os.cpu_count()}; date: {started:%Y-%m-%d %H:%M} UTC",
             f"- commit: `{git_commit()}`",
             f"- budgets: {', '.join(fmt(b) for b in budgets)} s; each figure is the median of "
-            f"{len(repeats)} run(s) with seeds {', '.join(map(str, repeats))}; a budget reads "
-            "the last pass finished by then, so times are a little under it.",
+            f"{len(repeats)} run(s) with seeds {', '.join(map(str, repeats))}, run seed by seed "
+            "with every row in turn, so that the machine's changing load falls on all rows "
+            "alike; a budget reads the last pass finished by then, so times are a little "
+            "under it.",
             "- relMSE: mean over pixels of (I - R)^2 / (R^2 + 0.01), and the same without the "
             "0.1% of pixels with the largest error (where a few fireflies own the relMSE); "
             "speed-up: efficiency 1 / (relMSE x time) over that of the best `nee` row (roulette "
@@ -323,12 +325,13 @@ def main():
     all_scenes = scenes(args.quick)
     for scene in [] if args.sweeps_only else all_scenes:
         ref, ref_command = reference(args, scene)
-        results = {}
+        results = {label: [] for label in labels}
         prefixes = {}
-        for label, strategy, extra in table_rows:
-            results[label] = []
-            tag = label.replace(" ", "-")
-            for seed in repeats:
+        # Seed by seed, every row once, in turns reversed: the machine's load drifts, and
+        # should fall on every row alike rather than on the rows that ran at a busy time.
+        for i, seed in enumerate(repeats):
+            for label, strategy, extra in table_rows if i % 2 == 0 else table_rows[::-1]:
+                tag = label.replace(" ", "-")
                 passes, prefix = render(args, scene, ref, tag, strategy, budgets[-1], seed, extra)
                 results[label].append(passes)
                 prefixes.setdefault(label, prefix)
@@ -408,13 +411,15 @@ def main():
             if args.sweeps and label not in args.sweeps.split(","):
                 continue
             best = None
-            for value in values:
-                extra = [] if value == "default" else [option, value]
-                passes = []
-                for seed in repeats:
+            last_passes = {value: [] for value in values}
+            for i, seed in enumerate(repeats):  # in turns, as the tables' rows
+                for value in values if i % 2 == 0 else values[::-1]:
+                    extra = [] if value == "default" else [option, value]
                     rows, _ = render(args, scene, ref, f"sweep{option}{value}", "nee-guided",
                                      sweep_seconds, seed, extra)
-                    passes.append(rows[-1])
+                    last_passes[value].append(rows[-1])
+            for value in values:
+                passes = last_passes[value]
                 relmse = median([p["relmse"] for p in passes])
                 mib = median([p["guide_bytes"] for p in passes]) / 2**20
                 spp = median([p["spp"] for p in passes])

@@ -155,7 +155,7 @@ using Learner = rlpg::PathLearner<Guide>;
 struct Tracer {
     const Scene& scene;
     Guide* guide; // null: plain cosine sampling
-    float guide_probability = 0.5f;
+    float guide_probability = 0.75f;
     int max_depth = 64;
 
     /// Radiance arriving along the ray; `learner` carries what the path teaches the guide.

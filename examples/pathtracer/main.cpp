@@ -43,7 +43,7 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --patches N           direction patches per state: 32, 128 (default) or 512
   --placement P         state points: surfaces (default), box, hits (camera paths' hits)
   --learning-rate X     0: 1 / (1 + visits) (default); in (0, 1]: that constant
-  --guide-fraction X    share of guided samples in guided strategies (default 0.5)
+  --guide-fraction X    share of guided samples in guided strategies (default 0.75)
   --min-alpha X         roughness from which conductors are guided (default 0.05)
   --max-depth N         path vertices at most, -1 for no limit, as Mitsuba counts them
                         (1: emitters seen directly; default: the scene file's integrator's

@@ -28,10 +28,12 @@
 namespace pt {
 
 namespace {
-// The guided strategies mix guide and BSDF half and half; "-pure" samples the guide only.
+// The guided strategies draw three directions in four from the guide, the rest from the BSDF,
+// which bounds a sample's weight where Q missed light (docs/design.md, Defaults); "-pure"
+// samples the guide only.
 const std::vector<Strategy> strategies{
-    {"bsdf", false, 0.0f}, {"guided", false, 0.5f},    {"guided-pure", false, 1.0f},
-    {"nee", true, 0.0f},   {"nee-guided", true, 0.5f}, {"nee-guided-pure", true, 1.0f}};
+    {"bsdf", false, 0.0f}, {"guided", false, 0.75f},    {"guided-pure", false, 1.0f},
+    {"nee", true, 0.0f},   {"nee-guided", true, 0.75f}, {"nee-guided-pure", true, 1.0f}};
 } // namespace
 
 const std::vector<std::string>& strategy_names() {
