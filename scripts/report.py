@@ -133,6 +133,15 @@ def render_spp(args, scene, ref, tag, strategy, seed, extra):
     return read_csv(with_suffix(prefix, ".csv")), prefix
 
 
+def in_turns(seeds, items):
+    """(seed, item) for every item once per seed, seed by seed, the items in reversed order
+    every other seed: the machine's load drifts over minutes, and so falls on every item alike
+    instead of on those that ran in a busy stretch."""
+    for i, seed in enumerate(seeds):
+        for item in items if i % 2 == 0 else items[::-1]:
+            yield seed, item
+
+
 def with_suffix(prefix, suffix):
     """prefix plus suffix: Path.with_suffix would eat a value's decimals ("0.25")."""
     return prefix.parent / (prefix.name + suffix)
@@ -327,14 +336,11 @@ def main():
         ref, ref_command = reference(args, scene)
         results = {label: [] for label in labels}
         prefixes = {}
-        # Seed by seed, every row once, in turns reversed: the machine's load drifts, and
-        # should fall on every row alike rather than on the rows that ran at a busy time.
-        for i, seed in enumerate(repeats):
-            for label, strategy, extra in table_rows if i % 2 == 0 else table_rows[::-1]:
-                tag = label.replace(" ", "-")
-                passes, prefix = render(args, scene, ref, tag, strategy, budgets[-1], seed, extra)
-                results[label].append(passes)
-                prefixes.setdefault(label, prefix)
+        for seed, (label, strategy, extra) in in_turns(repeats, table_rows):
+            tag = label.replace(" ", "-")
+            passes, prefix = render(args, scene, ref, tag, strategy, budgets[-1], seed, extra)
+            results[label].append(passes)
+            prefixes.setdefault(label, prefix)
         out += [f"## {scene.name} ({scene.width} x {scene.height})", "",
                 f"Reference: {ref_command}.", "",
                 "| row | budget s | time s | spp | relMSE | relMSE w/o worst 0.1% | efficiency "
@@ -412,12 +418,11 @@ def main():
                 continue
             best = None
             last_passes = {value: [] for value in values}
-            for i, seed in enumerate(repeats):  # in turns, as the tables' rows
-                for value in values if i % 2 == 0 else values[::-1]:
-                    extra = [] if value == "default" else [option, value]
-                    rows, _ = render(args, scene, ref, f"sweep{option}{value}", "nee-guided",
-                                     sweep_seconds, seed, extra)
-                    last_passes[value].append(rows[-1])
+            for seed, value in in_turns(repeats, values):
+                extra = [] if value == "default" else [option, value]
+                rows, _ = render(args, scene, ref, f"sweep{option}{value}", "nee-guided",
+                                 sweep_seconds, seed, extra)
+                last_passes[value].append(rows[-1])
             for value in values:
                 passes = last_passes[value]
                 relmse = median([p["relmse"] for p in passes])
