@@ -34,6 +34,7 @@ def table_rows_for(quick):
         ("nee rr10", "nee", ["--roulette-depth", "10"]),
         ("nee-guided classic", "nee-guided", ["--roulette", "classic", "--learn", "all"]),
         ("nee-guided", "nee-guided", []),
+        ("nee-guided fixed share", "nee-guided", ["--share", "fixed"]),
         (f"nee-guided train {train} s", "nee-guided", ["--train-time", train]),
         ("nee-guided inverse-variance", "nee-guided", ["--combine", "inverse-variance"]),
         ("nee-guided-pure", "nee-guided-pure", []),
@@ -268,6 +269,7 @@ SWEEPS = [
     ("learning rate", "--learning-rate", ["0", "0.1", "0.02"], "0"),
     ("update rule", "--rule", ["sarsa", "max"], "sarsa"),
     ("guided share of samples", "--guide-fraction", ["0.25", "0.5", "0.75", "1"], "0.75"),
+    ("guide share per state", "--share", ["fixed", "learned"], "learned"),
     ("conductors guided from alpha", "--min-alpha", ["0.05", "0.3"], "0.05"),
 ]
 
@@ -318,8 +320,9 @@ def main():
             "splitting made; bias z: the largest over the seeds of |mean - reference mean| over "
             "their combined standard error.",
             "- rows: `nee-guided` runs the defaults (guided roulette and splitting, Q learns what "
-            "directions bring beside light samples, by their MIS weights); `nee-guided classic` is it with the classic roulette and Q "
-            "learning all radiance, as before; `train` leaves the passes of its first seconds "
+            "directions bring beside light samples, by their MIS weights, each state learns its "
+            "share of the guide); `nee-guided classic` is it with the classic roulette and Q "
+            "learning all radiance, as before; `fixed share` keeps the share at 0.75 everywhere; `train` leaves the passes of its first seconds "
             "out of the image, within the same budget; `inverse-variance` weighs iterations of "
             "2, 4, 8, ... passes by their measured variance instead of counting every pass the "
             "same; ns per vertex: thread CPU time per path vertex.", ""]

@@ -18,6 +18,7 @@ set(RLPG_TEST_SOURCES
   test_guide.cpp
   test_path_learner.cpp
   test_roulette.cpp
+  test_selection.cpp
   test_umbrella.cpp)
 
 add_executable(rlpg-tests ${RLPG_TEST_SOURCES})

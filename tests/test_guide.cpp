@@ -625,7 +625,10 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     settings.uniform_floor = 0.2f;
     settings.learns = rlpg::LearnedRadiance::mis_weighted;
     settings.reduction = rlpg::ColourReduction::max;
+    settings.selection.max = 0.95f;
     LearnedCone learned(8, glm::vec3(0.5f, 0.5f, 0.0f), settings);
+    learned.guide.learn_selection(learned.state, -1.0f); // a share above its initial one
+    learned.guide.refresh();
     const std::string bytes = saved(learned.guide);
     std::string error;
     std::optional<Guide> copy = loaded(bytes, &error);
@@ -636,34 +639,53 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     CHECK(copy->settings().uniform_floor == 0.2f);
     CHECK(copy->settings().learns == rlpg::LearnedRadiance::mis_weighted);
     CHECK(copy->settings().reduction == rlpg::ColourReduction::max);
+    CHECK(copy->settings().selection.learned);
+    CHECK(copy->settings().selection.max == 0.95f);
+    const auto share = [&](const Guide& g) {
+        return g.vertex(glm::vec3(0.5f, 0.5f, 0.0f), learned.normal).guide_probability();
+    };
+    CHECK(share(learned.guide) > settings.selection.initial);
+    CHECK(share(*copy) == share(learned.guide));
     for (unsigned k = 0; k < Patches::count; ++k) {
         CHECK(copy->pdf(learned.state, k) == learned.guide.pdf(learned.state, k));
         CHECK(copy->radiance(learned.state, k) == learned.guide.radiance(learned.state, k));
     }
     CHECK(copy->validate());
-    // The header's layout: magic, version 2, then the patch count, little-endian.
+    // The header's layout: magic, version 3, then the patch count, little-endian.
     CHECK(bytes.substr(0, 8) == "rlpgQtbl");
-    CHECK(bytes.substr(8, 4) == std::string("\2\0\0\0", 4));
+    CHECK(bytes.substr(8, 4) == std::string("\3\0\0\0", 4));
     CHECK(bytes.substr(12, 4) == std::string("\x80\0\0\0", 4));
 }
 
-TEST_CASE("a version 1 file loads, as all radiance by luminance", "[guide][io]") {
+TEST_CASE("version 1 and 2 files load, with the default shares", "[guide][io]") {
     rlpg::GuideSettings settings;
     settings.learns = rlpg::LearnedRadiance::unsampled;
+    settings.selection.initial = 0.5f;
     LearnedCone learned(10, glm::vec3(0.5f, 0.5f, 0.0f), settings);
-    std::string bytes = saved(learned.guide);
-    // Version 1 is version 2 without the two bytes after cosine_product.
+    const std::string bytes = saved(learned.guide);
+    // Version 2 is version 3 without the shares: their settings after the colour reduction,
+    // and their parameters after the table.
     const std::size_t learns_at = 8 + 4 * 4 + 1 + 5 * 4 + 1;
-    bytes.erase(learns_at, 2);
-    bytes[8] = 1;
-    std::string error;
-    std::optional<Guide> old = loaded(bytes, &error);
-    INFO(error);
-    REQUIRE(old);
-    CHECK(old->settings().learns == rlpg::LearnedRadiance::all);
-    CHECK(old->settings().reduction == rlpg::ColourReduction::luminance);
-    for (unsigned k = 0; k < Patches::count; ++k) {
-        CHECK(old->pdf(learned.state, k) == learned.guide.pdf(learned.state, k));
+    std::string v2 = bytes.substr(0, bytes.size() - 4 * learned.guide.index().size());
+    v2.erase(learns_at + 2, 1 + 4 * 4);
+    v2[8] = 2;
+    // Version 1 is version 2 without the two bytes after cosine_product.
+    std::string v1 = v2;
+    v1.erase(learns_at, 2);
+    v1[8] = 1;
+    for (const std::string& file : {v1, v2}) {
+        std::string error;
+        std::optional<Guide> old = loaded(file, &error);
+        INFO(error);
+        REQUIRE(old);
+        const bool version_1 = file[8] == 1;
+        CHECK(old->settings().learns ==
+              (version_1 ? rlpg::LearnedRadiance::all : rlpg::LearnedRadiance::unsampled));
+        CHECK(old->settings().reduction == rlpg::ColourReduction::luminance);
+        CHECK(old->settings().selection.initial == rlpg::SelectionSettings{}.initial);
+        for (unsigned k = 0; k < Patches::count; ++k) {
+            CHECK(old->pdf(learned.state, k) == learned.guide.pdf(learned.state, k));
+        }
     }
 }
 
@@ -681,9 +703,9 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_FALSE(loaded("not a guide at all, longer than a header would be", &error));
     CHECK_THAT(error, rlpg_test::contains("magic"));
     std::string version = bytes;
-    version[8] = 3;
+    version[8] = 4;
     CHECK_FALSE(loaded(version, &error));
-    CHECK_THAT(error, rlpg_test::contains("version 3"));
+    CHECK_THAT(error, rlpg_test::contains("version 4"));
     version[8] = 0;
     CHECK_FALSE(loaded(version, &error));
     CHECK_THAT(error, rlpg_test::contains("version 0"));
@@ -695,17 +717,26 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     meaningless[8 + 4 * 4 + 1 + 5 * 4 + 1] = 3; // what Q learns
     CHECK_FALSE(loaded(meaningless, &error));
     CHECK_THAT(error, rlpg_test::contains("has no meaning"));
+    meaningless = bytes;
+    meaningless[8 + 4 * 4 + 1 + 5 * 4 + 1 + 2] = 2; // whether shares are learned
+    CHECK_FALSE(loaded(meaningless, &error));
+    CHECK_THAT(error, rlpg_test::contains("has no meaning"));
     // Another layout: the same file read by a guide of 4 x 8 patches.
     std::istringstream in(bytes);
     CHECK_FALSE(rlpg::Guide<rlpg::HemispherePatches<4, 8>>::load(in, &error));
     CHECK_THAT(error, rlpg_test::contains("128 patches (8 x 16)"));
     // A NaN in the table, a negative value, a hostile state count, a bad setting.
+    const std::size_t shares_at = bytes.size() - 4 * learned.guide.index().size();
     std::string nan_value = bytes;
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    std::memcpy(&nan_value[bytes.size() - 8], &nan, 4);
+    std::memcpy(&nan_value[shares_at - 8], &nan, 4);
     CHECK_FALSE(loaded(nan_value, &error));
-    CHECK_THAT(error, rlpg_test::contains("not finite"));
-    const std::size_t states_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 2 * 4 + 8;
+    CHECK_THAT(error, rlpg_test::contains("a table value is negative or not finite"));
+    std::string nan_share = bytes;
+    std::memcpy(&nan_share[shares_at], &nan, 4);
+    CHECK_FALSE(loaded(nan_share, &error));
+    CHECK_THAT(error, rlpg_test::contains("share's parameter is not finite"));
+    const std::size_t states_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
     std::string hostile = bytes.substr(0, states_at + 8);
     for (int i = 0; i < 8; ++i) {
         hostile[states_at + std::size_t(i)] = i < 4 ? '\xff' : '\0'; // 2^32 - 1 states
@@ -720,6 +751,12 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     std::memcpy(&floor[8 + 4 * 4 + 1 + 4], &two, 4); // uniform_floor
     CHECK_FALSE(loaded(floor, &error));
     CHECK_THAT(error, rlpg_test::contains("uniform_floor"));
+    std::string share_bounds = bytes;
+    const std::size_t selection_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2;
+    // A bound of 2 (the default learns).
+    std::memcpy(&share_bounds[selection_at + 1 + 2 * 4], &two, 4);
+    CHECK_FALSE(loaded(share_bounds, &error));
+    CHECK_THAT(error, rlpg_test::contains("SelectionSettings"));
 }
 
 TEST_CASE("merging two halves of a run gives the run", "[guide][io]") {

@@ -309,3 +309,75 @@ TEST_CASE("buffered updates applied in a fixed order give the same table as appl
         REQUIRE(buffered.table().visits(0, k) == in_order.table().visits(0, k));
     }
 }
+
+namespace {
+/// A guide that learns its share, from 0.5.
+Guide learning_share() {
+    rlpg::GuideSettings settings;
+    settings.selection.initial = 0.5f;
+    return one_state(settings);
+}
+
+/// Paths that leave x by `draws` directions of density twice the BSDF's and find `sky`: where
+/// the guide's density is above the mixture's, light found asks for more of the guide.
+void teach_share(Learner learner, const Vertex& x, float sky, int draws) {
+    const float guide_pdf = x.pdf(some_patch);
+    const float bsdf_pdf = 0.5f * guide_pdf;
+    for (int i = 0; i < draws; ++i) {
+        Learner l = learner;
+        const float c = x.guide_probability();
+        const rlpg::MixtureSample m{glm::vec3(0, 0, 1),
+                                    c * guide_pdf + (1 - c) * bsdf_pdf,
+                                    rlpg::Technique::guide,
+                                    some_patch,
+                                    false,
+                                    c,
+                                    guide_pdf};
+        l.scatter(x, m, 1.0f / m.pdf);
+        l.escape(sky);
+    }
+}
+} // namespace
+
+TEST_CASE("a mixture's draw teaches its state's share, seen after a refresh", "[learner]") {
+    Guide guide = learning_share();
+    const Vertex x = guide.vertex(glm::vec3(0.0f), up);
+    REQUIRE(x.guide_probability() == Approx(0.5f));
+    teach_share(Learner(guide), x, 1.0f, 100);
+    CHECK(x.guide_probability() == Approx(0.5f)); // sampling sees the last refresh
+    guide.refresh();
+    CHECK(x.guide_probability() > 0.6f);
+    CHECK(x.guide_probability() <= guide.settings().selection.max);
+
+    // Nothing found, a delta lobe's draw, and a guide with a fixed share teach no share.
+    Guide dark = learning_share();
+    const Vertex d = dark.vertex(glm::vec3(0.0f), up);
+    teach_share(Learner(dark), d, 0.0f, 100);
+    Learner l(dark);
+    l.scatter(d, rlpg::MixtureSample{up, 0.5f, rlpg::Technique::bsdf, some_patch, true, 0.5f},
+              1.0f);
+    l.escape(1.0f);
+    dark.refresh();
+    CHECK(d.guide_probability() == Approx(0.5f));
+    rlpg::GuideSettings fixed;
+    fixed.selection.learned = false;
+    fixed.selection.initial = 0.75f;
+    Guide fixed_guide = one_state(fixed);
+    const Vertex f = fixed_guide.vertex(glm::vec3(0.0f), up);
+    teach_share(Learner(fixed_guide), f, 1.0f, 100);
+    fixed_guide.refresh();
+    CHECK(f.guide_probability() == 0.75f);
+}
+
+TEST_CASE("a buffered share learns as one taught at once", "[learner]") {
+    Guide at_once = learning_share();
+    Guide buffered = learning_share();
+    teach_share(Learner(at_once), at_once.vertex(glm::vec3(0.0f), up), 2.0f, 50);
+    rlpg::UpdateBuffer buffer;
+    teach_share(Learner(buffered, &buffer), buffered.vertex(glm::vec3(0.0f), up), 2.0f, 50);
+    buffer.apply(buffered);
+    at_once.refresh();
+    buffered.refresh();
+    CHECK(buffered.vertex(glm::vec3(0.0f), up).guide_probability() ==
+          at_once.vertex(glm::vec3(0.0f), up).guide_probability()); // bit for bit
+}

@@ -155,7 +155,6 @@ using Learner = rlpg::PathLearner<Guide>;
 struct Tracer {
     const Scene& scene;
     Guide* guide; // null: plain cosine sampling
-    float guide_probability = 0.75f;
     int max_depth = 64;
 
     /// Radiance arriving along the ray; `learner` carries what the path teaches the guide.
@@ -199,16 +198,15 @@ struct Tracer {
             return emitted; // nothing pending: the learner made its update above
         }
         rlpg::BsdfDirection next;
-        unsigned patch = 0;
-        if (v) { // one-sample MIS of the guide and cosine sampling
+        rlpg::MixtureSample drawn{};
+        if (v) { // one-sample MIS of the guide, at the state's learned share, and cosine sampling
             const auto cosine_pdf = [&](const Vec& w) {
                 return std::max(0.0f, glm::dot(w, n)) / pi;
             };
-            const rlpg::MixtureSample s = v->sample_mixture(
-                guide_probability, random.uniform(), random.uniform2(),
+            drawn = v->sample_mixture(
+                v->guide_probability(), random.uniform(), random.uniform2(),
                 [&] { return cosine_sample(n, random); }, cosine_pdf);
-            next = {s.direction, s.pdf};
-            patch = s.patch;
+            next = {drawn.direction, drawn.pdf};
         } else {
             next = cosine_sample(n, random);
         }
@@ -216,10 +214,11 @@ struct Tracer {
         if (!(next.pdf > 0) || cos_theta <= 0) {
             return emitted;
         }
+        const Vec sampled = m.albedo / pi * cos_theta / next.pdf; // f cos / pdf
         if (v) {
-            learner.scatter(*v, patch); // this vertex learns where the path arrives
+            learner.scatter(*v, drawn, sampled); // where the path arrives, x learns Q and its share
         }
-        const Vec weight = m.albedo / pi * cos_theta / (next.pdf * survive);
+        const Vec weight = sampled / survive;
         return emitted +
                weight * radiance({p + 1e-4f * n, next.direction}, depth + 1, learner, random);
     }

@@ -65,6 +65,9 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
                         directions bring to the image beside the light samples (emission
                         times its MIS weight); unsampled: only what a vertex's light sample
                         cannot find; all: all arriving radiance
+  --share HOW          the guide's share of a guided strategy's samples: fixed (the
+                        strategy's, or --guide-fraction) or learned per state from it
+                        (rlpg::SelectionSettings, within [0.1, 0.9])
   --save-guide FILE     saves the guide after the render (rlpg's format, docs/design.md)
   --load-guide FILE     starts from a saved guide: its states, settings and table
   --deterministic       the same image for any thread count (updates applied per pass)
@@ -107,6 +110,7 @@ struct Options {
     double train_seconds = 0.0;
     bool freeze = false;
     std::string combine = "equal";
+    std::string share = "learned";
     std::string save_guide;
     std::string load_guide;
     std::string learn = "mis-weighted";
@@ -184,6 +188,7 @@ Options parse(int argc, char** argv) {
         {"--train-time", numeric(o.train_seconds)},
         {"--learn", text(o.learn)},
         {"--combine", text(o.combine)},
+        {"--share", text(o.share)},
         {"--save-guide", text(o.save_guide)},
         {"--load-guide", text(o.load_guide)},
         {"--out", text(o.out)},
@@ -245,6 +250,9 @@ Options parse(int argc, char** argv) {
     }
     if (o.learn != "all" && o.learn != "unsampled" && o.learn != "mis-weighted") {
         throw std::invalid_argument("--learn must be all, unsampled or mis-weighted");
+    }
+    if (o.share != "fixed" && o.share != "learned") {
+        throw std::invalid_argument("--share must be fixed or learned");
     }
     if (o.combine != "equal" && o.combine != "inverse-variance") {
         throw std::invalid_argument("--combine must be equal or inverse-variance");
@@ -388,6 +396,7 @@ int run(int argc, char** argv) {
         if (o.guide_fraction > 0.0f && settings.strategy.guide_fraction > 0.0f) {
             settings.strategy.guide_fraction = o.guide_fraction;
         }
+        settings.learned_share = o.share == "learned";
         settings.guide.rule =
             o.rule == "max" ? rlpg::UpdateRule::max : rlpg::UpdateRule::expected_sarsa;
         settings.progress = true;

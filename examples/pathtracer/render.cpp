@@ -256,6 +256,8 @@ class Tracer {
         : scene_(scene), settings_(settings), bvh_(bvh), lights_(scene), guide_(guide),
           guided_(settings.strategy.guide_fraction > 0.0f),
           guided_roulette_(guided_ && settings.roulette == Roulette::guided),
+          learned_share_(guided_ && settings.strategy.guide_fraction < 1.0f &&
+                         settings.learned_share && guide->settings().selection.learned),
           window_(settings.window) {
         Bounds bounds;
         for (const glm::vec3& v : scene.vertices) {
@@ -341,12 +343,6 @@ class Tracer {
                 }
                 continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
             }
-            // At guided vertices; on a plastic the guide takes its share of the base's
-            // directions only, the BSDF sampling the coat.
-            const float c = plastic(x.bsdf.kind)
-                                ? strategy.guide_fraction * (1.0f - x.bsdf.coat_probability(wo))
-                                : strategy.guide_fraction;
-
             // The lookup's loads depend on each other: the slot started at the hit, its
             // candidates start here, the light sample is drawn while they arrive, and its
             // shadow ray hides the snapshot's.
@@ -363,6 +359,12 @@ class Tracer {
             if (guided_here) {
                 v = time([&] { return guide_->vertex(x.p, frame); });
             }
+            // At guided vertices; on a plastic the guide takes its share of the base's
+            // directions only, the BSDF sampling the coat.
+            const float share =
+                guided_here && learned_share_ ? v->guide_probability() : strategy.guide_fraction;
+            const float c =
+                plastic(x.bsdf.kind) ? share * (1.0f - x.bsdf.coat_probability(wo)) : share;
             float direct = 0.0f;
             float direct_delta = 0.0f;
             if (light_sampled) {
@@ -423,7 +425,7 @@ class Tracer {
                     b.learner, b.expected / float(copies)};
                 BsdfSample s{};
                 glm::vec3 wi(0.0f);
-                unsigned patch = Guide::no_patch;
+                rlpg::MixtureSample m{{}, 0.0f, rlpg::Technique::bsdf, Guide::no_patch};
                 if (guided_here) {
                     const float u_select = rng.uniform();
                     const glm::vec2 u = rng.uniform2();
@@ -436,10 +438,9 @@ class Tracer {
                     const auto bsdf_pdf = [&](const glm::vec3& w) {
                         return x.bsdf.pdf(wo, frame.to_local(w));
                     };
-                    const rlpg::MixtureSample m = time(
+                    m = time(
                         [&] { return v->sample_mixture(c, u_select, u, sample_bsdf, bsdf_pdf); });
                     wi = m.direction;
-                    patch = m.patch;
                     if (m.technique == rlpg::Technique::guide) {
                         s.wi = frame.to_local(wi);
                     }
@@ -468,13 +469,13 @@ class Tracer {
                 next.last_delta = s.delta;
                 if (guided_here) {
                     // No light sample finds a direction a delta lobe drew.
-                    next.learner.scatter(*v, patch, strategy.light_sampling && !s.delta);
+                    next.learner.scatter(*v, m, s.weight, strategy.light_sampling && !s.delta);
                 } else {
                     next.learner.pass_through(luminance(emitted), luminance(s.weight), direct_delta,
                                               mis);
                 }
                 const rlpg::RouletteDecision fate =
-                    roulette(next, v ? &*v : nullptr, patch, survival, pixel_estimate, rng, time);
+                    roulette(next, v ? &*v : nullptr, m.patch, survival, pixel_estimate, rng, time);
                 if (fate.copies == 0) {
                     continue; // the kill knows nothing of w's light: it teaches nothing, no bias
                 }
@@ -630,6 +631,7 @@ class Tracer {
     Guide* guide_;
     bool guided_;
     bool guided_roulette_;
+    bool learned_share_; ///< the guide learns each state's share (rlpg::SelectionSettings)
     rlpg::WeightWindow window_;
     bool frozen_ = false;
     float extent_ = 1.0f;
@@ -711,6 +713,16 @@ class PixelEstimate {
     std::vector<float> estimate_;
 };
 
+/// The guide's settings for a render: the strategy's share is where each state's starts.
+rlpg::GuideSettings guide_settings(const RenderSettings& settings) {
+    rlpg::GuideSettings g = settings.guide;
+    const float share = settings.strategy.guide_fraction;
+    g.selection.learned = settings.learned_share && share < 1.0f;
+    g.selection.initial =
+        g.selection.learned ? std::clamp(share, g.selection.min, g.selection.max) : share;
+    return g;
+}
+
 template <class Patches>
 RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
     using Guide = rlpg::Guide<Patches>;
@@ -733,7 +745,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                             : std::max<std::size_t>(256, std::size_t(scene.width) *
                                                              std::size_t(scene.height) / 16);
         guide = std::make_unique<Guide>(state_points(scene, settings, states, bvh, camera),
-                                        settings.guide);
+                                        guide_settings(settings));
     }
     Tracer<Guide> tracer(scene, settings, bvh, guide.get());
     const int threads = settings.threads > 0

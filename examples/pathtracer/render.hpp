@@ -135,6 +135,10 @@ struct RenderSettings {
         g.learns = rlpg::LearnedRadiance::mis_weighted;
         return g;
     }();
+    /// Each state learns its share of a mixture strategy's samples, starting from the
+    /// strategy's (rlpg::SelectionSettings; guide.selection's bounds and rate apply); false
+    /// keeps the strategy's everywhere. A strategy that samples the guide alone keeps it.
+    bool learned_share = true;
     float guide_min_alpha = 0.05f; ///< see guidable()
     unsigned patches = 128;        ///< direction patches per state: 32, 128 or 512
     StatePlacement placement = StatePlacement::surfaces;

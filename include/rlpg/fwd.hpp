@@ -19,6 +19,8 @@ class QTable;
 template <unsigned Size>
 class Cdf;
 struct GuideSettings;
+struct SelectionSettings;
+class SelectionLearner;
 struct WeightWindowSettings;
 class WeightWindow;
 template <class Patches>

@@ -10,16 +10,18 @@
 /// and with uniform_floor > 0 the pdf is positive wherever a reflecting BSDF is.
 ///
 /// Passes. sample(), pdf(), radiance() and bounce_value() read a snapshot of the table (a CDF,
-/// the cosine integral, the maximum and the weight sum per state), which refresh() rebuilds for
-/// the rows that changed.
+/// the cosine integral, the maximum, the weight sum and the share per state), which refresh()
+/// rebuilds for the rows that changed.
 /// Within a pass the sampling distribution is therefore fixed, which keeps the pdf that MIS
 /// evaluates equal to the one that was sampled, makes results independent of thread timing
 /// within a pass, and turns the cold 128-entry prefix sum into a per-pass cost. Learning itself
 /// is online: every update() lands in the table at once.
 ///
-/// Concurrency: lookup(), sample(), pdf(), radiance(), bounce_value() and update() may run
-/// concurrently from any number of threads. refresh() and refresh_range() may run concurrently
-/// with update() but not with sample(), pdf(), radiance() or bounce_value(); refresh_range() calls
+/// Concurrency: lookup(), sample(), pdf(), radiance(), bounce_value(), update() and
+/// learn_selection() may run concurrently from any number of threads (two steps of one state's
+/// share at once may lose one: SelectionLearner). refresh() and refresh_range() may run
+/// concurrently with update() and learn_selection() but not with sample(), pdf(), radiance(),
+/// bounce_value() or Vertex::guide_probability(); refresh_range() calls
 /// on disjoint ranges may run concurrently with each other. statistics() and bytes_used() may
 /// run at any time, validate() at any time but during refresh() (it reads the snapshots that
 /// refresh() writes); during updates they see some recent state. Construction, move and
@@ -53,6 +55,7 @@
 #include "rlpg/points.hpp"
 #include "rlpg/q_table.hpp"
 #include "rlpg/sampler.hpp"
+#include "rlpg/selection.hpp"
 #include "rlpg/state_index.hpp"
 #include "rlpg/update.hpp"
 
@@ -83,6 +86,9 @@ struct GuideSettings {
     /// How the RGB overloads of Vertex and PathLearner turn colour into the table's scalar.
     ColourReduction reduction = ColourReduction::luminance;
     StateIndexSettings index{};
+    /// The guide's share of the mixture with the BSDF (Vertex::guide_probability), learned
+    /// per state or fixed.
+    SelectionSettings selection{};
 };
 
 namespace detail {
@@ -120,12 +126,16 @@ enum class Technique { guide, bsdf };
 /// radiance() and PathLearner::scatter), `no_patch` below the hemisphere. `delta`: the BSDF
 /// drew it from a delta lobe, and `pdf` is the probability of that draw, (1 - guide
 /// probability) times the BSDF's: the sample's weight is the lobe's factor over it.
+/// `guide_probability` and `guide_pdf` (the guide's own density of the direction) are what
+/// PathLearner::scatter needs to teach the state its share (SelectionSettings).
 struct MixtureSample {
     glm::vec3 direction;
     float pdf;
     Technique technique;
     unsigned patch;
     bool delta = false;
+    float guide_probability = 0.0f;
+    float guide_pdf = 0.0f;
 };
 
 /// What the renderer's BSDF sampler returns to sample_mixture: a unit world direction and its
@@ -172,7 +182,8 @@ class Guide {
     /// Throws std::invalid_argument for an empty or non-finite point set or bad settings.
     explicit Guide(std::vector<StatePoint> states, const GuideSettings& settings = {})
         : settings_(checked(settings)), index_(std::move(states), settings.index),
-          table_(index_.size(), settings.initial_value), snapshots_(new Snapshot[index_.size()]) {
+          table_(index_.size(), settings.initial_value),
+          selection_(index_.size(), settings.selection), snapshots_(new Snapshot[index_.size()]) {
         for (std::size_t s = 0; s < index_.size(); ++s) {
             rebuild_snapshot(s);
         }
@@ -321,6 +332,16 @@ class Guide {
         return UpdateStatus::stored;
     }
 
+    /// One step of the state's share (SelectionSettings::learned) along a gradient estimate,
+    /// SelectionLearner::gradient_factor times the direction's target; PathLearner makes it.
+    /// Seen by sampling after the next refresh().
+    void learn_selection(StateId x, float gradient) {
+        RLPG_ASSERT(x < index_.size(), "state out of range");
+        if (selection_.learn(x, gradient)) {
+            table_.mark_changed(x);
+        }
+    }
+
     /// Starts loading the table entry that update(state, frame, direction, ...) will change.
     /// A renderer calls it when it has chosen the direction, before it traces the ray, so
     /// that the update after the hit finds the entry in cache.
@@ -332,6 +353,7 @@ class Guide {
         if (patch != no_patch) {
             table_.prefetch(state, patch);
         }
+        selection_.prefetch(state);
     }
 
     /// Rebuilds the snapshot of every row that changed since its last refresh.
@@ -394,7 +416,7 @@ class Guide {
 
     [[nodiscard]] std::size_t bytes_used() const {
         return sizeof(*this) + index_.bytes_used() + table_.bytes_used() +
-               index_.size() * sizeof(Snapshot);
+               index_.size() * (sizeof(Snapshot) + SelectionLearner::bytes_per_state());
     }
 
     /// Writes the guide, its patch layout, settings, state points and table (values and visit
@@ -418,6 +440,12 @@ class Guide {
         w.u8(settings_.cosine_product ? 1 : 0);
         w.u8(std::uint8_t(settings_.learns));
         w.u8(std::uint8_t(settings_.reduction));
+        const SelectionSettings& selection = settings_.selection;
+        w.u8(selection.learned ? 1 : 0);
+        w.f32(selection.initial);
+        w.f32(selection.min);
+        w.f32(selection.max);
+        w.f32(selection.learning_rate);
         w.f32(settings_.index.min_normal_cos);
         w.f32(settings_.index.cell_size_factor);
         w.u64(settings_.index.max_cached_cells);
@@ -440,6 +468,9 @@ class Guide {
                 w.u32(visits[k]);
             }
         }
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            w.f32(selection_.parameter(s));
+        }
     }
 
     /// A guide that save() wrote, refreshed and ready to sample; or, for anything else (another
@@ -461,7 +492,9 @@ class Guide {
     /// Pools what `other` learned into this guide, entry by entry, weighted by visits: an
     /// entry seen n1 times with value q1 here and n2 times with q2 there becomes
     /// (n1 q1 + n2 q2) / (n1 + n2), seen n1 + n2 times (saturating), which under the harmonic
-    /// rate is the mean of both runs' targets. The statistics' counters add up. For tables
+    /// rate is the mean of both runs' targets; each state's share parameter is pooled the same
+    /// way, by its row's visits, where both guides learn shares. The statistics' counters add
+    /// up. For tables
     /// learned on several machines over the same state points (refused otherwise: same count,
     /// same positions and normals, bit for bit). Call refresh() after. Exclusive: nothing may
     /// update either guide meanwhile.
@@ -477,6 +510,7 @@ class Guide {
             }
         }
         for (std::size_t s = 0; s < index_.size(); ++s) {
+            pool_shares(other, s);
             for (unsigned k = 0; k < patch_count; ++k) {
                 const double n1 = table_.visits(s, k);
                 const double n2 = other.table_.visits(s, k);
@@ -511,12 +545,13 @@ class Guide {
         /// The CDF's weight sum over (1 - uniform_floor), so that radiance() can undo the
         /// normalisation; 0 where the CDF fell back to uniform.
         float radiance_scale = 0.0f;
+        float guide_probability = 0.0f; ///< the state's share, SelectionLearner::share
     };
 
     static constexpr float inverse_solid_angle = float(1.0 / Patches::solid_angle);
 
     static constexpr char file_magic[8] = {'r', 'l', 'p', 'g', 'Q', 't', 'b', 'l'};
-    static constexpr std::uint32_t file_version = 2;
+    static constexpr std::uint32_t file_version = 3;
     static constexpr std::uint64_t max_cells_per_state = 64;
     /// The layout's bands and sectors where it has them (a PatchGrid), else 0 and 0.
     static constexpr std::array<std::uint32_t, 2> layout_grid() {
@@ -565,6 +600,16 @@ class Guide {
         const std::uint8_t reduction = version >= 2 ? r.u8() : 0;
         settings.learns = LearnedRadiance(learns);
         settings.reduction = ColourReduction(reduction);
+        // Versions 1 and 2 predate learned shares: their guides start with the defaults'.
+        std::uint8_t learned = 0;
+        if (version >= 3) {
+            learned = r.u8();
+            settings.selection.learned = learned != 0;
+            settings.selection.initial = r.f32();
+            settings.selection.min = r.f32();
+            settings.selection.max = r.f32();
+            settings.selection.learning_rate = r.f32();
+        }
         settings.index.min_normal_cos = r.f32();
         settings.index.cell_size_factor = r.f32();
         const std::uint64_t max_cells = r.u64();
@@ -573,8 +618,8 @@ class Guide {
             reason = "truncated in the header";
             return std::nullopt;
         }
-        if (rule > 1 || cosine_product > 1 || learns > 2 || reduction > 2) {
-            reason = "rule, cosine_product, learns or reduction has no meaning";
+        if (rule > 1 || cosine_product > 1 || learns > 2 || reduction > 2 || learned > 1) {
+            reason = "rule, cosine_product, learns, reduction or selection.learned has no meaning";
             return std::nullopt;
         }
         if (states == 0 || states >= std::numeric_limits<StateId>::max()) {
@@ -625,8 +670,39 @@ class Guide {
                 guide->table_.store(s, k, value, visits);
             }
         }
+        for (std::size_t s = 0; version >= 3 && s < states; ++s) {
+            const float parameter = r.f32();
+            if (!r.ok()) {
+                reason = "truncated in the shares";
+                return std::nullopt;
+            }
+            if (!guide->selection_.restore(s, parameter)) {
+                reason = "a share's parameter is not finite or outside its bounds";
+                return std::nullopt;
+            }
+        }
         guide->refresh();
         return guide;
+    }
+
+    /// The shares' thetas of both guides, weighted by the state's visits in each, where both
+    /// learn them.
+    void pool_shares(const Guide& other, std::size_t state) {
+        if (!settings_.selection.learned || !other.settings_.selection.learned) {
+            return;
+        }
+        double n1 = 0.0;
+        double n2 = 0.0;
+        for (unsigned k = 0; k < patch_count; ++k) {
+            n1 += table_.visits(state, k);
+            n2 += other.table_.visits(state, k);
+        }
+        if (n2 > 0.0) {
+            const double pooled =
+                (n1 * selection_.parameter(state) + n2 * other.selection_.parameter(state)) /
+                (n1 + n2);
+            selection_.restore(state, float(pooled));
+        }
     }
 
     static const GuideSettings& checked(const GuideSettings& s) {
@@ -658,6 +734,7 @@ class Guide {
         std::uint32_t visits[patch_count];
         table_.read_row(state, row, visits);
         Snapshot& s = snapshots_[state];
+        s.guide_probability = selection_.share(state);
         shrink_towards_mean(row, visits);
         s.max_value = row_max(row, patch_count); // the prior applies to both bounce terms
         s.cosine_integral = cosine_integral<Patches>(row);
@@ -703,6 +780,7 @@ class Guide {
     GuideSettings settings_;
     StateIndex index_;
     QTable<patch_count> table_;
+    SelectionLearner selection_;
     std::unique_ptr<Snapshot[]> snapshots_;
     detail::Counter rejected_;
     detail::Counter clamped_;
@@ -734,6 +812,11 @@ class Guide<Patches>::Vertex {
     [[nodiscard]] float pdf(const glm::vec3& direction) const { return pdf(patch(direction)); }
     /// The same for a direction's patch (no_patch: 0).
     [[nodiscard]] float pdf(unsigned patch) const { return guide_->pdf(state_, patch); }
+    /// The state's share of the mixture with the BSDF, as of the last refresh: the guide
+    /// probability for sample_mixture() and mixture_pdf() (GuideSettings::selection).
+    [[nodiscard]] float guide_probability() const {
+        return guide_->snapshot(state_).guide_probability;
+    }
 
     /// One-sample MIS of the guide and the renderer's BSDF sampling: the guide with
     /// probability guide_probability (in [0, 1]), chosen by u_select, drawing with u; else
@@ -757,7 +840,7 @@ class Guide<Patches>::Vertex {
             const DirectionSample g = sample(u);
             const float pdf =
                 guide_probability * g.pdf + (1.0f - guide_probability) * bsdf_pdf(g.direction);
-            return {g.direction, pdf, Technique::guide, g.patch};
+            return {g.direction, pdf, Technique::guide, g.patch, false, guide_probability, g.pdf};
         }
         const BsdfDirection b = sample_bsdf();
         if (!(b.pdf > 0.0f)) {
@@ -765,10 +848,12 @@ class Guide<Patches>::Vertex {
         }
         const unsigned k = patch(b.direction);
         if (b.delta) {
-            return {b.direction, (1.0f - guide_probability) * b.pdf, Technique::bsdf, k, true};
+            return {b.direction,      (1.0f - guide_probability) * b.pdf, Technique::bsdf, k, true,
+                    guide_probability};
         }
-        const float pdf = guide_probability * this->pdf(k) + (1.0f - guide_probability) * b.pdf;
-        return {b.direction, pdf, Technique::bsdf, k};
+        const float guided = this->pdf(k);
+        const float pdf = guide_probability * guided + (1.0f - guide_probability) * b.pdf;
+        return {b.direction, pdf, Technique::bsdf, k, false, guide_probability, guided};
     }
     /// The density of sample_mixture() for a direction whose BSDF density is bsdf_pdf: what MIS
     /// weighs a light sample against.

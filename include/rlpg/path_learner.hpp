@@ -52,8 +52,8 @@ namespace rlpg {
 /// in the work's order after every thread has finished.
 class UpdateBuffer {
   public:
-    void push(StateId state, unsigned patch, float target) {
-        updates_.push_back({state, patch, target});
+    void push(StateId state, unsigned patch, float target, float selection_gradient = 0.0f) {
+        updates_.push_back({state, patch, target, selection_gradient});
     }
     /// Applies the updates in the order they came, then forgets them. Exclusive with other
     /// users of this buffer; may run concurrently with other updates of the guide.
@@ -61,6 +61,9 @@ class UpdateBuffer {
     void apply(Guide& guide) {
         for (const Update& u : updates_) {
             guide.update(u.state, u.patch, u.target);
+            if (u.selection_gradient != 0.0f) {
+                guide.learn_selection(u.state, u.selection_gradient);
+            }
         }
         updates_.clear();
     }
@@ -71,6 +74,7 @@ class UpdateBuffer {
         StateId state;
         unsigned patch;
         float target;
+        float selection_gradient;
     };
     std::vector<Update> updates_;
 };
@@ -116,8 +120,24 @@ class PathLearner {
         carry_ = 1.0f;
         carried_ = 0.0f;
         direct_ = light_sampled && guide_->settings().learns != LearnedRadiance::all;
+        selection_factor_ = 0.0f;
         pending_ = true;
         guide_->prefetch_update(state_, patch_);
+    }
+    /// The same for a direction that x.sample_mixture() drew, whose sampled weight is `weight`
+    /// (f_s cos / m.pdf; an RGB weight is reduced): under SelectionSettings::learned the state
+    /// learns its share from it as well. A delta lobe's draw teaches no share.
+    void scatter(const Vertex& x, const MixtureSample& m, float weight,
+                 bool light_sampled = false) {
+        scatter(x, m.patch, light_sampled);
+        if (guide_ && guide_->settings().selection.learned && !m.delta) {
+            selection_factor_ = SelectionLearner::gradient_factor(
+                weight, m.guide_pdf, m.pdf, m.guide_probability, x.guide_probability());
+        }
+    }
+    void scatter(const Vertex& x, const MixtureSample& m, const glm::vec3& weight,
+                 bool light_sampled = false) {
+        scatter(x, m, guide_ ? reduced(weight) : 0.0f, light_sampled);
     }
 
     /// The path went through a vertex the guide does not handle, which emits `emitted` towards
@@ -199,10 +219,12 @@ class PathLearner {
     }
     void finish(float target) {
         pending_ = false;
+        const float selection_gradient = selection_factor_ * target;
         if (buffer_) {
-            buffer_->push(state_, patch_, target);
+            buffer_->push(state_, patch_, target, selection_gradient);
         } else {
             guide_->update(state_, patch_, target);
+            guide_->learn_selection(state_, selection_gradient);
         }
     }
 
@@ -212,6 +234,7 @@ class PathLearner {
     unsigned patch_ = 0;
     float carry_ = 1.0f;
     float carried_ = 0.0f;
+    float selection_factor_ = 0.0f; ///< SelectionLearner::gradient_factor, 0 for none
     bool direct_ = false;
     bool pending_ = false;
 };

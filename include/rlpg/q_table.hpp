@@ -125,12 +125,18 @@ class QTable {
             desired = pack(stored, n == max_visits ? n : n + 1);
         } while (!e.compare_exchange_weak(old, desired, std::memory_order_seq_cst,
                                           std::memory_order_relaxed));
+        mark_changed(state);
+        return stored;
+    }
+
+    /// Marks the row for the next refresh, as an update does: for what the guide keeps beside
+    /// the row and snapshots with it (the state's share), written before the call.
+    void mark_changed(std::size_t state) {
         // Check first, so that a row updated again and again does not keep its flag's cache
         // line bouncing between cores; seq_cst: see "Change flags" above.
         if (!changed_[state].load(std::memory_order_seq_cst)) {
             changed_[state].store(1, std::memory_order_seq_cst);
         }
-        return stored;
     }
 
     /// Starts loading an entry's cache line for a coming update.

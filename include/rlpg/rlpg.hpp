@@ -12,6 +12,7 @@
 #include "rlpg/q_table.hpp"
 #include "rlpg/roulette.hpp"
 #include "rlpg/sampler.hpp"
+#include "rlpg/selection.hpp"
 #include "rlpg/state_index.hpp"
 #include "rlpg/update.hpp"
 #include "rlpg/version.hpp"

@@ -1,0 +1,113 @@
+#include "support.hpp"
+
+#include <rlpg/selection.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <stdexcept>
+
+namespace {
+/// A state whose guide draws x in [0, 1) with density 2x and whose BSDF draws it uniformly,
+/// learning from `steps` samples of the mixture whose integrand is
+///   guide_part * 2x + (1 - guide_part),
+/// which the mixture matches exactly at share guide_part: the KL divergence's minimum. Returns
+/// the mean share over the second half of the steps: a single share moves by the noise of
+/// every step (about 0.08 at the default rate), its average settles at the minimum.
+float learned_share(float guide_part, int steps, const rlpg::SelectionSettings& settings) {
+    rlpg::SelectionLearner learner(1, settings);
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> uniform(0.0f, 1.0f);
+    double sum = 0.0;
+    for (int i = 0; i < steps; ++i) {
+        const float c = learner.share(0);
+        const float x = uniform(rng) < c ? std::sqrt(uniform(rng)) : uniform(rng);
+        const float guide_pdf = 2.0f * x;
+        const float pdf = c * guide_pdf + (1.0f - c);
+        const float integrand = guide_part * guide_pdf + (1.0f - guide_part);
+        // f_s cos is 1 here, so the sample's weight is 1 / pdf and its target the integrand.
+        learner.learn(0, rlpg::SelectionLearner::gradient_factor(1.0f / pdf, guide_pdf, pdf, c, c) *
+                             integrand);
+        sum += i >= steps / 2 ? learner.share(0) : 0.0;
+    }
+    return float(sum / (steps - steps / 2));
+}
+
+rlpg::SelectionSettings learning(float initial = 0.5f) {
+    rlpg::SelectionSettings s;
+    s.initial = initial;
+    s.min = 0.05f;
+    s.max = 0.95f;
+    return s;
+}
+} // namespace
+
+TEST_CASE("a state's share goes where the mixture matches the integrand", "[selection]") {
+    CHECK(learned_share(0.5f, 20000, learning(0.2f)) == Approx(0.5f).margin(0.03f));
+    CHECK(learned_share(0.5f, 20000, learning(0.9f)) == Approx(0.5f).margin(0.03f));
+    CHECK(learned_share(0.8f, 20000, learning(0.5f)) == Approx(0.8f).margin(0.03f));
+}
+
+TEST_CASE("a share stops at its bounds where one technique alone is best", "[selection]") {
+    // The integrand is the guide's density: the guide alone would be exact.
+    CHECK(learned_share(1.0f, 20000, learning()) == Approx(0.95f).margin(0.02f));
+    // The integrand is the BSDF's.
+    CHECK(learned_share(0.0f, 20000, learning()) == Approx(0.05f).margin(0.02f));
+}
+
+TEST_CASE("a share that is not learned stays where it started", "[selection]") {
+    rlpg::SelectionSettings fixed;
+    fixed.learned = false;
+    fixed.initial = 0.75f;
+    CHECK(learned_share(1.0f, 1000, fixed) == 0.75f);
+    const rlpg::SelectionLearner learner(3, learning(0.3f));
+    CHECK(learner.share(2) == Approx(0.3f));
+}
+
+TEST_CASE("gradients that cannot teach are ignored, never stored", "[selection]") {
+    rlpg::SelectionLearner learner(1, learning(0.5f));
+    for (const float bad : {std::numeric_limits<float>::quiet_NaN(), 0.0f, -0.0f, 1e-19f,
+                            std::numeric_limits<float>::denorm_min()}) {
+        CHECK_FALSE(learner.learn(0, bad));
+        CHECK(learner.share(0) == Approx(0.5f));
+    }
+    // Huge and tiny gradients in turn move theta by about a step each, to a finite share.
+    for (const float g : {-std::numeric_limits<float>::infinity(), 1e-18f,
+                          -std::numeric_limits<float>::max(), 1.0f}) {
+        CHECK(learner.learn(0, g));
+        CHECK(std::isfinite(learner.share(0)));
+    }
+    CHECK(learner.share(0) == Approx(0.5f).margin(0.04f));
+
+    using L = rlpg::SelectionLearner;
+    CHECK(L::gradient_factor(1.0f, 1.0f, 0.0f, 0.5f, 0.5f) == 0.0f); // no density
+    CHECK(L::gradient_factor(1.0f, 1.0f, 1.0f, 1.0f, 1.0f) == 0.0f); // the guide alone
+    CHECK(L::gradient_factor(1.0f, 1.0f, 1.0f, 0.0f, 0.5f) == 0.0f); // the BSDF alone
+    CHECK(L::gradient_factor(std::numeric_limits<float>::quiet_NaN(), 1.0f, 1.0f, 0.5f, 0.5f) ==
+          0.0f);
+    // Where the guide's density is above the mixture's, a bright sample asks for more guide.
+    CHECK(L::gradient_factor(1.0f, 2.0f, 1.0f, 0.5f, 0.5f) < 0.0f);
+    CHECK(L::gradient_factor(1.0f, 0.5f, 1.0f, 0.5f, 0.5f) > 0.0f);
+}
+
+TEST_CASE("bad selection settings are refused, naming the setting", "[selection]") {
+    const auto refused = [](auto change) {
+        rlpg::SelectionSettings s = learning();
+        change(s);
+        CHECK_THROWS_WITH(rlpg::SelectionLearner(1, s),
+                          rlpg_test::contains("rlpg::SelectionSettings"));
+    };
+    refused([](rlpg::SelectionSettings& s) { s.min = 0.0f; });
+    refused([](rlpg::SelectionSettings& s) { s.max = 1.0f; });
+    refused([](rlpg::SelectionSettings& s) { s.min = 0.6f, s.max = 0.4f; });
+    refused([](rlpg::SelectionSettings& s) { s.initial = 0.99f; });
+    refused([](rlpg::SelectionSettings& s) { s.learning_rate = 0.0f; });
+    refused([](rlpg::SelectionSettings& s) {
+        s.learning_rate = std::numeric_limits<float>::infinity();
+    });
+    // Not learned, the bounds do not matter: a renderer may keep any fixed share.
+    rlpg::SelectionSettings fixed;
+    fixed.learned = false;
+    fixed.initial = 1.0f;
+    CHECK_NOTHROW(rlpg::SelectionLearner(1, fixed));
+}
