@@ -416,6 +416,19 @@ void learn_once(rlpg::Guide<>& guide) {
     });
 }
 
+/// One step of a state's learned share, which PathLearner makes beside each update of a
+/// direction drawn by sample_mixture: random states of the 100k-state guide, as cold as the
+/// updates above.
+void ShareStep(benchmark::State& state) {
+    auto& guide = vertex_guide();
+    std::mt19937 rng(29);
+    for (auto _ : state) {
+        const auto s = rlpg::StateId(rng() % guide.index().size());
+        guide.learn_selection(s, uniform_of(rng) - 0.5f);
+    }
+    set_rate(state);
+}
+
 /// The bounce term of an update: the diffuse fast path (the snapshot's cosine integral) against
 /// the general path (a BSDF call per patch on the live row), both for a Lambertian surface.
 template <bool General>
@@ -514,6 +527,7 @@ BENCHMARK(Update)->Name("Update/Atomic/OwnRow")->Arg(1)->Threads(1)->Threads(2);
 BENCHMARK(Update)->Name("Update/Atomic/SameRow")->Arg(2)->Threads(2);
 BENCHMARK(UpdatePlain)->Name("Update/Plain/RandomRows")->Arg(0);
 BENCHMARK(UpdatePlain)->Name("Update/Plain/OneRow")->Arg(1);
+BENCHMARK(ShareStep)->Name("Update/ShareStep/RandomStates");
 
 BENCHMARK_TEMPLATE(BounceValue, false)->Name("Bounce/Diffuse")->Arg(0)->Arg(1)->ArgName("cold");
 BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->ArgName("cold");

@@ -48,6 +48,44 @@ TEST_CASE("a state's share goes where the mixture matches the integrand", "[sele
     CHECK(learned_share(0.8f, 20000, learning(0.5f)) == Approx(0.8f).margin(0.03f));
 }
 
+TEST_CASE("the gradient factor's mean is the divergence's derivative, a scaled share too",
+          "[selection]") {
+    // The guide draws x in [0, 1) with density 2x, the BSDF uniformly; the integrand is
+    // 0.3 2x + 0.7; the mixture's share is scale * sigmoid(theta), as a plastic scales it.
+    const auto mixture = [](double c, double x) { return c * 2.0 * x + (1.0 - c); };
+    const auto integrand = [](double x) { return 0.3 * 2.0 * x + 0.7; };
+    const auto sigmoid = [](double theta) { return 1.0 / (1.0 + std::exp(-theta)); };
+    constexpr int cells = 1 << 14;
+    for (const double scale : {1.0, 0.5}) {
+        for (const double theta : {-1.5, 0.0, 2.0}) {
+            // The divergence up to a constant, -integral of f log p, by the midpoint rule.
+            const auto divergence = [&](double t) {
+                double sum = 0.0;
+                for (int i = 0; i < cells; ++i) {
+                    const double x = (i + 0.5) / cells;
+                    sum -= integrand(x) * std::log(mixture(scale * sigmoid(t), x));
+                }
+                return sum / cells;
+            };
+            const double h = 1e-3;
+            const double derivative = (divergence(theta + h) - divergence(theta - h)) / (2 * h);
+            // The estimate's mean over the mixture's draws: the integral of p g.
+            const float share = float(sigmoid(theta));
+            const float c = float(scale) * share;
+            double mean = 0.0;
+            for (int i = 0; i < cells; ++i) {
+                const double x = (i + 0.5) / cells;
+                const double p = mixture(c, x);
+                mean += p * integrand(x) *
+                        rlpg::SelectionLearner::gradient_factor(float(1.0 / p), float(2.0 * x),
+                                                                float(p), c, share);
+            }
+            INFO("scale " << scale << ", theta " << theta);
+            CHECK(mean / cells == Approx(derivative).margin(1e-4));
+        }
+    }
+}
+
 TEST_CASE("a share stops at its bounds where one technique alone is best", "[selection]") {
     // The integrand is the guide's density: the guide alone would be exact.
     CHECK(learned_share(1.0f, 20000, learning()) == Approx(0.95f).margin(0.02f));

@@ -65,9 +65,9 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
                         directions bring to the image beside the light samples (emission
                         times its MIS weight); unsampled: only what a vertex's light sample
                         cannot find; all: all arriving radiance
-  --share HOW          the guide's share of a guided strategy's samples: fixed (the
-                        strategy's, or --guide-fraction) or learned per state from it
-                        (rlpg::SelectionSettings, within [0.1, 0.9])
+  --share HOW           the guide's share of a guided strategy's samples: learned (default)
+                        by each state, from the strategy's (or --guide-fraction), within
+                        [0.1, 0.9] (rlpg::SelectionSettings); fixed: the strategy's everywhere
   --save-guide FILE     saves the guide after the render (rlpg's format, docs/design.md)
   --load-guide FILE     starts from a saved guide: its states, settings and table
   --deterministic       the same image for any thread count (updates applied per pass)

@@ -17,7 +17,9 @@
 /// it. Delta lights (point, spot, directional) are the one light no ray finds, so the light
 /// samples of the path's vertices are the only way Q learns them. So the learner holds one
 /// pending update, and a path reports to it, in order:
-///   scatter(x, patch)       the path leaves guided vertex x through a patch;
+///   scatter(x, patch)       the path leaves guided vertex x through a patch (or
+///                           scatter(x, sample, weight) for a mixture's sample, which
+///                           teaches x's share of the mixture too);
 ///   pass_through(Le, w)     a vertex the guide does not handle, its emission and weight;
 ///   arrive(Le, reflected)   the path reaches a guided vertex y: x's update is made with
 ///                           y.reflected(...), the bounce term by the guide's rule (and
@@ -29,6 +31,9 @@
 ///                           roulette's 1/p on a survivor makes up for it in the image only).
 /// At a guided vertex reached at the depth limit, arrive() with y.reflected(...) completes the
 /// target from what Q knows: the truncation is the renderer's, not Q's.
+///
+/// The target that teaches Q(x, w) also teaches x its share (SelectionLearner): times the
+/// gradient factor of w's draw, it is the step's gradient.
 ///
 /// Updates go to the guide at once, or, given an UpdateBuffer, wait there until the renderer
 /// applies the buffers in a fixed order (deterministic images, whatever the thread timing).
@@ -61,9 +66,7 @@ class UpdateBuffer {
     void apply(Guide& guide) {
         for (const Update& u : updates_) {
             guide.update(u.state, u.patch, u.target);
-            if (u.selection_gradient != 0.0f) {
-                guide.learn_selection(u.state, u.selection_gradient);
-            }
+            guide.learn_selection(u.state, u.selection_gradient);
         }
         updates_.clear();
     }
