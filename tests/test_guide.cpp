@@ -772,7 +772,31 @@ TEST_CASE("merging two halves of a run gives the run", "[guide][io]") {
         (i < 30000 ? first : second).update(state, scene.frame, w, target);
         both.update(state, scene.frame, w, target);
     }
+    // State 3's share rises in the first half and falls in the second; the merge pools the
+    // shares' logits by the row's visits.
+    const auto share = [](Guide& g) {
+        g.refresh();
+        const rlpg::StatePoint& p = g.index().point(3);
+        return double(g.vertex(p.position, p.normal).guide_probability());
+    };
+    const auto visits = [](const Guide& g) {
+        double n = 0.0;
+        for (unsigned k = 0; k < Patches::count; ++k) {
+            n += g.table().visits(3, k);
+        }
+        return n;
+    };
+    for (int i = 0; i < 20; ++i) {
+        first.learn_selection(3, -1.0f);
+        second.learn_selection(3, 1.0f);
+    }
+    const auto logit = [](double c) { return std::log(c / (1.0 - c)); };
+    const double n1 = visits(first);
+    const double n2 = visits(second);
+    const double pooled = (n1 * logit(share(first)) + n2 * logit(share(second))) / (n1 + n2);
+    REQUIRE(share(first) > share(second));
     REQUIRE(first.merge(second) == Guide::MergeStatus::merged);
+    CHECK(share(first) == Approx(1.0 / (1.0 + std::exp(-pooled))).epsilon(1e-4));
     first.refresh();
     both.refresh();
     for (std::size_t s = 0; s < 16; ++s) {
