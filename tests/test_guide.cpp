@@ -821,9 +821,9 @@ TEST_CASE("a vertex is its state and frame: it samples, evaluates and reflects a
     const Guide::Vertex v = c.guide.vertex(p, c.normal);
     CHECK(v.state() == c.state);
     CHECK(c.guide.vertex(p, c.frame).state() == c.state);
-    c.guide.prefetch(p); // the staged lookup's hints change nothing
-    c.guide.prefetch_candidates(p);
-    CHECK(c.guide.vertex(p, c.frame).state() == c.state);
+    const Guide::Location where = c.guide.locate(p); // the lookup in stages: the same state
+    c.guide.prefetch_candidates(where);
+    CHECK(c.guide.vertex(where, c.frame).state() == c.state);
     CHECK(v.frame().n == c.frame.n);
     rlpg_test::Random random(62);
     for (int i = 0; i < 1000; ++i) {

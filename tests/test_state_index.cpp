@@ -54,11 +54,14 @@ void check_against_brute_force(const std::vector<rlpg::StatePoint>& points, cons
         const glm::vec3 n =
             with_normals ? points[random.next() % points.size()].normal : glm::vec3(0.0f);
         const float expected = brute_force_distance2(points, p, n, index.settings().min_normal_cos);
-        if (i % 2) { // the staged lookup's hints, which must change nothing
-            index.prefetch(p);
-            index.prefetch_candidates(p);
+        rlpg::StateId cached;
+        if (i % 2) { // the lookup in stages, which must give the same answer
+            const rlpg::StateIndex::Location where = index.locate(p);
+            index.prefetch_candidates(where);
+            cached = index.nearest(where, n);
+        } else {
+            cached = index.nearest(p, n);
         }
-        const rlpg::StateId cached = index.nearest(p, n);
         const rlpg::StateId uncached = index.nearest_uncached(p, n);
         REQUIRE(distance2(index, uncached, p) == Approx(expected).epsilon(1e-5));
         REQUIRE(distance2(index, cached, p) == Approx(expected).epsilon(1e-5));
@@ -90,21 +93,36 @@ TEST_CASE("lookups match brute force", "[state_index]") {
     }
 }
 
-TEST_CASE("prefetch hints take any position", "[state_index]") {
+TEST_CASE("any position can be located, and its staged lookup answers as nearest does",
+          "[state_index]") {
     const rlpg::StateIndex index(box_walls(500, glm::vec3(0)));
     const float inf = std::numeric_limits<float>::infinity();
     const float nan = std::numeric_limits<float>::quiet_NaN();
     const glm::vec3 inside(0.5f, 0.5f, 0.01f);
     for (const glm::vec3& p : {inside, glm::vec3(1e30f), glm::vec3(-1e30f, 0.0f, 0.0f),
                                glm::vec3(inf, 0.0f, 0.0f), glm::vec3(nan)}) {
-        index.prefetch(p);
-        index.prefetch_candidates(p);
+        index.prefetch_candidates(index.locate(p));
     }
-    CHECK(index.cached_cells() == 0); // hints never fill the cache
-    const rlpg::StateId id = index.nearest(inside, glm::vec3(0, 0, 1));
-    index.prefetch_candidates(inside); // a cached cell
-    CHECK(index.nearest(inside, glm::vec3(0, 0, 1)) == id);
+    CHECK(index.cached_cells() == 0); // locating never fills the cache
+    const rlpg::StateIndex::Location where = index.locate(inside);
+    const rlpg::StateId id = index.nearest(where, glm::vec3(0, 0, 1));
+    index.prefetch_candidates(where); // a cached cell
+    CHECK(index.nearest(where, glm::vec3(0, 0, 1)) == id);
+    CHECK(id == index.nearest(inside, glm::vec3(0, 0, 1)));
     CHECK(id == index.nearest_uncached(inside, glm::vec3(0, 0, 1)));
+    // Another index's Location names a cell of this one's grid by coordinates: exact still.
+    const rlpg::StateIndex other(box_walls(4000, glm::vec3(-3.0f, 2.0f, 0.5f)));
+    rlpg_test::Random random(5);
+    for (int i = 0; i < 500; ++i) {
+        const glm::vec3 p(random.uniform(), random.uniform(), random.uniform());
+        const glm::vec3 n = index.point(rlpg::StateId(random.next() % index.size())).normal;
+        REQUIRE(distance2(index, index.nearest(other.locate(p), n), p) ==
+                distance2(index, index.nearest_uncached(p, n), p));
+    }
+    // Beyond the grid the tree answers a located position too.
+    const glm::vec3 far(1e30f, 0.0f, 0.0f);
+    CHECK(index.nearest(index.locate(far), glm::vec3(0, 0, 1)) ==
+          index.nearest_uncached(far, glm::vec3(0, 0, 1)));
 }
 
 TEST_CASE("the normal decides between states on either side of a corner", "[state_index]") {

@@ -306,10 +306,11 @@ class Tracer {
                 continue;
             }
             ++tally.vertices;
-            if (guided_) { // the lookup's first load, started before shading (see below)
-                guide_->prefetch(b.ray.origin + hit.t * b.ray.direction);
-            }
-            const Surface x = surface(b.ray, hit);
+            const glm::vec3 hit_point = b.ray.origin + hit.t * b.ray.direction;
+            // The lookup's first load, started before shading (see below).
+            const std::optional<typename Guide::Location> where =
+                guided_ ? std::optional(guide_->locate(hit_point)) : std::nullopt;
+            const Surface x = surface(b.ray, hit, hit_point);
             const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
             const Colour emitted = x.front ? material.emission : Colour(0.0f);
             // What the learner weighs what this vertex found by (MisWeights).
@@ -338,7 +339,7 @@ class Tracer {
             };
             if (b.depth + 1 >= settings_.max_depth) {
                 if (guided_here) {
-                    v = time([&] { return guide_->vertex(x.p, frame); });
+                    v = time([&] { return guide_->vertex(*where, frame); });
                     b.learner.arrive(luminance(emitted), reflected_estimate(), 0.0f, 0.0f, mis);
                 }
                 continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
@@ -347,7 +348,7 @@ class Tracer {
             // candidates start here, the light sample is drawn while they arrive, and its
             // shadow ray hides the snapshot's.
             if (guided_here) {
-                time([&] { guide_->prefetch_candidates(x.p); });
+                time([&] { guide_->prefetch_candidates(*where); });
             }
             // The unweighted light sample, for the learner: from a light a ray can reach, or
             // from a delta light, which only light samples find.
@@ -357,7 +358,7 @@ class Tracer {
                 light_sampled ? lights_.sample(scene_, x.p, rng.uniform(), rng.uniform2())
                               : LightSample{};
             if (guided_here) {
-                v = time([&] { return guide_->vertex(x.p, frame); });
+                v = time([&] { return guide_->vertex(*where, frame); });
             }
             // At guided vertices; on a plastic the guide takes its share of the base's
             // directions only, the BSDF sampling the coat.
@@ -523,9 +524,9 @@ class Tracer {
         Bsdf bsdf;
     };
 
-    [[nodiscard]] Surface surface(const Ray& ray, const Hit& hit) const {
+    [[nodiscard]] Surface surface(const Ray& ray, const Hit& hit, const glm::vec3& p) const {
         Surface x;
-        x.p = ray.origin + hit.t * ray.direction;
+        x.p = p;
         const std::size_t t = hit.triangle;
         const glm::vec3 a = scene_.vertex(t, 0);
         const glm::vec3 normal =

@@ -202,10 +202,7 @@ class Guide {
     /// The same with the renderer's own frame about that normal, built once for both: local
     /// directions then mean the same to the renderer and the guide.
     [[nodiscard]] Vertex vertex(const glm::vec3& position, const Frame<float>& frame) const {
-        RLPG_ASSERT(std::abs(glm::dot(frame.n, frame.n) - 1.0f) <= 1e-3f, "normal not unit length");
-        const StateId state = lookup(position, frame.n);
-        prefetch(state);
-        return Vertex(*this, state, frame);
+        return vertex_in(lookup(position, frame.n), frame);
     }
 
     // The low-level layer beneath Vertex and PathLearner: per-call access by state and frame,
@@ -222,14 +219,18 @@ class Guide {
     void prefetch(StateId state) const { detail::prefetch(&snapshot(state), sizeof(Snapshot)); }
     /// The lookup of a surface point in stages, for a renderer that has work to put between
     /// them: its loads depend on each other (a cache slot, the slot's candidates, the state's
-    /// snapshot) and each misses the cache in a scene of a few thousand states. prefetch() as
+    /// snapshot) and each misses the cache in a scene of a few thousand states. locate() as
     /// soon as the hit point is known; prefetch_candidates() after some work (shading the
     /// hit), since it reads the slot; vertex() after more (drawing a light sample), which
-    /// prefetches the snapshot for the work after it (the shadow ray). Each is only a hint:
-    /// any position is allowed and no result changes.
-    void prefetch(const glm::vec3& position) const { index_.prefetch(position); }
-    void prefetch_candidates(const glm::vec3& position) const {
-        index_.prefetch_candidates(position);
+    /// prefetches the snapshot for the work after it (the shadow ray). The position is hashed
+    /// once, in locate(); the stages are hints, and no result depends on them.
+    using Location = StateIndex::Location;
+    [[nodiscard]] Location locate(const glm::vec3& position) const {
+        return index_.locate(position);
+    }
+    void prefetch_candidates(const Location& where) const { index_.prefetch_candidates(where); }
+    [[nodiscard]] Vertex vertex(const Location& where, const Frame<float>& frame) const {
+        return vertex_in(index_.nearest(where, frame.n), frame);
     }
 
     /// A world direction from the state's distribution, in the hemisphere of `frame.n`; u in
@@ -549,6 +550,13 @@ class Guide {
     };
 
     static constexpr float inverse_solid_angle = float(1.0 / Patches::solid_angle);
+
+    /// The vertex of a state just looked up, its snapshot's load started.
+    [[nodiscard]] Vertex vertex_in(StateId state, const Frame<float>& frame) const {
+        RLPG_ASSERT(std::abs(glm::dot(frame.n, frame.n) - 1.0f) <= 1e-3f, "normal not unit length");
+        prefetch(state);
+        return Vertex(*this, state, frame);
+    }
 
     static constexpr char file_magic[8] = {'r', 'l', 'p', 'g', 'Q', 't', 'b', 'l'};
     static constexpr std::uint32_t file_version = 3;

@@ -120,18 +120,36 @@ class StateIndex {
     explicit StateIndex(std::vector<StatePoint> points, const StateIndexSettings& settings = {})
         : impl_(std::make_unique<Impl>(std::move(points), settings)) {}
 
+    /// A position with its cache cell, found once for the stages of a lookup (locate(),
+    /// prefetch_candidates(), nearest()), which would each hash the position again otherwise.
+    /// One from another index still gets the exact answer: a cell's list proves its answer
+    /// for a query anywhere, or leaves it to the tree.
+    class Location {
+        friend class StateIndex;
+        glm::vec3 position_{0.0f};
+        glm::vec3 cell_{0.0f};  ///< the cell's integer coordinates
+        std::uint64_t key_ = 0; ///< no_key: beyond the grid, the tree answers
+        std::size_t home_slot_ = 0;
+    };
+
     /// The state a surface point belongs to (see the file comment); cached, exact. The normal
     /// is unit length, or zero for none (asserted).
     [[nodiscard]] StateId nearest(const glm::vec3& position, const glm::vec3& normal) const {
-        return impl_->nearest(position, normal);
+        return impl_->nearest(impl_->locate(position), normal);
     }
-    /// Starts loading the cache slot that nearest(position) reads first. A hint: any position
-    /// is allowed, nothing changes.
-    void prefetch(const glm::vec3& position) const { impl_->prefetch(position); }
-    /// Reads that slot (prefetched some work before) and starts loading the first block of
-    /// the cell's candidates, which nearest() reads next; nothing where the cell is not cached.
-    void prefetch_candidates(const glm::vec3& position) const {
-        impl_->prefetch_candidates(position);
+    /// The same for a located position: the lookup in stages, for a renderer that has work to
+    /// put between its dependent loads. locate() as soon as the hit point is known: it starts
+    /// loading the cell's cache slot. prefetch_candidates() after some work: it reads the slot
+    /// and starts loading the cell's first candidates. nearest() after more. Any position may
+    /// be located, and no answer depends on the stages.
+    [[nodiscard]] Location locate(const glm::vec3& position) const {
+        Location where = impl_->locate(position);
+        impl_->prefetch_slot(where);
+        return where;
+    }
+    void prefetch_candidates(const Location& where) const { impl_->prefetch_candidates(where); }
+    [[nodiscard]] StateId nearest(const Location& where, const glm::vec3& normal) const {
+        return impl_->nearest(where, normal);
     }
     /// The same answer from the k-d tree alone: the reference the cache is tested against.
     [[nodiscard]] StateId nearest_uncached(const glm::vec3& position,
@@ -432,8 +450,13 @@ class StateIndex {
             return std::size_t((key * 0x9E3779B97F4A7C15ull) >> slot_shift);
         }
 
-        const Slot* find_cell(std::uint64_t key, const glm::vec3& c) const {
-            for (std::size_t index = home_slot(key);; index = (index + 1) & slot_mask) {
+        /// Where a located position's probe starts, masked: another index's Location may point
+        /// past this one's slots.
+        std::size_t home_slot(const Location& where) const { return where.home_slot_ & slot_mask; }
+
+        const Slot* find_cell(const Location& where) const {
+            const std::uint64_t key = where.key_;
+            for (std::size_t index = home_slot(where);; index = (index + 1) & slot_mask) {
                 Slot& s = slots[index];
                 std::uint64_t seen = s.key.load(std::memory_order_acquire);
                 if (seen == no_key) {
@@ -442,7 +465,7 @@ class StateIndex {
                     }
                     if (s.key.compare_exchange_strong(seen, key, std::memory_order_acq_rel)) {
                         cells_used.fetch_add(1, std::memory_order_relaxed);
-                        build_cell(s, c);
+                        build_cell(s, where.cell_);
                         return &s;
                     }
                 }
@@ -452,22 +475,29 @@ class StateIndex {
             }
         }
 
-        void prefetch(const glm::vec3& position) const {
-            std::uint64_t key;
-            glm::vec3 c;
-            if (cell_key(position, key, c)) {
-                const Slot* slot = &slots[home_slot(key)];
+        Location locate(const glm::vec3& position) const {
+            Location where;
+            where.position_ = position;
+            if (cell_key(position, where.key_, where.cell_)) {
+                where.home_slot_ = home_slot(where.key_);
+            } else {
+                where.key_ = no_key;
+            }
+            return where;
+        }
+
+        void prefetch_slot(const Location& where) const {
+            if (where.key_ != no_key) {
+                const Slot* slot = &slots[home_slot(where)];
                 detail::prefetch(slot, 1);
                 detail::prefetch(reinterpret_cast<const char*>(slot + 1) - 1, 1);
             }
         }
 
-        void prefetch_candidates(const glm::vec3& position) const {
-            std::uint64_t key;
-            glm::vec3 c;
-            if (cell_key(position, key, c)) {
-                const Slot& slot = slots[home_slot(key)];
-                if (slot.key.load(std::memory_order_relaxed) == key) {
+        void prefetch_candidates(const Location& where) const {
+            if (where.key_ != no_key) {
+                const Slot& slot = slots[home_slot(where)];
+                if (slot.key.load(std::memory_order_relaxed) == where.key_) {
                     const CandidateBlock* b = slot.candidates.load(std::memory_order_acquire);
                     if (b) {
                         detail::prefetch(b, sizeof(CandidateBlock));
@@ -476,16 +506,15 @@ class StateIndex {
             }
         }
 
-        StateId nearest(const glm::vec3& position, const glm::vec3& normal) const {
+        StateId nearest(const Location& where, const glm::vec3& normal) const {
             RLPG_ASSERT(unit_or_zero(normal), "query normal neither unit length nor zero");
-            std::uint64_t key;
-            glm::vec3 c;
-            const Slot* cell = cell_key(position, key, c) ? find_cell(key, c) : nullptr;
+            const glm::vec3& position = where.position_;
+            const Slot* cell = where.key_ != no_key ? find_cell(where) : nullptr;
             // A cell's list is empty only where distances overflow.
             if (cell && cell->blocks) {
                 // The stop bound carries slack for the rounding of the distances.
                 const float offset =
-                    std::sqrt(detail::distance2(position, cell_centre(c))) * 1.0001f +
+                    std::sqrt(detail::distance2(position, cell_centre(where.cell_))) * 1.0001f +
                     4.0f * rounding_slack;
                 const bool any_normal = normal == glm::vec3(0.0f);
                 const float min_cos = settings.min_normal_cos;

@@ -26,7 +26,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             const glm::vec3 d = index.point(id).position - p;
             return glm::dot(d, d);
         };
-        const float cached = distance2(index.nearest(p, n));
+        const float cached = distance2(q % 2 ? index.nearest(index.locate(p), n) // staged
+                                             : index.nearest(p, n));
         const float tree = distance2(index.nearest_uncached(p, n));
         rlpg_fuzz::require(cached <= tree * (1.0f + 1e-5f) + 1e-30f, "cache as near as the tree");
         rlpg_fuzz::require(tree <= cached * (1.0f + 1e-5f) + 1e-30f, "tree as near as the cache");
