@@ -15,6 +15,7 @@
 #include <memory>
 #include <mutex>
 #include <random>
+#include <set>
 #include <unordered_map>
 #include <vector>
 
@@ -98,9 +99,17 @@ void warm_up(const rlpg::StateIndex& index, bool normals) {
     }
 }
 
-const rlpg::StateIndex& index_for(std::size_t states, bool normals) {
-    return cached<rlpg::StateIndex>(states * 2 + normals, [&] {
-        rlpg::StateIndex index(box_states(states, normals));
+rlpg::StateIndexSettings with_lookup(rlpg::Lookup lookup) {
+    rlpg::StateIndexSettings settings;
+    settings.lookup = lookup;
+    return settings;
+}
+
+const rlpg::StateIndex& index_for(std::size_t states, bool normals,
+                                  rlpg::Lookup lookup = rlpg::Lookup::exact) {
+    const std::size_t by_cell = lookup == rlpg::Lookup::by_cell;
+    return cached<rlpg::StateIndex>(states * 4 + by_cell * 2 + normals, [&] {
+        rlpg::StateIndex index(box_states(states, normals), with_lookup(lookup));
         warm_up(index, normals);
         return index;
     });
@@ -121,19 +130,22 @@ void set_rate(benchmark::State& state) {
 
 // ---- lookup ---------------------------------------------------------------------------------
 
-template <bool Cached>
+enum class LookupPath { cached, tree, by_cell };
+
+template <LookupPath Path>
 void Lookup(benchmark::State& state) {
     const auto states = std::size_t(state.range(0));
     const bool normals = state.range(1) != 0;
     const bool coherent = state.range(2) != 0;
-    const auto& index = index_for(states, normals);
+    const auto& index = index_for(
+        states, normals, Path == LookupPath::by_cell ? rlpg::Lookup::by_cell : rlpg::Lookup::exact);
     const auto& queries = queries_for(coherent);
     std::size_t i = 0;
     for (auto _ : state) {
         const Query& q = queries[i++ & (query_count - 1)];
         const glm::vec3 n = normals ? q.normal : glm::vec3(0.0f);
-        benchmark::DoNotOptimize(Cached ? index.nearest(q.position, n)
-                                        : index.nearest_uncached(q.position, n));
+        benchmark::DoNotOptimize(Path == LookupPath::tree ? index.nearest_uncached(q.position, n)
+                                                          : index.nearest(q.position, n));
     }
     set_rate(state);
 }
@@ -396,16 +408,28 @@ void UpdatePlain(benchmark::State& state) {
 // ---- the whole guided vertex ----------------------------------------------------------------
 
 /// A guide of 100k states x 128 patches, every row learned, refreshed.
-rlpg::Guide<>& vertex_guide() {
-    static rlpg::Guide<> guide(box_states(100000, true));
-    static std::once_flag warm;
-    std::call_once(warm, [] { warm_up(guide.index(), true); });
-    return guide;
+/// A guide of 1e5 states, its lookup cache warm; learned with learn_once().
+rlpg::Guide<>& vertex_guide(rlpg::Lookup lookup = rlpg::Lookup::exact) {
+    const auto make = [](rlpg::Lookup l) {
+        rlpg::GuideSettings settings;
+        settings.index = with_lookup(l);
+        auto guide = std::make_unique<rlpg::Guide<>>(box_states(100000, true), settings);
+        warm_up(guide->index(), true);
+        return guide;
+    };
+    if (lookup == rlpg::Lookup::by_cell) {
+        static const auto by_cell = make(rlpg::Lookup::by_cell);
+        return *by_cell;
+    }
+    static const auto exact = make(rlpg::Lookup::exact);
+    return *exact;
 }
 
 void learn_once(rlpg::Guide<>& guide) {
-    static std::once_flag once;
-    std::call_once(once, [&] {
+    static std::mutex mutex;
+    static std::set<const rlpg::Guide<>*> learned;
+    std::lock_guard<std::mutex> lock(mutex);
+    if (learned.insert(&guide).second) {
         std::mt19937 rng(13);
         for (std::size_t s = 0; s < guide.index().size(); ++s) {
             for (unsigned k = 0; k < 128; k += 3) {
@@ -413,7 +437,7 @@ void learn_once(rlpg::Guide<>& guide) {
             }
         }
         guide.refresh();
-    });
+    }
 }
 
 /// One step of a state's learned share, which PathLearner makes beside each update of a
@@ -451,7 +475,7 @@ void BounceValue(benchmark::State& state) {
 /// samples, evaluates a direction's pdf for MIS (as for a light sample) and prefetches
 /// the entry its sample will update; the sample's patch serves the prefetch and the update.
 void GuidedVertex(benchmark::State& state) {
-    auto& guide = vertex_guide();
+    auto& guide = vertex_guide(state.range(1) != 0 ? rlpg::Lookup::by_cell : rlpg::Lookup::exact);
     learn_once(guide);
     const bool coherent = state.range(0) != 0;
     const auto& queries = queries_for(coherent);
@@ -479,13 +503,18 @@ void GuidedVertex(benchmark::State& state) {
 } // namespace
 
 // Lookup: args = states, normal-aware, coherent order.
-BENCHMARK_TEMPLATE(Lookup, true)
+BENCHMARK_TEMPLATE(Lookup, LookupPath::cached)
     ->Name("Lookup/Cached")
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {0, 1}, {0, 1}})
     ->ArgNames({"states", "normals", "coherent"});
-BENCHMARK_TEMPLATE(Lookup, false)
+BENCHMARK_TEMPLATE(Lookup, LookupPath::tree)
     ->Name("Lookup/Tree")
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {0, 1}, {0, 1}})
+    ->ArgNames({"states", "normals", "coherent"});
+// rlpg::Lookup::by_cell; without a normal it answers exactly, as Lookup/Cached.
+BENCHMARK_TEMPLATE(Lookup, LookupPath::by_cell)
+    ->Name("Lookup/ByCell")
+    ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1}, {0, 1}})
     ->ArgNames({"states", "normals", "coherent"});
 BENCHMARK(LookupBruteForce)->Name("Lookup/BruteForce")->Arg(1000)->Arg(10000)->ArgName("states");
 BENCHMARK(LookupHashGrid)
@@ -532,10 +561,28 @@ BENCHMARK(ShareStep)->Name("Update/ShareStep/RandomStates");
 BENCHMARK_TEMPLATE(BounceValue, false)->Name("Bounce/Diffuse")->Arg(0)->Arg(1)->ArgName("cold");
 BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->ArgName("cold");
 
-BENCHMARK(GuidedVertex)->Name("GuidedVertex/Random")->Arg(0)->Threads(1)->Threads(2)->UseRealTime();
+// args = coherent order, rlpg::Lookup::by_cell.
+BENCHMARK(GuidedVertex)
+    ->Name("GuidedVertex/Random")
+    ->Args({0, 0})
+    ->Threads(1)
+    ->Threads(2)
+    ->UseRealTime();
 BENCHMARK(GuidedVertex)
     ->Name("GuidedVertex/Coherent")
-    ->Arg(1)
+    ->Args({1, 0})
+    ->Threads(1)
+    ->Threads(2)
+    ->UseRealTime();
+BENCHMARK(GuidedVertex)
+    ->Name("GuidedVertex/Random/ByCell")
+    ->Args({0, 1})
+    ->Threads(1)
+    ->Threads(2)
+    ->UseRealTime();
+BENCHMARK(GuidedVertex)
+    ->Name("GuidedVertex/Coherent/ByCell")
+    ->Args({1, 1})
     ->Threads(1)
     ->Threads(2)
     ->UseRealTime();

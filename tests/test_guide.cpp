@@ -626,6 +626,7 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     settings.learns = rlpg::LearnedRadiance::mis_weighted;
     settings.reduction = rlpg::ColourReduction::max;
     settings.selection.max = 0.95f;
+    settings.index.lookup = rlpg::Lookup::by_cell;
     LearnedCone learned(8, glm::vec3(0.5f, 0.5f, 0.0f), settings);
     learned.guide.learn_selection(learned.state, -1.0f); // a share above its initial one
     learned.guide.refresh();
@@ -641,6 +642,7 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     CHECK(copy->settings().reduction == rlpg::ColourReduction::max);
     CHECK(copy->settings().selection.learned);
     CHECK(copy->settings().selection.max == 0.95f);
+    CHECK(copy->settings().index.lookup == rlpg::Lookup::by_cell);
     const auto share = [&](const Guide& g) {
         return g.vertex(glm::vec3(0.5f, 0.5f, 0.0f), learned.normal).guide_probability();
     };
@@ -651,33 +653,44 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
         CHECK(copy->radiance(learned.state, k) == learned.guide.radiance(learned.state, k));
     }
     CHECK(copy->validate());
-    // The header's layout: magic, version 3, then the patch count, little-endian.
+    // The header's layout: magic, version 4, then the patch count, little-endian.
     CHECK(bytes.substr(0, 8) == "rlpgQtbl");
-    CHECK(bytes.substr(8, 4) == std::string("\3\0\0\0", 4));
+    CHECK(bytes.substr(8, 4) == std::string("\4\0\0\0", 4));
     CHECK(bytes.substr(12, 4) == std::string("\x80\0\0\0", 4));
 }
 
-TEST_CASE("version 1 and 2 files load, with the default shares", "[guide][io]") {
+TEST_CASE("version 1 to 3 files load, with the default shares and the exact lookup",
+          "[guide][io]") {
     rlpg::GuideSettings settings;
     settings.learns = rlpg::LearnedRadiance::unsampled;
     settings.selection.initial = 0.5f;
     LearnedCone learned(10, glm::vec3(0.5f, 0.5f, 0.0f), settings);
     const std::string bytes = saved(learned.guide);
+    // Version 3 is version 4 without the lookup mode after the lookup's other settings.
+    const std::size_t lookup_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
+    std::string v3 = bytes;
+    v3.erase(lookup_at, 1);
+    v3[8] = 3;
     // Version 2 is version 3 without the shares: their settings after the colour reduction,
     // and their parameters after the table.
     const std::size_t learns_at = 8 + 4 * 4 + 1 + 5 * 4 + 1;
-    std::string v2 = bytes.substr(0, bytes.size() - 4 * learned.guide.index().size());
+    std::string v2 = v3.substr(0, v3.size() - 4 * learned.guide.index().size());
     v2.erase(learns_at + 2, 1 + 4 * 4);
     v2[8] = 2;
     // Version 1 is version 2 without the two bytes after cosine_product.
     std::string v1 = v2;
     v1.erase(learns_at, 2);
     v1[8] = 1;
-    for (const std::string& file : {v1, v2}) {
+    for (const std::string& file : {v1, v2, v3}) {
         std::string error;
         std::optional<Guide> old = loaded(file, &error);
         INFO(error);
         REQUIRE(old);
+        CHECK(old->settings().index.lookup == rlpg::Lookup::exact);
+        if (file[8] == 3) {
+            CHECK(saved(*old) == bytes);
+            continue;
+        }
         const bool version_1 = file[8] == 1;
         CHECK(old->settings().learns ==
               (version_1 ? rlpg::LearnedRadiance::all : rlpg::LearnedRadiance::unsampled));
@@ -703,9 +716,9 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_FALSE(loaded("not a guide at all, longer than a header would be", &error));
     CHECK_THAT(error, rlpg_test::contains("magic"));
     std::string version = bytes;
-    version[8] = 4;
+    version[8] = 5;
     CHECK_FALSE(loaded(version, &error));
-    CHECK_THAT(error, rlpg_test::contains("version 4"));
+    CHECK_THAT(error, rlpg_test::contains("version 5"));
     version[8] = 0;
     CHECK_FALSE(loaded(version, &error));
     CHECK_THAT(error, rlpg_test::contains("version 0"));
@@ -736,7 +749,12 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     std::memcpy(&nan_share[shares_at], &nan, 4);
     CHECK_FALSE(loaded(nan_share, &error));
     CHECK_THAT(error, rlpg_test::contains("share's parameter is not finite"));
-    const std::size_t states_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
+    const std::size_t lookup_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
+    meaningless = bytes;
+    meaningless[lookup_at] = 2;
+    CHECK_FALSE(loaded(meaningless, &error));
+    CHECK_THAT(error, rlpg_test::contains("has no meaning"));
+    const std::size_t states_at = lookup_at + 1;
     std::string hostile = bytes.substr(0, states_at + 8);
     for (int i = 0; i < 8; ++i) {
         hostile[states_at + std::size_t(i)] = i < 4 ? '\xff' : '\0'; // 2^32 - 1 states

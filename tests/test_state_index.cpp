@@ -148,6 +148,10 @@ TEST_CASE("degenerate point sets", "[state_index]") {
     CHECK_THROWS_WITH(rlpg::StateIndex({{{0, 0, 0}, {0, 0, 1}}}, bad),
                       rlpg_test::contains("cell_size_factor"));
     bad = {};
+    bad.lookup = rlpg::Lookup(2);
+    CHECK_THROWS_WITH(rlpg::StateIndex({{{0, 0, 0}, {0, 0, 1}}}, bad),
+                      rlpg_test::contains("lookup"));
+    bad = {};
     bad.min_normal_cos = NAN;
     CHECK_THROWS_WITH(rlpg::StateIndex({{{0, 0, 0}, {0, 0, 1}}}, bad),
                       rlpg_test::contains("min_normal_cos"));
@@ -237,4 +241,110 @@ TEST_CASE("the cache holds four cells a state up to 16384 cells, one a state bey
             CHECK(index.cached_cells() == 4 * points.size());
         }
     }
+}
+
+namespace {
+/// Lookup::by_cell's definition, by brute force: the squared distance from the query's cell
+/// centre to the nearest state compatible with the signed major axis of the query normal.
+float by_cell_distance2(const rlpg::StateIndex& index, const std::vector<rlpg::StatePoint>& points,
+                        const glm::vec3& p, const glm::vec3& n) {
+    const glm::vec3 a = glm::abs(n);
+    const int major = a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
+    glm::vec3 axis(0.0f);
+    axis[major] = n[major] < 0.0f ? -1.0f : 1.0f;
+    return brute_force_distance2(points, index.cell_centre(index.locate(p)), axis,
+                                 index.settings().min_normal_cos);
+}
+
+glm::vec3 random_unit(rlpg_test::Random& random) {
+    const float z = 2.0f * random.uniform() - 1.0f;
+    const float phi = 6.2831853f * random.uniform();
+    const float r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+    return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+rlpg::StateIndexSettings by_cell(std::size_t max_cells = 0) {
+    rlpg::StateIndexSettings settings;
+    settings.lookup = rlpg::Lookup::by_cell;
+    settings.max_cached_cells = max_cells;
+    return settings;
+}
+} // namespace
+
+TEST_CASE("by_cell answers with its cell's state for the normal's major axis", "[state_index]") {
+    const auto points = box_walls(3000, glm::vec3(0));
+    const rlpg::StateIndex index(points, by_cell());
+    const rlpg::StateIndex full(points, by_cell(16)); // most cells answered by the tree
+    rlpg_test::Random random(23);
+    for (int i = 0; i < 3000; ++i) {
+        const glm::vec3 p(random.uniform(), random.uniform(), random.uniform());
+        const glm::vec3 n =
+            i % 2 ? random_unit(random) : points[random.next() % points.size()].normal;
+        const rlpg::StateIndex::Location where = index.locate(p);
+        const rlpg::StateId id = index.nearest(where, n);
+        REQUIRE(distance2(index, id, index.cell_centre(where)) ==
+                Approx(by_cell_distance2(index, points, p, n)).epsilon(1e-5));
+        REQUIRE(index.nearest(p, n) == id);
+        REQUIRE(full.nearest(p, n) == id); // the same answer whether cached or not
+    }
+    CHECK(full.cached_cells() == 16);
+    CHECK(index.cached_cells() > 16);
+    // No normal, or beyond the grid: the exact answer.
+    const glm::vec3 inside(0.3f, 0.6f, 0.02f);
+    CHECK(index.nearest(inside, glm::vec3(0.0f)) ==
+          index.nearest_uncached(inside, glm::vec3(0.0f)));
+    const glm::vec3 far(1e30f, 0.0f, 0.0f);
+    CHECK_FALSE(index.locate(far).in_grid());
+    CHECK(index.locate(inside).in_grid());
+    CHECK(index.cell_centre(index.locate(far)) == far);
+    CHECK(index.nearest(far, glm::vec3(0, 0, 1)) ==
+          index.nearest_uncached(far, glm::vec3(0, 0, 1)));
+}
+
+TEST_CASE("by_cell keeps the two sides of a wall apart", "[state_index]") {
+    // A two-sided wall at z = 0.5: each state twice, one per side.
+    std::vector<rlpg::StatePoint> points;
+    for (const auto& p : rlpg::points_in_box(glm::vec3(0, 0, 0.5f), glm::vec3(1, 1, 0.5f), 400)) {
+        points.push_back({p.position, glm::vec3(0, 0, 1)});
+        points.push_back({p.position, glm::vec3(0, 0, -1)});
+    }
+    const rlpg::StateIndex index(points, by_cell());
+    rlpg_test::Random random(3);
+    for (int i = 0; i < 2000; ++i) {
+        const glm::vec3 p(random.uniform(), random.uniform(), 0.5f);
+        const float side = i % 2 ? 1.0f : -1.0f;
+        const glm::vec3 n = glm::normalize(glm::vec3(0.3f * random.uniform(), 0.0f, side));
+        REQUIRE(index.point(index.nearest(p, n)).normal.z == side);
+    }
+}
+
+TEST_CASE("concurrent by_cell lookups agree with one thread's", "[state_index][threads]") {
+    const auto points = box_walls(5000, glm::vec3(0));
+    const rlpg::StateIndex reference(points, by_cell());
+    const rlpg::StateIndex index(points, by_cell());
+    constexpr int queries = 4000;
+    std::vector<rlpg::StateId> expected;
+    rlpg_test::Random queried(100);
+    for (int i = 0; i < queries; ++i) {
+        const glm::vec3 p(queried.uniform(), queried.uniform(), queried.uniform());
+        expected.push_back(reference.nearest(p, random_unit(queried)));
+    }
+    std::vector<int> mismatches(4, 0);
+    std::vector<std::thread> threads;
+    for (int t = 0; t < 4; ++t) {
+        threads.emplace_back([&, t] {
+            rlpg_test::Random random(100); // same queries on every thread: they race per cell
+            for (int i = 0; i < queries; ++i) {
+                const glm::vec3 p(random.uniform(), random.uniform(), random.uniform());
+                mismatches[t] += index.nearest(p, random_unit(random)) != expected[i];
+            }
+        });
+    }
+    for (auto& thread : threads) {
+        thread.join();
+    }
+    for (const int m : mismatches) {
+        CHECK(m == 0);
+    }
+    CHECK(index.cached_cells() == reference.cached_cells());
 }

@@ -41,6 +41,9 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --states N            rlpg state points (default: one per 16 pixels, at least 256)
   --prior-visits X      rlpg's pseudo-visits of a row's mean in each entry (default 4)
   --patches N           direction patches per state: 32, 128 (default) or 512
+  --lookup L            which state a point learns in: cell (default; its grid cell's,
+                        rlpg::Lookup::by_cell) or exact (the nearest: Voronoi cells)
+  --cell-size X         the lookup's grid cell, in state spacings (default 1)
   --placement P         state points: surfaces (default), box, hits (camera paths' hits)
   --learning-rate X     0: 1 / (1 + visits) (default); in (0, 1]: that constant
   --guide-fraction X    share of guided samples in guided strategies (default 0.75)
@@ -96,6 +99,8 @@ struct Options {
     std::size_t states = 0;
     float prior_visits = rlpg::GuideSettings{}.prior_visits;
     unsigned patches = 128;
+    std::string lookup = "cell";
+    float cell_size = pt::RenderSettings{}.guide.index.cell_size_factor;
     std::string placement = "surfaces";
     float learning_rate = 0.0f;
     float guide_fraction = -1.0f; // the strategy's own
@@ -174,6 +179,8 @@ Options parse(int argc, char** argv) {
         {"--max-depth", numeric(o.max_depth)},
         {"--prior-visits", numeric(o.prior_visits)},
         {"--patches", numeric(o.patches)},
+        {"--lookup", text(o.lookup)},
+        {"--cell-size", numeric(o.cell_size)},
         {"--placement", text(o.placement)},
         {"--learning-rate", numeric(o.learning_rate)},
         {"--guide-fraction", numeric(o.guide_fraction)},
@@ -245,6 +252,11 @@ Options parse(int argc, char** argv) {
     if (o.placement != "surfaces" && o.placement != "box" && o.placement != "hits") {
         throw std::invalid_argument("--placement must be surfaces, box or hits");
     }
+    if (o.lookup != "exact" && o.lookup != "cell") {
+        throw std::invalid_argument("--lookup must be exact or cell");
+    }
+    require(o.cell_size > 0.0f && std::isfinite(o.cell_size), "--cell-size must be above 0",
+            o.cell_size);
     if (o.roulette != "guided" && o.roulette != "classic") {
         throw std::invalid_argument("--roulette must be guided or classic");
     }
@@ -389,6 +401,9 @@ int run(int argc, char** argv) {
                                            ? rlpg::LearningRate::fixed(o.learning_rate)
                                            : rlpg::LearningRate::harmonic();
         settings.patches = o.patches;
+        settings.guide.index.lookup =
+            o.lookup == "cell" ? rlpg::Lookup::by_cell : rlpg::Lookup::exact;
+        settings.guide.index.cell_size_factor = o.cell_size;
         settings.placement = o.placement == "box"    ? pt::StatePlacement::box
                              : o.placement == "hits" ? pt::StatePlacement::hit_points
                                                      : pt::StatePlacement::surfaces;

@@ -127,12 +127,15 @@ struct RenderSettings {
     /// the samples that fill it: on the built-in scenes at a few hundred spp, thousands of
     /// states learn faster and cost less memory than tens of thousands.
     std::size_t states = 0;
-    /// The library's defaults but one: under light sampling Q learns what directions bring
+    /// The library's defaults but two: under light sampling Q learns what directions bring
     /// to the image beside the light samples (rlpg::LearnedRadiance::mis_weighted), which
-    /// docs/results-notes.md measures better under nee-guided than `unsampled` and `all`.
+    /// docs/results-notes.md measures better under nee-guided than `unsampled` and `all`;
+    /// and a point finds its state by its grid cell (rlpg::Lookup::by_cell), which learns as
+    /// well as the exact lookup at equal spp and costs less (docs/results.md).
     rlpg::GuideSettings guide = [] {
         rlpg::GuideSettings g;
         g.learns = rlpg::LearnedRadiance::mis_weighted;
+        g.index.lookup = rlpg::Lookup::by_cell;
         return g;
     }();
     /// Each state learns its share of a mixture strategy's samples, starting from the

@@ -450,6 +450,7 @@ class Guide {
         w.f32(settings_.index.min_normal_cos);
         w.f32(settings_.index.cell_size_factor);
         w.u64(settings_.index.max_cached_cells);
+        w.u8(std::uint8_t(settings_.index.lookup));
         w.u64(index_.size());
         for (std::size_t s = 0; s < index_.size(); ++s) {
             const StatePoint& p = index_.point(StateId(s));
@@ -559,7 +560,7 @@ class Guide {
     }
 
     static constexpr char file_magic[8] = {'r', 'l', 'p', 'g', 'Q', 't', 'b', 'l'};
-    static constexpr std::uint32_t file_version = 3;
+    static constexpr std::uint32_t file_version = 4;
     static constexpr std::uint64_t max_cells_per_state = 64;
     /// The layout's bands and sectors where it has them (a PatchGrid), else 0 and 0.
     static constexpr std::array<std::uint32_t, 2> layout_grid() {
@@ -621,13 +622,18 @@ class Guide {
         settings.index.min_normal_cos = r.f32();
         settings.index.cell_size_factor = r.f32();
         const std::uint64_t max_cells = r.u64();
+        // Versions 1 to 3 predate the lookup modes: their states were found exactly.
+        const std::uint8_t lookup = version >= 4 ? r.u8() : 0;
+        settings.index.lookup = Lookup(lookup);
         const std::uint64_t states = r.u64();
         if (!r.ok()) {
             reason = "truncated in the header";
             return std::nullopt;
         }
-        if (rule > 1 || cosine_product > 1 || learns > 2 || reduction > 2 || learned > 1) {
-            reason = "rule, cosine_product, learns, reduction or selection.learned has no meaning";
+        if (rule > 1 || cosine_product > 1 || learns > 2 || reduction > 2 || learned > 1 ||
+            lookup > 1) {
+            reason = "rule, cosine_product, learns, reduction, selection.learned or "
+                     "index.lookup has no meaning";
             return std::nullopt;
         }
         if (states == 0 || states >= std::numeric_limits<StateId>::max()) {

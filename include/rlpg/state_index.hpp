@@ -23,6 +23,10 @@
 ///   scan stops before the first block with r > best + |query - centre|: by the triangle
 ///   inequality no later one can be nearer.
 ///
+/// StateIndexSettings::lookup = Lookup::by_cell trades the Voronoi cells for the grid's: a
+/// query gets the state its cell holds for the major axis of its normal, computed once per
+/// cell and axis (see Lookup). The cell is the region then, not the state's Voronoi cell.
+///
 /// Concurrency: nearest() and every const member may run concurrently from any number of
 /// threads (the cache is filled lock-free, insert-only). Construction, move and destruction are
 /// exclusive.
@@ -56,6 +60,23 @@ namespace rlpg {
 
 using StateId = std::uint32_t;
 
+/// How a query finds its state.
+enum class Lookup : std::uint8_t {
+    /// The nearest compatible state: Voronoi cells with the normal rule (see the file comment).
+    exact,
+    /// The state the query's cache cell has for the major axis of the query's normal: the
+    /// nearest state to the cell's centre among those compatible with that axis (a unit
+    /// vector along it, signed as the normal's component). A state's region becomes the cells
+    /// whose centre it is nearest to, in voxels of cell_size_factor times the spacing, and
+    /// the normal rule is applied to one of six axes, not to the query's normal. The answer
+    /// depends on the cell and the axis alone, so it is the same for any thread count and
+    /// with or without the cache (a full cache answers from the tree, slowly). A lookup costs
+    /// a hash and one load, the slot that locate() prefetches, where exact() also scans the
+    /// cell's candidates. A query with a zero normal, or beyond the grid, gets the exact
+    /// answer.
+    by_cell,
+};
+
 struct StateIndexSettings {
     /// A state is compatible with a query when the cosine between their normals is at least
     /// this. 0.5 (60 degrees) accepts the spread of normals over one state's cell on curved
@@ -66,6 +87,7 @@ struct StateIndexSettings {
     /// Upper bound on cached cells; 0: default_max_cells(states). Past it, queries in new
     /// cells go to the tree.
     std::size_t max_cached_cells = 0;
+    Lookup lookup = Lookup::exact;
 };
 
 /// Four cells per state up to 16384 cells, and one per state beyond: a room of a thousand
@@ -126,6 +148,12 @@ class StateIndex {
     /// for a query anywhere, or leaves it to the tree.
     class Location {
         friend class StateIndex;
+
+      public:
+        /// False beyond the grid's 2^21 cells an axis, where the tree answers every lookup.
+        [[nodiscard]] bool in_grid() const { return key_ != no_key; }
+
+      private:
         glm::vec3 position_{0.0f};
         glm::vec3 cell_{0.0f};  ///< the cell's integer coordinates
         std::uint64_t key_ = 0; ///< no_key: beyond the grid, the tree answers
@@ -140,8 +168,9 @@ class StateIndex {
     /// The same for a located position: the lookup in stages, for a renderer that has work to
     /// put between its dependent loads. locate() as soon as the hit point is known: it starts
     /// loading the cell's cache slot. prefetch_candidates() after some work: it reads the slot
-    /// and starts loading the cell's first candidates. nearest() after more. Any position may
-    /// be located, and no answer depends on the stages.
+    /// and starts loading the cell's first candidates (under Lookup::by_cell, which has none,
+    /// it does nothing). nearest() after more. Any position may be located, and no answer
+    /// depends on the stages.
     [[nodiscard]] Location locate(const glm::vec3& position) const {
         Location where = impl_->locate(position);
         impl_->prefetch_slot(where);
@@ -161,6 +190,11 @@ class StateIndex {
     [[nodiscard]] const StatePoint& point(StateId id) const { return impl_->points[id]; }
     [[nodiscard]] const StateIndexSettings& settings() const { return impl_->settings; }
     [[nodiscard]] float cell_size() const { return impl_->cell_size; }
+    /// The centre of a located position's cache cell, which Lookup::by_cell answers for; the
+    /// position itself beyond the grid.
+    [[nodiscard]] glm::vec3 cell_centre(const Location& where) const {
+        return where.key_ == no_key ? where.position_ : impl_->cell_centre(where.cell_);
+    }
     [[nodiscard]] std::size_t cached_cells() const {
         return impl_->cells_used.load(std::memory_order_relaxed);
     }
@@ -192,6 +226,14 @@ class StateIndex {
         float reach = 0.0f; ///< the list holds every state this near the cell's centre
         std::uint32_t blocks = 0;
     };
+    /// A cell under Lookup::by_cell: one answer per signed axis (major_face), each stored
+    /// as the state's id + 1 by the first query that needs it (0: not yet asked). Racing
+    /// queries compute the same answer, so a plain store publishes it.
+    static constexpr unsigned faces = 6;
+    struct alignas(32) CellAnswers { // two to a cache line, never across one
+        std::atomic<std::uint64_t> key{0};
+        std::atomic<StateId> state_plus_one[faces]{};
+    };
     static constexpr std::uint64_t no_key = 0;
     static constexpr int key_bits = 21;
     static constexpr std::int64_t key_offset = std::int64_t(1) << (key_bits - 1);
@@ -209,8 +251,9 @@ class StateIndex {
         float rounding_slack = 0.0f; ///< bounds the rounding of a distance in the scene's scale
         std::size_t max_cells = 0;
         std::size_t slot_mask = 0;
-        int slot_shift = 64; ///< 64 - log2(slot count)
-        std::unique_ptr<Slot[]> slots;
+        int slot_shift = 64;                    ///< 64 - log2(slot count)
+        std::unique_ptr<Slot[]> slots;          ///< Lookup::exact
+        std::unique_ptr<CellAnswers[]> answers; ///< Lookup::by_cell
         mutable std::atomic<std::size_t> cells_used{0};
         mutable std::atomic<std::size_t> cached_blocks{0};
 
@@ -241,12 +284,16 @@ class StateIndex {
             for (std::size_t c = capacity; c > 1; c /= 2) {
                 --slot_shift;
             }
-            slots = std::make_unique<Slot[]>(capacity);
+            if (settings.lookup == Lookup::by_cell) {
+                answers = std::make_unique<CellAnswers[]>(capacity);
+            } else {
+                slots = std::make_unique<Slot[]>(capacity);
+            }
         }
         Impl(const Impl&) = delete;
         Impl& operator=(const Impl&) = delete;
         ~Impl() {
-            for (std::size_t i = 0; i <= slot_mask; ++i) {
+            for (std::size_t i = 0; slots && i <= slot_mask; ++i) {
                 delete[] slots[i].candidates.load(std::memory_order_relaxed);
             }
         }
@@ -278,6 +325,10 @@ class StateIndex {
             if (!(s.cell_size_factor > 0.0f) || !std::isfinite(s.cell_size_factor)) {
                 throw std::invalid_argument(
                     "rlpg::StateIndex: cell_size_factor must be finite and > 0");
+            }
+            if (s.lookup != Lookup::exact && s.lookup != Lookup::by_cell) {
+                throw std::invalid_argument(
+                    "rlpg::StateIndex: lookup is neither exact nor by_cell");
             }
             return points;
         }
@@ -455,9 +506,22 @@ class StateIndex {
         std::size_t home_slot(const Location& where) const { return where.home_slot_ & slot_mask; }
 
         const Slot* find_cell(const Location& where) const {
+            bool claimed = false;
+            Slot* s = probe(slots.get(), where, claimed);
+            if (s && claimed) {
+                build_cell(*s, where.cell_);
+                return s;
+            }
+            return s && s->candidates.load(std::memory_order_acquire) ? s : nullptr;
+        }
+
+        /// The slot of `table` that holds the located cell, claimed (and `claimed` set) if
+        /// the cell is new and the cache has room; null if it is new and the cache is full.
+        template <class Cell>
+        Cell* probe(Cell* table, const Location& where, bool& claimed) const {
             const std::uint64_t key = where.key_;
             for (std::size_t index = home_slot(where);; index = (index + 1) & slot_mask) {
-                Slot& s = slots[index];
+                Cell& s = table[index];
                 std::uint64_t seen = s.key.load(std::memory_order_acquire);
                 if (seen == no_key) {
                     if (cells_used.load(std::memory_order_relaxed) >= max_cells) {
@@ -465,14 +529,47 @@ class StateIndex {
                     }
                     if (s.key.compare_exchange_strong(seen, key, std::memory_order_acq_rel)) {
                         cells_used.fetch_add(1, std::memory_order_relaxed);
-                        build_cell(s, where.cell_);
+                        claimed = true;
                         return &s;
                     }
                 }
                 if (seen == key) {
-                    return s.candidates.load(std::memory_order_acquire) ? &s : nullptr;
+                    return &s;
                 }
             }
+        }
+
+        /// 2 axis + 1 if the component is negative, for the normal's largest component.
+        static unsigned major_face(const glm::vec3& n) {
+            const glm::vec3 a = glm::abs(n);
+            const int axis = a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
+            return unsigned(2 * axis) + unsigned(n[axis] < 0.0f);
+        }
+
+        StateId answer_by_cell(const glm::vec3& c, unsigned face) const {
+            glm::vec3 axis(0.0f);
+            axis[int(face / 2)] = face % 2 ? -1.0f : 1.0f;
+            return nearest_in_tree(cell_centre(c), axis);
+        }
+
+        StateId nearest_by_cell(const Location& where, const glm::vec3& normal) const {
+            if (where.key_ == no_key || normal == glm::vec3(0.0f)) {
+                return nearest_in_tree(where.position_, normal);
+            }
+            const unsigned face = major_face(normal);
+            bool claimed = false;
+            CellAnswers* cell = probe(answers.get(), where, claimed);
+            if (!cell) {
+                return answer_by_cell(where.cell_, face);
+            }
+            std::atomic<StateId>& cached = cell->state_plus_one[face];
+            const StateId seen = cached.load(std::memory_order_relaxed);
+            if (seen) {
+                return seen - 1;
+            }
+            const StateId answer = answer_by_cell(where.cell_, face);
+            cached.store(answer + 1, std::memory_order_relaxed);
+            return answer;
         }
 
         Location locate(const glm::vec3& position) const {
@@ -488,6 +585,10 @@ class StateIndex {
 
         void prefetch_slot(const Location& where) const {
             if (where.key_ != no_key) {
+                if (answers) {
+                    detail::prefetch(&answers[home_slot(where)], 1);
+                    return;
+                }
                 const Slot* slot = &slots[home_slot(where)];
                 detail::prefetch(slot, 1);
                 detail::prefetch(reinterpret_cast<const char*>(slot + 1) - 1, 1);
@@ -495,7 +596,7 @@ class StateIndex {
         }
 
         void prefetch_candidates(const Location& where) const {
-            if (where.key_ != no_key) {
+            if (slots && where.key_ != no_key) {
                 const Slot& slot = slots[home_slot(where)];
                 if (slot.key.load(std::memory_order_relaxed) == where.key_) {
                     const CandidateBlock* b = slot.candidates.load(std::memory_order_acquire);
@@ -508,6 +609,9 @@ class StateIndex {
 
         StateId nearest(const Location& where, const glm::vec3& normal) const {
             RLPG_ASSERT(unit_or_zero(normal), "query normal neither unit length nor zero");
+            if (answers) {
+                return nearest_by_cell(where, normal);
+            }
             const glm::vec3& position = where.position_;
             const Slot* cell = where.key_ != no_key ? find_cell(where) : nullptr;
             // A cell's list is empty only where distances overflow.
@@ -561,7 +665,8 @@ class StateIndex {
             // nanoflann 1.4 declares usedMemory non-const; it only reads.
             auto& tree_view = const_cast<detail::StateTree&>(tree);
             return sizeof(*this) + points.capacity() * sizeof(StatePoint) +
-                   tree_view.usedMemory(tree_view) + (slot_mask + 1) * sizeof(Slot) +
+                   tree_view.usedMemory(tree_view) +
+                   (slot_mask + 1) * (answers ? sizeof(CellAnswers) : sizeof(Slot)) +
                    cached_blocks.load(std::memory_order_relaxed) * sizeof(CandidateBlock);
         }
     };

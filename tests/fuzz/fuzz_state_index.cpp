@@ -1,5 +1,6 @@
 // State indices over arbitrary small point sets: the cached lookup always finds a state as near
-// as the k-d tree's, and both respect the normal rule.
+// as the k-d tree's, and both respect the normal rule; Lookup::by_cell answers what the tree
+// finds for the cell's centre and the normal's major axis, cached or not.
 #include <rlpg/state_index.hpp>
 
 #include <limits>
@@ -17,6 +18,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         p.normal = in.byte() % 4 ? in.direction() : glm::vec3(0.0f);
     }
     const rlpg::StateIndex index(points);
+    rlpg::StateIndexSettings by_cell;
+    by_cell.lookup = rlpg::Lookup::by_cell;
+    const rlpg::StateIndex cells(points, by_cell);
+    by_cell.max_cached_cells = 1;
+    const rlpg::StateIndex uncached_cells(points, by_cell);
     for (int q = 0; q < 16 && !in.empty(); ++q) {
         const glm::vec3 p =
             offset + scale * glm::vec3(2.0f * in.unit() - 0.5f, 2.0f * in.unit() - 0.5f,
@@ -31,6 +37,20 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const float tree = distance2(index.nearest_uncached(p, n));
         rlpg_fuzz::require(cached <= tree * (1.0f + 1e-5f) + 1e-30f, "cache as near as the tree");
         rlpg_fuzz::require(tree <= cached * (1.0f + 1e-5f) + 1e-30f, "tree as near as the cache");
+
+        const rlpg::StateId by_cell_id = cells.nearest(cells.locate(p), n);
+        rlpg_fuzz::require(by_cell_id == cells.nearest(p, n), "by_cell staged as direct");
+        rlpg_fuzz::require(by_cell_id == uncached_cells.nearest(p, n), "by_cell cached or not");
+        const glm::vec3 a = glm::abs(n);
+        const int major = a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
+        glm::vec3 axis(0.0f);
+        axis[major] = n[major] < 0.0f ? -1.0f : 1.0f;
+        const rlpg::StateIndex::Location where = cells.locate(p);
+        const glm::vec3 centre = cells.cell_centre(where);
+        const bool exact = n == glm::vec3(0.0f) || !where.in_grid();
+        rlpg_fuzz::require(by_cell_id == (exact ? cells.nearest_uncached(p, n)
+                                                : cells.nearest_uncached(centre, axis)),
+                           "by_cell as defined");
     }
     return 0;
 }
