@@ -244,15 +244,15 @@ TEST_CASE("the cache holds four cells a state up to 16384 cells, one a state bey
 }
 
 namespace {
-/// Lookup::by_cell's definition, by brute force: the squared distance from the query's cell
-/// centre to the nearest state compatible with the signed major axis of the query normal.
+/// Lookup::by_cell's definition, by brute force: the squared distance from the cell's centre
+/// to the nearest state compatible with the signed major axis of the query normal.
 float by_cell_distance2(const rlpg::StateIndex& index, const std::vector<rlpg::StatePoint>& points,
-                        const glm::vec3& p, const glm::vec3& n) {
+                        const rlpg::StateIndex::Location& where, const glm::vec3& n) {
     const glm::vec3 a = glm::abs(n);
     const int major = a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
     glm::vec3 axis(0.0f);
     axis[major] = n[major] < 0.0f ? -1.0f : 1.0f;
-    return brute_force_distance2(points, index.cell_centre(index.locate(p)), axis,
+    return brute_force_distance2(points, index.cell_centre(where), axis,
                                  index.settings().min_normal_cos);
 }
 
@@ -283,12 +283,21 @@ TEST_CASE("by_cell answers with its cell's state for the normal's major axis", "
         const rlpg::StateIndex::Location where = index.locate(p);
         const rlpg::StateId id = index.nearest(where, n);
         REQUIRE(distance2(index, id, index.cell_centre(where)) ==
-                Approx(by_cell_distance2(index, points, p, n)).epsilon(1e-5));
+                Approx(by_cell_distance2(index, points, where, n)).epsilon(1e-5));
         REQUIRE(index.nearest(p, n) == id);
         REQUIRE(full.nearest(p, n) == id); // the same answer whether cached or not
     }
     CHECK(full.cached_cells() == 16);
     CHECK(index.cached_cells() > 16);
+    // Another index's Location: the answer of this grid's cell of the same coordinates.
+    const rlpg::StateIndex other(box_walls(4000, glm::vec3(-3.0f, 2.0f, 0.5f)));
+    for (int i = 0; i < 500; ++i) {
+        const glm::vec3 p(random.uniform(), random.uniform(), random.uniform());
+        const glm::vec3 n = random_unit(random);
+        const rlpg::StateIndex::Location foreign = other.locate(p);
+        REQUIRE(distance2(index, index.nearest(foreign, n), index.cell_centre(foreign)) ==
+                Approx(by_cell_distance2(index, points, foreign, n)).epsilon(1e-5));
+    }
     // No normal, or beyond the grid: the exact answer.
     const glm::vec3 inside(0.3f, 0.6f, 0.02f);
     CHECK(index.nearest(inside, glm::vec3(0.0f)) ==

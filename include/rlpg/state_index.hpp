@@ -71,8 +71,8 @@ enum class Lookup : std::uint8_t {
     /// the normal rule is applied to one of six axes, not to the query's normal. The answer
     /// depends on the cell and the axis alone, so it is the same for any thread count and
     /// with or without the cache (a full cache answers from the tree, slowly). A lookup costs
-    /// a hash and one load, the slot that locate() prefetches, where exact() also scans the
-    /// cell's candidates. A query with a zero normal, or beyond the grid, gets the exact
+    /// a hash and one load, the slot that locate() prefetches, where Lookup::exact also scans
+    /// the cell's candidates. A query with a zero normal, or beyond the grid, gets the exact
     /// answer.
     by_cell,
 };
@@ -145,7 +145,8 @@ class StateIndex {
     /// A position with its cache cell, found once for the stages of a lookup (locate(),
     /// prefetch_candidates(), nearest()), which would each hash the position again otherwise.
     /// One from another index still gets the exact answer: a cell's list proves its answer
-    /// for a query anywhere, or leaves it to the tree.
+    /// for a query anywhere, or leaves it to the tree. Under Lookup::by_cell it gets the answer
+    /// of this grid's cell of the same integer coordinates, which need not hold the position.
     class Location {
         friend class StateIndex;
 
