@@ -407,8 +407,7 @@ void UpdatePlain(benchmark::State& state) {
 
 // ---- the whole guided vertex ----------------------------------------------------------------
 
-/// A guide of 100k states x 128 patches, every row learned, refreshed.
-/// A guide of 1e5 states, its lookup cache warm; learned with learn_once().
+/// A guide of 1e5 states x 128 patches, its lookup cache warm; learn_once() fills its rows.
 rlpg::Guide<>& vertex_guide(rlpg::Lookup lookup = rlpg::Lookup::exact) {
     const auto make = [](rlpg::Lookup l) {
         rlpg::GuideSettings settings;

@@ -193,6 +193,8 @@ if(TARGET rlpg-pathtracer)
   rlpg_cli_refuses(bad-patches "patches must be 32, 128 or 512"
     --strategy nee-guided --patches 100 --spp 1)
   rlpg_cli_refuses(bad-roulette "--roulette must be guided or classic" --roulette sometimes)
+  rlpg_cli_refuses(bad-lookup "--lookup must be exact or cell" --lookup nearest)
+  rlpg_cli_refuses(bad-cell-size "--cell-size must be above 0, got 0" --cell-size 0)
   rlpg_cli_refuses(bad-learn "--learn must be all, unsampled or mis-weighted" --learn everything)
   rlpg_cli_refuses(bad-combine "--combine must be equal or inverse-variance" --combine best)
   rlpg_cli_refuses(zero-spp "--spp must be at least 1, got 0" --spp 0)
