@@ -267,7 +267,7 @@ SWEEPS = [
     ("state count", "--states", ["1000", "3000", "10000", "100000"], "default"),
     ("state placement", "--placement", ["surfaces", "box", "hits"], "surfaces"),
     ("lookup", "--lookup", ["exact", "cell"], "cell"),
-    ("lookup cell, in state spacings", "--cell-size", ["0.5", "1", "2"], "1"),
+    ("lookup cell size (state spacings)", "--cell-size", ["0.5", "1", "2"], "1"),
     ("learning rate", "--learning-rate", ["0", "0.1", "0.02"], "0"),
     ("update rule", "--rule", ["sarsa", "max"], "sarsa"),
     ("guided share of samples", "--guide-fraction", ["0.25", "0.5", "0.75", "1"], "0.75"),
