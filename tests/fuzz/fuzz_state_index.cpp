@@ -37,17 +37,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         rlpg_fuzz::require(cached <= tree * (1.0f + 1e-5f) + 1e-30f, "cache as near as the tree");
         rlpg_fuzz::require(tree <= cached * (1.0f + 1e-5f) + 1e-30f, "tree as near as the cache");
 
-        const rlpg::StateId by_cell_id = cells.nearest(cells.locate(p), n);
+        const rlpg::StateIndex::Location where = cells.locate(p);
+        const rlpg::StateId by_cell_id = cells.nearest(where, n);
         rlpg_fuzz::require(by_cell_id == cells.nearest(p, n), "by_cell staged as direct");
         const glm::vec3 a = glm::abs(n);
         const int major = a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
         glm::vec3 axis(0.0f);
         axis[major] = n[major] < 0.0f ? -1.0f : 1.0f;
-        const rlpg::StateIndex::Location where = cells.locate(p);
-        const glm::vec3 centre = cells.cell_centre(where);
         const bool exact = n == glm::vec3(0.0f) || !where.in_grid();
-        rlpg_fuzz::require(by_cell_id == (exact ? cells.nearest_uncached(p, n)
-                                                : cells.nearest_uncached(centre, axis)),
+        rlpg_fuzz::require(by_cell_id ==
+                               (exact ? cells.nearest_uncached(p, n)
+                                      : cells.nearest_uncached(cells.cell_centre(where), axis)),
                            "by_cell as defined");
     }
     return 0;
