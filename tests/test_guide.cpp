@@ -133,7 +133,10 @@ TEST_CASE("pdf() is zero below the surface and positive above it with a floor", 
     rlpg_test::Random& random = c.random;
     for (int i = 0; i < 1000; ++i) {
         const glm::vec3 w = uniform_direction(scene.frame, random);
-        CHECK(guide.pdf(state, scene.frame, w) >= 0.1f / (2 * pi) * 0.999f);
+        // The floor's share of a patch, to within the one unit of 2^-16 its rounding may lose.
+        CHECK(guide.pdf(state, scene.frame, w) >=
+              (0.1f / Patches::count - 1.0f / rlpg::Cdf<Patches::count>::resolution) /
+                  Patches::solid_angle);
         CHECK(guide.pdf(state, scene.frame, -w) == 0.0f);
     }
 }
@@ -225,6 +228,9 @@ TEST_CASE("bad targets are counted and never stored", "[guide]") {
     CHECK(stats.updates == 2);
     CHECK(stats.visited_states == 1);
     CHECK(stats.refreshed_rows == 1);
+    CHECK(stats.tree_queries == 0); // no lookups yet
+    (void)guide.lookup(glm::vec3(0.5f, 0.5f, 0.0f), up);
+    CHECK(guide.statistics().tree_queries == guide.index().tree_queries());
     CHECK(guide.table().value(0, Patches::index(up)) == 51.0f); // the mean of 100 (clamped) and 2
     CHECK(guide.validate());
     CHECK(guide.bytes_used() > guide.table().bytes_used());
@@ -553,7 +559,8 @@ TEST_CASE("the guide samples Q times each patch's mean cosine, or Q alone, over 
             const double probability = 0.8 * weight / total + 0.2 / Patches::count;
             INFO("patch " << k << (product ? ", product" : ", Q alone"));
             CHECK(guide.pdf(0, frame, frame.to_world(Patches::centre<float>(k))) ==
-                  Approx(probability / Patches::solid_angle).epsilon(1e-4));
+                  Approx(probability / Patches::solid_angle)
+                      .margin(1.0 / rlpg::Cdf<Patches::count>::resolution / Patches::solid_angle));
         }
     }
 }
@@ -578,11 +585,22 @@ TEST_CASE("radiance() reads back what each patch learned, with the row prior", "
             guide.refresh();
             const double mean = weighted / total;
             const double prior = settings.prior_visits;
+            const auto expected = [&](unsigned k) {
+                return (visits(k) * double(q(k)) + prior * mean) / (visits(k) + prior);
+            };
+            const auto weight = [&](unsigned k) {
+                return product ? double(rlpg::mean_cosines<Patches>[k]) : 1.0;
+            };
+            // Read back from probabilities in units of 2^-16: to within one unit of the row.
+            double row = 0.0;
             for (unsigned k = 0; k < Patches::count; ++k) {
-                const double expected =
-                    (visits(k) * double(q(k)) + prior * mean) / (visits(k) + prior);
+                row += expected(k) * weight(k);
+            }
+            const double unit = row / (1.0 - floor) / rlpg::Cdf<Patches::count>::resolution;
+            for (unsigned k = 0; k < Patches::count; ++k) {
                 INFO("patch " << k << ", floor " << floor << (product ? ", product" : ""));
-                CHECK(guide.radiance(0, k) == Approx(expected).epsilon(1e-4));
+                CHECK(guide.radiance(0, k) ==
+                      Approx(expected(k)).epsilon(1e-5).margin(unit / weight(k)));
             }
             CHECK(guide.radiance(0, Guide::no_patch) == 0.0f);
         }

@@ -50,11 +50,25 @@ void check_random_rows(int rows, std::uint64_t seed) {
         for (const float x : w) {
             total += x;
         }
+        // Each entry within one unit of its share, but those with mass below one unit, which
+        // get one unit, lent by the largest entries.
+        const double unit = 1.0 / rlpg::Cdf<N>::resolution;
+        unsigned lent = 0;
+        double paid = 0.0;
         std::vector<double> p(N);
         for (unsigned k = 0; k < N; ++k) {
-            p[k] = (1.0 - floor) * w[k] / total + floor / N;
-            CHECK(cdf.probability(k) == Approx(p[k]).margin(1e-6));
+            const double target = (1.0 - floor) * w[k] / total + floor / N;
+            p[k] = cdf.probability(k);
+            INFO(N << " entries, row " << r << ", entry " << k);
+            if (target > 0.0 && target < unit) {
+                CHECK(p[k] == unit);
+                ++lent;
+            } else {
+                CHECK(p[k] <= target + unit);
+                paid += std::max(0.0, target - unit - p[k]);
+            }
         }
+        CHECK(paid <= lent * unit + 1e-12);
         INFO(N << " entries, row " << r);
         check_distribution(cdf, p, random, significance);
     }
@@ -67,11 +81,23 @@ TEST_CASE("sample() follows the row's probabilities (chi-square, Sidak over all 
 }
 
 namespace {
-/// The definition sample() implements: the first entry whose CDF value exceeds u.
+/// Where each entry ends: the running sum of its probabilities, exact (they are multiples of
+/// 2^-16).
 template <unsigned N>
-unsigned first_above(const rlpg::Cdf<N>& cdf, float u) {
+std::vector<float> entry_ends(const rlpg::Cdf<N>& cdf) {
+    std::vector<float> ends(N);
+    float running = 0.0f;
+    for (unsigned k = 0; k < N; ++k) {
+        running += cdf.probability(k);
+        ends[k] = running;
+    }
+    return ends;
+}
+
+/// The definition sample() implements: the first entry whose end exceeds u.
+unsigned first_above(const std::vector<float>& ends, float u) {
     unsigned k = 0;
-    while (k + 1 < N && !(cdf.data()[k] > u)) {
+    while (k + 1 < ends.size() && !(ends[k] > u)) {
         ++k;
     }
     return k;
@@ -89,10 +115,12 @@ void check_against_definition(std::uint64_t seed) {
         w[random.next() % N] = 1.0f;
         rlpg::Cdf<N> cdf;
         REQUIRE(cdf.build(w.data(), r % 4 < 2 ? 0.0f : 0.05f));
+        const std::vector<float> ends = entry_ends(cdf);
+        REQUIRE(ends.back() == 1.0f);
         std::vector<float> us;
-        for (unsigned k = 0; k < N; ++k) { // every boundary, and just below it
-            us.push_back(cdf.data()[k]);
-            us.push_back(std::nextafter(cdf.data()[k], 0.0f));
+        for (const float end : ends) { // every boundary, and just below it
+            us.push_back(end);
+            us.push_back(std::nextafter(end, 0.0f));
         }
         for (int i = 0; i < 200; ++i) {
             us.push_back(random.uniform());
@@ -100,7 +128,7 @@ void check_against_definition(std::uint64_t seed) {
         for (const float u : us) {
             if (u < 1.0f) {
                 INFO(N << " entries, row " << r << ", u = " << u);
-                REQUIRE(cdf.sample(u).index == first_above(cdf, u));
+                REQUIRE(cdf.sample(u).index == first_above(ends, u));
             }
         }
     }
@@ -163,7 +191,7 @@ TEST_CASE("invalid rows fall back to uniform", "[sampler]") {
         rlpg::Cdf<4> cdf;
         cdf.build(row.data(), 0.0f);
         for (unsigned k = 0; k < 4; ++k) {
-            CHECK(cdf.probability(k) == Approx(0.25));
+            CHECK(cdf.probability(k) == 0.25f);
         }
     }
     rlpg::Cdf<4> cdf;
@@ -176,9 +204,10 @@ TEST_CASE("denormal and tiny weights stay well defined", "[sampler]") {
     const float w[4] = {tiny, 0, tiny, 3 * tiny};
     rlpg::Cdf<4> cdf;
     REQUIRE(cdf.build(w, 0.0f));
-    CHECK(cdf.probability(0) == Approx(0.2));
+    const double unit = 1.0 / rlpg::Cdf<4>::resolution;
+    CHECK(cdf.probability(0) == Approx(0.2).margin(unit));
     CHECK(cdf.probability(1) == 0.0f);
-    CHECK(cdf.probability(3) == Approx(0.6));
+    CHECK(cdf.probability(3) == Approx(0.6).margin(unit));
     rlpg_test::Random random(31);
     check_distribution(cdf, {0.2, 0.0, 0.2, 0.6}, random, 0.01);
 }
@@ -191,4 +220,48 @@ TEST_CASE("a one-entry distribution always answers 0", "[sampler]") {
     CHECK(cdf.sample(0.7f).probability == 1.0f);
     CHECK(cdf.sample(0.7f).remapped == Approx(0.7f));
     CHECK_THROWS_AS(cdf.build(w, 1.5f), rlpg_test::AssertionFailure);
+}
+
+TEST_CASE("16-bit counts: exact uniform rows, whole sums, and a unit for every entry with mass",
+          "[sampler][hard]") {
+    const double unit = 1.0 / rlpg::Cdf<128>::resolution;
+    rlpg::Cdf<128> uniform;
+    CHECK(uniform.valid());
+    for (unsigned k = 0; k < 128; ++k) {
+        CHECK(uniform.probability(k) == 1.0f / 128); // a power of two divides the whole
+    }
+    rlpg::Cdf<7> odd;
+    for (unsigned k = 0; k < 7; ++k) {
+        CHECK(odd.probability(k) == Approx(1.0 / 7).margin(unit));
+    }
+    CHECK(entry_ends(odd).back() == 1.0f);
+
+    // The most any row can owe: every entry but one below a unit, at the largest size.
+    std::vector<float> w(4096, 1e-30f);
+    w[1234] = 1e30f;
+    w[77] = 0.0f;
+    rlpg::Cdf<4096> extreme;
+    REQUIRE(extreme.build(w.data(), 0.0f));
+    CHECK(extreme.valid());
+    CHECK(entry_ends(extreme).back() == 1.0f);
+    CHECK(extreme.probability(77) == 0.0f);
+    CHECK(extreme.probability(0) == float(unit));
+    CHECK(extreme.probability(4095) == float(unit));
+    CHECK(extreme.probability(1234) == float(1.0 - 4094 * unit));
+    rlpg_test::Random random(37);
+    for (int i = 0; i < 1000; ++i) {
+        CHECK(extreme.sample(random.uniform()).index != 77);
+    }
+
+    // Trailing entries without mass: the last unit belongs to the last entry with mass.
+    const float tail[8] = {1, 0, 2, 1, 0, 0, 0, 0};
+    rlpg::Cdf<8> cdf;
+    REQUIRE(cdf.build(tail, 0.0f));
+    CHECK(cdf.valid());
+    CHECK(cdf.sample(std::nextafter(1.0f, 0.0f)).index == 3);
+    CHECK(cdf.sample(0.74999f).index == 2);
+    CHECK(cdf.sample(0.75f).index == 3);
+    for (unsigned k = 4; k < 8; ++k) {
+        CHECK(cdf.probability(k) == 0.0f);
+    }
 }

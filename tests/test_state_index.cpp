@@ -215,11 +215,17 @@ TEST_CASE("a million states: exact answers, cached or not", "[state_index][hard]
     }
 }
 
-TEST_CASE("the cache holds four cells a state up to 16384 cells, one a state beyond",
+TEST_CASE("the cache holds four cells a state up to 16384 cells (by cell 65536), one a state "
+          "beyond",
           "[state_index]") {
     CHECK(rlpg::default_max_cells(1000) == 4000);
     CHECK(rlpg::default_max_cells(10000) == 16384);
     CHECK(rlpg::default_max_cells(57600) == 57600);
+    constexpr rlpg::Lookup by_cell = rlpg::Lookup::by_cell;
+    CHECK(rlpg::default_max_cells(1000, by_cell) == 4000);
+    CHECK(rlpg::default_max_cells(10000, by_cell) == 40000);
+    CHECK(rlpg::default_max_cells(57600, by_cell) == 65536);
+    CHECK(rlpg::default_max_cells(100000, by_cell) == 100000);
     // 64 states in a box, queried all over it: past the bound the tree answers, still exactly.
     const std::vector<rlpg::StatePoint> points =
         rlpg::points_in_box(glm::vec3(0), glm::vec3(1), 64);
@@ -241,6 +247,25 @@ TEST_CASE("the cache holds four cells a state up to 16384 cells, one a state bey
             CHECK(index.cached_cells() == 4 * points.size());
         }
     }
+    // By cell the same bound holds, and what the tree answers past it is counted.
+    rlpg::StateIndexSettings settings;
+    settings.lookup = by_cell;
+    const rlpg::StateIndex index(points, settings);
+    rlpg_test::Random random(31);
+    std::uint64_t queries = 0;
+    for (; index.cached_cells() < 4 * points.size() && queries < 100000; ++queries) {
+        const glm::vec3 p(random.uniform(), random.uniform(), random.uniform());
+        (void)index.nearest(p, glm::vec3(0, 0, 1));
+    }
+    REQUIRE(index.cached_cells() == 4 * points.size());
+    const std::uint64_t filled = index.tree_queries();
+    CHECK(filled == index.cached_cells()); // one axis asked: one tree query a cell
+    for (int i = 0; i < 1000; ++i) {
+        (void)index.nearest(glm::vec3(random.uniform(), random.uniform(), random.uniform()),
+                            glm::vec3(0, 0, 1));
+    }
+    CHECK(index.cached_cells() == 4 * points.size());
+    CHECK(index.tree_queries() > filled); // the full cache sends new cells to the tree
 }
 
 namespace {

@@ -443,9 +443,11 @@ int run(int argc, char** argv) {
                     result.last.mean_path_length, result.last.vertex_nanoseconds,
                     100.0 * result.last.guiding_share);
         if (result.states) {
-            std::printf(", states %zu of %zu visited, %.1f MiB",
-                        result.guide_statistics.visited_states, result.states,
-                        double(result.guide_bytes) / (1 << 20));
+            const rlpg::GuideStatistics& g = result.guide_statistics;
+            std::printf(", states %zu of %zu visited, %.1f MiB, lookup cache %zu cells, %llu "
+                        "lookups by the tree",
+                        g.visited_states, result.states, double(result.guide_bytes) / (1 << 20),
+                        g.cached_cells, static_cast<unsigned long long>(g.tree_queries));
         }
         if (!o.reference.empty()) {
             std::printf(", relMSE %.5f (without the worst 0.1%% of pixels %.5f), RMSE %.5f, "

@@ -49,6 +49,7 @@
 
 #include "rlpg/assert.hpp"
 #include "rlpg/detail/binary_io.hpp"
+#include "rlpg/detail/counter.hpp"
 #include "rlpg/detail/prefetch.hpp"
 #include "rlpg/frame.hpp"
 #include "rlpg/patches.hpp"
@@ -90,24 +91,6 @@ struct GuideSettings {
     /// per state or fixed.
     SelectionSettings selection{};
 };
-
-namespace detail {
-/// A relaxed event counter that moves with its owner, as std::atomic does not.
-class Counter {
-  public:
-    Counter() = default;
-    Counter(Counter&& other) noexcept : n_(other.load()) {}
-    Counter& operator=(Counter&& other) noexcept {
-        n_.store(other.load(), std::memory_order_relaxed);
-        return *this;
-    }
-    void add(std::uint64_t k) { n_.fetch_add(k, std::memory_order_relaxed); }
-    [[nodiscard]] std::uint64_t load() const { return n_.load(std::memory_order_relaxed); }
-
-  private:
-    std::atomic<std::uint64_t> n_{0};
-};
-} // namespace detail
 
 /// A direction drawn by the guide; pdf with respect to solid angle.
 struct DirectionSample {
@@ -161,7 +144,8 @@ struct GuideStatistics {
     /// Rows updated since their last refresh: what sampling does not see yet. Positive after a
     /// pass means refresh() was not called; a guide never refreshed samples uniformly.
     std::size_t stale_rows = 0;
-    std::size_t cached_cells = 0; ///< cells in the lookup cache
+    std::size_t cached_cells = 0;   ///< cells in the lookup cache
+    std::uint64_t tree_queries = 0; ///< lookups the k-d tree answered (StateIndex::tree_queries)
 };
 
 /// @tparam Patches a hemisphere patch layout (see is_patch_layout_v), e.g.
@@ -258,8 +242,10 @@ class Guide {
     /// row prior of GuideSettings::prior_visits), as of the last refresh: what a path that
     /// leaves in that patch should expect to find, for Russian roulette and splitting
     /// (WeightWindow). Read back from the sampling snapshot, so it costs no more cache lines
-    /// than pdf(); 0 for no_patch, for a row that has learned nothing, and under uniform_floor 1
-    /// (the snapshot then keeps no trace of Q).
+    /// than pdf(), and as precise as the snapshot's probabilities: to within 2^-16 of the
+    /// row's weight (Cdf::resolution), about 0.2% of a patch that holds an average share at
+    /// 128 patches. 0 for no_patch, for a row that has learned nothing, and under
+    /// uniform_floor 1 (the snapshot then keeps no trace of Q).
     [[nodiscard]] float radiance(StateId state, unsigned patch) const {
         if (patch == no_patch) {
             return 0.0f;
@@ -378,16 +364,13 @@ class Guide {
         for (std::size_t s = 0; s < index_.size(); ++s) {
             float row[patch_count];
             table_.read_row(s, row);
-            const Snapshot& snap = snapshots_[s];
-            float previous = 0.0f;
             for (unsigned k = 0; k < patch_count; ++k) {
-                const float c = snap.cdf.data()[k];
-                if (!(row[k] >= 0.0f) || !std::isfinite(row[k]) || !(c >= previous)) {
+                if (!(row[k] >= 0.0f) || !std::isfinite(row[k])) {
                     return false;
                 }
-                previous = c;
             }
-            if (previous != 1.0f || !std::isfinite(snap.cosine_integral) ||
+            const Snapshot& snap = snapshots_[s];
+            if (!snap.cdf.valid() || !std::isfinite(snap.cosine_integral) ||
                 !std::isfinite(snap.max_value)) {
                 return false;
             }
@@ -412,6 +395,7 @@ class Guide {
         stats.outside_domain = outside_domain_.load();
         stats.refreshed_rows = std::size_t(refreshed_.load());
         stats.cached_cells = index_.cached_cells();
+        stats.tree_queries = index_.tree_queries();
         return stats;
     }
 

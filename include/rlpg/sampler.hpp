@@ -7,9 +7,16 @@
 /// estimator stays unbiased wherever the BSDF is non-zero. A row that is all zero, or holds a
 /// negative, NaN or infinite weight, yields the uniform distribution (and build() says so).
 ///
-/// sample(u) finds the first k with cdf[k] > u by counting the entries at most u (the CDF
-/// rises, so the count is k), so that any u in [0, 1) maps to an index in range and never to a
-/// zero-probability entry.
+/// Probabilities are whole multiples of 2^-16 (Cdf::resolution units in all), stored as 16-bit
+/// running counts: a row of 128 entries takes four cache lines, half of what float sums take.
+/// Each entry gets its weight's share to within one unit, and an entry with any weight at all
+/// gets at least one: a direction the distribution can reach stays reachable, so a guided
+/// estimator keeps its support. probability() and sample() report the stored, rounded
+/// probability, which is the one sample() draws from, and every value is exact in float.
+///
+/// sample(u) finds the first k whose running count exceeds u * resolution by counting the
+/// counts at most that (they rise, so the number is k): any u in [0, 1) maps to an index in
+/// range and never to a zero-probability entry.
 ///
 /// Concurrency: a built Cdf is immutable; any number of threads may sample it. build() must
 /// not run while others sample the same object.
@@ -34,9 +41,12 @@ struct DiscreteSample {
 template <unsigned Size>
 class Cdf {
     static_assert(Size > 0, "a distribution needs at least one entry");
+    static_assert(Size <= 4096, "at 2^-16 resolution, entries of more than 4096 lose their shape");
 
   public:
     static constexpr unsigned size = Size;
+    /// Units in the whole distribution: every probability is a multiple of 1 / resolution.
+    static constexpr std::uint32_t resolution = 1u << 16;
     static constexpr float one_minus_epsilon = 1.0f - std::numeric_limits<float>::epsilon() / 2;
 
     /// The uniform distribution.
@@ -61,66 +71,122 @@ class Cdf {
         }
         const double scale = (1.0 - floor) / total;
         const double uniform = double(floor) / Size;
-        double running = 0.0;
-        unsigned last_positive = 0;
+        const auto share = [&](unsigned k) { return weights[k] * scale + uniform; };
+        double shares = 0.0;
         for (unsigned k = 0; k < Size; ++k) {
-            const double p = weights[k] * scale + uniform;
-            running += p;
-            cdf_[k] = float(running);
-            last_positive = p > 0.0 ? k : last_positive;
+            shares += share(k);
         }
-        // The last entry with mass ends at exactly 1, so that u < 1 always finds it, and the
-        // zero-mass entries after it keep probability 0.
-        std::fill(cdf_ + last_positive, cdf_ + Size, 1.0f);
-        for (unsigned k = 1; k < Size; ++k) {
-            cdf_[k] = std::max(cdf_[k], cdf_[k - 1]);
+        // Rounding the running sum (over the sum of all, so that it ends at exactly 1) gives
+        // each entry its share to within one unit and makes the units add up; entries with
+        // mass that got none then take one from the largest.
+        std::uint32_t units[Size];
+        double running = 0.0;
+        std::uint32_t previous = 0;
+        std::uint32_t owed = 0;
+        for (unsigned k = 0; k < Size; ++k) {
+            running += share(k);
+            const auto end = std::uint32_t(std::round(running / shares * resolution));
+            units[k] = end - previous;
+            previous = end;
+            if (units[k] == 0 && share(k) > 0.0) {
+                units[k] = 1;
+                ++owed;
+            }
         }
+        // At most Size - 1 units are owed, and the largest entry holds resolution / Size or
+        // more: a round or two pays the debt.
+        while (owed > 0) {
+            const unsigned largest = unsigned(std::max_element(units, units + Size) - units);
+            const std::uint32_t paid = std::min(owed, units[largest] - 1);
+            units[largest] -= paid;
+            owed -= paid;
+        }
+        set_units(units);
         return true;
     }
 
     void set_uniform() {
+        std::uint32_t units[Size];
         for (unsigned k = 0; k < Size; ++k) {
-            cdf_[k] = k + 1 == Size ? 1.0f : float(double(k + 1) / Size);
+            units[k] = std::uint32_t((std::uint64_t(k + 1) * resolution) / Size -
+                                     (std::uint64_t(k) * resolution) / Size);
         }
+        set_units(units);
     }
 
     /// u in [0, 1); values outside are clamped into it, NaN counts as 0.
     [[nodiscard]] DiscreteSample sample(float u) const {
         u = u > 0.0f ? std::min(u, one_minus_epsilon) : 0.0f;
-        // Counted, not searched: the blocks whose last entry is at most u, then the entries
-        // of the block that holds u. The comparisons are independent and vectorize, where a
-        // binary search waits on a load at every level (docs/benchmarks.md, Sampling).
+        const float position = u * float(resolution); // exact: a power of two
+        const std::uint16_t unit = std::uint16_t(position);
+        // Counted, not searched: the blocks whose last count is at most the unit, then the
+        // counts of the block that holds it. The comparisons are independent and vectorize,
+        // where a binary search waits on a load at every level (docs/benchmarks.md, Sampling).
         unsigned first = 0;
         for (unsigned end = block - 1; end + 1 < Size; end += block) {
-            first += unsigned(cdf_[end] <= u);
+            first += unsigned(ends_[end] <= unit);
         }
         first *= block;
-        unsigned lo = first;
-        for (unsigned k = 0; k < block; ++k) {
-            lo += unsigned(cdf_[first + k] <= u);
+        std::uint16_t in_block = 0; // 16-bit sums keep the vector lanes 16 bits wide
+        for (unsigned i = 0; i < block; ++i) {
+            in_block = std::uint16_t(in_block + (ends_[first + i] <= unit));
         }
-        RLPG_ASSERT(lo < Size, "the last entry is not 1");
-        const float begin = lo ? cdf_[lo - 1] : 0.0f;
-        const float probability = cdf_[lo] - begin;
-        const float remapped = std::min((u - begin) / probability, one_minus_epsilon);
-        return {lo, probability, std::max(remapped, 0.0f)};
+        unsigned k = first + in_block;
+        // The counts from the last entry with mass on are stored as resolution - 1, which
+        // the last unit reaches.
+        k = std::min(k, unsigned(last_));
+        const std::uint32_t begin = begin_of(k);
+        const std::uint32_t units = end_of(k) - begin;
+        const float remapped = (position - float(begin)) / float(units);
+        return {k, float(units) * unit_probability, std::min(remapped, one_minus_epsilon)};
     }
 
     [[nodiscard]] float probability(unsigned index) const {
         RLPG_ASSERT(index < Size, "index out of range");
-        return cdf_[index] - (index ? cdf_[index - 1] : 0.0f);
+        return float(end_of(index) - begin_of(index)) * unit_probability;
     }
 
-    [[nodiscard]] const float* data() const { return cdf_; }
+    /// True if the counts describe a distribution (they rise, to the whole at the last entry
+    /// with mass): what build() makes, for checks against stray writes.
+    [[nodiscard]] bool valid() const {
+        if (last_ >= Size || end_of(last_) <= begin_of(last_)) {
+            return false;
+        }
+        for (unsigned k = 1; k < Size; ++k) {
+            if (ends_[k] < ends_[k - 1] || (k >= last_ && ends_[k] != resolution - 1)) {
+                return false;
+            }
+        }
+        return ends_[last_] == resolution - 1;
+    }
 
   private:
-    /// Entries in a block: the largest power of two that divides Size, up to 32 or a quarter of
-    /// Size (the best of the sizes tried at 32, 128 and 512 entries, with and without AVX2).
+    static constexpr float unit_probability = 1.0f / float(resolution);
+
+    /// Stores running counts; units[k] > 0 for some k, and they sum to resolution.
+    void set_units(const std::uint32_t* units) {
+        std::uint32_t running = 0;
+        for (unsigned k = 0; k < Size; ++k) {
+            running += units[k];
+            last_ = units[k] ? std::uint16_t(k) : last_;
+            // The whole, 2^16, does not fit: resolution - 1 stands for it (see end_of).
+            ends_[k] = std::uint16_t(std::min(running, resolution - 1));
+        }
+    }
+    [[nodiscard]] std::uint32_t begin_of(unsigned k) const { return k ? ends_[k - 1] : 0; }
+    [[nodiscard]] std::uint32_t end_of(unsigned k) const {
+        return ends_[k] + std::uint32_t(k == last_); // no branch: the last is stored as 2^16 - 1
+    }
+
+    /// Entries in a block: the largest power of two that divides Size, up to 32 (a cache line
+    /// of counts) or a quarter of Size (the best of the sizes tried at 32, 128 and 512 entries,
+    /// with and without AVX2).
     static constexpr unsigned largest_block(unsigned b) {
         return b > 1 && (Size % b != 0 || b > std::max(32u, Size / 4)) ? largest_block(b / 2) : b;
     }
     static constexpr unsigned block = largest_block(1u << 30);
-    float cdf_[Size];
+    std::uint16_t ends_[Size];
+    std::uint16_t last_ = 0; ///< the last entry with mass
 };
 
 } // namespace rlpg

@@ -53,6 +53,7 @@
 #include <nanoflann.hpp>
 
 #include "rlpg/assert.hpp"
+#include "rlpg/detail/counter.hpp"
 #include "rlpg/detail/prefetch.hpp"
 #include "rlpg/points.hpp"
 
@@ -84,19 +85,24 @@ struct StateIndexSettings {
     float min_normal_cos = 0.5f;
     /// Edge of a cache cell, in units of the median nearest-neighbour spacing of the states.
     float cell_size_factor = 1.0f;
-    /// Upper bound on cached cells; 0: default_max_cells(states). Past it, queries in new
-    /// cells go to the tree.
+    /// Upper bound on cached cells; 0: default_max_cells(states, lookup). Past it, queries in
+    /// new cells go to the tree.
     std::size_t max_cached_cells = 0;
     Lookup lookup = Lookup::exact;
 };
 
-/// Four cells per state up to 16384 cells, and one per state beyond: a room of a thousand
-/// states has paths in more cells than it has states (at one per state, the `window` scene
-/// sent a fifth of its queries to the tree), while the table of two 24-byte slots a cell must
-/// stay small enough to be cached (a bound of eight per state measured slower on veach-ajar's
-/// 57 600 states; docs/benchmarks.md, Lookup).
-[[nodiscard]] constexpr std::size_t default_max_cells(std::size_t states) {
-    const std::size_t small = std::min<std::size_t>(4 * states, 16384);
+/// Four cells per state up to 16384 cells (65536 under Lookup::by_cell), and one per state
+/// beyond. A room of a thousand states has paths in more cells than it has states (at one per
+/// state, the `window` scene sent a fifth of its queries to the tree, and 10 000 states on a
+/// box a tenth by cell). The table of two slots a cell must stay small enough to be cached:
+/// a bound of eight per state measured slower on veach-ajar's 57 600 states, and two per state
+/// by cell slower at 100 000 (docs/benchmarks.md, Lookup). A cell by cell is one 32-byte slot
+/// that the tree query a full cache would make anyway fills, where an exact cell also holds a
+/// candidate list that costs a radius search to build.
+[[nodiscard]] constexpr std::size_t default_max_cells(std::size_t states,
+                                                      Lookup lookup = Lookup::exact) {
+    const std::size_t small =
+        std::min<std::size_t>(4 * states, lookup == Lookup::by_cell ? 65536 : 16384);
     return states > small ? states : small;
 }
 
@@ -199,6 +205,13 @@ class StateIndex {
     [[nodiscard]] std::size_t cached_cells() const {
         return impl_->cells_used.load(std::memory_order_relaxed);
     }
+    /// Lookups the k-d tree answered, nearest_uncached() among them: those the cache could
+    /// not answer (a full cache, a position beyond the grid; under Lookup::exact a cell whose
+    /// list proves nothing for the position, under Lookup::by_cell a zero normal) and, under
+    /// Lookup::by_cell, the first query of each cell and axis, which fills its slot. A share
+    /// of the lookups that stays high once the cache has filled says max_cached_cells is too
+    /// small for the scene.
+    [[nodiscard]] std::uint64_t tree_queries() const { return impl_->tree_queries.load(); }
     /// Bytes held: points, tree nodes, cache table and cached cells.
     [[nodiscard]] std::size_t bytes_used() const { return impl_->bytes_used(); }
 
@@ -257,6 +270,7 @@ class StateIndex {
         std::unique_ptr<CellAnswers[]> answers; ///< Lookup::by_cell
         mutable std::atomic<std::size_t> cells_used{0};
         mutable std::atomic<std::size_t> cached_blocks{0};
+        mutable detail::Counter tree_queries;
 
         Impl(std::vector<StatePoint> input, const StateIndexSettings& s)
             : points(check(std::move(input), s)), settings(s),
@@ -274,8 +288,9 @@ class StateIndex {
             const float magnitude = glm::max(glm::length(lo), glm::length(hi)) + cell_size;
             rounding_slack = 8.0f * magnitude * std::numeric_limits<float>::epsilon();
             half_diagonal = 0.5f * std::sqrt(3.0f) * cell_size * 1.001f + rounding_slack;
-            max_cells = settings.max_cached_cells ? settings.max_cached_cells
-                                                  : default_max_cells(points.size());
+            max_cells = settings.max_cached_cells
+                            ? settings.max_cached_cells
+                            : default_max_cells(points.size(), settings.lookup);
             std::size_t capacity = 64;
             while (capacity < 2 * max_cells + 64) {
                 capacity *= 2;
@@ -411,6 +426,7 @@ class StateIndex {
 
         StateId nearest_in_tree(const glm::vec3& position, const glm::vec3& normal) const {
             RLPG_ASSERT(finite(position), "non-finite query position");
+            tree_queries.add();
             NearestCompatible result{*this, normal};
             (void)tree.findNeighbors(result, &position.x, detail::NanoflannSearchParams());
             if (result.full()) {

@@ -1,5 +1,6 @@
 // Cdf over arbitrary weights (any float bits) and any u: indices in range, probabilities that
-// match, sum to one and are positive for every drawn index.
+// match, sum to exactly one, keep every entry with weight (and no other, without a floor) and
+// are positive for every drawn index.
 #include <rlpg/sampler.hpp>
 
 #include "fuzz_input.hpp"
@@ -13,17 +14,20 @@ void check(rlpg_fuzz::Input& in) {
     }
     const float floor = in.unit();
     rlpg::Cdf<N> cdf;
-    cdf.build(weights, floor);
+    const bool learned = cdf.build(weights, floor);
+    rlpg_fuzz::require(cdf.valid(), "the counts describe a distribution");
     double total = 0.0;
     for (unsigned k = 0; k < N; ++k) {
         const float p = cdf.probability(k);
         rlpg_fuzz::require(p >= 0.0f && p <= 1.0f, "probability in [0, 1]");
-        if (floor > 0.0f) {
+        if (floor > 0.0f || !learned) {
             rlpg_fuzz::require(p > 0.0f, "the floor keeps every entry positive");
+        } else {
+            rlpg_fuzz::require((p > 0.0f) == (weights[k] > 0.0f), "mass where the weight is");
         }
         total += p;
     }
-    rlpg_fuzz::require(std::abs(total - 1.0) < 1e-4, "probabilities sum to one");
+    rlpg_fuzz::require(total == 1.0, "probabilities sum to exactly one");
     for (int i = 0; i < 8; ++i) {
         const rlpg::DiscreteSample s = cdf.sample(in.raw_float());
         rlpg_fuzz::require(s.index < N, "index in range");
