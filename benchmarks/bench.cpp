@@ -8,6 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <cstdint>
@@ -499,6 +500,59 @@ void GuidedVertex(benchmark::State& state) {
     set_rate(state);
 }
 
+/// The same vertex staged as a renderer stages it (Guide::locate), over a stream of
+/// queries: each is located three vertices before its work (the cell's slot starts to load),
+/// its candidates are prefetched two before (Lookup::exact; nothing by cell), and it is looked
+/// up one before (its snapshot starts to load); the entry its sample will update is prefetched
+/// two vertices before the update, as a renderer prefetches it before it traces the ray. The
+/// other vertices' work stands in for the shading, light sample and rays a renderer puts
+/// between the stages: what a vertex costs when its loads have had time to arrive, which the
+/// memory's throughput bounds, not its latency.
+void GuidedVertexStaged(benchmark::State& state) {
+    auto& guide = vertex_guide(state.range(1) != 0 ? rlpg::Lookup::by_cell : rlpg::Lookup::exact);
+    learn_once(guide);
+    const auto& queries = queries_for(state.range(0) != 0);
+    std::mt19937 rng(unsigned(17 + state.thread_index()));
+    constexpr std::size_t depth = 4; // a ring of the stages in flight
+    std::size_t i = std::size_t(state.thread_index()) * (query_count / 2);
+    const auto query = [&](std::size_t k) -> const Query& {
+        return queries[k & (query_count - 1)];
+    };
+    std::array<rlpg::Guide<>::Location, depth> where;
+    std::array<rlpg::StateId, depth> looked_up{};
+    for (std::size_t k = 0; k < 3; ++k) { // fill the pipeline
+        where[(i + k) % depth] = guide.locate(query(i + k).position);
+    }
+    guide.prefetch_candidates(where[(i + 1) % depth]);
+    looked_up[i % depth] = guide.index().nearest(where[i % depth], query(i).normal);
+    std::array<rlpg::StateId, depth> sampled_state{};
+    std::array<unsigned, depth> sampled_patch{};
+    for (auto _ : state) {
+        where[(i + 3) % depth] = guide.locate(query(i + 3).position);
+        guide.prefetch_candidates(where[(i + 2) % depth]);
+        const rlpg::StateId next =
+            guide.index().nearest(where[(i + 1) % depth], query(i + 1).normal);
+        guide.prefetch(next);
+        looked_up[(i + 1) % depth] = next;
+
+        const Query& q = query(i);
+        const rlpg::StateId s = looked_up[i % depth];
+        const auto frame = rlpg::Frame<float>::from_normal(q.normal);
+        const float target = 0.5f + guide.bounce_value(s, 0.5f);
+        const std::size_t learner = (i + depth - 2) % depth;
+        benchmark::DoNotOptimize(
+            guide.update(sampled_state[learner], sampled_patch[learner], target));
+        const glm::vec2 u(uniform_of(rng), uniform_of(rng));
+        const rlpg::DirectionSample d = guide.sample(s, frame, u);
+        benchmark::DoNotOptimize(guide.pdf(s, frame, d.direction));
+        guide.prefetch_update(s, d.patch);
+        sampled_state[i % depth] = s;
+        sampled_patch[i % depth] = d.patch;
+        ++i;
+    }
+    set_rate(state);
+}
+
 } // namespace
 
 // Lookup: args = states, normal-aware, coherent order.
@@ -584,6 +638,26 @@ BENCHMARK(GuidedVertex)
     ->Args({1, 1})
     ->Threads(1)
     ->Threads(2)
+    ->UseRealTime();
+BENCHMARK(GuidedVertexStaged)
+    ->Name("GuidedVertex/Staged/Random")
+    ->Args({0, 0})
+    ->Threads(1)
+    ->UseRealTime();
+BENCHMARK(GuidedVertexStaged)
+    ->Name("GuidedVertex/Staged/Coherent")
+    ->Args({1, 0})
+    ->Threads(1)
+    ->UseRealTime();
+BENCHMARK(GuidedVertexStaged)
+    ->Name("GuidedVertex/Staged/Random/ByCell")
+    ->Args({0, 1})
+    ->Threads(1)
+    ->UseRealTime();
+BENCHMARK(GuidedVertexStaged)
+    ->Name("GuidedVertex/Staged/Coherent/ByCell")
+    ->Args({1, 1})
+    ->Threads(1)
     ->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -489,14 +489,15 @@ def main():
 
 def vertex_cost(args, all_scenes, goals):
     """Thread time per path vertex of nee-guided with the classic roulette (paths as long as
-    nee's) against nee's, one thread, equal spp, alternating; medians of 3. The exact lookup
-    beside the default one (by cell), for what the lookup costs."""
+    nee's) against nee's, one thread, equal spp, in turns; the median of five seeds' ratios,
+    each between runs next to each other in time, so that the machine's drift falls on both.
+    The exact lookup beside the default one (by cell), for what the lookup costs."""
     spp = {"door": 4} if args.quick else {"door": 32, "veach-ajar": 8}
     out = ["## Cost per path vertex", "",
            "One thread, equal spp, `nee`, `nee-guided --roulette classic` and the same with "
-           "`--lookup exact` alternating, three times each (seeds 1-3), medians; the classic "
-           "roulette keeps the paths as long as `nee`'s, so the ratio is what guiding adds to "
-           "a vertex.", "",
+           "`--lookup exact` in turns, five times each (seeds 1-5); times are medians, ratios "
+           "the medians of each seed's ratio. The classic roulette keeps the paths as long as "
+           "`nee`'s, so the ratio is what guiding adds to a vertex.", "",
            "| scene | spp | nee ns per vertex | nee-guided classic ns per vertex | ratio | "
            "with the exact lookup | ratio |",
            "| --- | ---: | ---: | ---: | ---: | ---: | ---: |"]
@@ -504,20 +505,21 @@ def vertex_cost(args, all_scenes, goals):
         if scene.name not in spp:
             continue
         ref, _ = reference(args, scene)
-        costs = {"nee": [], "guided": [], "exact": []}
-        for seed in [1, 2, 3]:
-            for key, strategy, extra in [
-                    ("nee", "nee", []),
-                    ("guided", "nee-guided", ["--roulette", "classic"]),
-                    ("exact", "nee-guided", ["--roulette", "classic", "--lookup", "exact"])]:
-                command_extra = ["--threads", 1, "--spp", spp[scene.name], *extra]
-                rows, _ = render_spp(args, scene, ref, f"cost-{key}", strategy, seed,
-                                     command_extra)
-                costs[key].append(rows[-1]["vertex_nanoseconds"])
-        nee, guided, exact = (median(costs[k]) for k in ("nee", "guided", "exact"))
-        goals.setdefault(scene.name, {})["vertex_ratio"] = guided / nee
+        seeds = [1, 2, 3, 4, 5]
+        costs = {key: {} for key in ("nee", "guided", "exact")}
+        for seed, (key, strategy, extra) in in_turns(seeds, [
+                ("nee", "nee", []),
+                ("guided", "nee-guided", ["--roulette", "classic"]),
+                ("exact", "nee-guided", ["--roulette", "classic", "--lookup", "exact"])]):
+            command_extra = ["--threads", 1, "--spp", spp[scene.name], *extra]
+            rows, _ = render_spp(args, scene, ref, f"cost-{key}", strategy, seed, command_extra)
+            costs[key][seed] = rows[-1]["vertex_nanoseconds"]
+        nee, guided, exact = (median(costs[k].values()) for k in ("nee", "guided", "exact"))
+        ratio, exact_ratio = (median([costs[k][s] / costs["nee"][s] for s in seeds])
+                              for k in ("guided", "exact"))
+        goals.setdefault(scene.name, {})["vertex_ratio"] = ratio
         out.append(f"| {scene.name} | {spp[scene.name]} | {nee:.0f} | {guided:.0f} | "
-                   f"{guided / nee:.2f} x | {exact:.0f} | {exact / nee:.2f} x |")
+                   f"{ratio:.2f} x | {exact:.0f} | {exact_ratio:.2f} x |")
     return out + [""]
 
 
