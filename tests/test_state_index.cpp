@@ -312,6 +312,19 @@ TEST_CASE("by_cell answers with its cell's state for the normal's major axis", "
         REQUIRE(index.nearest(p, n) == id);
         REQUIRE(full.nearest(p, n) == id); // the same answer whether cached or not
     }
+    // Ties between axes go to the first, and a zero's sign never decides a face.
+    const float h = std::sqrt(0.5f);
+    const float t = std::sqrt(1.0f / 3.0f);
+    for (const glm::vec3& n :
+         {glm::vec3(h, -h, 0.0f), glm::vec3(-h, 0.0f, h), glm::vec3(0.0f, -h, -h),
+          glm::vec3(-t, t, -t), glm::vec3(-0.0f, -0.0f, 1.0f), glm::vec3(-0.0f, -1.0f, 0.0f)}) {
+        for (int i = 0; i < 50; ++i) {
+            const glm::vec3 p(random.uniform(), random.uniform(), random.uniform());
+            const rlpg::StateIndex::Location where = index.locate(p);
+            REQUIRE(distance2(index, index.nearest(where, n), index.cell_centre(where)) ==
+                    Approx(by_cell_distance2(index, points, where, n)).epsilon(1e-5));
+        }
+    }
     CHECK(full.cached_cells() == 16);
     CHECK(index.cached_cells() > 16);
     // Another index's Location: the answer of this grid's cell of the same coordinates.
@@ -326,6 +339,8 @@ TEST_CASE("by_cell answers with its cell's state for the normal's major axis", "
     // No normal, or beyond the grid: the exact answer.
     const glm::vec3 inside(0.3f, 0.6f, 0.02f);
     CHECK(index.nearest(inside, glm::vec3(0.0f)) ==
+          index.nearest_uncached(inside, glm::vec3(0.0f)));
+    CHECK(index.nearest(inside, glm::vec3(-0.0f, 0.0f, -0.0f)) ==
           index.nearest_uncached(inside, glm::vec3(0.0f)));
     const glm::vec3 far(1e30f, 0.0f, 0.0f);
     CHECK_FALSE(index.locate(far).in_grid());

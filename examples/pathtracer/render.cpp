@@ -164,7 +164,7 @@ class BranchStack {
     std::size_t size_ = 0;
 };
 
-/// Times the rlpg calls of a path when asked to: every 64th path, so that the clock itself
+/// Times the rlpg calls of a path when asked to: every 256th path, so that the clock itself
 /// costs little and the share is still estimated without bias.
 class GuideTimer {
   public:
@@ -189,7 +189,7 @@ class GuideTimer {
     bool active_;
     double& total_;
 };
-constexpr std::uint64_t timing_stride = 64;
+constexpr std::uint64_t timing_stride = 256;
 
 /// A guided conductor smoother than this has a lobe narrower than a few patches: the bounce
 /// term takes it as a mirror.
@@ -329,12 +329,21 @@ class Tracer {
             const glm::vec3 wo = frame.to_local(-b.ray.direction);
             const bool guided_here = guided_ && x.guidable;
             std::optional<Vertex> v;
+            // For the roulette and the bounce term, computed once: a conductor's is a Fresnel
+            // term per channel.
+            std::optional<Colour> albedo_once;
+            const auto albedo = [&] {
+                if (!albedo_once) {
+                    albedo_once = x.bsdf.albedo(wo);
+                }
+                return *albedo_once;
+            };
             // What Q expects this vertex to reflect towards wo: the previous vertex's bounce
             // term, and what the splitting decision weighs; computed only for them (on a rough
             // conductor it integrates the BSDF over the row).
             const auto reflected_estimate = [&] {
                 return guided_here && (b.learner.pending() || guided_roulette_)
-                           ? time([&] { return reflected(*v, x.bsdf, wo); })
+                           ? time([&] { return reflected(*v, x.bsdf, wo, albedo); })
                            : 0.0f;
             };
             if (b.depth + 1 >= settings_.max_depth) {
@@ -415,10 +424,9 @@ class Tracer {
             }
             // The renderer's own roulette looks at the throughput BSDF sampling would have: a
             // guided sample heads where light is, and its smaller weight must not get it killed.
-            const float survival =
-                b.depth + 1 >= settings_.roulette_depth
-                    ? std::min(0.95f, max_component(b.throughput * x.bsdf.albedo(wo)))
-                    : 1.0f;
+            const float survival = b.depth + 1 >= settings_.roulette_depth
+                                       ? std::min(0.95f, max_component(b.throughput * albedo()))
+                                       : 1.0f;
             for (int copy = 0; copy < copies; ++copy) {
                 // Its ray, pdf and whether a delta lobe drew it are set once it is drawn.
                 Branch<Guide> next{
@@ -436,19 +444,23 @@ class Tracer {
                                    ? rlpg::BsdfDirection{frame.to_world(s.wi), s.pdf, s.delta}
                                    : rlpg::BsdfDirection{{}, 0.0f};
                     };
+                    // Asked for the guide's direction only, once: its f_s is kept for the
+                    // weight.
+                    Colour f(0.0f);
                     const auto bsdf_pdf = [&](const glm::vec3& w) {
-                        return x.bsdf.pdf(wo, frame.to_local(w));
+                        s.wi = frame.to_local(w);
+                        f = x.bsdf.eval(wo, s.wi);
+                        return x.bsdf.pdf(wo, s.wi);
                     };
                     m = time(
                         [&] { return v->sample_mixture(c, u_select, u, sample_bsdf, bsdf_pdf); });
                     wi = m.direction;
-                    if (m.technique == rlpg::Technique::guide) {
-                        s.wi = frame.to_local(wi);
-                    }
-                    if (m.delta) { // the coat's mirror: its weight over the mixture's chance
-                        s.weight *= s.pdf / m.pdf;
-                    } else if (m.pdf > 0.0f) {
-                        s.weight = x.bsdf.eval(wo, s.wi) * (s.wi.z / m.pdf);
+                    // A BSDF draw's weight is over its own pdf (a delta lobe's over its
+                    // chance), so the mixture's pdf only rescales it.
+                    if (m.pdf > 0.0f) {
+                        s.weight = m.technique == rlpg::Technique::guide
+                                       ? f * (s.wi.z / m.pdf)
+                                       : s.weight * (s.pdf / m.pdf);
                     }
                     s.pdf = m.pdf;
                 } else {
@@ -583,14 +595,17 @@ class Tracer {
     /// albedo times Q's entry for the mirror direction; on a plastic, its base as a diffuse
     /// surface of the base's albedo and its coat as a mirror; elsewhere from the diffuse
     /// albedo and the snapshot. A row of BSDF evaluations costs as much as the rest of a
-    /// vertex several times over: it is kept where the lobe spans the row.
-    [[nodiscard]] static float reflected(const Vertex& y, const Bsdf& bsdf, const glm::vec3& wo) {
+    /// vertex several times over: it is kept where the lobe spans the row. albedo() is
+    /// bsdf.albedo(wo), which the vertex computes once.
+    template <class Albedo>
+    [[nodiscard]] static float reflected(const Vertex& y, const Bsdf& bsdf, const glm::vec3& wo,
+                                         Albedo&& albedo) {
         const auto mirrored = [&] {
             return y.radiance(y.patch(y.frame().to_world(glm::vec3(-wo.x, -wo.y, wo.z))));
         };
         if (bsdf.kind == BsdfKind::conductor) {
             if (bsdf.microfacet.alpha < mirror_below_alpha) {
-                return luminance(bsdf.albedo(wo)) * mirrored();
+                return luminance(albedo()) * mirrored();
             }
             return y.reflected(
                 [&](const glm::vec3& w) { return bsdf.eval(wo, y.frame().to_local(w)); });
@@ -599,7 +614,7 @@ class Tracer {
             return y.reflected(bsdf.base_albedo(wo)) +
                    luminance(bsdf.coat_reflectance(wo)) * mirrored();
         }
-        return y.reflected(bsdf.albedo(wo));
+        return y.reflected(albedo());
     }
 
     /// How far a ray's end is lifted off a surface: relative to the coordinates' size and the

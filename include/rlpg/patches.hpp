@@ -109,17 +109,19 @@ struct PatchGrid {
             return std::min(static_cast<unsigned>(v * Float(PhiCount)), PhiCount - 1);
         } else {
             // phi in [pi, 2 pi) (y = -0 counts as 0, as in atan2): turned by pi into [0, pi).
-            const bool lower = y < 0 || (y == 0 && x < 0);
-            const Float sx = lower ? -x : x;
-            const Float sy = lower ? -y : y;
+            // Without branches: a direction's half plane is a coin toss a branch mispredicts.
+            const bool lower = (y < 0) | ((y == 0) & (x < 0));
+            const Float turn = Float(1) - Float(2) * Float(lower);
+            const Float sx = turn * x;
+            const Float sy = turn * y;
             // The borders it is past, counted: independent tests, where a search would chain
             // them (the angles increase with k, so the count is the sector).
             unsigned passed = 0;
             for (unsigned k = 1; k < PhiCount / 2; ++k) {
                 passed += unsigned(Float(border_cos[k]) * sy - Float(border_sin[k]) * sx >= 0);
             }
-            const bool pole = x == 0 && y == 0;
-            return pole ? 0 : passed + (lower ? PhiCount / 2 : 0);
+            const bool pole = (x == 0) & (y == 0);
+            return pole ? 0 : passed + unsigned(lower) * (PhiCount / 2);
         }
     }
 

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <type_traits>
 #include <unordered_map>
@@ -30,6 +31,24 @@ struct StatePoint {
     glm::vec3 normal{0.0f};
 };
 
+namespace detail {
+[[nodiscard]] inline std::uint32_t float_bits(float f) {
+    std::uint32_t u;
+    std::memcpy(&u, &f, sizeof u);
+    return u;
+}
+[[nodiscard]] inline float bits_float(std::uint32_t u) {
+    float f;
+    std::memcpy(&f, &u, sizeof f);
+    return f;
+}
+/// Whether n is the zero normal (either sign of zero), from its bits: which components of a
+/// normal are zero changes from surface to surface, and a branch on each mispredicted.
+[[nodiscard]] inline bool is_zero(const glm::vec3& n) {
+    return ((float_bits(n.x) | float_bits(n.y) | float_bits(n.z)) << 1) == 0;
+}
+} // namespace detail
+
 /// The radical inverse of `index` in a prime `base`: its digits mirrored about the point.
 [[nodiscard]] inline double radical_inverse(unsigned base, std::uint64_t index) {
     RLPG_ASSERT(base >= 2, "radical inverse needs a base of at least 2");
@@ -47,7 +66,7 @@ struct StatePoint {
 [[nodiscard]] inline bool normals_compatible(const glm::vec3& state_normal,
                                              const glm::vec3& query_normal, float min_normal_cos) {
     return glm::dot(state_normal, query_normal) >= min_normal_cos ||
-           state_normal == glm::vec3(0.0f) || query_normal == glm::vec3(0.0f);
+           detail::is_zero(state_normal) || detail::is_zero(query_normal);
 }
 
 /// Component `dimension` (0-based, up to 15) of the Halton point `index`.

@@ -405,23 +405,12 @@ class StateIndex {
             }
         };
 
-        static std::uint32_t float_bits(float f) {
-            std::uint32_t u;
-            std::memcpy(&u, &f, sizeof u);
-            return u;
-        }
-        static float bits_float(std::uint32_t u) {
-            float f;
-            std::memcpy(&f, &u, sizeof f);
-            return f;
-        }
-
         static bool finite(const glm::vec3& v) {
             return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
         }
         /// Zero means "no normal"; anything else must be unit length for the cosine rule.
         static bool unit_or_zero(const glm::vec3& n) {
-            return n == glm::vec3(0.0f) || std::abs(glm::dot(n, n) - 1.0f) <= 1e-3f;
+            return detail::is_zero(n) || std::abs(glm::dot(n, n) - 1.0f) <= 1e-3f;
         }
 
         StateId nearest_in_tree(const glm::vec3& position, const glm::vec3& normal) const {
@@ -497,7 +486,7 @@ class StateIndex {
                 if (lane == 0) {
                     b.without_normal = 0;
                 }
-                b.without_normal |= std::uint32_t(p.normal == glm::vec3(0.0f)) << lane;
+                b.without_normal |= std::uint32_t(detail::is_zero(p.normal)) << lane;
                 b.id[lane] = k.id;
             }
             for (std::size_t j = 0; j < blocks; ++j) {
@@ -557,10 +546,19 @@ class StateIndex {
         }
 
         /// 2 axis + 1 if the component is negative, for the normal's largest component.
+        /// In integers, from the bits (magnitudes order as theirs do): the axis changes from
+        /// surface to surface, and branches on it (glm's indexing is a switch) mispredicted.
         static unsigned major_face(const glm::vec3& n) {
-            const glm::vec3 a = glm::abs(n);
-            const int axis = a.x >= a.y && a.x >= a.z ? 0 : a.y >= a.z ? 1 : 2;
-            return unsigned(2 * axis) + unsigned(n[axis] < 0.0f);
+            const std::uint32_t bx = detail::float_bits(n.x);
+            const std::uint32_t by = detail::float_bits(n.y);
+            const std::uint32_t bz = detail::float_bits(n.z);
+            const std::uint32_t magnitude = 0x7fffffffu;
+            const std::uint32_t ax = bx & magnitude, ay = by & magnitude, az = bz & magnitude;
+            const std::uint32_t x = std::uint32_t(ax >= ay) & std::uint32_t(ax >= az);
+            const std::uint32_t y = (1u - x) & std::uint32_t(ay >= az);
+            const std::uint32_t z = 1u - x - y;
+            const std::uint32_t negative = ((bx & -x) | (by & -y) | (bz & -z)) >> 31;
+            return 2u * (2u - 2u * x - y) + negative;
         }
 
         StateId answer_by_cell(const glm::vec3& c, unsigned face) const {
@@ -570,7 +568,7 @@ class StateIndex {
         }
 
         StateId nearest_by_cell(const Location& where, const glm::vec3& normal) const {
-            if (where.key_ == no_key || normal == glm::vec3(0.0f)) {
+            if (where.key_ == no_key || detail::is_zero(normal)) {
                 return nearest_in_tree(where.position_, normal);
             }
             const unsigned face = major_face(normal);
@@ -637,7 +635,7 @@ class StateIndex {
                 const float offset =
                     std::sqrt(detail::distance2(position, cell_centre(where.cell_))) * 1.0001f +
                     4.0f * rounding_slack;
-                const bool any_normal = normal == glm::vec3(0.0f);
+                const bool any_normal = detail::is_zero(normal);
                 const float min_cos = settings.min_normal_cos;
                 // The nearest compatible candidate so far, as the bits of its squared distance
                 // (non-negative floats order as their bits do) above its place in the cell:
@@ -656,11 +654,11 @@ class StateIndex {
                         const bool ok =
                             (cosine >= min_cos) | any_normal | bool((b.without_normal >> i) & 1u);
                         const std::uint64_t ranked =
-                            std::uint64_t(float_bits(dx * dx + dy * dy + dz * dz)) << 32 |
+                            std::uint64_t(detail::float_bits(dx * dx + dy * dy + dz * dz)) << 32 |
                             (j * block_size + i);
                         best = std::min(best, ranked | (std::uint64_t(ok) - 1));
                     }
-                    best2 = bits_float(std::uint32_t(best >> 32));
+                    best2 = detail::bits_float(std::uint32_t(best >> 32));
                     // By the triangle inequality no later candidate can be nearer.
                     // Squared, so that no square root waits on the block's minimum.
                     const float later = b.next_distance * (1.0f / 1.0001f) - offset;
