@@ -339,7 +339,10 @@ void CdfPdf(benchmark::State& state) {
 // ---- direction map --------------------------------------------------------------------------
 
 void DirectionToPatch(benchmark::State& state) {
-    std::vector<glm::vec3> dirs(4096);
+    // More directions than a branch predictor learns: over 4096 of them the branches of a
+    // half-plane test were predicted, which no renderer's directions are.
+    constexpr std::size_t count = std::size_t(1) << 16;
+    std::vector<glm::vec3> dirs(count);
     std::mt19937 rng(5);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     for (auto& d : dirs) {
@@ -348,7 +351,7 @@ void DirectionToPatch(benchmark::State& state) {
     }
     std::size_t i = 0;
     for (auto _ : state) {
-        benchmark::DoNotOptimize(rlpg::DefaultPatches::index(dirs[i++ & 4095]));
+        benchmark::DoNotOptimize(rlpg::DefaultPatches::index(dirs[i++ & (count - 1)]));
     }
     set_rate(state);
 }
