@@ -968,6 +968,38 @@ TEST_CASE("the one-sample mixture samples the density it reports (chi-square)", 
         rlpg_test::AssertionFailure);
 }
 
+TEST_CASE("the mixture asks the BSDF once: to sample for its draws, its density for the guide's",
+          "[guide][vertex]") {
+    LearnedCone c(65, glm::vec3(0.5f, 0.5f, 0.0f));
+    const Guide::Vertex v = c.guide.vertex(glm::vec3(0.5f, 0.5f, 0.0f), c.normal);
+    int sampled = 0;
+    int densities = 0;
+    glm::vec3 asked(0.0f);
+    const auto sample_bsdf = [&] {
+        ++sampled;
+        return CosineSampler{c.frame, c.random}();
+    };
+    const auto bsdf_pdf = [&](const glm::vec3& w) {
+        ++densities;
+        asked = w;
+        return std::max(0.0f, glm::dot(w, c.normal)) / pi;
+    };
+    for (int i = 0; i < 1000; ++i) {
+        sampled = densities = 0;
+        const rlpg::MixtureSample m = v.sample_mixture(
+            0.5f, c.random.uniform(), glm::vec2(c.random.uniform(), c.random.uniform()),
+            sample_bsdf, bsdf_pdf);
+        if (m.technique == rlpg::Technique::guide) {
+            REQUIRE(sampled == 0);
+            REQUIRE(densities == 1);
+            REQUIRE(asked == m.direction); // so a renderer may evaluate f_s there as well
+        } else {
+            REQUIRE(sampled == 1);
+            REQUIRE(densities == 0);
+        }
+    }
+}
+
 TEST_CASE("a delta lobe beside a smooth one keeps its probability in the mixture",
           "[guide][vertex]") {
     // A plastic-like BSDF: with probability 0.3 a mirror (a delta lobe), else cosine.

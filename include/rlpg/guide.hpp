@@ -820,9 +820,11 @@ class Guide<Patches>::Vertex {
     /// probability guide_probability (in [0, 1]), chosen by u_select, drawing with u; else
     /// sample_bsdf() -> BsdfDirection, which draws its own numbers. The pdf is the mixture's,
     /// guide_probability * guide pdf + (1 - guide_probability) * BSDF pdf, whichever drew, with
-    /// bsdf_pdf(world direction) -> float (the BSDF's density without its delta lobes)
-    /// evaluated only for the guide's directions; a delta lobe's draw keeps its probability
-    /// (see BsdfDirection).
+    /// bsdf_pdf(world direction) -> float (the BSDF's density without its delta lobes) called
+    /// once for the guide's direction and never for the BSDF's, and sample_bsdf() once for the
+    /// BSDF's draws only: a renderer can evaluate f_s in bsdf_pdf, and weigh its own draws by
+    /// the weight its sampler computed times its pdf over the mixture's. A delta lobe's draw
+    /// keeps its probability (see BsdfDirection).
     template <class SampleBsdf, class BsdfPdf>
     [[nodiscard]] MixtureSample sample_mixture(float guide_probability, float u_select,
                                                const glm::vec2& u, SampleBsdf&& sample_bsdf,
