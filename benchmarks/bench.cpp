@@ -45,31 +45,20 @@ struct Query {
     glm::vec3 normal;
 };
 
-std::uint64_t morton(const glm::vec3& p) {
-    std::uint64_t code = 0;
-    for (int bit = 20; bit >= 0; --bit) {
-        for (int axis = 0; axis < 3; ++axis) {
-            code = code << 1 | ((std::uint64_t(p[axis] * 2097151.0f) >> bit) & 1);
-        }
-    }
-    return code;
-}
-
 /// Points on the box's surfaces (with their normals), in random or Morton order.
 std::vector<Query> surface_queries(std::size_t count, bool coherent) {
     std::mt19937 rng(7);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
-    const auto on_surface =
+    auto on_surface =
         rlpg::points_on_mesh(box_vertices, box_indices, count, rlpg::Sequence::halton);
+    if (coherent) {
+        on_surface = rlpg::in_morton_order(std::move(on_surface));
+    }
     std::vector<Query> queries;
     for (const auto& p : on_surface) {
         queries.push_back({p.position, p.normal});
     }
-    if (coherent) {
-        std::sort(queries.begin(), queries.end(), [](const Query& a, const Query& b) {
-            return morton(a.position) < morton(b.position);
-        });
-    } else {
+    if (!coherent) {
         std::shuffle(queries.begin(), queries.end(), rng);
     }
     return queries;
@@ -411,12 +400,14 @@ void UpdatePlain(benchmark::State& state) {
 
 // ---- the whole guided vertex ----------------------------------------------------------------
 
-/// A guide of 1e5 states x 128 patches, its lookup cache warm; learn_once() fills its rows.
+/// A guide of 1e5 states x 128 patches, too many for the caches, in Morton order
+/// (rlpg::in_morton_order), its lookup cache warm; learn_once() fills its rows.
 rlpg::Guide<>& vertex_guide(rlpg::Lookup lookup = rlpg::Lookup::exact) {
     const auto make = [](rlpg::Lookup l) {
         rlpg::GuideSettings settings;
         settings.index = with_lookup(l);
-        auto guide = std::make_unique<rlpg::Guide<>>(box_states(100000, true), settings);
+        auto guide = std::make_unique<rlpg::Guide<>>(
+            rlpg::in_morton_order(box_states(100000, true)), settings);
         warm_up(guide->index(), true);
         return guide;
     };

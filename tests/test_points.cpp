@@ -144,6 +144,68 @@ TEST_CASE("both_sides doubles every point with the opposite normal", "[points]")
     CHECK(rlpg::both_sides({}).empty());
 }
 
+TEST_CASE("in_morton_order sorts points along the Morton curve of their bounds", "[points]") {
+    // The code by its definition: bit b of axis a at bit 3 b + 2 - a.
+    const auto naive_code = [](const glm::uvec3& cell) {
+        std::uint64_t code = 0;
+        for (int bit = 0; bit < 21; ++bit) {
+            for (int axis = 0; axis < 3; ++axis) {
+                code |= std::uint64_t((cell[axis] >> bit) & 1u) << (3 * bit + 2 - axis);
+            }
+        }
+        return code;
+    };
+    rlpg_test::Random random(41);
+    for (int i = 0; i < 1000; ++i) {
+        const std::uint64_t v = random.next() & 0x1fffff;
+        REQUIRE(rlpg::detail::spread_bits(v) == naive_code(glm::uvec3(v, 0, 0)) >> 2);
+    }
+    // Halton points in a box, facing up, then each facing down too, and one not finite.
+    auto points =
+        rlpg::points_in_box(glm::vec3(-1.0f, 0.0f, 2.0f), glm::vec3(3.0f, 1.0f, 2.5f), 2000);
+    for (auto& p : points) {
+        p.normal = glm::vec3(0, 0, 1);
+    }
+    points = rlpg::both_sides(points);
+    points.push_back({glm::vec3(std::nanf(""), 0.0f, 0.0f), glm::vec3(0.0f)});
+    const auto ordered = rlpg::in_morton_order(points);
+    REQUIRE(ordered.size() == points.size());
+    glm::dvec3 lo(1e30), hi(-1e30);
+    for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+        lo = glm::min(lo, glm::dvec3(points[i].position));
+        hi = glm::max(hi, glm::dvec3(points[i].position));
+    }
+    const auto code = [&](const glm::vec3& p) {
+        return naive_code(glm::uvec3((glm::dvec3(p) - lo) / (hi - lo) * double((1u << 21) - 1)));
+    };
+    double travelled = 0.0;
+    double travelled_before = 0.0;
+    for (std::size_t i = 0; i + 2 < ordered.size(); ++i) {
+        REQUIRE(code(ordered[i].position) <= code(ordered[i + 1].position));
+        travelled += glm::distance(ordered[i].position, ordered[i + 1].position);
+        travelled_before += glm::distance(points[i].position, points[i + 1].position);
+    }
+    CHECK(travelled < travelled_before / 10);     // neighbours in space, neighbours in order
+    CHECK(std::isnan(ordered.back().position.x)); // non-finite last
+    // Every point once, the two sides of one side by side, in the order they came.
+    std::vector<bool> seen(points.size() / 2, false);
+    for (std::size_t i = 0; i + 1 < points.size(); i += 2) {
+        REQUIRE(ordered[i].position == ordered[i + 1].position);
+        REQUIRE(ordered[i].normal == glm::vec3(0, 0, 1));
+        REQUIRE(ordered[i + 1].normal == glm::vec3(0, 0, -1));
+        const auto found = std::find_if(points.begin(), points.end(), [&](const auto& p) {
+            return p.position == ordered[i].position;
+        });
+        const auto k = std::size_t(found - points.begin());
+        REQUIRE(k < seen.size());
+        REQUIRE_FALSE(seen[k]);
+        seen[k] = true;
+    }
+    CHECK(rlpg::in_morton_order({}).empty());
+    const std::vector<rlpg::StatePoint> one{{glm::vec3(1.0f), glm::vec3(0, 0, 1)}};
+    CHECK(rlpg::in_morton_order(one)[0].position == glm::vec3(1.0f));
+}
+
 TEST_CASE("surface points come from the map, fed a low-discrepancy set", "[points]") {
     // The unit sphere by z = 1 - 2 u, phi = 2 pi v, which preserves area: each octant gets an
     // eighth of the points, to within a few.

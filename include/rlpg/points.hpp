@@ -10,9 +10,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <type_traits>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include <glm/common.hpp>
@@ -329,6 +331,61 @@ template <class Trace>
         points.push_back({points[i].position, -points[i].normal});
     }
     return points;
+}
+
+namespace detail {
+/// The low 21 bits of v, spread to every third bit.
+[[nodiscard]] inline std::uint64_t spread_bits(std::uint64_t v) {
+    v &= 0x1fffff;
+    v = (v | v << 32) & 0x1f00000000ffffull;
+    v = (v | v << 16) & 0x1f0000ff0000ffull;
+    v = (v | v << 8) & 0x100f00f00f00f00full;
+    v = (v | v << 4) & 0x10c30c30c30c30c3ull;
+    v = (v | v << 2) & 0x1249249249249249ull;
+    return v;
+}
+} // namespace detail
+
+/// The same points along a Morton curve over their bounding box (21 bits an axis; equal codes
+/// keep their order, non-finite positions go last): states near each other in space then lie
+/// near each other in the guide's arrays, so that neighbouring paths, which meet neighbouring
+/// states, find their data in the same pages and cache lines. Order the points before building
+/// the guide from them: a StateId is a point's place in the vector given.
+[[nodiscard]] inline std::vector<StatePoint> in_morton_order(std::vector<StatePoint> points) {
+    const auto finite = [](const glm::vec3& p) {
+        return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+    };
+    glm::vec3 lo(std::numeric_limits<float>::max());
+    glm::vec3 hi(std::numeric_limits<float>::lowest());
+    for (const StatePoint& p : points) {
+        if (finite(p.position)) {
+            lo = glm::min(lo, p.position);
+            hi = glm::max(hi, p.position);
+        }
+    }
+    constexpr double cells = double((1u << 21) - 1);
+    std::vector<std::pair<std::uint64_t, std::size_t>> keys(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        const glm::vec3& p = points[i].position;
+        std::uint64_t code = ~std::uint64_t(0);
+        if (finite(p)) {
+            code = 0;
+            for (int axis = 0; axis < 3; ++axis) {
+                const double extent = double(hi[axis]) - double(lo[axis]);
+                const double unit =
+                    extent > 0.0 ? (double(p[axis]) - double(lo[axis])) / extent : 0.0;
+                code |= detail::spread_bits(std::uint64_t(unit * cells)) << (2 - axis);
+            }
+        }
+        keys[i] = {code, i};
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<StatePoint> ordered;
+    ordered.reserve(points.size());
+    for (const auto& key : keys) {
+        ordered.push_back(points[key.second]);
+    }
+    return ordered;
 }
 
 } // namespace rlpg
