@@ -17,6 +17,7 @@
 #include <mutex>
 #include <random>
 #include <set>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -608,50 +609,25 @@ BENCHMARK(ShareStep)->Name("Update/ShareStep/RandomStates");
 BENCHMARK_TEMPLATE(BounceValue, false)->Name("Bounce/Diffuse")->Arg(0)->Arg(1)->ArgName("cold");
 BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->ArgName("cold");
 
-// args = coherent order, rlpg::Lookup::by_cell.
-BENCHMARK(GuidedVertex)
-    ->Name("GuidedVertex/Random")
-    ->Args({0, 0})
-    ->Threads(1)
-    ->Threads(2)
-    ->UseRealTime();
-BENCHMARK(GuidedVertex)
-    ->Name("GuidedVertex/Coherent")
-    ->Args({1, 0})
-    ->Threads(1)
-    ->Threads(2)
-    ->UseRealTime();
-BENCHMARK(GuidedVertex)
-    ->Name("GuidedVertex/Random/ByCell")
-    ->Args({0, 1})
-    ->Threads(1)
-    ->Threads(2)
-    ->UseRealTime();
-BENCHMARK(GuidedVertex)
-    ->Name("GuidedVertex/Coherent/ByCell")
-    ->Args({1, 1})
-    ->Threads(1)
-    ->Threads(2)
-    ->UseRealTime();
-BENCHMARK(GuidedVertexStaged)
-    ->Name("GuidedVertex/Staged/Random")
-    ->Args({0, 0})
-    ->Threads(1)
-    ->UseRealTime();
-BENCHMARK(GuidedVertexStaged)
-    ->Name("GuidedVertex/Staged/Coherent")
-    ->Args({1, 0})
-    ->Threads(1)
-    ->UseRealTime();
-BENCHMARK(GuidedVertexStaged)
-    ->Name("GuidedVertex/Staged/Random/ByCell")
-    ->Args({0, 1})
-    ->Threads(1)
-    ->UseRealTime();
-BENCHMARK(GuidedVertexStaged)
-    ->Name("GuidedVertex/Staged/Coherent/ByCell")
-    ->Args({1, 1})
-    ->Threads(1)
-    ->UseRealTime();
+// args = coherent order, rlpg::Lookup::by_cell; named GuidedVertex[/Staged]/Random|Coherent
+// [/ByCell]. The staged vertex runs on one thread only: its stream of queries is one path's.
+[[maybe_unused]] const bool guided_vertex_registered = [] {
+    for (const bool staged : {false, true}) {
+        for (const bool by_cell : {false, true}) {
+            for (const bool coherent : {false, true}) {
+                const std::string name = std::string("GuidedVertex/") + (staged ? "Staged/" : "") +
+                                         (coherent ? "Coherent" : "Random") +
+                                         (by_cell ? "/ByCell" : "");
+                auto* b = benchmark::RegisterBenchmark(name.c_str(),
+                                                       staged ? GuidedVertexStaged : GuidedVertex);
+                b->Args({coherent, by_cell})->Threads(1)->UseRealTime();
+                if (!staged) {
+                    b->Threads(2);
+                }
+            }
+        }
+    }
+    return true;
+}();
 
 BENCHMARK_MAIN();

@@ -44,6 +44,9 @@ namespace detail {
     std::memcpy(&f, &u, sizeof f);
     return f;
 }
+[[nodiscard]] inline bool finite(const glm::vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
 /// Whether n is the zero normal (either sign of zero), from its bits: which components of a
 /// normal are zero changes from surface to surface, and a branch on each mispredicted.
 [[nodiscard]] inline bool is_zero(const glm::vec3& n) {
@@ -352,13 +355,10 @@ namespace detail {
 /// states, find their data in the same pages and cache lines. Order the points before building
 /// the guide from them: a StateId is a point's place in the vector given.
 [[nodiscard]] inline std::vector<StatePoint> in_morton_order(std::vector<StatePoint> points) {
-    const auto finite = [](const glm::vec3& p) {
-        return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-    };
     glm::vec3 lo(std::numeric_limits<float>::max());
     glm::vec3 hi(std::numeric_limits<float>::lowest());
     for (const StatePoint& p : points) {
-        if (finite(p.position)) {
+        if (detail::finite(p.position)) {
             lo = glm::min(lo, p.position);
             hi = glm::max(hi, p.position);
         }
@@ -368,7 +368,7 @@ namespace detail {
     for (std::size_t i = 0; i < points.size(); ++i) {
         const glm::vec3& p = points[i].position;
         std::uint64_t code = ~std::uint64_t(0);
-        if (finite(p)) {
+        if (detail::finite(p)) {
             code = 0;
             for (int axis = 0; axis < 3; ++axis) {
                 const double extent = double(hi[axis]) - double(lo[axis]);

@@ -322,7 +322,7 @@ class StateIndex {
                 throw std::invalid_argument("rlpg::StateIndex: more than 2^32 - 1 states");
             }
             for (const StatePoint& p : points) {
-                if (!finite(p.position) || !finite(p.normal)) {
+                if (!detail::finite(p.position) || !detail::finite(p.normal)) {
                     throw std::invalid_argument("rlpg::StateIndex: a state point is not finite");
                 }
                 if (!unit_or_zero(p.normal)) {
@@ -404,16 +404,13 @@ class StateIndex {
             }
         };
 
-        static bool finite(const glm::vec3& v) {
-            return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-        }
         /// Zero means "no normal"; anything else must be unit length for the cosine rule.
         static bool unit_or_zero(const glm::vec3& n) {
             return detail::is_zero(n) || std::abs(glm::dot(n, n) - 1.0f) <= 1e-3f;
         }
 
         StateId nearest_in_tree(const glm::vec3& position, const glm::vec3& normal) const {
-            RLPG_ASSERT(finite(position), "non-finite query position");
+            RLPG_ASSERT(detail::finite(position), "non-finite query position");
             tree_queries.add();
             NearestCompatible result{*this, normal};
             (void)tree.findNeighbors(result, &position.x, detail::NanoflannSearchParams());
