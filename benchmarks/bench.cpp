@@ -401,23 +401,22 @@ void UpdatePlain(benchmark::State& state) {
 
 // ---- the whole guided vertex ----------------------------------------------------------------
 
-/// A guide of 1e5 states x 128 patches, too many for the caches, in Morton order
+/// A guide of `states` x 128 patches (1e5: too many for the caches), in Morton order
 /// (rlpg::in_morton_order), its lookup cache warm; learn_once() fills its rows.
-rlpg::Guide<>& vertex_guide(rlpg::Lookup lookup = rlpg::Lookup::exact) {
-    const auto make = [](rlpg::Lookup l) {
+rlpg::Guide<>& vertex_guide(rlpg::Lookup lookup = rlpg::Lookup::exact,
+                            std::size_t states = 100000) {
+    static std::mutex mutex;
+    static std::map<std::pair<std::size_t, rlpg::Lookup>, std::unique_ptr<rlpg::Guide<>>> guides;
+    std::lock_guard<std::mutex> lock(mutex);
+    auto& guide = guides[{states, lookup}];
+    if (!guide) {
         rlpg::GuideSettings settings;
-        settings.index = with_lookup(l);
-        auto guide = std::make_unique<rlpg::Guide<>>(
-            rlpg::in_morton_order(box_states(100000, true)), settings);
+        settings.index = with_lookup(lookup);
+        guide = std::make_unique<rlpg::Guide<>>(rlpg::in_morton_order(box_states(states, true)),
+                                                settings);
         warm_up(guide->index(), true);
-        return guide;
-    };
-    if (lookup == rlpg::Lookup::by_cell) {
-        static const auto by_cell = make(rlpg::Lookup::by_cell);
-        return *by_cell;
     }
-    static const auto exact = make(rlpg::Lookup::exact);
-    return *exact;
+    return *guide;
 }
 
 void learn_once(rlpg::Guide<>& guide) {
@@ -466,14 +465,14 @@ void BounceValue(benchmark::State& state) {
 }
 
 /// lookup + sample + pdf + update, in the order a vertex of a guided path does them: the state
-/// is looked up and its snapshot prefetched, the previous vertex learns, then this vertex
-/// samples, evaluates a direction's pdf for MIS (as for a light sample) and prefetches
-/// the entry its sample will update; the sample's patch serves the prefetch and the update.
-void GuidedVertex(benchmark::State& state) {
-    auto& guide = vertex_guide(state.range(1) != 0 ? rlpg::Lookup::by_cell : rlpg::Lookup::exact);
+/// is looked up (by `state_of(query)`) and its snapshot prefetched, the previous vertex
+/// learns, then this vertex samples, evaluates a direction's pdf for MIS (as for a light
+/// sample) and prefetches the entry its sample will update; the sample's patch serves the
+/// prefetch and the update.
+template <class StateOf>
+void guided_vertex(benchmark::State& state, rlpg::Guide<>& guide, StateOf&& state_of) {
     learn_once(guide);
-    const bool coherent = state.range(0) != 0;
-    const auto& queries = queries_for(coherent);
+    const auto& queries = queries_for(state.range(0) != 0);
     std::mt19937 rng(unsigned(17 + state.thread_index()));
     std::size_t i = std::size_t(state.thread_index()) * (query_count / 2);
     rlpg::StateId previous = 0;
@@ -481,7 +480,7 @@ void GuidedVertex(benchmark::State& state) {
     for (auto _ : state) {
         const Query& q = queries[i++ & (query_count - 1)];
         const auto frame = rlpg::Frame<float>::from_normal(q.normal);
-        const rlpg::StateId s = guide.lookup(q.position, q.normal);
+        const rlpg::StateId s = state_of(q);
         guide.prefetch(s);
         const float target = 0.5f + guide.bounce_value(s, 0.5f);
         benchmark::DoNotOptimize(guide.update(previous, previous_patch, target));
@@ -493,6 +492,31 @@ void GuidedVertex(benchmark::State& state) {
         previous_patch = d.patch;
     }
     set_rate(state);
+}
+
+void GuidedVertex(benchmark::State& state) {
+    auto& guide = vertex_guide(state.range(1) != 0 ? rlpg::Lookup::by_cell : rlpg::Lookup::exact);
+    guided_vertex(state, guide, [&](const Query& q) { return guide.lookup(q.position, q.normal); });
+}
+
+/// The same vertex at 1000 states, whose data stay in cache: the vertex's own work, the floor
+/// under the cold vertices' waits.
+void GuidedVertexInCache(benchmark::State& state) {
+    auto& guide = vertex_guide(rlpg::Lookup::by_cell, 1000);
+    guided_vertex(state, guide, [&](const Query& q) { return guide.lookup(q.position, q.normal); });
+}
+
+/// The same vertex with its state known beforehand (looked up before the timing, kept beside
+/// its query): what the lookup adds to a vertex, where a benchmark of the lookup alone, whose
+/// queries do not wait on each other, sees only its throughput.
+void GuidedVertexKnownState(benchmark::State& state) {
+    auto& guide = vertex_guide(state.range(1) != 0 ? rlpg::Lookup::by_cell : rlpg::Lookup::exact);
+    const auto& queries = queries_for(state.range(0) != 0);
+    std::vector<rlpg::StateId> states;
+    for (const Query& q : queries) {
+        states.push_back(guide.lookup(q.position, q.normal));
+    }
+    guided_vertex(state, guide, [&](const Query& q) { return states[&q - queries.data()]; });
 }
 
 /// The same vertex staged as a renderer stages it (Guide::locate), over a stream of
@@ -610,7 +634,9 @@ BENCHMARK_TEMPLATE(BounceValue, false)->Name("Bounce/Diffuse")->Arg(0)->Arg(1)->
 BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->ArgName("cold");
 
 // args = coherent order, rlpg::Lookup::by_cell; named GuidedVertex[/Staged]/Random|Coherent
-// [/ByCell]. The staged vertex runs on one thread only: its stream of queries is one path's.
+// [/ByCell]. The staged vertex runs on one thread only: its stream of queries is one path's;
+// so do GuidedVertex/KnownState|InCache/Random|Coherent/ByCell, which are there to be
+// compared with the one-thread GuidedVertex by cell.
 [[maybe_unused]] const bool guided_vertex_registered = [] {
     for (const bool staged : {false, true}) {
         for (const bool by_cell : {false, true}) {
@@ -625,6 +651,18 @@ BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->A
                     b->Threads(2);
                 }
             }
+        }
+    }
+    for (const bool coherent : {false, true}) {
+        for (const bool known : {true, false}) {
+            const std::string name = std::string("GuidedVertex/") +
+                                     (known ? "KnownState/" : "InCache/") +
+                                     (coherent ? "Coherent" : "Random") + "/ByCell";
+            benchmark::RegisterBenchmark(name.c_str(),
+                                         known ? GuidedVertexKnownState : GuidedVertexInCache)
+                ->Args({coherent, true})
+                ->Threads(1)
+                ->UseRealTime();
         }
     }
     return true;

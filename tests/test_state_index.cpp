@@ -3,8 +3,10 @@
 #include <rlpg/points.hpp>
 #include <rlpg/state_index.hpp>
 
+#include <array>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <thread>
 #include <vector>
 
@@ -365,6 +367,43 @@ TEST_CASE("by_cell keeps the two sides of a wall apart", "[state_index]") {
         const glm::vec3 n = glm::normalize(glm::vec3(0.3f * random.uniform(), 0.0f, side));
         REQUIRE(index.point(index.nearest(p, n)).normal.z == side);
     }
+}
+
+TEST_CASE("by_cell keeps an answer per cell and axis beyond a full bucket", "[state_index]") {
+    // Every cell asked for all six axes: six answers a cell, where a bucket holds five, so
+    // that each cell's answers overflow its home bucket into the next.
+    const auto points = box_walls(2000, glm::vec3(0));
+    const rlpg::StateIndex index(points, by_cell());
+    const glm::vec3 axes[] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    rlpg_test::Random random(41);
+    std::vector<glm::vec3> positions;
+    std::set<std::array<float, 3>> cells;
+    for (int i = 0; i < 300; ++i) {
+        const glm::vec3 p(random.uniform(), random.uniform(), random.uniform());
+        const glm::vec3 c = index.cell_centre(index.locate(p));
+        positions.push_back(p);
+        cells.insert({c.x, c.y, c.z});
+    }
+    std::vector<rlpg::StateId> first;
+    for (const glm::vec3& p : positions) {
+        for (const glm::vec3& n : axes) {
+            const rlpg::StateIndex::Location where = index.locate(p);
+            first.push_back(index.nearest(where, n));
+            REQUIRE(distance2(index, first.back(), index.cell_centre(where)) ==
+                    Approx(by_cell_distance2(index, points, where, n)).epsilon(1e-5));
+        }
+    }
+    CHECK(index.cached_cells() == 6 * cells.size());
+    CHECK(index.tree_queries() == index.cached_cells()); // one tree query an answer
+    // Asked again, every answer comes from the cache, the same.
+    std::size_t k = 0;
+    for (const glm::vec3& p : positions) {
+        for (const glm::vec3& n : axes) {
+            REQUIRE(index.nearest(p, n) == first[k++]);
+        }
+    }
+    CHECK(index.cached_cells() == 6 * cells.size());
+    CHECK(index.tree_queries() == index.cached_cells());
 }
 
 TEST_CASE("concurrent by_cell lookups agree with one thread's", "[state_index][threads]") {

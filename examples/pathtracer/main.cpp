@@ -444,10 +444,11 @@ int run(int argc, char** argv) {
                     100.0 * result.last.guiding_share);
         if (result.states) {
             const rlpg::GuideStatistics& g = result.guide_statistics;
-            std::printf(", states %zu of %zu visited, %.1f MiB, lookup cache %zu cells, %llu "
+            std::printf(", states %zu of %zu visited, %.1f MiB, lookup cache %zu %s, %llu "
                         "lookups by the tree",
                         g.visited_states, result.states, double(result.guide_bytes) / (1 << 20),
-                        g.cached_cells, static_cast<unsigned long long>(g.tree_queries));
+                        g.cached_cells, o.lookup == "cell" ? "answers" : "cells",
+                        static_cast<unsigned long long>(g.tree_queries));
         }
         if (!o.reference.empty()) {
             std::printf(", relMSE %.5f (without the worst 0.1%% of pixels %.5f), RMSE %.5f, "

@@ -144,7 +144,7 @@ struct GuideStatistics {
     /// Rows updated since their last refresh: what sampling does not see yet. Positive after a
     /// pass means refresh() was not called; a guide never refreshed samples uniformly.
     std::size_t stale_rows = 0;
-    std::size_t cached_cells = 0;   ///< cells in the lookup cache
+    std::size_t cached_cells = 0;   ///< StateIndex::cached_cells()
     std::uint64_t tree_queries = 0; ///< lookups the k-d tree answered (StateIndex::tree_queries)
 };
 

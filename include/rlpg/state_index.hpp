@@ -84,8 +84,9 @@ struct StateIndexSettings {
     float min_normal_cos = 0.5f;
     /// Edge of a cache cell, in units of the median nearest-neighbour spacing of the states.
     float cell_size_factor = 1.0f;
-    /// Upper bound on cached cells; 0: default_max_cells(states, lookup). Past it, queries in
-    /// new cells go to the tree.
+    /// Upper bound on cached cells (under Lookup::by_cell on cached answers, a cell's for each
+    /// axis asked); 0: default_max_cells(states, lookup). Past it, queries in new cells go to
+    /// the tree.
     std::size_t max_cached_cells = 0;
     Lookup lookup = Lookup::exact;
 };
@@ -95,8 +96,8 @@ struct StateIndexSettings {
 /// state, the `window` scene sent a fifth of its queries to the tree, and 10 000 states on a
 /// box a tenth by cell). The table of two slots a cell must stay small enough to be cached:
 /// a bound of eight per state measured slower on veach-ajar's 57 600 states, and two per state
-/// by cell slower at 100 000 (docs/benchmarks.md, Lookup). A cell by cell is one 32-byte slot
-/// that the tree query a full cache would make anyway fills, where an exact cell also holds a
+/// by cell slower at 100 000 (docs/benchmarks.md, Lookup). An answer by cell is 12 bytes that
+/// the tree query a full cache would make anyway fills, where an exact cell also holds a
 /// candidate list that costs a radius search to build.
 [[nodiscard]] constexpr std::size_t default_max_cells(std::size_t states,
                                                       Lookup lookup = Lookup::exact) {
@@ -156,7 +157,7 @@ class StateIndex {
         friend class StateIndex;
 
       public:
-        /// False beyond the grid's 2^21 cells an axis, where the tree answers every lookup.
+        /// False beyond the grid's 2^20 cells an axis, where the tree answers every lookup.
         [[nodiscard]] bool in_grid() const { return key_ != no_key; }
 
       private:
@@ -201,6 +202,7 @@ class StateIndex {
     [[nodiscard]] glm::vec3 cell_centre(const Location& where) const {
         return where.key_ == no_key ? where.position_ : impl_->cell_centre(where.cell_);
     }
+    /// Cells in the cache; under Lookup::by_cell, answers (a cell's for each axis asked).
     [[nodiscard]] std::size_t cached_cells() const {
         return impl_->cells_used.load(std::memory_order_relaxed);
     }
@@ -234,22 +236,27 @@ class StateIndex {
     /// publishes the candidates (release); readers read them after loading the pointer
     /// (acquire).
     struct Slot {
-        std::atomic<std::uint64_t> key{0};
+        static constexpr unsigned lanes = 1; ///< keys a slot holds (probe())
+        std::atomic<std::uint64_t> key[lanes]{};
         std::atomic<const CandidateBlock*> candidates{nullptr};
         float reach = 0.0f; ///< the list holds every state this near the cell's centre
         std::uint32_t blocks = 0;
     };
-    /// A cell under Lookup::by_cell: one answer per signed axis (major_face), each stored
-    /// as the state's id + 1 by the first query that needs it (0: not yet asked). Racing
-    /// queries compute the same answer, so a plain store publishes it.
-    static constexpr unsigned faces = 6;
-    struct alignas(32) CellAnswers { // two to a cache line, never across one
-        std::atomic<std::uint64_t> key{0};
-        std::atomic<StateId> state_plus_one[faces]{};
+    /// Under Lookup::by_cell, answers are kept per cell and signed axis (major_face), since
+    /// most cells are asked for one axis, their surface's: five to a cache line, the bucket
+    /// that the cell's hash picks for all its axes and that locate() prefetches. An answer is
+    /// stored as the state's id + 1 by the first query that needs it (0: not yet stored);
+    /// racing queries compute the same answer, so a plain store publishes it.
+    struct alignas(64) AnswerBucket {
+        static constexpr unsigned lanes = 5;
+        std::atomic<std::uint64_t> key[lanes]{}; ///< the cell's key << face_bits | its face
+        std::atomic<StateId> state_plus_one[lanes]{};
     };
     static constexpr std::uint64_t no_key = 0;
-    static constexpr int key_bits = 21;
+    static constexpr int face_bits = 3;
+    static constexpr int key_bits = 20; // three axes and a face in 63 bits
     static constexpr std::int64_t key_offset = std::int64_t(1) << (key_bits - 1);
+    static_assert(3 * key_bits + 1 + face_bits <= 64, "a cell's key and face exceed 64 bits");
 
     struct Impl {
         std::vector<StatePoint> points;
@@ -264,9 +271,9 @@ class StateIndex {
         float rounding_slack = 0.0f; ///< bounds the rounding of a distance in the scene's scale
         std::size_t max_cells = 0;
         std::size_t slot_mask = 0;
-        int slot_shift = 64;                    ///< 64 - log2(slot count)
-        std::unique_ptr<Slot[]> slots;          ///< Lookup::exact
-        std::unique_ptr<CellAnswers[]> answers; ///< Lookup::by_cell
+        int slot_shift = 64;                     ///< 64 - log2(slot count)
+        std::unique_ptr<Slot[]> slots;           ///< Lookup::exact
+        std::unique_ptr<AnswerBucket[]> answers; ///< Lookup::by_cell
         mutable std::atomic<std::size_t> cells_used{0};
         mutable std::atomic<std::size_t> cached_blocks{0};
         mutable detail::Counter tree_queries;
@@ -290,8 +297,12 @@ class StateIndex {
             max_cells = settings.max_cached_cells
                             ? settings.max_cached_cells
                             : default_max_cells(points.size(), settings.lookup);
-            std::size_t capacity = 64;
-            while (capacity < 2 * max_cells + 64) {
+            // At most half the slots in use, or four fifths of the answers; with room for the
+            // threads that claim at once past the bound.
+            const bool by_cell = settings.lookup == Lookup::by_cell;
+            const std::size_t wanted = by_cell ? (max_cells + 64 + 3) / 4 : 2 * max_cells + 64;
+            std::size_t capacity = 16;
+            while (capacity < wanted) {
                 capacity *= 2;
             }
             slot_mask = capacity - 1;
@@ -299,8 +310,8 @@ class StateIndex {
             for (std::size_t c = capacity; c > 1; c /= 2) {
                 --slot_shift;
             }
-            if (settings.lookup == Lookup::by_cell) {
-                answers = std::make_unique<CellAnswers[]>(capacity);
+            if (by_cell) {
+                answers = std::make_unique<AnswerBucket[]>(capacity);
             } else {
                 slots = std::make_unique<Slot[]>(capacity);
             }
@@ -496,8 +507,6 @@ class StateIndex {
             cached_blocks.fetch_add(blocks, std::memory_order_relaxed);
         }
 
-        /// The filled slot for `key`, built if this thread is first to claim it; null when
-        /// another thread is still building it or the cache is full.
         /// Fibonacci hashing: the product's top bits depend on every bit of the key.
         std::size_t home_slot(std::uint64_t key) const {
             return std::size_t((key * 0x9E3779B97F4A7C15ull) >> slot_shift);
@@ -507,36 +516,50 @@ class StateIndex {
         /// past this one's slots.
         std::size_t home_slot(const Location& where) const { return where.home_slot_ & slot_mask; }
 
+        /// The filled slot of a located cell, built if this thread is first to claim it; null
+        /// when another thread is still building it or the cache is full.
         const Slot* find_cell(const Location& where) const {
-            bool claimed = false;
-            Slot* s = probe(slots.get(), where, claimed);
-            if (s && claimed) {
-                build_cell(*s, where.cell_);
-                return s;
+            const Place<Slot> place = probe(slots.get(), where, where.key_);
+            if (place.bucket && place.claimed) {
+                build_cell(*place.bucket, where.cell_);
+                return place.bucket;
             }
-            return s && s->candidates.load(std::memory_order_acquire) ? s : nullptr;
+            return place.bucket && place.bucket->candidates.load(std::memory_order_acquire)
+                       ? place.bucket
+                       : nullptr;
         }
 
-        /// The slot of `table` that holds the located cell, claimed (and `claimed` set) if
-        /// the cell is new and the cache has room; null if it is new and the cache is full.
-        template <class Cell>
-        Cell* probe(Cell* table, const Location& where, bool& claimed) const {
-            const std::uint64_t key = where.key_;
+        /// Where a key is kept: its bucket (a Slot or an AnswerBucket) and lane.
+        template <class Bucket>
+        struct Place {
+            Bucket* bucket = nullptr; ///< null: the key is new and the cache is full
+            unsigned lane = 0;
+            bool claimed = false; ///< the key was new, and this call claimed its lane
+        };
+
+        /// The place of `key` in `table`, probed from the located cell's home bucket and
+        /// claimed if the key is new and the cache has room. Keys are never removed, so the
+        /// first empty lane ends the search.
+        template <class Bucket>
+        Place<Bucket> probe(Bucket* table, const Location& where, std::uint64_t key) const {
             for (std::size_t index = home_slot(where);; index = (index + 1) & slot_mask) {
-                Cell& s = table[index];
-                std::uint64_t seen = s.key.load(std::memory_order_acquire);
-                if (seen == no_key) {
-                    if (cells_used.load(std::memory_order_relaxed) >= max_cells) {
-                        return nullptr;
+                Bucket& bucket = table[index];
+                for (unsigned lane = 0; lane < Bucket::lanes; ++lane) {
+                    std::atomic<std::uint64_t>& slot_key = bucket.key[lane];
+                    std::uint64_t seen = slot_key.load(std::memory_order_acquire);
+                    if (seen == no_key) {
+                        if (cells_used.load(std::memory_order_relaxed) >= max_cells) {
+                            return {};
+                        }
+                        if (slot_key.compare_exchange_strong(seen, key,
+                                                             std::memory_order_acq_rel)) {
+                            cells_used.fetch_add(1, std::memory_order_relaxed);
+                            return {&bucket, lane, true};
+                        }
                     }
-                    if (s.key.compare_exchange_strong(seen, key, std::memory_order_acq_rel)) {
-                        cells_used.fetch_add(1, std::memory_order_relaxed);
-                        claimed = true;
-                        return &s;
+                    if (seen == key) {
+                        return {&bucket, lane, false};
                     }
-                }
-                if (seen == key) {
-                    return &s;
                 }
             }
         }
@@ -563,17 +586,39 @@ class StateIndex {
             return nearest_in_tree(cell_centre(c), axis);
         }
 
+        /// 1 + the bucket's lane that holds `key`, or 0: without a branch per lane, since the
+        /// lane varies from cell to cell and mispredicted. A key is in one lane at most
+        /// (probe() claims each once).
+        template <std::size_t... Lane>
+        static unsigned lane_plus_one(const AnswerBucket& bucket, std::uint64_t key,
+                                      std::index_sequence<Lane...>) {
+            return ((unsigned(bucket.key[Lane].load(std::memory_order_relaxed) == key) *
+                     unsigned(Lane + 1)) |
+                    ...);
+        }
+
         StateId nearest_by_cell(const Location& where, const glm::vec3& normal) const {
             if (where.key_ == no_key || detail::is_zero(normal)) {
                 return nearest_in_tree(where.position_, normal);
             }
             const unsigned face = major_face(normal);
-            bool claimed = false;
-            CellAnswers* cell = probe(answers.get(), where, claimed);
-            if (!cell) {
+            const std::uint64_t key = where.key_ << face_bits | face;
+            // Most answers are in the home bucket, whose lanes are all compared; no lane found
+            // reads lane 0 and masks it off.
+            const AnswerBucket& home = answers[home_slot(where)];
+            const unsigned lane =
+                lane_plus_one(home, key, std::make_index_sequence<AnswerBucket::lanes>());
+            const StateId in_home =
+                home.state_plus_one[lane - (lane != 0)].load(std::memory_order_relaxed) &
+                (StateId(0) - StateId(lane != 0));
+            if (in_home) {
+                return in_home - 1;
+            }
+            const Place<AnswerBucket> place = probe(answers.get(), where, key);
+            if (!place.bucket) {
                 return answer_by_cell(where.cell_, face);
             }
-            std::atomic<StateId>& cached = cell->state_plus_one[face];
+            std::atomic<StateId>& cached = place.bucket->state_plus_one[place.lane];
             const StateId seen = cached.load(std::memory_order_relaxed);
             if (seen) {
                 return seen - 1;
@@ -609,7 +654,7 @@ class StateIndex {
         void prefetch_candidates(const Location& where) const {
             if (slots && where.key_ != no_key) {
                 const Slot& slot = slots[home_slot(where)];
-                if (slot.key.load(std::memory_order_relaxed) == where.key_) {
+                if (slot.key[0].load(std::memory_order_relaxed) == where.key_) {
                     const CandidateBlock* b = slot.candidates.load(std::memory_order_acquire);
                     if (b) {
                         detail::prefetch(b, sizeof(CandidateBlock));
@@ -677,7 +722,7 @@ class StateIndex {
             auto& tree_view = const_cast<detail::StateTree&>(tree);
             return sizeof(*this) + points.capacity() * sizeof(StatePoint) +
                    tree_view.usedMemory(tree_view) +
-                   (slot_mask + 1) * (answers ? sizeof(CellAnswers) : sizeof(Slot)) +
+                   (slot_mask + 1) * (answers ? sizeof(AnswerBucket) : sizeof(Slot)) +
                    cached_blocks.load(std::memory_order_relaxed) * sizeof(CandidateBlock);
         }
     };
