@@ -71,7 +71,7 @@ enum class Lookup : std::uint8_t {
     /// the normal rule is applied to one of six axes, not to the query's normal. The answer
     /// depends on the cell and the axis alone, so it is the same for any thread count and
     /// with or without the cache (a full cache answers from the tree, slowly). A lookup costs
-    /// a hash and one load, the slot that locate() prefetches, where Lookup::exact also scans
+    /// a hash and one load, the bucket that locate() prefetches, where Lookup::exact also scans
     /// the cell's candidates. A query with a zero normal, or beyond the grid, gets the exact
     /// answer.
     by_cell,
@@ -84,7 +84,7 @@ struct StateIndexSettings {
     float min_normal_cos = 0.5f;
     /// Edge of a cache cell, in units of the median nearest-neighbour spacing of the states.
     float cell_size_factor = 1.0f;
-    /// Upper bound on cached cells (under Lookup::by_cell on cached answers, a cell's for each
+    /// Upper bound on cached cells (under Lookup::by_cell, on cached answers: a cell's for each
     /// axis asked); 0: default_max_cells(states, lookup). Past it, queries in new cells go to
     /// the tree.
     std::size_t max_cached_cells = 0;
@@ -254,7 +254,7 @@ class StateIndex {
     };
     static constexpr std::uint64_t no_key = 0;
     static constexpr int face_bits = 3;
-    static constexpr int key_bits = 20; // three axes and a face in 63 bits
+    static constexpr int key_bits = 20; // three axes, the empty key's offset and a face: 64 bits
     static constexpr std::int64_t key_offset = std::int64_t(1) << (key_bits - 1);
     static_assert(3 * key_bits + 1 + face_bits <= 64, "a cell's key and face exceed 64 bits");
 
