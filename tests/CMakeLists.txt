@@ -38,6 +38,17 @@ add_test(NAME guide-refuses-sphere-patches
 set_tests_properties(guide-refuses-sphere-patches PROPERTIES
   PASS_REGULAR_EXPRESSION "Guide needs a hemisphere patch layout" LABELS unit)
 
+# The prefetch hints survive the optimiser, where there is an instruction to look for.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND
+   CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64|aarch64|arm64")
+  add_test(NAME prefetch-hints-survive-the-optimiser
+    COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} "-DFLAGS=${CMAKE_CXX_FLAGS}"
+            -DINCLUDE=${PROJECT_SOURCE_DIR}/include
+            -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/prefetch_hints.cpp
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/check_prefetch.cmake)
+  set_tests_properties(prefetch-hints-survive-the-optimiser PROPERTIES LABELS unit)
+endif()
+
 # The integration snippet of docs/integration.md, compiled as it stands and run.
 add_custom_command(
   OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/integration_snippet.inc
