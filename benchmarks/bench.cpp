@@ -434,6 +434,21 @@ void learn_once(rlpg::Guide<>& guide) {
     }
 }
 
+/// One row's refresh (Guide::refresh_range over a row marked changed): the shrinkage towards
+/// the row's mean, the bounce terms and the CDF, which every pass pays for every row it
+/// changed; 1000 states, in cache.
+void RefreshRow(benchmark::State& state) {
+    auto& guide = vertex_guide(rlpg::Lookup::by_cell, 1000);
+    learn_once(guide);
+    std::size_t s = 0;
+    for (auto _ : state) {
+        guide.table().mark_changed(s);
+        guide.refresh_range(s, s + 1);
+        s = s + 1 == guide.index().size() ? 0 : s + 1;
+    }
+    set_rate(state);
+}
+
 /// One step of a state's learned share, which PathLearner makes beside each update of a
 /// direction drawn by sample_mixture: random states of the 100k-state guide, as cold as the
 /// updates above.
@@ -629,6 +644,7 @@ BENCHMARK(Update)->Name("Update/Atomic/SameRow")->Arg(2)->Threads(2);
 BENCHMARK(UpdatePlain)->Name("Update/Plain/RandomRows")->Arg(0);
 BENCHMARK(UpdatePlain)->Name("Update/Plain/OneRow")->Arg(1);
 BENCHMARK(ShareStep)->Name("Update/ShareStep/RandomStates");
+BENCHMARK(RefreshRow)->Name("Update/RefreshRow");
 
 BENCHMARK_TEMPLATE(BounceValue, false)->Name("Bounce/Diffuse")->Arg(0)->Arg(1)->ArgName("cold");
 BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->ArgName("cold");

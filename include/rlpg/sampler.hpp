@@ -72,20 +72,17 @@ class Cdf {
         const double scale = (1.0 - floor) / total;
         const double uniform = double(floor) / Size;
         const auto share = [&](unsigned k) { return weights[k] * scale + uniform; };
-        double shares = 0.0;
-        for (unsigned k = 0; k < Size; ++k) {
-            shares += share(k);
-        }
-        // Rounding the running sum (over the sum of all, so that it ends at exactly 1) gives
-        // each entry its share to within one unit and makes the units add up; entries with
-        // mass that got none then take one from the largest.
+        // Rounding the running sum gives each entry its share to within one unit and makes the
+        // units add up; entries with mass that got none then take one from the largest. The
+        // shares add up to 1 to within a few ulps, far below half a unit, so the sum ends at
+        // the whole without being divided by its own total.
         std::uint32_t units[Size];
         double running = 0.0;
         std::uint32_t previous = 0;
         std::uint32_t owed = 0;
         for (unsigned k = 0; k < Size; ++k) {
             running += share(k);
-            const auto end = std::uint32_t(std::round(running / shares * resolution));
+            const std::uint32_t end = k + 1 < Size ? round_to_units(running) : resolution;
             units[k] = end - previous;
             previous = end;
             if (units[k] == 0 && share(k) > 0.0) {
@@ -172,6 +169,13 @@ class Cdf {
             // The whole, 2^16, does not fit: resolution - 1 stands for it (see end_of).
             ends_[k] = std::uint16_t(std::min(running, resolution - 1));
         }
+    }
+    /// A fraction of the whole in [0, 1 + a few ulps], in units rounded half up and at most
+    /// the whole: std::round for x >= 0, inlined (std::round is a library call).
+    [[nodiscard]] static std::uint32_t round_to_units(double fraction) {
+        const double x = fraction * resolution;
+        const double whole = std::floor(x);
+        return std::min(std::uint32_t(whole) + std::uint32_t(x - whole >= 0.5), resolution);
     }
     [[nodiscard]] std::uint32_t begin_of(unsigned k) const { return k ? ends_[k - 1] : 0; }
     [[nodiscard]] std::uint32_t end_of(unsigned k) const {
