@@ -308,8 +308,8 @@ class Tracer {
             ++tally.vertices;
             const glm::vec3 hit_point = b.ray.origin + hit.t * b.ray.direction;
             // The lookup's first load, started before shading (see below).
-            const std::optional<typename Guide::Location> where =
-                guided_ ? std::optional(guide_->locate(hit_point)) : std::nullopt;
+            const typename Guide::Location where =
+                guided_ ? guide_->locate(hit_point) : typename Guide::Location();
             const Surface x = surface(b.ray, hit, hit_point);
             const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
             const Colour emitted = x.front ? material.emission : Colour(0.0f);
@@ -348,7 +348,7 @@ class Tracer {
             };
             if (b.depth + 1 >= settings_.max_depth) {
                 if (guided_here) {
-                    v = time([&] { return guide_->vertex(*where, frame); });
+                    v = time([&] { return guide_->vertex(where, frame); });
                     b.learner.arrive(luminance(emitted), reflected_estimate(), 0.0f, 0.0f, mis);
                 }
                 continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
@@ -357,7 +357,7 @@ class Tracer {
             // candidates start here, the light sample is drawn while they arrive, and its
             // shadow ray hides the snapshot's.
             if (guided_here) {
-                time([&] { guide_->prefetch_candidates(*where); });
+                time([&] { guide_->prefetch_candidates(where); });
             }
             // The unweighted light sample, for the learner: from a light a ray can reach, or
             // from a delta light, which only light samples find.
@@ -367,7 +367,22 @@ class Tracer {
                 light_sampled ? lights_.sample(scene_, x.p, rng.uniform(), rng.uniform2())
                               : LightSample{};
             if (guided_here) {
-                v = time([&] { return guide_->vertex(*where, frame); });
+                v = time([&] { return guide_->vertex(where, frame); });
+            }
+            // The light sample's shadow ray, before anything reads the snapshot whose load
+            // vertex() started: the ray hides it.
+            glm::vec3 light_local(0.0f);
+            bool light_visible = false;
+            if (light_sampled) {
+                light_local = frame.to_local(light.direction);
+                // Through the surface only where it transmits, and never against the side
+                // the surface itself puts the light's direction on.
+                const bool above = glm::dot(x.geometric, light.direction) > 0.0f;
+                if ((light_local.z > 0.0f || x.bsdf.transmits()) &&
+                    (light_local.z > 0.0f) == above && light_local.z != 0.0f && light.pdf > 0.0f) {
+                    ++tally.rays;
+                    light_visible = visible(x.p, above ? x.geometric : -x.geometric, light);
+                }
             }
             // At guided vertices; on a plastic the guide takes its share of the base's
             // directions only, the BSDF sampling the coat.
@@ -377,32 +392,21 @@ class Tracer {
                 plastic(x.bsdf.kind) ? share * (1.0f - x.bsdf.coat_probability(wo)) : share;
             float direct = 0.0f;
             float direct_delta = 0.0f;
-            if (light_sampled) {
-                const glm::vec3 wi = light.direction;
-                const glm::vec3 wi_local = frame.to_local(wi);
-                // Through the surface only where it transmits, and never against the side
-                // the surface itself puts wi on.
-                const bool above = glm::dot(x.geometric, wi) > 0.0f;
-                if ((wi_local.z > 0.0f || x.bsdf.transmits()) && (wi_local.z > 0.0f) == above &&
-                    wi_local.z != 0.0f && light.pdf > 0.0f) {
-                    ++tally.rays;
-                    if (visible(x.p, above ? x.geometric : -x.geometric, light)) {
-                        const float light_pdf = light.pdf;
-                        const Colour unweighted = x.bsdf.eval(wo, wi_local) * light.emission *
-                                                  (std::abs(wi_local.z) / light_pdf);
-                        float weight = 1.0f; // a delta light: no other technique finds it
-                        if (!light.delta) {
-                            const float bsdf_pdf = x.bsdf.pdf(wo, wi_local);
-                            const float pdf =
-                                guided_here ? time([&] { return v->mixture_pdf(c, wi, bsdf_pdf); })
-                                            : bsdf_pdf;
-                            weight = power_heuristic(light_pdf, pdf);
-                            mis.light_sample = weight;
-                        }
-                        add(b.depth + 1, b.throughput * unweighted * weight);
-                        (light.delta ? direct_delta : direct) = luminance(unweighted);
-                    }
+            if (light_visible) {
+                const Colour unweighted = x.bsdf.eval(wo, light_local) * light.emission *
+                                          (std::abs(light_local.z) / light.pdf);
+                float weight = 1.0f; // a delta light: no other technique finds it
+                if (!light.delta) {
+                    const float bsdf_pdf = x.bsdf.pdf(wo, light_local);
+                    const float pdf =
+                        guided_here
+                            ? time([&] { return v->mixture_pdf(c, light.direction, bsdf_pdf); })
+                            : bsdf_pdf;
+                    weight = power_heuristic(light.pdf, pdf);
+                    mis.light_sample = weight;
                 }
+                add(b.depth + 1, b.throughput * unweighted * weight);
+                (light.delta ? direct_delta : direct) = luminance(unweighted);
             }
 
             // The previous vertex learns once the light sample above has hidden the load of
