@@ -38,8 +38,9 @@ add_test(NAME guide-refuses-sphere-patches
 set_tests_properties(guide-refuses-sphere-patches PROPERTIES
   PASS_REGULAR_EXPRESSION "Guide needs a hemisphere patch layout" LABELS unit)
 
-# The prefetch hints survive the optimiser, where there is an instruction to look for.
-if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND
+# The prefetch hints survive the optimiser, where there is an instruction to look for (ELF
+# assembly of GCC or Clang on x86-64 or AArch64 Linux, whose labels the check reads).
+if(CMAKE_SYSTEM_NAME STREQUAL "Linux" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND
    CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64|aarch64|arm64")
   add_test(NAME prefetch-hints-survive-the-optimiser
     COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER} "-DFLAGS=${CMAKE_CXX_FLAGS}"
