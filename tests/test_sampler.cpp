@@ -265,3 +265,50 @@ TEST_CASE("16-bit counts: exact uniform rows, whole sums, and a unit for every e
         CHECK(cdf.probability(k) == 0.0f);
     }
 }
+
+TEST_CASE("every entry holds its share to within a unit and the units make the whole",
+          "[sampler]") {
+    // The running sum is rounded without dividing by its own total (which is 1 to within
+    // ulps): every entry's probability stays within one unit of its share, but for the largest
+    // (in units), which lends a unit to each entry with mass that rounded to none.
+    const double unit = 1.0 / rlpg::Cdf<128>::resolution;
+    rlpg_test::Random random(41);
+    for (int r = 0; r < 3000; ++r) {
+        std::vector<float> w(128);
+        for (float& x : w) {
+            const float u = random.uniform();
+            // Dense, sparse, spiky (a few entries own the row) and tiny beside large.
+            x = r % 4 == 0   ? u
+                : r % 4 == 1 ? (u < 0.9f ? 0.0f : u)
+                : r % 4 == 2 ? std::pow(u, 30.0f) * 1e6f
+                             : (u < 0.5f ? 1e-30f * u : 1e5f * u);
+        }
+        const float floor = r % 3 == 0 ? 0.0f : (r % 3 == 1 ? 0.1f : 0.5f);
+        rlpg::Cdf<128> cdf;
+        if (!cdf.build(w.data(), floor)) {
+            continue; // an all-zero row, uniform by definition
+        }
+        REQUIRE(cdf.valid());
+        double total = 0.0;
+        for (const float x : w) {
+            total += x;
+        }
+        const auto share = [&](unsigned k) {
+            return w[k] * (1.0 - floor) / total + double(floor) / 128;
+        };
+        double sum = 0.0;
+        int beyond_a_unit = 0; // the lender, one entry at most
+        for (unsigned k = 0; k < 128; ++k) {
+            sum += cdf.probability(k);
+            CHECK((cdf.probability(k) > 0.0f) == (share(k) > 0.0));
+            const double error = std::abs(cdf.probability(k) - share(k));
+            if (share(k) >= unit && error > unit * (1 + 1e-9)) {
+                ++beyond_a_unit;
+                INFO("row " << r << ", entry " << k);
+                CHECK(error <= 128 * unit); // it lends a unit to each of the others at most
+            }
+        }
+        CHECK(sum == 1.0);
+        CHECK(beyond_a_unit <= 1);
+    }
+}
