@@ -1,7 +1,7 @@
 // Each public prefetch hint in a function of its own, compiled to assembly by
 // check_prefetch.cmake, which fails unless every function still issues a prefetch. GCC 12 took
 // a function that only reads and prefetches for `const` and deleted the calls whose result went
-// unused: the by-cell lookup's bucket hint of Guide::locate was never issued
+// unused: the lookup's first hint, that of Guide::locate, was never issued
 // (detail/prefetch.hpp, docs/benchmarks.md).
 #include <rlpg/rlpg.hpp>
 
