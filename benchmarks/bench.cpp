@@ -1,5 +1,6 @@
 // rlpg-bench: throughput of lookup, sampling, the direction map, updates and a whole guided
-// vertex, each beside its baseline measured in the same binary and run.
+// vertex, each beside its baseline measured in the same binary and run (for the cold vertex,
+// the memory's latency).
 //
 // Queries come from points on the states' surfaces, in random order (the worst case) or
 // sorted along a Morton curve (coherent, as neighbouring pixels' paths are).
@@ -15,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <numeric>
 #include <random>
 #include <set>
 #include <string>
@@ -401,6 +403,28 @@ void UpdatePlain(benchmark::State& state) {
 
 // ---- the whole guided vertex ----------------------------------------------------------------
 
+/// The machine's floor under a cold vertex: one load that waits on the one before, over a
+/// working set of range(0) MiB, one pointer a cache line in a random cycle. At 1e5 states the
+/// snapshots take 32 MiB and the table 100 MiB; the shared machine's latency at those sizes
+/// moves from day to day, so each run measures its own.
+void DependentLoad(benchmark::State& state) {
+    const std::size_t lines = std::size_t(state.range(0)) << 20 >> 6;
+    std::vector<std::uint32_t> order(lines);
+    std::iota(order.begin(), order.end(), 0u);
+    std::shuffle(order.begin() + 1, order.end(), std::mt19937(31));
+    constexpr std::size_t stride = 64 / sizeof(std::uint32_t);
+    std::vector<std::uint32_t> next(lines * stride);
+    for (std::size_t i = 0; i < lines; ++i) {
+        next[order[i] * stride] = order[(i + 1) % lines] * std::uint32_t(stride);
+    }
+    std::uint32_t at = 0;
+    for (auto _ : state) {
+        at = next[at];
+        benchmark::DoNotOptimize(at);
+    }
+    set_rate(state);
+}
+
 /// A guide of `states` x 128 patches (1e5: too many for the caches), in Morton order
 /// (rlpg::in_morton_order), its lookup cache warm; learn_once() fills its rows.
 rlpg::Guide<>& vertex_guide(rlpg::Lookup lookup = rlpg::Lookup::exact,
@@ -645,6 +669,8 @@ BENCHMARK(UpdatePlain)->Name("Update/Plain/RandomRows")->Arg(0);
 BENCHMARK(UpdatePlain)->Name("Update/Plain/OneRow")->Arg(1);
 BENCHMARK(ShareStep)->Name("Update/ShareStep/RandomStates");
 BENCHMARK(RefreshRow)->Name("Update/RefreshRow");
+
+BENCHMARK(DependentLoad)->Name("Memory/DependentLoad")->Arg(1)->Arg(32)->Arg(128)->ArgName("MiB");
 
 BENCHMARK_TEMPLATE(BounceValue, false)->Name("Bounce/Diffuse")->Arg(0)->Arg(1)->ArgName("cold");
 BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->ArgName("cold");

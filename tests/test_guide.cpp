@@ -860,6 +860,11 @@ TEST_CASE("a vertex is its state and frame: it samples, evaluates and reflects a
     const Guide::Location where = c.guide.locate(p); // the lookup in stages: the same state
     c.guide.prefetch_candidates(where);
     CHECK(c.guide.vertex(where, c.frame).state() == c.state);
+    std::optional<Guide::Vertex> in_place; // built where it lives: the same vertex
+    in_place.emplace(c.guide, where, c.frame);
+    CHECK(in_place->state() == c.state);
+    CHECK(in_place->frame().n == c.frame.n);
+    CHECK(&in_place->guide() == &c.guide);
     CHECK(v.frame().n == c.frame.n);
     rlpg_test::Random random(62);
     for (int i = 0; i < 1000; ++i) {

@@ -328,7 +328,7 @@ class Tracer {
             const Frame frame = Frame::from_normal(x.shading);
             const glm::vec3 wo = frame.to_local(-b.ray.direction);
             const bool guided_here = guided_ && x.guidable;
-            std::optional<Vertex> v;
+            std::optional<Vertex> v; // emplaced: a returned vertex copied in would stall
             // For the roulette and the bounce term, computed once: a conductor's is a Fresnel
             // term per channel.
             std::optional<Colour> albedo_once;
@@ -348,7 +348,7 @@ class Tracer {
             };
             if (b.depth + 1 >= settings_.max_depth) {
                 if (guided_here) {
-                    v = time([&] { return guide_->vertex(where, frame); });
+                    time([&] { v.emplace(*guide_, where, frame); });
                     b.learner.arrive(luminance(emitted), reflected_estimate(), 0.0f, 0.0f, mis);
                 }
                 continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
@@ -367,7 +367,7 @@ class Tracer {
                 light_sampled ? lights_.sample(scene_, x.p, rng.uniform(), rng.uniform2())
                               : LightSample{};
             if (guided_here) {
-                v = time([&] { return guide_->vertex(where, frame); });
+                time([&] { v.emplace(*guide_, where, frame); });
             }
             // The light sample's shadow ray, before anything reads the snapshot whose load
             // vertex() started: the ray hides it.

@@ -186,7 +186,7 @@ class Guide {
     /// The same with the renderer's own frame about that normal, built once for both: local
     /// directions then mean the same to the renderer and the guide.
     [[nodiscard]] Vertex vertex(const glm::vec3& position, const Frame<float>& frame) const {
-        return vertex_in(lookup(position, frame.n), frame);
+        return Vertex(*this, lookup(position, frame.n), frame);
     }
 
     // The low-level layer beneath Vertex and PathLearner: per-call access by state and frame,
@@ -214,7 +214,7 @@ class Guide {
     }
     void prefetch_candidates(const Location& where) const { index_.prefetch_candidates(where); }
     [[nodiscard]] Vertex vertex(const Location& where, const Frame<float>& frame) const {
-        return vertex_in(index_.nearest(where, frame.n), frame);
+        return Vertex(*this, where, frame);
     }
 
     /// A world direction from the state's distribution, in the hemisphere of `frame.n`; u in
@@ -535,13 +535,6 @@ class Guide {
     };
 
     static constexpr float inverse_solid_angle = float(1.0 / Patches::solid_angle);
-
-    /// The vertex of a state just looked up, its snapshot's load started.
-    [[nodiscard]] Vertex vertex_in(StateId state, const Frame<float>& frame) const {
-        RLPG_ASSERT(std::abs(glm::dot(frame.n, frame.n) - 1.0f) <= 1e-3f, "normal not unit length");
-        prefetch(state);
-        return Vertex(*this, state, frame);
-    }
 
     static constexpr char file_magic[8] = {'r', 'l', 'p', 'g', 'Q', 't', 'b', 'l'};
     static constexpr std::uint32_t file_version = 4;
@@ -900,10 +893,20 @@ class Guide<Patches>::Vertex {
 
     [[nodiscard]] const Guide& guide() const { return *guide_; }
 
+    /// guide.vertex(where, frame), built where it is to live: `v.emplace(guide, where, frame)`
+    /// for a std::optional. A vertex returned and then copied into place is written and read
+    /// back at once, in pieces of other sizes, which the processor cannot forward.
+    Vertex(const Guide& guide, const Location& where, const Frame<float>& frame)
+        : Vertex(guide, guide.index_.nearest(where, frame.n), frame) {}
+
   private:
     friend class Guide;
+    /// The vertex of a state just looked up: starts its snapshot's load.
     Vertex(const Guide& guide, StateId state, const Frame<float>& frame)
-        : guide_(&guide), state_(state), frame_(frame) {}
+        : guide_(&guide), state_(state), frame_(frame) {
+        RLPG_ASSERT(std::abs(glm::dot(frame.n, frame.n) - 1.0f) <= 1e-3f, "normal not unit length");
+        guide.prefetch(state);
+    }
 
     const Guide* guide_;
     StateId state_;

@@ -630,7 +630,10 @@ class StateIndex {
 
         Location locate(const glm::vec3& position) const {
             Location where;
-            where.position_ = position;
+            // By component: a renderer's hit point is often just stored the same way, and a
+            // wider load of it would wait for those stores to retire instead of taking their
+            // values.
+            where.position_ = glm::vec3(position.x, position.y, position.z);
             if (cell_key(position, where.key_, where.cell_)) {
                 where.home_slot_ = home_slot(where.key_);
             } else {
