@@ -630,9 +630,9 @@ class StateIndex {
 
         Location locate(const glm::vec3& position) const {
             Location where;
-            // By component: a renderer's hit point is often just stored the same way, and a
-            // wider load of it would wait for those stores to retire instead of taking their
-            // values.
+            // By component: a renderer has often just stored its hit point so, and one wider
+            // load of two of those stores waits for them to reach the cache, where loads of
+            // their own size take their values from the store buffer.
             where.position_ = glm::vec3(position.x, position.y, position.z);
             if (cell_key(position, where.key_, where.cell_)) {
                 where.home_slot_ = home_slot(where.key_);
