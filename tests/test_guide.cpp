@@ -1049,6 +1049,10 @@ TEST_CASE("a vertex refuses a normal that is not unit length", "[guide][vertex]"
     rlpg::Frame<float> bent;
     bent.n = glm::vec3(0, 0, 1.5f);
     CHECK_THROWS_AS(guide.vertex(glm::vec3(0.5f), bent), rlpg_test::AssertionFailure);
+    std::optional<Guide::Vertex> in_place; // built in place: refused alike, and left empty
+    CHECK_THROWS_AS(in_place.emplace(guide, guide.locate(glm::vec3(0.5f)), bent),
+                    rlpg_test::AssertionFailure);
+    CHECK_FALSE(in_place.has_value());
 }
 
 TEST_CASE("statistics tell a guide that was never refreshed", "[guide]") {
