@@ -21,6 +21,7 @@
 #include <set>
 #include <string>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -505,11 +506,12 @@ void BounceValue(benchmark::State& state) {
 
 /// lookup + sample + pdf + update, in the order a vertex of a guided path does them: the state
 /// is looked up (by `state_of(query)`) and its snapshot prefetched, the previous vertex
-/// learns, then this vertex samples, evaluates a direction's pdf for MIS (as for a light
-/// sample) and prefetches the entry its sample will update; the sample's patch serves the
-/// prefetch and the update.
+/// learns (unless not `learns`), then this vertex samples, evaluates a direction's pdf for MIS
+/// (as for a light sample) and prefetches the entry its sample will update; the sample's patch
+/// serves the prefetch and the update.
 template <class StateOf>
-void guided_vertex(benchmark::State& state, rlpg::Guide<>& guide, StateOf&& state_of) {
+void guided_vertex(benchmark::State& state, rlpg::Guide<>& guide, StateOf&& state_of,
+                   bool learns = true) {
     learn_once(guide);
     const auto& queries = queries_for(state.range(0) != 0);
     std::mt19937 rng(unsigned(17 + state.thread_index()));
@@ -522,7 +524,11 @@ void guided_vertex(benchmark::State& state, rlpg::Guide<>& guide, StateOf&& stat
         const rlpg::StateId s = state_of(q);
         guide.prefetch(s);
         const float target = 0.5f + guide.bounce_value(s, 0.5f);
-        benchmark::DoNotOptimize(guide.update(previous, previous_patch, target));
+        if (learns) {
+            benchmark::DoNotOptimize(guide.update(previous, previous_patch, target));
+        } else {
+            benchmark::DoNotOptimize(target);
+        }
         const glm::vec2 u(uniform_of(rng), uniform_of(rng));
         const rlpg::DirectionSample d = guide.sample(s, frame, u);
         benchmark::DoNotOptimize(guide.pdf(s, frame, d.direction)); // as a light sample would
@@ -536,6 +542,14 @@ void guided_vertex(benchmark::State& state, rlpg::Guide<>& guide, StateOf&& stat
 void GuidedVertex(benchmark::State& state) {
     auto& guide = vertex_guide(state.range(1) != 0 ? rlpg::Lookup::by_cell : rlpg::Lookup::exact);
     guided_vertex(state, guide, [&](const Query& q) { return guide.lookup(q.position, q.normal); });
+}
+
+/// The same vertex without the update: its lookup's and snapshot's loads, which wait on each
+/// other, and its own work; what the update's entry adds is the difference.
+void GuidedVertexWithoutUpdate(benchmark::State& state) {
+    auto& guide = vertex_guide(rlpg::Lookup::by_cell);
+    guided_vertex(
+        state, guide, [&](const Query& q) { return guide.lookup(q.position, q.normal); }, false);
 }
 
 /// The same vertex at 1000 states, whose data stay in cache: the vertex's own work, the floor
@@ -677,8 +691,8 @@ BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->A
 
 // args = coherent order, rlpg::Lookup::by_cell; named GuidedVertex[/Staged]/Random|Coherent
 // [/ByCell]. The staged vertex runs on one thread only: its stream of queries is one path's;
-// so do GuidedVertex/KnownState|InCache/Random|Coherent/ByCell, which are there to be
-// compared with the one-thread GuidedVertex by cell.
+// so do GuidedVertex/KnownState|WithoutUpdate|InCache/Random|Coherent/ByCell, which are
+// there to be compared with the one-thread GuidedVertex by cell.
 [[maybe_unused]] const bool guided_vertex_registered = [] {
     for (const bool staged : {false, true}) {
         for (const bool by_cell : {false, true}) {
@@ -695,13 +709,14 @@ BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->A
             }
         }
     }
+    using Variant = std::pair<const char*, void (*)(benchmark::State&)>;
     for (const bool coherent : {false, true}) {
-        for (const bool known : {true, false}) {
-            const std::string name = std::string("GuidedVertex/") +
-                                     (known ? "KnownState/" : "InCache/") +
+        for (const auto& [variant, run] : {Variant{"KnownState/", GuidedVertexKnownState},
+                                           Variant{"WithoutUpdate/", GuidedVertexWithoutUpdate},
+                                           Variant{"InCache/", GuidedVertexInCache}}) {
+            const std::string name = std::string("GuidedVertex/") + variant +
                                      (coherent ? "Coherent" : "Random") + "/ByCell";
-            benchmark::RegisterBenchmark(name.c_str(),
-                                         known ? GuidedVertexKnownState : GuidedVertexInCache)
+            benchmark::RegisterBenchmark(name.c_str(), run)
                 ->Args({coherent, true})
                 ->Threads(1)
                 ->UseRealTime();

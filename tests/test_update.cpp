@@ -73,6 +73,21 @@ TEST_CASE("integrals of rows near the float maximum saturate instead of overflow
     CHECK(rlpg::screen_target(nan, biggest).status == rlpg::TargetStatus::rejected);
 }
 
+TEST_CASE("sums in lanes take every term once, tails included", "[update]") {
+    for (unsigned n = 0; n <= 40; ++n) {
+        unsigned calls = 0;
+        const auto term = [&](unsigned k) {
+            ++calls;
+            return double(k + 1);
+        };
+        const double whole = n * (n + 1) / 2.0; // small integers: every sum is exact
+        CHECK(rlpg::detail::sum_in_lanes<double>(n, term) == whole);
+        CHECK(rlpg::detail::sum_in_lanes<double, 4>(n, term) == whole);
+        CHECK(rlpg::detail::sum_in_lanes<double, 1>(n, term) == whole);
+        CHECK(calls == 3 * n);
+    }
+}
+
 TEST_CASE("mean cosines are the cosine weights over the patch solid angle", "[update]") {
     for (unsigned k = 0; k < Patches::count; ++k) {
         CHECK(rlpg::mean_cosines<Patches>[k] >= 0.0f);

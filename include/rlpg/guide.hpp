@@ -51,6 +51,7 @@
 #include "rlpg/detail/binary_io.hpp"
 #include "rlpg/detail/counter.hpp"
 #include "rlpg/detail/prefetch.hpp"
+#include "rlpg/detail/sum.hpp"
 #include "rlpg/frame.hpp"
 #include "rlpg/patches.hpp"
 #include "rlpg/points.hpp"
@@ -729,13 +730,13 @@ class Guide {
         shrink_towards_mean(row, visits);
         s.max_value = row_max(row, patch_count); // the prior applies to both bounce terms
         s.cosine_integral = cosine_integral<Patches>(row);
-        double total = 0.0;
-        for (unsigned k = 0; k < patch_count; ++k) {
-            if (settings_.cosine_product) {
+        if (settings_.cosine_product) {
+            for (unsigned k = 0; k < patch_count; ++k) {
                 row[k] *= mean_cosines<Patches>[k]; // <= 1: cannot overflow
             }
-            total += row[k];
         }
+        const double total =
+            detail::sum_in_lanes<double>(patch_count, [&](unsigned k) { return double(row[k]); });
         const bool learned = s.cdf.build(row, settings_.uniform_floor);
         s.radiance_scale = learned && settings_.uniform_floor < 1.0f
                                ? float(std::min(total / (1.0 - settings_.uniform_floor),
@@ -752,15 +753,13 @@ class Guide {
     /// The row's estimates with prior_visits of the row's mean mixed into each entry (see
     /// GuideSettings::prior_visits); a row no one visited keeps its values.
     void shrink_towards_mean(float* row, const std::uint32_t* visits) const {
-        double weighted = 0.0;
-        double total = 0.0;
-        for (unsigned k = 0; k < patch_count; ++k) {
-            weighted += double(visits[k]) * row[k];
-            total += visits[k];
-        }
+        const double total = detail::sum_in_lanes<double>(
+            patch_count, [&](unsigned k) { return double(visits[k]); });
         if (total == 0.0 || settings_.prior_visits == 0.0f) {
             return;
         }
+        const double weighted = detail::sum_in_lanes<double>(
+            patch_count, [&](unsigned k) { return double(visits[k]) * row[k]; });
         const double prior = settings_.prior_visits;
         const double mean = weighted / total;
         for (unsigned k = 0; k < patch_count; ++k) {

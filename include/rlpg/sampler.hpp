@@ -27,6 +27,7 @@
 #include <limits>
 
 #include "rlpg/assert.hpp"
+#include "rlpg/detail/sum.hpp"
 
 namespace rlpg {
 
@@ -56,16 +57,13 @@ class Cdf {
     /// fell back to uniform (all zero or invalid weights).
     bool build(const float* weights, float floor) {
         RLPG_ASSERT(floor >= 0.0f && floor <= 1.0f, "uniform floor outside [0, 1]");
-        double total = 0.0;
+        bool non_negative = true;
         for (unsigned k = 0; k < Size; ++k) {
-            // Negative and NaN both fail this test; +inf makes the total infinite.
-            if (!(weights[k] >= 0.0f)) {
-                set_uniform();
-                return false;
-            }
-            total += weights[k];
+            non_negative &= weights[k] >= 0.0f; // negative and NaN both fail; +inf passes
         }
-        if (!(total > 0.0) || !std::isfinite(total)) {
+        const double total = detail::sum_in_lanes<double>(
+            Size, [&](unsigned k) { return double(weights[k]); }); // +inf makes it infinite
+        if (!non_negative || !(total > 0.0) || !std::isfinite(total)) {
             set_uniform();
             return false;
         }

@@ -87,8 +87,9 @@ class SelectionLearner {
             !std::isfinite(weight) || !std::isfinite(guide_pdf)) {
             return 0.0f;
         }
-        return -weight * (guide_pdf / mixture_pdf - 1.0f) * guide_probability * (1.0f - share) /
-               (1.0f - guide_probability);
+        // Over one denominator: one division where the path waits on the factor.
+        return -weight * (guide_pdf - mixture_pdf) * guide_probability * (1.0f - share) /
+               (mixture_pdf * (1.0f - guide_probability));
     }
 
     /// Starts loading the state's optimiser, which learn() will change; nothing unless learned.

@@ -17,6 +17,7 @@
 
 #include <glm/vec3.hpp>
 
+#include "rlpg/detail/sum.hpp"
 #include "rlpg/frame.hpp"
 #include "rlpg/patches.hpp"
 
@@ -106,11 +107,8 @@ inline constexpr auto cosine_weights = detail::scaled_mean_cosines<Patches>(Patc
 /// term. One dot product with a constant table.
 template <class Patches>
 [[nodiscard]] float cosine_integral(const float* q_row) {
-    float sum = 0.0f;
-    for (unsigned k = 0; k < Patches::count; ++k) {
-        sum += cosine_weights<Patches>[k] * q_row[k];
-    }
-    return detail::saturate_sum(sum);
+    return detail::saturate_sum(detail::sum_in_lanes<float>(
+        Patches::count, [&](unsigned k) { return cosine_weights<Patches>[k] * q_row[k]; }));
 }
 
 /// The expected-SARSA bounce term for any BSDF: sum_k bsdf(w_k) cos_k Q_k times the patch
