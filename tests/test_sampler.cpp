@@ -197,6 +197,16 @@ TEST_CASE("invalid rows fall back to uniform", "[sampler]") {
     rlpg::Cdf<4> cdf;
     CHECK_FALSE(cdf.build(rows[1].data(), 0.1f));
     CHECK(cdf.build(rows[4].data(), 0.1f)); // huge but finite: the double sum copes
+    // The weights' sum, for the caller that needs it: 0 where the row fell back.
+    for (const auto& row : rows) {
+        double total = -1.0;
+        const bool built = cdf.build(row.data(), 0.1f, total);
+        CHECK(total == (built ? 4.0 * double(1e38f) : 0.0));
+    }
+    const float w[4] = {1, 2, 0, 0.5f};
+    double total = 0.0;
+    REQUIRE(cdf.build(w, 0.25f, total));
+    CHECK(total == 3.5);
 }
 
 TEST_CASE("denormal and tiny weights stay well defined", "[sampler]") {

@@ -735,9 +735,8 @@ class Guide {
                 row[k] *= mean_cosines<Patches>[k]; // <= 1: cannot overflow
             }
         }
-        const double total =
-            detail::sum_in_lanes<double>(patch_count, [&](unsigned k) { return double(row[k]); });
-        const bool learned = s.cdf.build(row, settings_.uniform_floor);
+        double total;
+        const bool learned = s.cdf.build(row, settings_.uniform_floor, total);
         s.radiance_scale = learned && settings_.uniform_floor < 1.0f
                                ? float(std::min(total / (1.0 - settings_.uniform_floor),
                                                 double(std::numeric_limits<float>::max())))

@@ -56,14 +56,21 @@ class Cdf {
     /// Builds from weights[0 .. Size) with a uniform floor in [0, 1]. Returns false when it
     /// fell back to uniform (all zero or invalid weights).
     bool build(const float* weights, float floor) {
+        double total;
+        return build(weights, floor, total);
+    }
+    /// The same, reporting the weights' sum in `total` (0 where it fell back to uniform), for
+    /// a caller that needs it too and would otherwise add the row up again.
+    bool build(const float* weights, float floor, double& total) {
         RLPG_ASSERT(floor >= 0.0f && floor <= 1.0f, "uniform floor outside [0, 1]");
         bool non_negative = true;
         for (unsigned k = 0; k < Size; ++k) {
             non_negative &= weights[k] >= 0.0f; // negative and NaN both fail; +inf passes
         }
-        const double total = detail::sum_in_lanes<double>(
+        total = detail::sum_in_lanes<double>(
             Size, [&](unsigned k) { return double(weights[k]); }); // +inf makes it infinite
         if (!non_negative || !(total > 0.0) || !std::isfinite(total)) {
+            total = 0.0;
             set_uniform();
             return false;
         }
