@@ -426,6 +426,26 @@ void DependentLoad(benchmark::State& state) {
     set_rate(state);
 }
 
+/// The other floor: loads that wait on nothing, one cache line each at a hashed place in
+/// range(0) MiB, as many in flight as the core allows: what the lines a vertex touches would
+/// cost if none of their addresses waited on another load.
+void IndependentLoads(benchmark::State& state) {
+    const std::size_t lines = std::size_t(state.range(0)) << 20 >> 6; // a power of two
+    constexpr std::size_t stride = 64 / sizeof(std::uint32_t);
+    const std::vector<std::uint32_t> data(lines * stride, 1);
+    int shift = 64;
+    for (std::size_t n = lines; n > 1; n >>= 1) {
+        --shift;
+    }
+    std::uint64_t i = 0;
+    std::uint32_t sum = 0;
+    for (auto _ : state) {
+        sum += data[((++i * 0x9E3779B97F4A7C15ull) >> shift) * stride];
+    }
+    benchmark::DoNotOptimize(sum);
+    set_rate(state);
+}
+
 /// A guide of `states` x 128 patches (1e5: too many for the caches), in Morton order
 /// (rlpg::in_morton_order), its lookup cache warm; learn_once() fills its rows.
 rlpg::Guide<>& vertex_guide(rlpg::Lookup lookup = rlpg::Lookup::exact,
@@ -685,6 +705,7 @@ BENCHMARK(ShareStep)->Name("Update/ShareStep/RandomStates");
 BENCHMARK(RefreshRow)->Name("Update/RefreshRow");
 
 BENCHMARK(DependentLoad)->Name("Memory/DependentLoad")->Arg(1)->Arg(32)->Arg(128)->ArgName("MiB");
+BENCHMARK(IndependentLoads)->Name("Memory/IndependentLoads")->Arg(32)->Arg(128)->ArgName("MiB");
 
 BENCHMARK_TEMPLATE(BounceValue, false)->Name("Bounce/Diffuse")->Arg(0)->Arg(1)->ArgName("cold");
 BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->ArgName("cold");
