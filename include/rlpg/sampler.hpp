@@ -129,9 +129,12 @@ class Cdf {
             first += unsigned(ends_[end] <= unit);
         }
         first *= block;
-        std::uint16_t in_block = 0; // 16-bit sums keep the vector lanes 16 bits wide
+        // 32-bit lanes, though 16-bit ones sampled 1 ns faster: GCC 12.2 at -O3 added 16-bit
+        // comparisons as their masks (-1 each) in a path it had specialised for u = 0, wrong
+        // code that tests/test_sampler.cpp caught when built with Catch2 v3.
+        unsigned in_block = 0;
         for (unsigned i = 0; i < block; ++i) {
-            in_block = std::uint16_t(in_block + (ends_[first + i] <= unit));
+            in_block += unsigned(ends_[first + i] <= unit);
         }
         unsigned k = first + in_block;
         // The counts from the last entry with mass on are stored as resolution - 1, which
