@@ -94,7 +94,8 @@ std::vector<float> entry_ends(const rlpg::Cdf<N>& cdf) {
     return ends;
 }
 
-/// The definition sample() implements: the first entry whose end exceeds u.
+/// The definition sample() implements: the first entry whose end exceeds u, and u's place
+/// within it.
 unsigned first_above(const std::vector<float>& ends, float u) {
     unsigned k = 0;
     while (k + 1 < ends.size() && !(ends[k] > u)) {
@@ -128,7 +129,13 @@ void check_against_definition(std::uint64_t seed) {
         for (const float u : us) {
             if (u < 1.0f) {
                 INFO(N << " entries, row " << r << ", u = " << u);
-                REQUIRE(cdf.sample(u).index == first_above(ends, u));
+                const rlpg::DiscreteSample s = cdf.sample(u);
+                const unsigned k = first_above(ends, u);
+                REQUIRE(s.index == k);
+                const float begin = k ? ends[k - 1] : 0.0f;
+                REQUIRE(s.remapped >= 0.0f);
+                REQUIRE(s.remapped < 1.0f);
+                REQUIRE(std::abs(s.remapped - (u - begin) / s.probability) <= 1e-5f);
             }
         }
     }
