@@ -94,8 +94,7 @@ std::vector<float> entry_ends(const rlpg::Cdf<N>& cdf) {
     return ends;
 }
 
-/// The definition sample() implements: the first entry whose end exceeds u, and u's place
-/// within it.
+/// The definition sample() implements: the first entry whose end exceeds u.
 unsigned first_above(const std::vector<float>& ends, float u) {
     unsigned k = 0;
     while (k + 1 < ends.size() && !(ends[k] > u)) {
