@@ -124,6 +124,32 @@ void set_rate(benchmark::State& state) {
 
 // ---- lookup ---------------------------------------------------------------------------------
 
+/// A guide of `states / 2` states on the box, refined once towards `states` where the lookups
+/// of 4 x states surface queries landed (every row made busy enough to split), under a
+/// budget of `states`; its cache warmed up again after the rebuild.
+rlpg::Guide<> refined_guide(std::size_t states) {
+    rlpg::GuideSettings settings;
+    settings.index = with_lookup(rlpg::Lookup::by_cell);
+    settings.refinement.memory_budget = rlpg::Guide<>::bytes_for(states, settings);
+    rlpg::Guide<> guide(rlpg::in_morton_order(box_states(states / 2, true)), settings);
+    const auto visit_all = [&] {
+        for (const Query& q : surface_queries(4 * states, false)) {
+            benchmark::DoNotOptimize(guide.lookup(q.position, q.normal));
+        }
+    };
+    visit_all();
+    // Visits enough for every row to split: 4 sqrt(all updates) at most.
+    const auto visits = std::uint32_t(std::min<double>(4e9, 32.0 * double(states) / 128.0));
+    for (std::size_t s = 0; s < guide.index().size(); ++s) {
+        for (unsigned k = 0; k < 128; ++k) {
+            guide.table().store(s, k, 1.0f, visits);
+        }
+    }
+    (void)guide.refine();
+    visit_all();
+    return guide;
+}
+
 enum class LookupPath { cached, tree, by_cell };
 
 template <LookupPath Path>
@@ -142,6 +168,54 @@ void Lookup(benchmark::State& state) {
                                                           : index.nearest(q.position, n));
     }
     set_rate(state);
+}
+
+/// Lookup::by_cell in a refined guide's index (refined_guide): its cells sized by the answers
+/// the last passes asked for, not by the states' spacing.
+void LookupRefined(benchmark::State& state) {
+    const auto states = std::size_t(state.range(0));
+    const bool coherent = state.range(1) != 0;
+    const auto& guide = cached<rlpg::Guide<>>(states, [&] { return refined_guide(states); });
+    const auto& queries = queries_for(coherent);
+    std::size_t i = 0;
+    for (auto _ : state) {
+        const Query& q = queries[i++ & (query_count - 1)];
+        benchmark::DoNotOptimize(guide.lookup(q.position, q.normal));
+    }
+    state.counters["states"] = double(guide.index().size());
+    state.counters["tree_share"] =
+        double(guide.index().tree_queries()) / double(4 * states + state.iterations());
+    set_rate(state);
+}
+
+/// One Guide::refine() of the guide that refined_guide() starts from, per state it ends with:
+/// the plan, the new index, the rows copied and every snapshot rebuilt.
+void Refine(benchmark::State& state) {
+    const auto states = std::size_t(state.range(0));
+    std::size_t ended = 0;
+    for (auto _ : state) {
+        state.PauseTiming();
+        rlpg::GuideSettings settings;
+        settings.index = with_lookup(rlpg::Lookup::by_cell);
+        settings.refinement.memory_budget = rlpg::Guide<>::bytes_for(states, settings);
+        rlpg::Guide<> guide(rlpg::in_morton_order(box_states(states / 2, true)), settings);
+        for (const Query& q : surface_queries(4 * states, false)) {
+            benchmark::DoNotOptimize(guide.lookup(q.position, q.normal));
+        }
+        const auto visits = std::uint32_t(32.0 * double(states) / 128.0);
+        for (std::size_t s = 0; s < guide.index().size(); ++s) {
+            for (unsigned k = 0; k < 128; ++k) {
+                guide.table().store(s, k, 1.0f, visits);
+            }
+        }
+        state.ResumeTiming();
+        benchmark::DoNotOptimize(guide.refine());
+        ended = guide.index().size();
+    }
+    state.counters["states"] = double(ended);
+    state.counters["time_per_state"] =
+        benchmark::Counter(double(state.iterations()) * double(ended),
+                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void LookupBruteForce(benchmark::State& state) {
@@ -661,6 +735,13 @@ BENCHMARK_TEMPLATE(Lookup, LookupPath::by_cell)
     ->Name("Lookup/ByCell")
     ->ArgsProduct({{1000, 10000, 100000, 1000000}, {1}, {0, 1}})
     ->ArgNames({"states", "normals", "coherent"});
+// A refined index: args = states it was refined towards, coherent order.
+BENCHMARK(LookupRefined)
+    ->Name("Lookup/ByCellRefined")
+    ->ArgsProduct({{10000, 100000, 1000000}, {0, 1}})
+    ->ArgNames({"states", "coherent"});
+BENCHMARK(Refine)->Name("Refine")->Arg(10000)->Arg(100000)->ArgName("states")->Iterations(2)->Unit(
+    benchmark::kMillisecond);
 BENCHMARK(LookupBruteForce)->Name("Lookup/BruteForce")->Arg(1000)->Arg(10000)->ArgName("states");
 BENCHMARK(LookupHashGrid)
     ->Name("Lookup/HashGridBound")

@@ -264,9 +264,10 @@ SWEEPS = [
     ("copies per split at most", "--max-split", ["1", "2", "4"], "4"),
     ("training seconds", "--train-time", ["0", "1", "2"], "0"),
     ("patch count", "--patches", ["32", "128", "512"], "128"),
-    ("state count", "--states", ["1000", "3000", "10000", "100000"], "default"),
+    ("states to start from", "--states", ["256", "1024", "4096"], "1024"),
+    ("guide memory budget (MiB)", "--guide-memory", ["0", "4", "16", "64"], "16"),
     ("state placement", "--placement", ["surfaces", "box", "hits"], "surfaces"),
-    ("lookup", "--lookup", ["exact", "cell"], "cell"),
+    ("lookup", "--lookup", ["exact --guide-memory 0", "cell"], "cell"),
     ("lookup cell size (state spacings)", "--cell-size", ["0.5", "1", "2"], "1"),
     ("learning rate", "--learning-rate", ["0", "0.1", "0.02"], "0"),
     ("update rule", "--rule", ["sarsa", "max"], "sarsa"),
@@ -349,7 +350,7 @@ def main():
         out += [f"## {scene.name} ({scene.width} x {scene.height})", "",
                 f"Reference: {ref_command}.", "",
                 "| row | budget s | time s | spp | relMSE | relMSE w/o worst 0.1% | efficiency "
-                "| speed-up vs best nee | paths per sample | ns per vertex | guiding share | bias z |",
+                "| speed-up vs best nee | paths per sample | ns per vertex | upkeep share | bias z |",
                 "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
         for budget in budgets:
             def summary(label):
@@ -360,7 +361,7 @@ def main():
                         "trimmed": median([p["relmse_trimmed"] for p in passes]),
                         "paths": median([p["branches_per_path"] for p in passes]),
                         "ns": median([p["vertex_nanoseconds"] for p in passes]),
-                        "share": median([p["guiding_share"] for p in passes]),
+                        "share": median([p["upkeep_share"] for p in passes]),
                         "z": max(bias_z(p, n, scene.reference_spp)
                                  for p, n in zip(passes, nee_passes)),
                         "efficiency": 1.0 / (relmse * t)}
@@ -406,6 +407,7 @@ def main():
 
     if not args.sweeps_only:
         out += vertex_cost(args, all_scenes, goals)
+        out += film_sizes(args, all_scenes, budgets[-1])
     out += ["## Sweeps: what sets the defaults", "",
             f"`nee-guided` for {fmt(sweep_seconds)} s per setting, the others at their defaults; "
             "relMSE is the median over the seeds, memory the guide's.", ""]
@@ -416,7 +418,7 @@ def main():
         scene = by_name[name]
         ref, _ = reference(args, scene)
         out += [f"### {scene.name}", "",
-                "| setting | value | spp | relMSE | guide MiB | guiding share |",
+                "| setting | value | spp | relMSE | guide MiB | upkeep share |",
                 "| --- | --- | ---: | ---: | ---: | ---: |"]
         for label, option, values, default in SWEEPS:
             if args.sweeps and label not in args.sweeps.split(","):
@@ -424,7 +426,7 @@ def main():
             best = None
             last_passes = {value: [] for value in values}
             for seed, value in in_turns(repeats, values):
-                extra = [] if value == "default" else [option, value]
+                extra = [] if value == "default" else [option, *value.split()]
                 rows, _ = render(args, scene, ref, f"sweep{option}{value}", "nee-guided",
                                  sweep_seconds, seed, extra)
                 last_passes[value].append(rows[-1])
@@ -433,7 +435,7 @@ def main():
                 relmse = median([p["relmse"] for p in passes])
                 mib = median([p["guide_bytes"] for p in passes]) / 2**20
                 spp = median([p["spp"] for p in passes])
-                share = median([p["guiding_share"] for p in passes])
+                share = median([p["upkeep_share"] for p in passes])
                 mark = " (default)" if value == default else ""
                 out.append(f"| {label} | {value}{mark} | {spp:.0f} | {fmt(relmse)} | "
                            f"{mib:.1f} | {100 * share:.0f}% |")
@@ -477,7 +479,8 @@ def main():
             out.append(f"| {name}: time per path vertex of nee-guided (classic roulette) <= 1.25 x "
                        f"nee's | {ratio:.2f} x | {'yes' if ratio <= 1.25 else 'no'} |")
     for name, g in goals.items():
-        out.append(f"| {name}: guiding's share of render time <= 25% | {100 * g['share']:.0f}% | "
+        out.append(f"| {name}: guide upkeep (refresh, refinement) <= 25% of thread time | "
+                   f"{100 * g['share']:.0f}% | "
                    f"{'yes' if g['share'] <= 0.25 else 'no'} |")
     elapsed = (datetime.datetime.now(datetime.timezone.utc) - started).total_seconds()
     out += ["", "What the sweeps decided: docs/design.md (Defaults). Where the time goes and "
@@ -510,7 +513,8 @@ def vertex_cost(args, all_scenes, goals):
         for seed, (key, strategy, extra) in in_turns(seeds, [
                 ("nee", "nee", []),
                 ("guided", "nee-guided", ["--roulette", "classic"]),
-                ("exact", "nee-guided", ["--roulette", "classic", "--lookup", "exact"])]):
+                ("exact", "nee-guided",
+                 ["--roulette", "classic", "--lookup", "exact", "--guide-memory", "0"])]):
             command_extra = ["--threads", 1, "--spp", spp[scene.name], *extra]
             rows, _ = render_spp(args, scene, ref, f"cost-{key}", strategy, seed, command_extra)
             costs[key][seed] = rows[-1]["vertex_nanoseconds"]
@@ -520,6 +524,51 @@ def vertex_cost(args, all_scenes, goals):
         goals.setdefault(scene.name, {})["vertex_ratio"] = ratio
         out.append(f"| {scene.name} | {spp[scene.name]} | {nee:.0f} | {guided:.0f} | "
                    f"{ratio:.2f} x | {exact:.0f} | {exact_ratio:.2f} x |")
+    return out + [""]
+
+
+def film_sizes(args, all_scenes, seconds):
+    """nee and nee-guided at the scene's film and at production films, for the same time: the
+    relMSE of seed 2's image against seed 1's, an independent image of the same strategy, so
+    that no reference is needed at any size (its expectation is twice the image's relMSE, for
+    both strategies alike)."""
+    sizes = [(32, 24), (64, 48)] if args.quick else [None, (1280, 720), (1920, 1080)]
+    names = ("door",) if args.quick else ("door", "veach-ajar")
+    out = ["## Film sizes", "",
+           f"`nee` and `nee-guided` for {fmt(seconds)} s each (training counted), two threads; "
+           "relMSE of the seed-2 image against the seed-1 image of the same strategy (twice "
+           "its relMSE against the truth, in expectation), so the speed-up is the ratio of the "
+           "two; ns per vertex: thread time per path vertex; the guide's memory at the end.",
+           "",
+           "| scene | film | nee spp | nee relMSE | nee ns per vertex | nee-guided spp | "
+           "nee-guided relMSE | ns per vertex | ratio | speed-up | guide MiB |",
+           "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |"]
+    threads = ["--threads", args.threads] if args.threads else []
+    for scene in all_scenes:
+        if scene.name not in names:
+            continue
+        folder = args.work / scene.name
+        folder.mkdir(parents=True, exist_ok=True)
+        for size in sizes:
+            w, h = size or (scene.width, scene.height)
+            rows = {}
+            for strategy in ("nee", "nee-guided"):
+                first = folder / f"film-{w}x{h}-{strategy}-1"
+                second = folder / f"film-{w}x{h}-{strategy}-2"
+                common = [args.render, "--scene", scene.scene, "--strategy", strategy,
+                          "--width", w, "--height", h, "--time", seconds, *threads]
+                run([*common, "--seed", 1, "--out", first], with_suffix(first, ".log"))
+                run([*common, "--seed", 2, "--out", second, "--reference",
+                     with_suffix(first, ".exr"), "--csv", with_suffix(second, ".csv")],
+                    with_suffix(second, ".log"))
+                rows[strategy] = read_csv(with_suffix(second, ".csv"))[-1]
+            nee, guided = rows["nee"], rows["nee-guided"]
+            speed_up = (nee["relmse"] * nee["seconds"]) / (guided["relmse"] * guided["seconds"])
+            out.append(f"| {scene.name} | {w} x {h} | {nee['spp']:.0f} | {fmt(nee['relmse'])} | "
+                       f"{nee['vertex_nanoseconds']:.0f} | {guided['spp']:.0f} | "
+                       f"{fmt(guided['relmse'])} | {guided['vertex_nanoseconds']:.0f} | "
+                       f"{guided['vertex_nanoseconds'] / nee['vertex_nanoseconds']:.2f} x | "
+                       f"{speed_up:.2f} x | {guided['guide_bytes'] / 2**20:.1f} |")
     return out + [""]
 
 

@@ -671,22 +671,27 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
         CHECK(copy->radiance(learned.state, k) == learned.guide.radiance(learned.state, k));
     }
     CHECK(copy->validate());
-    // The header's layout: magic, version 4, then the patch count, little-endian.
+    // The header's layout: magic, version 5, then the patch count, little-endian.
     CHECK(bytes.substr(0, 8) == "rlpgQtbl");
-    CHECK(bytes.substr(8, 4) == std::string("\4\0\0\0", 4));
+    CHECK(bytes.substr(8, 4) == std::string("\5\0\0\0", 4));
     CHECK(bytes.substr(12, 4) == std::string("\x80\0\0\0", 4));
 }
 
-TEST_CASE("version 1 to 3 files load, with the default shares and the exact lookup",
+TEST_CASE("version 1 to 4 files load, with the default shares, the exact lookup and no "
+          "refinement",
           "[guide][io]") {
     rlpg::GuideSettings settings;
     settings.learns = rlpg::LearnedRadiance::unsampled;
     settings.selection.initial = 0.5f;
     LearnedCone learned(10, glm::vec3(0.5f, 0.5f, 0.0f), settings);
     const std::string bytes = saved(learned.guide);
-    // Version 3 is version 4 without the lookup mode after the lookup's other settings.
+    // Version 4 is version 5 without the cell size and refinement after the lookup mode, and
+    // version 3 is version 4 without the lookup mode after the lookup's other settings.
     const std::size_t lookup_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
-    std::string v3 = bytes;
+    std::string v4 = bytes;
+    v4.erase(lookup_at + 1, 4 + 8 + 4);
+    v4[8] = 4;
+    std::string v3 = v4;
     v3.erase(lookup_at, 1);
     v3[8] = 3;
     // Version 2 is version 3 without the shares: their settings after the colour reduction,
@@ -699,13 +704,14 @@ TEST_CASE("version 1 to 3 files load, with the default shares and the exact look
     std::string v1 = v2;
     v1.erase(learns_at, 2);
     v1[8] = 1;
-    for (const std::string& file : {v1, v2, v3}) {
+    for (const std::string& file : {v1, v2, v3, v4}) {
         std::string error;
         std::optional<Guide> old = loaded(file, &error);
         INFO(error);
         REQUIRE(old);
         CHECK(old->settings().index.lookup == rlpg::Lookup::exact);
-        if (file[8] == 3) {
+        CHECK(old->settings().refinement.memory_budget == 0);
+        if (file[8] >= 3) {
             CHECK(saved(*old) == bytes);
             continue;
         }
@@ -734,9 +740,9 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_FALSE(loaded("not a guide at all, longer than a header would be", &error));
     CHECK_THAT(error, rlpg_test::contains("magic"));
     std::string version = bytes;
-    version[8] = 5;
+    version[8] = 6;
     CHECK_FALSE(loaded(version, &error));
-    CHECK_THAT(error, rlpg_test::contains("version 5"));
+    CHECK_THAT(error, rlpg_test::contains("version 6"));
     version[8] = 0;
     CHECK_FALSE(loaded(version, &error));
     CHECK_THAT(error, rlpg_test::contains("version 0"));
@@ -772,7 +778,7 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     meaningless[lookup_at] = 2;
     CHECK_FALSE(loaded(meaningless, &error));
     CHECK_THAT(error, rlpg_test::contains("has no meaning"));
-    const std::size_t states_at = lookup_at + 1;
+    const std::size_t states_at = lookup_at + 1 + 4 + 8 + 4;
     std::string hostile = bytes.substr(0, states_at + 8);
     for (int i = 0; i < 8; ++i) {
         hostile[states_at + std::size_t(i)] = i < 4 ? '\xff' : '\0'; // 2^32 - 1 states

@@ -859,7 +859,7 @@ TEST_CASE("a saved guide starts the next render where the last one stopped", "[p
     const pt::RenderResult warm = tiny_render(pt::builtin_scene("door"), settings, 64, 48);
     // The warm render's table holds the first one's updates and its own.
     CHECK(warm.guide_statistics.updates > first.guide_statistics.updates);
-    CHECK(warm.states == first.states);
+    CHECK(warm.states >= first.states); // it goes on refining the states it loaded
     const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
     check_mean(warm, nee.mean_luminance, nee.mean_standard_error);
     std::filesystem::remove(file);
@@ -1165,7 +1165,8 @@ TEST_CASE("a wall lit only by a sunlit floor learns where the floor is, under bo
                               rlpg::LearnedRadiance::mis_weighted}) {
         pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 32);
         settings.guide.learns = learns;
-        settings.states = 32; // a few thousand updates a state
+        settings.states = 32; // a few thousand updates a state, kept as they are
+        settings.guide.refinement.memory_budget = 0;
         settings.save_guide = file;
         (void)tiny_render(scene, settings, 32, 32);
         std::ifstream in(file, std::ios::binary);

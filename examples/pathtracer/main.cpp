@@ -38,7 +38,9 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --width W --height H  override the scene's film
   --seed N              random seed (default 1)
   --rule sarsa|max      rlpg's update: expected SARSA (default) or the paper's max rule
-  --states N            rlpg state points (default: one per 16 pixels, at least 256)
+  --states N            rlpg state points to start from (default 1024)
+  --guide-memory MIB    rlpg's memory budget, within which it adds states where paths
+                        arrive (default 16; 0: it keeps the states it starts from)
   --prior-visits X      rlpg's pseudo-visits of a row's mean in each entry (default 4)
   --patches N           direction patches per state: 32, 128 (default) or 512
   --lookup L            which state a point learns in: cell (default; its grid cell's,
@@ -97,6 +99,7 @@ struct Options {
     std::uint64_t seed = 1;
     std::string rule = "sarsa";
     std::size_t states = 0;
+    double guide_memory = double(pt::default_guide_memory) / (1 << 20);
     float prior_visits = rlpg::GuideSettings{}.prior_visits;
     unsigned patches = 128;
     std::string lookup = "cell";
@@ -176,6 +179,7 @@ Options parse(int argc, char** argv) {
         {"--seed", numeric(o.seed)},
         {"--rule", text(o.rule)},
         {"--states", numeric(o.states)},
+        {"--guide-memory", numeric(o.guide_memory)},
         {"--max-depth", numeric(o.max_depth)},
         {"--prior-visits", numeric(o.prior_visits)},
         {"--patches", numeric(o.patches)},
@@ -257,6 +261,12 @@ Options parse(int argc, char** argv) {
     }
     require(o.cell_size > 0.0f && std::isfinite(o.cell_size), "--cell-size must be above 0",
             o.cell_size);
+    require(o.guide_memory >= 0.0 && o.guide_memory <= 1 << 20,
+            "--guide-memory must be in [0, 1048576] MiB", o.guide_memory);
+    if (o.lookup == "exact" && o.guide_memory > 0.0) {
+        throw std::invalid_argument("--lookup exact needs --guide-memory 0: the guide refines "
+                                    "where the lookup by cell says paths arrived");
+    }
     if (o.roulette != "guided" && o.roulette != "classic") {
         throw std::invalid_argument("--roulette must be guided or classic");
     }
@@ -351,7 +361,7 @@ int run(int argc, char** argv) {
             throw std::runtime_error("cannot write " + o.csv);
         }
         csv << "strategy,pass,spp,seconds,relmse,rmse,mape,mean_path_length,zero_fraction,"
-               "guiding_share,guide_bytes,training,branches_per_path,relmse_trimmed,mean_luminance,"
+               "upkeep_share,guide_bytes,training,branches_per_path,relmse_trimmed,mean_luminance,"
                "standard_error,reference_luminance,vertex_nanoseconds";
         for (int b = 0; b < pt::bounce_buckets; ++b) {
             csv << ",variance_bounces_" << b;
@@ -404,6 +414,7 @@ int run(int argc, char** argv) {
         settings.guide.index.lookup =
             o.lookup == "cell" ? rlpg::Lookup::by_cell : rlpg::Lookup::exact;
         settings.guide.index.cell_size_factor = o.cell_size;
+        settings.guide.refinement.memory_budget = std::size_t(o.guide_memory * (1 << 20));
         settings.placement = o.placement == "box"    ? pt::StatePlacement::box
                              : o.placement == "hits" ? pt::StatePlacement::hit_points
                                                      : pt::StatePlacement::surfaces;
@@ -420,7 +431,7 @@ int run(int argc, char** argv) {
             if (csv) {
                 csv << name << "," << r.pass << "," << r.spp << "," << r.seconds << "," << r.relmse
                     << "," << r.rmse << "," << r.mape << "," << r.mean_path_length << ","
-                    << r.zero_fraction << "," << r.guiding_share << "," << r.guide_bytes << ","
+                    << r.zero_fraction << "," << r.upkeep_share << "," << r.guide_bytes << ","
                     << r.training << "," << r.branches_per_path << "," << r.relmse_trimmed << ","
                     << r.mean_luminance << "," << r.standard_error << "," << r.reference_luminance
                     << "," << r.vertex_nanoseconds;
@@ -436,12 +447,12 @@ int run(int argc, char** argv) {
         write_images(result.image, prefix);
         const double relmse =
             o.reference.empty() ? std::nan("") : pt::compare(result.image, reference).relmse;
-        std::printf("%s: %d spp in %.2f s, %.2f Mrays/s, zero-contribution paths %.1f%%, "
-                    "mean path length %.2f, %.0f ns per path vertex, guiding %.1f%% of thread time",
-                    name.c_str(), result.spp, result.seconds,
-                    double(result.rays) / result.seconds * 1e-6, 100.0 * result.last.zero_fraction,
-                    result.last.mean_path_length, result.last.vertex_nanoseconds,
-                    100.0 * result.last.guiding_share);
+        std::printf(
+            "%s: %d spp in %.2f s, %.2f Mrays/s, zero-contribution paths %.1f%%, "
+            "mean path length %.2f, %.0f ns per path vertex, guide upkeep %.1f%% of thread time",
+            name.c_str(), result.spp, result.seconds, double(result.rays) / result.seconds * 1e-6,
+            100.0 * result.last.zero_fraction, result.last.mean_path_length,
+            result.last.vertex_nanoseconds, 100.0 * result.last.upkeep_share);
         if (result.states) {
             const rlpg::GuideStatistics& g = result.guide_statistics;
             std::printf(", states %zu of %zu visited, %.1f MiB, lookup cache %zu %s, %llu "

@@ -115,16 +115,13 @@ struct Tally {
     std::uint64_t vertices = 0;
     std::uint64_t dark_paths = 0;
     std::uint64_t branches = 0; ///< paths and the copies splitting made of them
-    double guide_seconds = 0.0; // over the timed paths only
-    std::uint64_t timed_paths = 0;
+
     void add(const Tally& o) {
         rays += o.rays;
         paths += o.paths;
         branches += o.branches;
         vertices += o.vertices;
         dark_paths += o.dark_paths;
-        guide_seconds += o.guide_seconds;
-        timed_paths += o.timed_paths;
     }
 };
 
@@ -163,33 +160,6 @@ class BranchStack {
     alignas(Branch<Guide>) unsigned char storage_[sizeof(Branch<Guide>) * max_branches_limit];
     std::size_t size_ = 0;
 };
-
-/// Times the rlpg calls of a path when asked to: every 256th path, so that the clock itself
-/// costs little and the share is still estimated without bias.
-class GuideTimer {
-  public:
-    GuideTimer(bool active, double& total) : active_(active), total_(total) {}
-    template <class F>
-    auto operator()(F&& call) {
-        if (!active_) {
-            return call();
-        }
-        const auto start = Clock::now();
-        if constexpr (std::is_void_v<decltype(call())>) {
-            call();
-            total_ += seconds_since(start);
-        } else {
-            auto result = call();
-            total_ += seconds_since(start);
-            return result;
-        }
-    }
-
-  private:
-    bool active_;
-    double& total_;
-};
-constexpr std::uint64_t timing_stride = 256;
 
 /// A guided conductor smoother than this has a lobe narrower than a few patches: the bounce
 /// term takes it as a mirror.
@@ -271,8 +241,7 @@ class Tracer {
     /// `pixel_estimate` is what a path of this pixel brings on average (luminance; NaN when
     /// unknown), for the guided roulette.
     PathRadiance trace(const Ray& camera_ray, float pixel_estimate, Rng& rng, Tally& tally,
-                       bool timed, rlpg::UpdateBuffer* deferred) const {
-        GuideTimer time(timed, tally.guide_seconds);
+                       rlpg::UpdateBuffer* deferred) const {
         const Strategy& strategy = settings_.strategy;
         PathRadiance result;
         const auto add = [&](int bounces, const Colour& c) {
@@ -302,7 +271,7 @@ class Tracer {
                             : 1.0f;
                     add(b.depth, b.throughput * arriving * weight);
                 }
-                time([&] { b.learner.escape(luminance(arriving), weight); });
+                b.learner.escape(luminance(arriving), weight);
                 continue;
             }
             ++tally.vertices;
@@ -343,12 +312,12 @@ class Tracer {
             // conductor it integrates the BSDF over the row).
             const auto reflected_estimate = [&] {
                 return guided_here && (b.learner.pending() || guided_roulette_)
-                           ? time([&] { return reflected(*v, x.bsdf, wo, albedo); })
+                           ? reflected(*v, x.bsdf, wo, albedo)
                            : 0.0f;
             };
             if (b.depth + 1 >= settings_.max_depth) {
                 if (guided_here) {
-                    time([&] { v.emplace(*guide_, where, frame); });
+                    v.emplace(*guide_, where, frame);
                     b.learner.arrive(luminance(emitted), reflected_estimate(), 0.0f, 0.0f, mis);
                 }
                 continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
@@ -357,7 +326,7 @@ class Tracer {
             // candidates start here, the light sample is drawn while they arrive, and its
             // shadow ray hides the snapshot's.
             if (guided_here) {
-                time([&] { guide_->prefetch_candidates(where); });
+                guide_->prefetch_candidates(where);
             }
             // The unweighted light sample, for the learner: from a light a ray can reach, or
             // from a delta light, which only light samples find.
@@ -367,7 +336,7 @@ class Tracer {
                 light_sampled ? lights_.sample(scene_, x.p, rng.uniform(), rng.uniform2())
                               : LightSample{};
             if (guided_here) {
-                time([&] { v.emplace(*guide_, where, frame); });
+                v.emplace(*guide_, where, frame);
             }
             // The light sample's shadow ray, before anything reads the snapshot whose load
             // vertex() started: the ray hides it.
@@ -399,9 +368,7 @@ class Tracer {
                 if (!light.delta) {
                     const float bsdf_pdf = x.bsdf.pdf(wo, light_local);
                     const float pdf =
-                        guided_here
-                            ? time([&] { return v->mixture_pdf(c, light.direction, bsdf_pdf); })
-                            : bsdf_pdf;
+                        guided_here ? v->mixture_pdf(c, light.direction, bsdf_pdf) : bsdf_pdf;
                     weight = power_heuristic(light.pdf, pdf);
                     mis.light_sample = weight;
                 }
@@ -413,9 +380,7 @@ class Tracer {
             // this state's snapshot.
             const float reflected = reflected_estimate();
             if (guided_here) {
-                time([&] {
-                    b.learner.arrive(luminance(emitted), reflected, direct, direct_delta, mis);
-                });
+                b.learner.arrive(luminance(emitted), reflected, direct, direct_delta, mis);
             }
             // Splitting, before directions are drawn, so that every copy draws its own.
             int copies = 1;
@@ -456,8 +421,7 @@ class Tracer {
                         f = x.bsdf.eval(wo, s.wi);
                         return x.bsdf.pdf(wo, s.wi);
                     };
-                    m = time(
-                        [&] { return v->sample_mixture(c, u_select, u, sample_bsdf, bsdf_pdf); });
+                    m = v->sample_mixture(c, u_select, u, sample_bsdf, bsdf_pdf);
                     wi = m.direction;
                     // A BSDF draw's weight is over its own pdf (a delta lobe's over its
                     // chance), so the mixture's pdf only rescales it.
@@ -492,7 +456,7 @@ class Tracer {
                                               mis);
                 }
                 const rlpg::RouletteDecision fate =
-                    roulette(next, v ? &*v : nullptr, m.patch, survival, pixel_estimate, rng, time);
+                    roulette(next, v ? &*v : nullptr, m.patch, survival, pixel_estimate, rng);
                 if (fate.copies == 0) {
                     continue; // the kill knows nothing of w's light: it teaches nothing, no bias
                 }
@@ -516,12 +480,10 @@ class Tracer {
     /// floor: at a guided vertex its throughput (after the vertex) times the radiance Q learned
     /// for the direction taken, elsewhere what the path's last guided vertex expected. Without
     /// either, it is the renderer's own roulette. Sets b.expected.
-    template <class Time>
     rlpg::RouletteDecision roulette(Branch<Guide>& b, const Vertex* v, unsigned patch,
-                                    float survival, float pixel_estimate, Rng& rng,
-                                    Time& time) const {
+                                    float survival, float pixel_estimate, Rng& rng) const {
         if (guided_roulette_ && v) {
-            b.expected = luminance(b.throughput) * time([&] { return v->radiance(patch); });
+            b.expected = luminance(b.throughput) * v->radiance(patch);
         }
         if (std::isnan(b.expected) && survival >= 1.0f) {
             return {1, 1.0f}; // the renderer's own roulette draws nothing where it cannot kill
@@ -760,10 +722,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         }
         guide = std::make_unique<Guide>(std::move(*loaded));
     } else if (guided) {
-        const std::size_t states =
-            settings.states ? settings.states
-                            : std::max<std::size_t>(256, std::size_t(scene.width) *
-                                                             std::size_t(scene.height) / 16);
+        const std::size_t states = settings.states ? settings.states : default_states;
         guide = std::make_unique<Guide>(state_points(scene, settings, states, bvh, camera),
                                         guide_settings(settings));
     }
@@ -795,6 +754,13 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         std::vector<Tally> tallies(std::size_t(threads), Tally{});
         std::vector<double> busy(std::size_t(threads), 0.0);
         std::vector<double> refresh_seconds(std::size_t(threads), 0.0);
+        if (learning && pass > 0 && (pass & (pass - 1)) == 0) { // after passes 1, 2, 4, 8, ...
+            const double refine_start = thread_cpu_seconds();
+            (void)guide->refine();
+            const double spent = thread_cpu_seconds() - refine_start;
+            busy[0] += spent;
+            refresh_seconds[0] += spent;
+        }
         on_threads(threads, [&](int t) {
             const double thread_start = thread_cpu_seconds();
             // Counted in a local: neighbouring threads' tallies share cache lines.
@@ -810,11 +776,9 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                                 i);
                         const glm::vec2 jitter = rng.uniform2();
                         const Ray ray = camera.ray(float(x) + jitter.x, float(y) + jitter.y, scene);
-                        const bool timed = (i + std::size_t(pass)) % timing_stride == 0;
                         const PathRadiance l = tracer.trace(
-                            ray, estimate[i], rng, tally, timed,
+                            ray, estimate[i], rng, tally,
                             settings.deterministic ? &deferred[std::size_t(k)] : nullptr);
-                        tally.timed_paths += timed;
                         film.add(i, l);
                         if (combined) {
                             iterations.add(i, l);
@@ -888,11 +852,7 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
                           thread_seconds * 1e9 /
                               double(std::max<std::uint64_t>(1, total.vertices))};
         const int image_passes = was_training ? result.training_passes : result.spp;
-        if (total.timed_paths) { // the timed paths' share scaled up, plus every refresh
-            const double guide_seconds =
-                total.guide_seconds * double(total.paths) / double(total.timed_paths);
-            report.guiding_share = (guide_seconds + total_refresh_seconds) / thread_seconds;
-        }
+        report.upkeep_share = thread_seconds > 0.0 ? total_refresh_seconds / thread_seconds : 0.0;
         const bool done = !training && (settings.seconds > 0.0 ? result.seconds >= settings.seconds
                                                                : result.spp >= settings.spp);
         if (settings.reference || done) { // the image's statistics cost a pass over it

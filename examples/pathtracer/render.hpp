@@ -68,8 +68,11 @@ struct PassReport {
     double standard_error;
     double reference_luminance;
     double mean_path_length;
-    double zero_fraction;     ///< of paths that brought no light
-    double guiding_share;     ///< of thread time spent in rlpg calls (sampled)
+    double zero_fraction; ///< of paths that brought no light
+    /// Of thread time, what the guide took between passes: refresh, refinement and (when
+    /// deterministic) the pass's updates. What guiding adds to a vertex is measured against
+    /// `nee` (docs/benchmarks.md): a clock read costs more than most rlpg calls it would time.
+    double upkeep_share;
     std::size_t guide_bytes;  ///< the guide's memory, 0 unguided
     bool training;            ///< a training pass: learns, stays out of the image
     double branches_per_path; ///< with the copies splitting made, per camera sample
@@ -103,6 +106,10 @@ constexpr std::size_t max_film_pixels = std::size_t(1) << 25;
 /// Copies of one camera sample at most, the setting's upper limit.
 constexpr int max_branches_limit = 64;
 
+/// The renderer's default start and budget for the guide (RenderSettings::states, guide).
+constexpr std::size_t default_states = 1024;
+constexpr std::size_t default_guide_memory = std::size_t(16) << 20;
+
 struct RenderSettings {
     Strategy strategy = parse_strategy("nee");
     int spp = 16;         ///< passes to render, when seconds is 0
@@ -123,9 +130,9 @@ struct RenderSettings {
     double train_seconds = 0.0;
     bool freeze = false;
     PassCombination combination = PassCombination::equal;
-    /// rlpg state points; 0: one per 16 pixels, at least 256. The table must not outgrow
-    /// the samples that fill it: on the built-in scenes at a few hundred spp, thousands of
-    /// states learn faster and cost less memory than tens of thousands.
+    /// rlpg state points to start from; 0: default_states. The guide adds states where paths
+    /// arrive, within guide.refinement.memory_budget, after passes 1, 2, 4, 8, ...: a film of
+    /// any size starts from as many states, which learn fast, and refines where visits are.
     std::size_t states = 0;
     /// The library's defaults but two: under light sampling Q learns what directions bring
     /// to the image beside the light samples (rlpg::LearnedRadiance::mis_weighted), which
@@ -136,6 +143,7 @@ struct RenderSettings {
         rlpg::GuideSettings g;
         g.learns = rlpg::LearnedRadiance::mis_weighted;
         g.index.lookup = rlpg::Lookup::by_cell;
+        g.refinement.memory_budget = default_guide_memory;
         return g;
     }();
     /// Each state learns its share of a mixture strategy's samples, starting from the

@@ -19,6 +19,9 @@ class QTable;
 template <unsigned Size>
 class Cdf;
 struct GuideSettings;
+struct RefinementSettings;
+struct RefinementPlan;
+struct Arrival;
 struct SelectionSettings;
 class SelectionLearner;
 struct WeightWindowSettings;

@@ -56,6 +56,7 @@
 #include "rlpg/patches.hpp"
 #include "rlpg/points.hpp"
 #include "rlpg/q_table.hpp"
+#include "rlpg/refinement.hpp"
 #include "rlpg/sampler.hpp"
 #include "rlpg/selection.hpp"
 #include "rlpg/state_index.hpp"
@@ -91,6 +92,9 @@ struct GuideSettings {
     /// The guide's share of the mixture with the BSDF (Vertex::guide_probability), learned
     /// per state or fixed.
     SelectionSettings selection{};
+    /// A memory budget within which refine() adds states where paths arrive; needs
+    /// Lookup::by_cell.
+    RefinementSettings refinement{};
 };
 
 /// A direction drawn by the guide; pdf with respect to solid angle.
@@ -164,15 +168,23 @@ class Guide {
     using PatchLayout = Patches;
     static constexpr unsigned patch_count = Patches::count;
 
-    /// Throws std::invalid_argument for an empty or non-finite point set or bad settings.
+    /// Throws std::invalid_argument for an empty or non-finite point set, bad settings, or
+    /// more states than the memory budget holds.
     explicit Guide(std::vector<StatePoint> states, const GuideSettings& settings = {})
-        : settings_(checked(settings)), index_(std::move(states), settings.index),
+        : settings_(checked(settings, states.size())),
+          index_(std::move(states), live_index(settings, states.size(), settings.index.cell_size)),
           table_(index_.size(), settings.initial_value),
           selection_(index_.size(), settings.selection), snapshots_(new Snapshot[index_.size()]) {
         for (std::size_t s = 0; s < index_.size(); ++s) {
             rebuild_snapshot(s);
         }
     }
+    /// A guide that knows only the scene's bounds: `count` states without normals on a Halton
+    /// set in the box, which refine() replaces by states where the paths arrive. For a
+    /// renderer with no placement of its own; needs a memory budget.
+    Guide(const glm::vec3& lo, const glm::vec3& hi, std::size_t count,
+          const GuideSettings& settings)
+        : Guide(points_in_box(lo, hi, count), bounded(settings)) {}
     Guide(Guide&&) noexcept = default;
     Guide& operator=(Guide&&) noexcept = default;
 
@@ -404,6 +416,71 @@ class Guide {
         return sizeof(*this) + index_.bytes_used() + table_.bytes_used() +
                index_.size() * (sizeof(Snapshot) + SelectionLearner::bytes_per_state());
     }
+    /// The most bytes_used() can reach with `states` states under Lookup::by_cell.
+    [[nodiscard]] static std::size_t bytes_for(std::size_t states, const GuideSettings& settings) {
+        return sizeof(Guide) + StateIndex::bytes_for(states, live_index(settings, states, 0.0f)) +
+               sizeof(QTable<patch_count>) +
+               states * (QTable<patch_count>::row_bytes() + 1 + sizeof(Snapshot) +
+                         SelectionLearner::bytes_per_state());
+    }
+
+    /// Splits the states whose rows took split_threshold() updates (RefinementSettings), busiest
+    /// first, where their lookups landed (refinement.hpp), as far as the memory budget goes;
+    /// each child starts from its parent's row, share and half its visits. Returns the number
+    /// of states added (0 without a budget). Exclusive: nothing else may use the guide
+    /// meanwhile, and StateIds, vertices and locations from before are void after. The new
+    /// states depend on where lookups landed, not on their order, as long as the lookup
+    /// cache has not filled (StateIndexSettings::max_cached_cells).
+    std::size_t refine() {
+        const RefinementSettings& r = settings_.refinement;
+        if (r.memory_budget == 0) {
+            return 0;
+        }
+        const std::size_t max_states = states_within(r.memory_budget, settings_);
+        std::vector<StatePoint> points(index_.size());
+        std::vector<std::uint64_t> updates(index_.size());
+        std::uint64_t all_updates = 0;
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            points[s] = index_.point(StateId(s));
+            for (unsigned k = 0; k < patch_count; ++k) {
+                updates[s] += table_.visits(s, k);
+            }
+            all_updates += updates[s];
+        }
+        std::vector<Arrival> arrivals;
+        index_.for_each_answer([&](const Arrival& a) { arrivals.push_back(a); });
+        const std::size_t answered = arrivals.size();
+        const RefinementPlan plan = plan_refinement(points, updates, std::move(arrivals),
+                                                    max_states, split_threshold(r, all_updates));
+        // Cells for two answers a state, half what the cache holds, over the surfaces the paths
+        // met: cells shrink as states are added, or where states have too few cells to split
+        // by, and grow where the cache would fill.
+        const std::size_t n = plan.points.size();
+        if (answered == 0 || (plan.added() == 0 && answered >= n && answered < 3 * n)) {
+            return 0;
+        }
+        const float cell = index_.cell_size() * float(std::sqrt(double(answered) / double(2 * n)));
+        StateIndex index(plan.points, live_index(settings_, n, cell));
+        QTable<patch_count> table(plan.points.size(), settings_.initial_value);
+        SelectionLearner selection(plan.points.size(), settings_.selection);
+        for (std::size_t s = 0; s < plan.points.size(); ++s) {
+            const StateId from = plan.source[s];
+            for (unsigned k = 0; k < patch_count; ++k) {
+                const std::uint32_t visits = table_.visits(from, k);
+                table.store(s, k, table_.value(from, k), plan.child[s] ? visits / 2 : visits);
+            }
+            selection.restore(s, selection_.parameter(from));
+        }
+        index_ = std::move(index);
+        table_ = std::move(table);
+        selection_ = std::move(selection);
+        snapshots_.reset(new Snapshot[index_.size()]);
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            (void)table_.take_changed(s);
+            rebuild_snapshot(s);
+        }
+        return plan.added();
+    }
 
     /// Writes the guide, its patch layout, settings, state points and table (values and visit
     /// counts), in the versioned little-endian format of docs/design.md (Saved guides). The
@@ -432,10 +509,14 @@ class Guide {
         w.f32(selection.min);
         w.f32(selection.max);
         w.f32(selection.learning_rate);
-        w.f32(settings_.index.min_normal_cos);
-        w.f32(settings_.index.cell_size_factor);
-        w.u64(settings_.index.max_cached_cells);
-        w.u8(std::uint8_t(settings_.index.lookup));
+        const StateIndexSettings& index = index_.settings();
+        w.f32(index.min_normal_cos);
+        w.f32(index.cell_size_factor);
+        w.u64(index.max_cached_cells);
+        w.u8(std::uint8_t(index.lookup));
+        w.f32(index_.cell_size());
+        w.u64(settings_.refinement.memory_budget);
+        w.f32(settings_.refinement.split_factor);
         w.u64(index_.size());
         for (std::size_t s = 0; s < index_.size(); ++s) {
             const StatePoint& p = index_.point(StateId(s));
@@ -538,7 +619,7 @@ class Guide {
     static constexpr float inverse_solid_angle = float(1.0 / Patches::solid_angle);
 
     static constexpr char file_magic[8] = {'r', 'l', 'p', 'g', 'Q', 't', 'b', 'l'};
-    static constexpr std::uint32_t file_version = 4;
+    static constexpr std::uint32_t file_version = 5;
     static constexpr std::uint64_t max_cells_per_state = 64;
     /// The layout's bands and sectors where it has them (a PatchGrid), else 0 and 0.
     static constexpr std::array<std::uint32_t, 2> layout_grid() {
@@ -603,6 +684,11 @@ class Guide {
         // Versions 1 to 3 predate the lookup modes: their states were found exactly.
         const std::uint8_t lookup = version >= 4 ? r.u8() : 0;
         settings.index.lookup = Lookup(lookup);
+        // Versions 1 to 4 predate refinement: their guides keep their states.
+        const float cell_size = version >= 5 ? r.f32() : 0.0f;
+        const std::uint64_t budget = version >= 5 ? r.u64() : 0;
+        settings.refinement.split_factor =
+            version >= 5 ? r.f32() : settings.refinement.split_factor;
         const std::uint64_t states = r.u64();
         if (!r.ok()) {
             reason = "truncated in the header";
@@ -625,6 +711,12 @@ class Guide {
             return std::nullopt;
         }
         settings.index.max_cached_cells = std::size_t(max_cells);
+        if (budget > std::numeric_limits<std::size_t>::max()) {
+            reason = "memory budget above this machine's address space";
+            return std::nullopt;
+        }
+        settings.refinement.memory_budget = std::size_t(budget);
+        settings.index.cell_size = cell_size;
         std::vector<StatePoint> points;
         for (std::uint64_t s = 0; s < states; ++s) { // grows with what the stream holds
             StatePoint p;
@@ -697,10 +789,55 @@ class Guide {
         }
     }
 
-    static const GuideSettings& checked(const GuideSettings& s) {
-        const auto refuse = [](const char* what) {
-            throw std::invalid_argument(std::string("rlpg::Guide: ") + what);
+    /// The index's settings for `states` states: under refinement the guide sizes the lookup
+    /// cache, four answers a state, and picks the cell size (0: from the states' spacing).
+    static StateIndexSettings live_index(const GuideSettings& settings, std::size_t states,
+                                         float cell_size) {
+        StateIndexSettings index = settings.index;
+        if (settings.refinement.memory_budget > 0) {
+            index.max_cached_cells = 4 * states;
+            index.cell_size = cell_size;
+        }
+        return index;
+    }
+
+    /// The most states whose bytes_for() fits the budget (at least 1 for the search).
+    static std::size_t states_within(std::size_t budget, const GuideSettings& settings) {
+        std::size_t fits = 0;
+        std::size_t above = std::size_t(std::numeric_limits<StateId>::max());
+        while (above - fits > 1) {
+            const std::size_t middle = fits + (above - fits) / 2;
+            (bytes_for(middle, settings) <= budget ? fits : above) = middle;
+        }
+        return fits;
+    }
+
+    static const GuideSettings& bounded(const GuideSettings& s) {
+        if (s.refinement.memory_budget == 0) {
+            throw std::invalid_argument("rlpg::Guide: a guide from bounds needs "
+                                        "refinement.memory_budget > 0 to place its states");
+        }
+        return s;
+    }
+
+    static const GuideSettings& checked(const GuideSettings& s, std::size_t states) {
+        const auto refuse = [](const std::string& what) {
+            throw std::invalid_argument("rlpg::Guide: " + what);
         };
+        const RefinementSettings& r = s.refinement;
+        if (r.memory_budget > 0) {
+            if (s.index.lookup != Lookup::by_cell) {
+                refuse("refinement (memory_budget > 0) needs index.lookup = Lookup::by_cell");
+            }
+            if (!(r.split_factor > 0.0f) || !std::isfinite(r.split_factor)) {
+                refuse("refinement.split_factor must be finite and > 0");
+            }
+            if (states > states_within(r.memory_budget, s)) {
+                refuse(std::to_string(states) + " states take more than the memory budget of " +
+                       std::to_string(r.memory_budget) + " bytes, which holds " +
+                       std::to_string(states_within(r.memory_budget, s)));
+            }
+        }
         if (!s.learning_rate.valid()) {
             refuse("learning_rate must be harmonic() or fixed(rate) with rate in (0, 1]");
         }

@@ -10,6 +10,7 @@
 #include "rlpg/path_learner.hpp"
 #include "rlpg/points.hpp"
 #include "rlpg/q_table.hpp"
+#include "rlpg/refinement.hpp"
 #include "rlpg/roulette.hpp"
 #include "rlpg/sampler.hpp"
 #include "rlpg/selection.hpp"

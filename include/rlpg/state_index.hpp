@@ -60,6 +60,15 @@ namespace rlpg {
 
 using StateId = std::uint32_t;
 
+/// One cached answer of Lookup::by_cell: a cell's centre, the face it was asked for (2 axis + 1
+/// if the normal's major component is negative) and the state that answers it: where queries
+/// landed (StateIndex::for_each_answer).
+struct Arrival {
+    glm::vec3 centre;
+    unsigned face;
+    StateId state;
+};
+
 /// How a query finds its state.
 enum class Lookup : std::uint8_t {
     /// The nearest compatible state: Voronoi cells with the normal rule (see the file comment).
@@ -84,6 +93,8 @@ struct StateIndexSettings {
     float min_normal_cos = 0.5f;
     /// Edge of a cache cell, in units of the median nearest-neighbour spacing of the states.
     float cell_size_factor = 1.0f;
+    /// Edge of a cache cell in the scene's units, when > 0, in place of cell_size_factor.
+    float cell_size = 0.0f;
     /// Upper bound on cached cells (under Lookup::by_cell, on cached answers: a cell's for each
     /// axis asked); 0: default_max_cells(states, lookup). Past it, queries in new cells go to
     /// the tree.
@@ -215,6 +226,44 @@ class StateIndex {
     [[nodiscard]] std::uint64_t tree_queries() const { return impl_->tree_queries.load(); }
     /// Bytes held: points, tree nodes, cache table and cached cells.
     [[nodiscard]] std::size_t bytes_used() const { return impl_->bytes_used(); }
+    /// Under Lookup::by_cell, the most bytes_used() can reach with `states` states: the points,
+    /// the tree, the cache table, which holds every cached answer.
+    [[nodiscard]] static std::size_t bytes_for(std::size_t states,
+                                               const StateIndexSettings& settings) {
+        RLPG_ASSERT(settings.lookup == Lookup::by_cell, "bytes_for needs Lookup::by_cell");
+        const std::size_t max_cells = settings.max_cached_cells
+                                          ? settings.max_cached_cells
+                                          : default_max_cells(states, settings.lookup);
+        // nanoflann: an index a point, at most one leaf a point and as many inner nodes, and a
+        // pool block.
+        const std::size_t tree = states * (sizeof(std::uint32_t) + 2 * tree_node_bytes) + 8192;
+        return sizeof(Impl) + states * sizeof(StatePoint) + tree +
+               capacity_for(max_cells, true) * sizeof(AnswerBucket);
+    }
+    /// Under Lookup::by_cell, f(Arrival) for every cached answer: a cell and axis that a query
+    /// asked for, and its state. Where the paths landed, for refinement (refinement.hpp). May
+    /// run concurrently with lookups, which it then sees in part.
+    template <class F>
+    void for_each_answer(F&& f) const {
+        for (std::size_t b = 0; impl_->answers && b <= impl_->slot_mask; ++b) {
+            const AnswerBucket& bucket = impl_->answers[b];
+            for (unsigned lane = 0; lane < AnswerBucket::lanes; ++lane) {
+                const std::uint64_t key = bucket.key[lane].load(std::memory_order_relaxed);
+                const StateId plus_one =
+                    bucket.state_plus_one[lane].load(std::memory_order_relaxed);
+                if (key != no_key && plus_one != 0) {
+                    const std::uint64_t cell = (key >> face_bits) - 1;
+                    const std::uint64_t mask = (std::uint64_t(1) << key_bits) - 1;
+                    const glm::vec3 c(
+                        float(std::int64_t((cell >> 2 * key_bits) & mask) - key_offset),
+                        float(std::int64_t((cell >> key_bits) & mask) - key_offset),
+                        float(std::int64_t(cell & mask) - key_offset));
+                    f(Arrival{impl_->cell_centre(c), unsigned(key & ((1u << face_bits) - 1)),
+                              plus_one - 1});
+                }
+            }
+        }
+    }
 
   private:
     /// A cell's candidates, four to a block of two cache lines, one array per coordinate: a
@@ -253,6 +302,17 @@ class StateIndex {
         std::atomic<StateId> state_plus_one[lanes]{};
     };
     static constexpr std::uint64_t no_key = 0;
+    static constexpr std::size_t tree_node_bytes = 64;
+    /// Buckets for max_cells: at most half the slots in use, or four fifths of the answers;
+    /// with room for the threads that claim at once past the bound.
+    static constexpr std::size_t capacity_for(std::size_t max_cells, bool by_cell) {
+        const std::size_t wanted = by_cell ? (max_cells + 64 + 3) / 4 : 2 * max_cells + 64;
+        std::size_t capacity = 16;
+        while (capacity < wanted) {
+            capacity *= 2;
+        }
+        return capacity;
+    }
     static constexpr int face_bits = 3;
     static constexpr int key_bits = 20; // three axes, the empty key's offset and a face: 64 bits
     static constexpr std::int64_t key_offset = std::int64_t(1) << (key_bits - 1);
@@ -287,7 +347,9 @@ class StateIndex {
                 lo = glm::min(lo, p.position);
                 hi = glm::max(hi, p.position);
             }
-            cell_size = settings.cell_size_factor * typical_spacing(lo, hi);
+            cell_size = settings.cell_size > 0.0f
+                            ? settings.cell_size
+                            : settings.cell_size_factor * typical_spacing(lo, hi);
             inverse_cell_size = 1.0f / cell_size;
             origin = lo;
             // Slack for the rounding of a query's cell coordinates, in the scene's own scale.
@@ -297,14 +359,8 @@ class StateIndex {
             max_cells = settings.max_cached_cells
                             ? settings.max_cached_cells
                             : default_max_cells(points.size(), settings.lookup);
-            // At most half the slots in use, or four fifths of the answers; with room for the
-            // threads that claim at once past the bound.
             const bool by_cell = settings.lookup == Lookup::by_cell;
-            const std::size_t wanted = by_cell ? (max_cells + 64 + 3) / 4 : 2 * max_cells + 64;
-            std::size_t capacity = 16;
-            while (capacity < wanted) {
-                capacity *= 2;
-            }
+            const std::size_t capacity = capacity_for(max_cells, by_cell);
             slot_mask = capacity - 1;
             slot_shift = 64;
             for (std::size_t c = capacity; c > 1; c /= 2) {
@@ -351,6 +407,9 @@ class StateIndex {
             if (!(s.cell_size_factor > 0.0f) || !std::isfinite(s.cell_size_factor)) {
                 throw std::invalid_argument(
                     "rlpg::StateIndex: cell_size_factor must be finite and > 0");
+            }
+            if (!(s.cell_size >= 0.0f) || !std::isfinite(s.cell_size)) {
+                throw std::invalid_argument("rlpg::StateIndex: cell_size must be finite and >= 0");
             }
             if (s.lookup != Lookup::exact && s.lookup != Lookup::by_cell) {
                 throw std::invalid_argument(

@@ -1,0 +1,182 @@
+#pragma once
+/// @file
+/// Spatial refinement: where a guide adds states, so that its size follows the paths that visit
+/// the scene rather than a count fixed up front (a film's pixels, say).
+///
+/// A state that enough updates reached splits in two at the places its queries came from: the
+/// cache cells of Lookup::by_cell that it answers, each with the signed axis it was asked for.
+/// The cells are sorted along their widest axis and halved at the median; each half gets a
+/// child at its cell nearest the half's mean, with the parent's normal. A state without a
+/// normal (a guide started from the scene's bounds) splits by axis first, one child a face,
+/// each facing its axis. The first child takes the parent's id, the others are appended, and
+/// every child starts from its parent's row (Guide::refine). The busiest states split first,
+/// as far as the state budget goes.
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <tuple>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "rlpg/assert.hpp"
+#include "rlpg/points.hpp"
+#include "rlpg/state_index.hpp"
+
+namespace rlpg {
+
+struct RefinementSettings {
+    /// Bytes the guide may hold, Guide::bytes_used() included; refine() splits states while it
+    /// stays below. 0: the guide keeps the states it was built with.
+    std::size_t memory_budget = 0;
+    /// A state splits once its row took split_factor times the square root of all rows'
+    /// updates; each child inherits half its parent's. The states then grow as the square
+    /// root of the samples, as Practical Path Guiding's spatial tree does: each learns from
+    /// more samples as their number grows, and a film of four times the pixels gets twice
+    /// the states, not four times.
+    float split_factor = 4.0f;
+};
+
+/// The states after a refinement: points[i] learns from the row of states `source[i]` had.
+struct RefinementPlan {
+    std::vector<StatePoint> points;
+    std::vector<StateId> source;
+    std::vector<std::uint8_t> child; ///< 1: a split state's child (its id or a new one)
+    [[nodiscard]] std::size_t added() const { return points.size() - first_new; }
+    std::size_t first_new = 0; ///< the first appended state
+};
+
+namespace detail {
+
+inline glm::vec3 face_axis(unsigned face) {
+    glm::vec3 axis(0.0f);
+    axis[int(face / 2)] = face % 2 ? -1.0f : 1.0f;
+    return axis;
+}
+
+/// The arrival nearest the mean of [first, last).
+inline const Arrival& central(const Arrival* first, const Arrival* last) {
+    glm::vec3 mean(0.0f);
+    for (const Arrival* a = first; a != last; ++a) {
+        mean += a->centre;
+    }
+    mean /= float(last - first);
+    return *std::min_element(first, last, [&](const Arrival& a, const Arrival& b) {
+        return distance2(a.centre, mean) < distance2(b.centre, mean);
+    });
+}
+
+/// The children of one state from its arrivals (sorted, at least two), or none if they lie in
+/// one cell and face.
+inline std::vector<StatePoint> children(const StatePoint& parent, std::vector<Arrival> arrivals) {
+    std::vector<StatePoint> out;
+    if (is_zero(parent.normal)) {
+        std::stable_sort(arrivals.begin(), arrivals.end(),
+                         [](const Arrival& a, const Arrival& b) { return a.face < b.face; });
+        if (arrivals.front().face != arrivals.back().face) {
+            for (auto first = arrivals.begin(); first != arrivals.end();) {
+                const unsigned face = first->face;
+                const auto last = std::find_if(first, arrivals.end(),
+                                               [&](const Arrival& a) { return a.face != face; });
+                out.push_back({central(&*first, &*first + (last - first)).centre, face_axis(face)});
+                first = last;
+            }
+            return out;
+        }
+    }
+    glm::vec3 lo = arrivals.front().centre;
+    glm::vec3 hi = lo;
+    for (const Arrival& a : arrivals) {
+        lo = glm::min(lo, a.centre);
+        hi = glm::max(hi, a.centre);
+    }
+    const glm::vec3 extent = hi - lo;
+    const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0
+                     : extent.y >= extent.z                       ? 1
+                                                                  : 2;
+    if (!(extent[axis] > 0.0f)) {
+        return out;
+    }
+    std::stable_sort(arrivals.begin(), arrivals.end(), [&](const Arrival& a, const Arrival& b) {
+        return a.centre[axis] < b.centre[axis];
+    });
+    const glm::vec3 normal =
+        is_zero(parent.normal) ? face_axis(arrivals.front().face) : parent.normal;
+    const Arrival* first = arrivals.data();
+    const Arrival* middle = first + arrivals.size() / 2;
+    const Arrival* last = first + arrivals.size();
+    out.push_back({central(first, middle).centre, normal});
+    out.push_back({central(middle, last).centre, normal});
+    return out;
+}
+
+} // namespace detail
+
+/// The updates a state's row takes before it splits, for these updates of all rows.
+[[nodiscard]] inline double split_threshold(const RefinementSettings& settings,
+                                            std::uint64_t all_updates) {
+    return double(settings.split_factor) * std::sqrt(double(all_updates));
+}
+
+/// Which states split and where their children go (see the file comment): states whose
+/// `updates` reach `split_updates`, busiest first (ties by id), while the plan holds at most
+/// `max_states`. `arrivals` in any order; the plan depends on their set alone.
+[[nodiscard]] inline RefinementPlan plan_refinement(const std::vector<StatePoint>& points,
+                                                    const std::vector<std::uint64_t>& updates,
+                                                    std::vector<Arrival> arrivals,
+                                                    std::size_t max_states, double split_updates) {
+    RLPG_ASSERT(updates.size() == points.size(), "one update count a state");
+    RefinementPlan plan;
+    plan.points = points;
+    plan.source.resize(points.size());
+    for (std::size_t s = 0; s < points.size(); ++s) {
+        plan.source[s] = StateId(s);
+    }
+    plan.child.assign(points.size(), 0);
+    plan.first_new = points.size();
+    std::sort(arrivals.begin(), arrivals.end(), [](const Arrival& a, const Arrival& b) {
+        if (a.state != b.state) {
+            return a.state < b.state;
+        }
+        if (a.face != b.face) {
+            return a.face < b.face;
+        }
+        const auto key = [](const glm::vec3& c) { return std::make_tuple(c.x, c.y, c.z); };
+        return key(a.centre) < key(b.centre);
+    });
+    std::vector<StateId> busy;
+    for (std::size_t s = 0; s < points.size(); ++s) {
+        if (double(updates[s]) >= split_updates) {
+            busy.push_back(StateId(s));
+        }
+    }
+    std::stable_sort(busy.begin(), busy.end(),
+                     [&](StateId a, StateId b) { return updates[a] > updates[b]; });
+    for (const StateId s : busy) {
+        const auto first =
+            std::lower_bound(arrivals.begin(), arrivals.end(), s,
+                             [](const Arrival& a, StateId state) { return a.state < state; });
+        const auto last =
+            std::find_if(first, arrivals.end(), [&](const Arrival& a) { return a.state != s; });
+        if (last - first < 2) {
+            continue;
+        }
+        const std::vector<StatePoint> kids =
+            detail::children(points[s], std::vector<Arrival>(first, last));
+        if (kids.empty() || plan.points.size() + kids.size() - 1 > max_states) {
+            continue;
+        }
+        plan.points[s] = kids[0];
+        plan.child[s] = 1;
+        for (std::size_t k = 1; k < kids.size(); ++k) {
+            plan.points.push_back(kids[k]);
+            plan.source.push_back(s);
+            plan.child.push_back(1);
+        }
+    }
+    return plan;
+}
+
+} // namespace rlpg
