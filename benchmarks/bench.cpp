@@ -124,29 +124,28 @@ void set_rate(benchmark::State& state) {
 
 // ---- lookup ---------------------------------------------------------------------------------
 
-/// A guide of `states / 2` states on the box, refined once towards `states` where the lookups
-/// of 4 x states surface queries landed (every row made busy enough to split), under a
-/// budget of `states`; its cache warmed up again after the rebuild.
-rlpg::Guide<> refined_guide(std::size_t states) {
+/// Looks up 4 x `states` random points on the box's surfaces.
+void visit_box(const rlpg::Guide<>& guide, std::size_t states) {
+    for (const Query& q : surface_queries(4 * states, false)) {
+        benchmark::DoNotOptimize(guide.lookup(q.position, q.normal));
+    }
+}
+
+/// A guide of `states / 2` states on the box under a budget of `states`, where the lookups of
+/// 4 x states surface queries landed and every row took updates enough to split.
+rlpg::Guide<> busy_guide(std::size_t states) {
     rlpg::GuideSettings settings;
     settings.index = with_lookup(rlpg::Lookup::by_cell);
     settings.refinement.memory_budget = rlpg::Guide<>::bytes_for(states, settings);
     rlpg::Guide<> guide(rlpg::in_morton_order(box_states(states / 2, true)), settings);
-    const auto visit_all = [&] {
-        for (const Query& q : surface_queries(4 * states, false)) {
-            benchmark::DoNotOptimize(guide.lookup(q.position, q.normal));
-        }
-    };
-    visit_all();
-    // Visits enough for every row to split: 4 sqrt(all updates) at most.
-    const auto visits = std::uint32_t(std::min<double>(4e9, 32.0 * double(states) / 128.0));
+    visit_box(guide, states);
+    // Each row's updates well above split_factor x sqrt(all updates).
+    const auto visits = std::uint32_t(32.0 * double(states) / 128.0);
     for (std::size_t s = 0; s < guide.index().size(); ++s) {
         for (unsigned k = 0; k < 128; ++k) {
             guide.table().store(s, k, 1.0f, visits);
         }
     }
-    (void)guide.refine();
-    visit_all();
     return guide;
 }
 
@@ -170,12 +169,17 @@ void Lookup(benchmark::State& state) {
     set_rate(state);
 }
 
-/// Lookup::by_cell in a refined guide's index (refined_guide): its cells sized by the answers
-/// the last passes asked for, not by the states' spacing.
+/// Lookup::by_cell in the index of a busy_guide() refined once and visited again: its cells
+/// sized by the answers the lookups asked for, not by the states' spacing.
 void LookupRefined(benchmark::State& state) {
     const auto states = std::size_t(state.range(0));
     const bool coherent = state.range(1) != 0;
-    const auto& guide = cached<rlpg::Guide<>>(states, [&] { return refined_guide(states); });
+    const auto& guide = cached<rlpg::Guide<>>(states, [&] {
+        rlpg::Guide<> refined = busy_guide(states);
+        (void)refined.refine();
+        visit_box(refined, states);
+        return refined;
+    });
     const auto& queries = queries_for(coherent);
     std::size_t i = 0;
     for (auto _ : state) {
@@ -188,26 +192,14 @@ void LookupRefined(benchmark::State& state) {
     set_rate(state);
 }
 
-/// One Guide::refine() of the guide that refined_guide() starts from, per state it ends with:
-/// the plan, the new index, the rows copied and every snapshot rebuilt.
+/// One Guide::refine() of a busy_guide(), per state it ends with: the plan, the new index,
+/// the rows copied, every snapshot rebuilt.
 void Refine(benchmark::State& state) {
     const auto states = std::size_t(state.range(0));
     std::size_t ended = 0;
     for (auto _ : state) {
         state.PauseTiming();
-        rlpg::GuideSettings settings;
-        settings.index = with_lookup(rlpg::Lookup::by_cell);
-        settings.refinement.memory_budget = rlpg::Guide<>::bytes_for(states, settings);
-        rlpg::Guide<> guide(rlpg::in_morton_order(box_states(states / 2, true)), settings);
-        for (const Query& q : surface_queries(4 * states, false)) {
-            benchmark::DoNotOptimize(guide.lookup(q.position, q.normal));
-        }
-        const auto visits = std::uint32_t(32.0 * double(states) / 128.0);
-        for (std::size_t s = 0; s < guide.index().size(); ++s) {
-            for (unsigned k = 0; k < 128; ++k) {
-                guide.table().store(s, k, 1.0f, visits);
-            }
-        }
+        rlpg::Guide<> guide = busy_guide(states);
         state.ResumeTiming();
         benchmark::DoNotOptimize(guide.refine());
         ended = guide.index().size();

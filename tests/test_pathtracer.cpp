@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -274,6 +275,32 @@ TEST_CASE("renders are bitwise reproducible", "[pathtracer][determinism]") {
     const auto single = render(1, true);
     CHECK(render(2, true) == single);
     CHECK(render(3, true) == single);
+}
+
+TEST_CASE("deterministic renders refine to the same states for any thread count",
+          "[pathtracer][determinism]") {
+    const auto render = [](int threads) {
+        pt::Scene scene = pt::builtin_scene("cornell");
+        scene.width = 32;
+        scene.height = 32;
+        pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 8);
+        settings.threads = threads;
+        settings.states = 64; // few enough to split after the first passes
+        settings.save_guide = (std::filesystem::temp_directory_path() /
+                               ("rlpg-test-refined-" + std::to_string(threads) + ".guide"))
+                                  .string();
+        pt::RenderResult result = pt::render(scene, settings);
+        std::ifstream in(settings.save_guide, std::ios::binary);
+        std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        std::filesystem::remove(settings.save_guide);
+        return std::make_pair(std::move(result), bytes);
+    };
+    const auto [one, one_guide] = render(1);
+    const auto [two, two_guide] = render(2);
+    CHECK(one.states > 64);
+    CHECK(two.states == one.states);
+    CHECK(two_guide == one_guide); // the same states, cells, rows and shares
+    CHECK(two.image.pixels == one.image.pixels);
 }
 
 TEST_CASE("a tiny, very bright light: finite, and guided renders stay unbiased",

@@ -221,7 +221,7 @@ TEST_CASE("a refined guide samples the density it reports (chi-square)", "[refin
     CHECK(guide.pdf(state, frame, glm::normalize(glm::vec3(-0.5f, -0.3f, 1.0f))) > 0.22f);
 }
 
-TEST_CASE("threads learn into a refined guide; the budget holds throughout",
+TEST_CASE("threads learn into a refined guide, and the budget holds throughout",
           "[refinement][guide][threads]") {
     const std::size_t budget = 1u << 20;
     Guide guide(floor_states(8), refined(budget));

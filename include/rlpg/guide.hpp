@@ -171,14 +171,7 @@ class Guide {
     /// Throws std::invalid_argument for an empty or non-finite point set, bad settings, or
     /// more states than the memory budget holds.
     explicit Guide(std::vector<StatePoint> states, const GuideSettings& settings = {})
-        : settings_(checked(settings, states.size())),
-          index_(std::move(states), live_index(settings, states.size(), settings.index.cell_size)),
-          table_(index_.size(), settings.initial_value),
-          selection_(index_.size(), settings.selection), snapshots_(new Snapshot[index_.size()]) {
-        for (std::size_t s = 0; s < index_.size(); ++s) {
-            rebuild_snapshot(s);
-        }
-    }
+        : Guide(states.size(), std::move(states), settings) {}
     /// A guide that knows only the scene's bounds: `count` states without normals on a Halton
     /// set in the box, which refine() replaces by states where the paths arrive. For a
     /// renderer with no placement of its own; needs a memory budget.
@@ -459,7 +452,10 @@ class Guide {
         if (answered == 0 || (plan.added() == 0 && answered >= n && answered < 3 * n)) {
             return 0;
         }
-        const float cell = index_.cell_size() * float(std::sqrt(double(answered) / double(2 * n)));
+        const float scaled =
+            index_.cell_size() * float(std::sqrt(double(answered) / double(2 * n)));
+        // A scene whose spacing overflows keeps the cell the spacing gives.
+        const float cell = scaled > 0.0f && std::isfinite(scaled) ? scaled : 0.0f;
         StateIndex index(plan.points, live_index(settings_, n, cell));
         QTable<patch_count> table(plan.points.size(), settings_.initial_value);
         SelectionLearner selection(plan.points.size(), settings_.selection);
@@ -514,7 +510,7 @@ class Guide {
         w.f32(index.cell_size_factor);
         w.u64(index.max_cached_cells);
         w.u8(std::uint8_t(index.lookup));
-        w.f32(index_.cell_size());
+        w.f32(index.cell_size);
         w.u64(settings_.refinement.memory_budget);
         w.f32(settings_.refinement.split_factor);
         w.u64(index_.size());
@@ -605,6 +601,17 @@ class Guide {
 
   private:
     friend class Vertex;
+
+    /// `count` is states.size(), taken before the index's argument moves from it.
+    Guide(std::size_t count, std::vector<StatePoint>&& states, const GuideSettings& settings)
+        : settings_(checked(settings, count)),
+          index_(std::move(states), live_index(settings, count, settings.index.cell_size)),
+          table_(index_.size(), settings.initial_value),
+          selection_(index_.size(), settings.selection), snapshots_(new Snapshot[index_.size()]) {
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            rebuild_snapshot(s);
+        }
+    }
 
     struct alignas(64) Snapshot {
         Cdf<patch_count> cdf;
