@@ -9,6 +9,10 @@ so that the machine's drift falls on both, and each figure is a median over the 
       one thread, equal spp: ns per path vertex of nee and of nee-guided --roulette classic
       in A and B, four runs next to each other per seed; B / A of each, and each build's
       guided / nee (the ratio of docs/results.md, "Cost per path vertex")
+  scripts/ab.py error A/rlpg-render B/rlpg-render --scene door --reference REF.exr
+      [--seconds 20] [--seeds 3] [-- extra rlpg-render options]
+      two threads, equal time: relMSE of nee-guided in A and B against the reference, the
+      builds in turns per seed; each build's median and B / A
 """
 import argparse
 import csv
@@ -71,6 +75,27 @@ def render(args):
           f"B {median_of(lambda r: r['B', 'guided'] / r['B', 'nee']):.3f}")
 
 
+def error(args):
+    with tempfile.TemporaryDirectory() as work:
+        table = Path(work) / "passes.csv"
+
+        def relmse(binary, seed):
+            subprocess.run([binary, "--scene", args.scene, "--strategy", "nee-guided", "--time",
+                            str(args.seconds), "--seed", str(seed), "--reference",
+                            args.reference, "--out", str(Path(work) / "image"), "--csv",
+                            str(table), *args.extra], capture_output=True, check=True)
+            with open(table) as f:
+                return float(list(csv.DictReader(f))[-1]["relmse"])
+
+        errors = defaultdict(list)
+        for seed in range(1, args.seeds + 1):
+            for build, binary in in_turns([("A", args.a), ("B", args.b)], seed):
+                errors[build].append(relmse(binary, seed))
+            print(seed, f"A {errors['A'][-1]:.5g} B {errors['B'][-1]:.5g}", flush=True)
+    a, b = statistics.median(errors["A"]), statistics.median(errors["B"])
+    print(f"relMSE median A {a:.5g} B {b:.5g} B/A {b / a:.3f}")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -86,14 +111,18 @@ def main():
     r.add_argument("--scene", default="door")
     r.add_argument("--spp", type=int, default=32)
     r.add_argument("--seeds", type=int, default=12)
+    e = modes.add_parser("error")
+    e.add_argument("a")
+    e.add_argument("b")
+    e.add_argument("--scene", default="door")
+    e.add_argument("--reference", required=True)
+    e.add_argument("--seconds", type=float, default=20.0)
+    e.add_argument("--seeds", type=int, default=3)
     argv = sys.argv[1:]
     cut = argv.index("--") if "--" in argv else len(argv)
     args = parser.parse_args(argv[:cut])
     args.extra = argv[cut + 1:]  # more rlpg-render options
-    if args.mode == "bench":
-        bench(args)
-    else:
-        render(args)
+    {"bench": bench, "render": render, "error": error}[args.mode](args)
 
 
 if __name__ == "__main__":

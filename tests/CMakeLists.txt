@@ -125,6 +125,15 @@ if(TARGET rlpg-pathtracer)
   add_test(NAME render-cli-rejects-bad-number COMMAND rlpg-render --scene furnace --spp 3x)
   set_tests_properties(render-cli-rejects-bad-number PROPERTIES
     PASS_REGULAR_EXPRESSION "--spp needs a number, not '3x'" LABELS pathtracer)
+  add_test(NAME render-cli-refuses-a-negative-guide-memory
+    COMMAND rlpg-render --scene furnace --guide-memory -1)
+  set_tests_properties(render-cli-refuses-a-negative-guide-memory PROPERTIES
+    PASS_REGULAR_EXPRESSION "--guide-memory must be in \\[0, 1048576\\] MiB, got -1"
+    LABELS pathtracer)
+  add_test(NAME render-cli-explains-that-the-exact-lookup-cannot-refine
+    COMMAND rlpg-render --scene furnace --lookup exact --spp 1)
+  set_tests_properties(render-cli-explains-that-the-exact-lookup-cannot-refine PROPERTIES
+    PASS_REGULAR_EXPRESSION "--lookup exact needs --guide-memory 0" LABELS pathtracer)
   add_test(NAME render-cli-refuses-a-film-too-large
     COMMAND rlpg-render --scene furnace --width 8192 --height 8192 --spp 1)
   set_tests_properties(render-cli-refuses-a-film-too-large PROPERTIES

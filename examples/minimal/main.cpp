@@ -44,7 +44,7 @@ int main(int argc, char** argv) {
     const minimal::Scene scene = minimal::room();
     for (const bool guided : {false, true}) {
         const auto start = std::chrono::steady_clock::now();
-        minimal::Guide guide(minimal::state_points(scene, 64.0f));
+        minimal::Guide guide = minimal::make_guide(scene);
         const minimal::Image image =
             minimal::render(scene, width, height, spp, guided ? &guide : nullptr);
         const double seconds =

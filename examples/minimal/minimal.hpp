@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <random>
 #include <vector>
@@ -237,33 +238,25 @@ inline Ray camera_ray(const Scene& scene, int width, int height, float x, float 
     return {scene.eye, glm::normalize(forward + sx * right + sy * up)};
 }
 
-/// State points for the guide, about `per_unit_area` per unit of diffuse area, each shape's
-/// from a map of the unit square onto it that preserves area.
-inline std::vector<rlpg::StatePoint> state_points(const Scene& scene, float per_unit_area) {
-    std::vector<rlpg::StatePoint> states;
-    const auto add = [&](float area, auto&& map) {
-        const auto more = rlpg::points_on_surface(std::size_t(area * per_unit_area) + 1, map);
-        states.insert(states.end(), more.begin(), more.end());
-    };
+/// A guide that knows only the scene's bounds: rlpg puts its states where the paths arrive,
+/// as render() refines it, within 4 MiB.
+inline Guide make_guide(const Scene& scene) {
+    Vec lo(std::numeric_limits<float>::max());
+    Vec hi(std::numeric_limits<float>::lowest());
     for (const Quad& q : scene.quads) {
-        if (q.material.surface == Surface::diffuse && q.material.albedo != Vec(0)) {
-            const Vec n = glm::normalize(glm::cross(q.u, q.v));
-            add(glm::length(glm::cross(q.u, q.v)), [&](const glm::vec2& u) {
-                return rlpg::StatePoint{q.corner + u.x * q.u + u.y * q.v, n};
-            });
+        for (const Vec& corner : {q.corner, q.corner + q.u, q.corner + q.v, q.corner + q.u + q.v}) {
+            lo = glm::min(lo, corner);
+            hi = glm::max(hi, corner);
         }
     }
-    for (const Sphere& s : scene.spheres) {
-        if (s.material.surface == Surface::diffuse) {
-            add(4 * pi * s.radius * s.radius, [&](const glm::vec2& u) {
-                const float z = 1 - 2 * u.x;
-                const float r = std::sqrt(std::max(0.0f, 1 - z * z));
-                const Vec n(r * std::cos(2 * pi * u.y), r * std::sin(2 * pi * u.y), z);
-                return rlpg::StatePoint{s.centre + s.radius * n, n};
-            });
-        }
+    for (const Sphere& sphere : scene.spheres) {
+        lo = glm::min(lo, sphere.centre - sphere.radius);
+        hi = glm::max(hi, sphere.centre + sphere.radius);
     }
-    return states;
+    rlpg::GuideSettings settings;
+    settings.index.lookup = rlpg::Lookup::by_cell; // refinement's lookup
+    settings.refinement.memory_budget = std::size_t(4) << 20;
+    return Guide(lo, hi, 64, settings);
 }
 
 struct Image {
@@ -272,8 +265,8 @@ struct Image {
     std::vector<Vec> pixels;
 };
 
-/// `spp` passes of one sample per pixel; a guided render learns throughout and refreshes the
-/// guide after every pass.
+/// `spp` passes of one sample per pixel; a guided render learns throughout, refreshes the
+/// guide after every pass and refines it after passes 1, 2, 4, 8, ...
 inline Image render(const Scene& scene, int width, int height, int spp, Guide* guide,
                     std::uint64_t seed = 1) {
     Image image{width, height, std::vector<Vec>(std::size_t(width) * std::size_t(height), Vec(0))};
@@ -292,6 +285,9 @@ inline Image render(const Scene& scene, int width, int height, int spp, Guide* g
         }
         if (guide) {
             guide->refresh();
+            if ((pass & (pass + 1)) == 0) {
+                (void)guide->refine();
+            }
         }
     }
     return image;

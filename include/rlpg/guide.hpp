@@ -24,8 +24,8 @@
 /// bounce_value() or Vertex::guide_probability(); refresh_range() calls
 /// on disjoint ranges may run concurrently with each other. statistics() and bytes_used() may
 /// run at any time, validate() at any time but during refresh() (it reads the snapshots that
-/// refresh() writes); during updates they see some recent state. Construction, move and
-/// destruction are exclusive; a moved-from guide may only be destroyed or assigned to.
+/// refresh() writes); during updates they see some recent state. Construction, refine(), move
+/// and destruction are exclusive; a moved-from guide may only be destroyed or assigned to.
 
 #include <algorithm>
 #include <array>
@@ -445,13 +445,13 @@ class Guide {
         const std::size_t answered = arrivals.size();
         const RefinementPlan plan = plan_refinement(points, updates, std::move(arrivals),
                                                     max_states, split_threshold(r, all_updates));
+        const std::size_t n = plan.points.size();
+        if (answered == 0 || (plan.added() == 0 && answered >= n && answered < 3 * n)) {
+            return 0; // nothing to split, and cells of the right size
+        }
         // Cells for two answers a state, half what the cache holds, over the surfaces the paths
         // met: cells shrink as states are added, or where states have too few cells to split
         // by, and grow where the cache would fill.
-        const std::size_t n = plan.points.size();
-        if (answered == 0 || (plan.added() == 0 && answered >= n && answered < 3 * n)) {
-            return 0;
-        }
         const float scaled =
             index_.cell_size() * float(std::sqrt(double(answered) / double(2 * n)));
         // A scene whose spacing overflows keeps the cell the spacing gives.

@@ -7,7 +7,7 @@
 /// cache cells of Lookup::by_cell that it answers, each with the signed axis it was asked for.
 /// The cells are sorted along their widest axis and halved at the median; each half gets a
 /// child at its cell nearest the half's mean, with the parent's normal. A state without a
-/// normal (a guide started from the scene's bounds) splits by axis first, one child a face,
+/// normal (a guide started from the scene's bounds) splits by face first, one child a face,
 /// each facing its axis. The first child takes the parent's id, the others are appended, and
 /// every child starts from its parent's row (Guide::refine). The busiest states split first,
 /// as far as the state budget goes.
@@ -56,31 +56,35 @@ inline glm::vec3 face_axis(unsigned face) {
     return axis;
 }
 
-/// The arrival nearest the mean of [first, last).
-inline const Arrival& central(const Arrival* first, const Arrival* last) {
+/// The centre of the arrival nearest the mean of [first, last).
+inline glm::vec3 central(const Arrival* first, const Arrival* last) {
     glm::vec3 mean(0.0f);
     for (const Arrival* a = first; a != last; ++a) {
         mean += a->centre;
     }
     mean /= float(last - first);
-    return *std::min_element(first, last, [&](const Arrival& a, const Arrival& b) {
-        return distance2(a.centre, mean) < distance2(b.centre, mean);
-    });
+    return std::min_element(first, last,
+                            [&](const Arrival& a, const Arrival& b) {
+                                return distance2(a.centre, mean) < distance2(b.centre, mean);
+                            })
+        ->centre;
 }
 
-/// The children of one state from its arrivals (sorted, at least two), or none if they lie in
-/// one cell and face.
+/// The children of one state from its arrivals, or none if they lie in one cell (and, for a
+/// state without a normal, one face).
 inline std::vector<StatePoint> children(const StatePoint& parent, std::vector<Arrival> arrivals) {
     std::vector<StatePoint> out;
+    const auto by_face = [](const Arrival& a, const Arrival& b) { return a.face < b.face; };
     if (is_zero(parent.normal)) {
-        std::stable_sort(arrivals.begin(), arrivals.end(),
-                         [](const Arrival& a, const Arrival& b) { return a.face < b.face; });
+        std::stable_sort(arrivals.begin(), arrivals.end(), by_face);
         if (arrivals.front().face != arrivals.back().face) {
-            for (auto first = arrivals.begin(); first != arrivals.end();) {
-                const unsigned face = first->face;
-                const auto last = std::find_if(first, arrivals.end(),
-                                               [&](const Arrival& a) { return a.face != face; });
-                out.push_back({central(&*first, &*first + (last - first)).centre, face_axis(face)});
+            for (std::size_t first = 0; first < arrivals.size();) {
+                std::size_t last = first;
+                while (last < arrivals.size() && arrivals[last].face == arrivals[first].face) {
+                    ++last;
+                }
+                out.push_back({central(&arrivals[first], arrivals.data() + last),
+                               face_axis(arrivals[first].face)});
                 first = last;
             }
             return out;
@@ -99,16 +103,23 @@ inline std::vector<StatePoint> children(const StatePoint& parent, std::vector<Ar
     if (!(extent[axis] > 0.0f)) {
         return out;
     }
-    std::stable_sort(arrivals.begin(), arrivals.end(), [&](const Arrival& a, const Arrival& b) {
-        return a.centre[axis] < b.centre[axis];
-    });
+    // A cell asked for two faces counts once, so that the halves cannot share a centre.
+    const auto key = [axis](const Arrival& a) {
+        return std::make_tuple(a.centre[axis], a.centre.x, a.centre.y, a.centre.z);
+    };
+    std::sort(arrivals.begin(), arrivals.end(),
+              [&](const Arrival& a, const Arrival& b) { return key(a) < key(b); });
+    arrivals.erase(
+        std::unique(arrivals.begin(), arrivals.end(),
+                    [](const Arrival& a, const Arrival& b) { return a.centre == b.centre; }),
+        arrivals.end());
     const glm::vec3 normal =
         is_zero(parent.normal) ? face_axis(arrivals.front().face) : parent.normal;
     const Arrival* first = arrivals.data();
     const Arrival* middle = first + arrivals.size() / 2;
     const Arrival* last = first + arrivals.size();
-    out.push_back({central(first, middle).centre, normal});
-    out.push_back({central(middle, last).centre, normal});
+    out.push_back({central(first, middle), normal});
+    out.push_back({central(middle, last), normal});
     return out;
 }
 
