@@ -754,12 +754,16 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         std::vector<Tally> tallies(std::size_t(threads), Tally{});
         std::vector<double> busy(std::size_t(threads), 0.0);
         std::vector<double> refresh_seconds(std::size_t(threads), 0.0);
+        // The guide's upkeep on thread t, counted as busy time and as upkeep.
+        const auto upkeep = [&](int t, auto&& work) {
+            const double work_start = thread_cpu_seconds();
+            work();
+            const double spent = thread_cpu_seconds() - work_start;
+            busy[std::size_t(t)] += spent;
+            refresh_seconds[std::size_t(t)] += spent;
+        };
         if (learning && pass > 0 && (pass & (pass - 1)) == 0) { // after passes 1, 2, 4, 8, ...
-            const double refine_start = thread_cpu_seconds();
-            (void)guide->refine();
-            const double spent = thread_cpu_seconds() - refine_start;
-            busy[0] += spent;
-            refresh_seconds[0] += spent;
+            upkeep(0, [&] { (void)guide->refine(); });
         }
         on_threads(threads, [&](int t) {
             const double thread_start = thread_cpu_seconds();
@@ -791,24 +795,20 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
             busy[std::size_t(t)] = thread_cpu_seconds() - thread_start;
         });
         if (learning && settings.deterministic) { // in tile order, whichever thread traced them
-            const double apply_start = thread_cpu_seconds();
-            for (rlpg::UpdateBuffer& updates : deferred) {
-                updates.apply(*guide);
-            }
-            const double spent = thread_cpu_seconds() - apply_start;
-            busy[0] += spent;
-            refresh_seconds[0] += spent;
+            upkeep(0, [&] {
+                for (rlpg::UpdateBuffer& updates : deferred) {
+                    updates.apply(*guide);
+                }
+            });
         }
         if (learning && (pass + 1) % settings.refresh_every == 0) {
             // The snapshot takes in what the passes since the last refresh learned.
             const std::size_t states = guide->index().size();
             on_threads(threads, [&](int t) {
-                const double refresh_start = thread_cpu_seconds();
-                guide->refresh_range(states * std::size_t(t) / std::size_t(threads),
-                                     states * std::size_t(t + 1) / std::size_t(threads));
-                const double spent = thread_cpu_seconds() - refresh_start;
-                busy[std::size_t(t)] += spent;
-                refresh_seconds[std::size_t(t)] += spent;
+                upkeep(t, [&] {
+                    guide->refresh_range(states * std::size_t(t) / std::size_t(threads),
+                                         states * std::size_t(t + 1) / std::size_t(threads));
+                });
             });
         }
         for (int t = 0; t < threads; ++t) {

@@ -136,9 +136,10 @@ struct RenderSettings {
     std::size_t states = 0;
     /// The library's defaults but two: under light sampling Q learns what directions bring
     /// to the image beside the light samples (rlpg::LearnedRadiance::mis_weighted), which
-    /// docs/results-notes.md measures better under nee-guided than `unsampled` and `all`;
-    /// and a point finds its state by its grid cell (rlpg::Lookup::by_cell), which learns as
-    /// well as the exact lookup at equal spp and costs less (docs/results.md).
+    /// the report's notes measured better (git show a43e4e9:docs/results-notes.md) under nee-guided
+    /// than `unsampled` and `all`; and a point finds its state by its grid cell
+    /// (rlpg::Lookup::by_cell), which learns as well as the exact lookup at equal spp and costs
+    /// less (docs/results.md).
     rlpg::GuideSettings guide = [] {
         rlpg::GuideSettings g;
         g.learns = rlpg::LearnedRadiance::mis_weighted;
