@@ -584,7 +584,7 @@ void BounceValue(benchmark::State& state) {
     std::mt19937 rng(19);
     for (auto _ : state) {
         const auto s = rlpg::StateId(cold ? rng() % guide.index().size() : 7);
-        benchmark::DoNotOptimize(General ? guide.bounce_value(s, frame, rlpg::Lambertian{0.5f})
+        benchmark::DoNotOptimize(General ? guide.bounce_value(s, frame.n, rlpg::Lambertian{0.5f})
                                          : guide.bounce_value(s, 0.5f));
     }
     set_rate(state);
@@ -616,8 +616,8 @@ void guided_vertex(benchmark::State& state, rlpg::Guide<>& guide, StateOf&& stat
             benchmark::DoNotOptimize(target);
         }
         const glm::vec2 u(uniform_of(rng), uniform_of(rng));
-        const rlpg::DirectionSample d = guide.sample(s, frame, u);
-        benchmark::DoNotOptimize(guide.pdf(s, frame, d.direction)); // as a light sample would
+        const rlpg::DirectionSample d = guide.sample(s, frame.n, u);
+        benchmark::DoNotOptimize(guide.pdf(s, frame.n, d.direction)); // as a light sample would
         guide.prefetch_update(s, d.patch);
         previous = s;
         previous_patch = d.patch;
@@ -701,8 +701,8 @@ void GuidedVertexStaged(benchmark::State& state) {
         benchmark::DoNotOptimize(
             guide.update(sampled_state[learner], sampled_patch[learner], target));
         const glm::vec2 u(uniform_of(rng), uniform_of(rng));
-        const rlpg::DirectionSample d = guide.sample(s, frame, u);
-        benchmark::DoNotOptimize(guide.pdf(s, frame, d.direction));
+        const rlpg::DirectionSample d = guide.sample(s, frame.n, u);
+        benchmark::DoNotOptimize(guide.pdf(s, frame.n, d.direction));
         guide.prefetch_update(s, d.patch);
         sampled_state[i % depth] = s;
         sampled_patch[i % depth] = d.patch;

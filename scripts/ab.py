@@ -10,9 +10,9 @@ so that the machine's drift falls on both, and each figure is a median over the 
       in A and B, four runs next to each other per seed; B / A of each, and each build's
       guided / nee (the ratio of docs/results.md, "Cost per path vertex")
   scripts/ab.py error A/rlpg-render B/rlpg-render --scene door --reference REF.exr
-      [--seconds 20] [--seeds 3] [-- extra rlpg-render options]
-      two threads, equal time: relMSE of nee-guided in A and B against the reference, the
-      builds in turns per seed; each build's median and B / A
+      [--seconds 20 | --spp N] [--seeds 3] [-- extra rlpg-render options]
+      two threads, equal time (or equal spp): relMSE of nee-guided in A and B against the
+      reference, the builds in turns per seed; each build's median, mean and B / A
 """
 import argparse
 import csv
@@ -80,8 +80,9 @@ def error(args):
         table = Path(work) / "passes.csv"
 
         def relmse(binary, seed):
-            subprocess.run([binary, "--scene", args.scene, "--strategy", "nee-guided", "--time",
-                            str(args.seconds), "--seed", str(seed), "--reference",
+            budget = ["--spp", str(args.spp)] if args.spp else ["--time", str(args.seconds)]
+            subprocess.run([binary, "--scene", args.scene, "--strategy", "nee-guided", *budget,
+                            "--seed", str(seed), "--reference",
                             args.reference, "--out", str(Path(work) / "image"), "--csv",
                             str(table), *args.extra], capture_output=True, check=True)
             with open(table) as f:
@@ -92,8 +93,9 @@ def error(args):
             for build, binary in in_turns([("A", args.a), ("B", args.b)], seed):
                 errors[build].append(relmse(binary, seed))
             print(seed, f"A {errors['A'][-1]:.5g} B {errors['B'][-1]:.5g}", flush=True)
-    a, b = statistics.median(errors["A"]), statistics.median(errors["B"])
-    print(f"relMSE median A {a:.5g} B {b:.5g} B/A {b / a:.3f}")
+    for name, f in (("median", statistics.median), ("mean", statistics.mean)):
+        a, b = f(errors["A"]), f(errors["B"])
+        print(f"relMSE {name} A {a:.5g} B {b:.5g} B/A {b / a:.3f}")
 
 
 def main():
@@ -117,6 +119,7 @@ def main():
     e.add_argument("--scene", default="door")
     e.add_argument("--reference", required=True)
     e.add_argument("--seconds", type=float, default=20.0)
+    e.add_argument("--spp", type=int, default=0, help="equal spp instead of equal time")
     e.add_argument("--seeds", type=int, default=3)
     argv = sys.argv[1:]
     cut = argv.index("--") if "--" in argv else len(argv)

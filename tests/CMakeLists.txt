@@ -20,6 +20,7 @@ set(RLPG_TEST_SOURCES
   test_path_learner.cpp
   test_roulette.cpp
   test_selection.cpp
+  test_colour.cpp
   test_umbrella.cpp)
 
 add_executable(rlpg-tests ${RLPG_TEST_SOURCES})

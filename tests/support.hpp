@@ -9,6 +9,20 @@ namespace rlpg_test {
 struct AssertionFailure : std::logic_error {
     using std::logic_error::logic_error;
 };
+
+/// Whether this build runs under ThreadSanitizer: a test whose point is a race (that an
+/// assertion catches a caller's) skips there.
+#if defined(__SANITIZE_THREAD__)
+inline constexpr bool thread_sanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+inline constexpr bool thread_sanitizer = true;
+#else
+inline constexpr bool thread_sanitizer = false;
+#endif
+#else
+inline constexpr bool thread_sanitizer = false;
+#endif
 } // namespace rlpg_test
 
 #define RLPG_ASSERT(condition, message)                                                            \

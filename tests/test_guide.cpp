@@ -41,7 +41,7 @@ void learn_cone(Guide& guide, rlpg::StateId state, const rlpg::Frame<float>& fra
                 const glm::vec3& axis, rlpg_test::Random& random) {
     for (int i = 0; i < 40000; ++i) {
         const glm::vec3 w = uniform_direction(frame, random);
-        guide.update(state, frame, w, cone_light(w, axis));
+        guide.update(state, frame.n, w, cone_light(w, axis));
     }
     guide.refresh();
 }
@@ -60,6 +60,7 @@ struct LearnedCone : Scene {
     LearnedCone(std::uint64_t seed, const glm::vec3& position,
                 const rlpg::GuideSettings& settings = {})
         : random(seed), guide(floor_states(4), settings), state(guide.lookup(position, normal)) {
+        frame = guide.frame(state, normal); // the state's patches, for tests that bin by them
         learn_cone(guide, state, frame, axis, random);
     }
 };
@@ -76,7 +77,7 @@ Estimate guided_irradiance(const Guide& guide, rlpg::StateId state, const Scene&
     double sum2 = 0.0;
     for (int i = 0; i < samples; ++i) {
         const auto s =
-            guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+            guide.sample(state, scene.frame.n, glm::vec2(random.uniform(), random.uniform()));
         REQUIRE(std::isfinite(s.pdf));
         const double f =
             light(s.direction) * std::max(0.0f, glm::dot(s.direction, scene.normal)) / s.pdf;
@@ -104,7 +105,7 @@ TEST_CASE("sample() and pdf() agree (chi-square on cells finer than the patches)
         std::vector<double> observed(Fine::count, 0.0);
         for (int i = 0; i < samples; ++i) {
             const auto s =
-                guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+                guide.sample(state, scene.frame.n, glm::vec2(random.uniform(), random.uniform()));
             const glm::vec3 local = scene.frame.to_local(s.direction);
             REQUIRE(local.z >= -1e-6f);
             REQUIRE(std::abs(glm::length(s.direction) - 1.0f) < 1e-5f);
@@ -114,14 +115,14 @@ TEST_CASE("sample() and pdf() agree (chi-square on cells finer than the patches)
         std::vector<double> expected(Fine::count);
         for (unsigned cell = 0; cell < Fine::count; ++cell) {
             const glm::vec3 centre = scene.frame.to_world(Fine::centre<float>(cell));
-            expected[cell] = samples * guide.pdf(state, scene.frame, centre) * Fine::solid_angle;
+            expected[cell] = samples * guide.pdf(state, scene.frame.n, centre) * Fine::solid_angle;
         }
         const auto result =
             rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 2));
         INFO("floor " << floor << ": p = " << result.p_value << " " << result.reason);
         CHECK(result.passed);
         // Learned: towards the light the pdf is many times the uniform 1 / (2 pi).
-        CHECK(guide.pdf(state, scene.frame, scene.axis) > 2.0f);
+        CHECK(guide.pdf(state, scene.frame.n, scene.axis) > 2.0f);
     }
 }
 
@@ -134,10 +135,10 @@ TEST_CASE("pdf() is zero below the surface and positive above it with a floor", 
     for (int i = 0; i < 1000; ++i) {
         const glm::vec3 w = uniform_direction(scene.frame, random);
         // The floor's share of a patch, to within the one unit of 2^-16 its rounding may lose.
-        CHECK(guide.pdf(state, scene.frame, w) >=
+        CHECK(guide.pdf(state, scene.frame.n, w) >=
               (0.1f / Patches::count - 1.0f / rlpg::Cdf<Patches::count>::resolution) /
                   Patches::solid_angle);
-        CHECK(guide.pdf(state, scene.frame, -w) == 0.0f);
+        CHECK(guide.pdf(state, scene.frame.n, -w) == 0.0f);
     }
 }
 
@@ -186,7 +187,7 @@ TEST_CASE("learning a furnace converges to Le / (1 - albedo)", "[guide]") {
         for (int pass = 0; pass < 40; ++pass) {
             for (unsigned k = 0; k < Guide::patch_count; ++k) {
                 const glm::vec3 w = Patches::centre<float>(k);
-                guide.update(0, frame, w, emitted + guide.bounce_value(0, albedo));
+                guide.update(0, frame.n, w, emitted + guide.bounce_value(0, albedo));
             }
             guide.refresh();
         }
@@ -203,7 +204,7 @@ TEST_CASE("the general BSDF path equals the diffuse path for a Lambertian BSDF",
     const Guide& guide = c.guide;
     const rlpg::StateId state = c.state;
     const float albedo = 0.7f;
-    const float general = guide.bounce_value(state, scene.frame, rlpg::Lambertian{albedo});
+    const float general = guide.bounce_value(state, scene.frame.n, rlpg::Lambertian{albedo});
     CHECK(general == Approx(guide.bounce_value(state, albedo)).epsilon(1e-5));
 }
 
@@ -214,12 +215,12 @@ TEST_CASE("bad targets are counted and never stored", "[guide]") {
     const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
     const glm::vec3 up(0, 0, 1);
     const float inf = std::numeric_limits<float>::infinity();
-    CHECK(guide.update(0, frame, up, NAN) == rlpg::UpdateStatus::rejected);
-    CHECK(guide.update(0, frame, up, inf) == rlpg::UpdateStatus::rejected);
-    CHECK(guide.update(0, frame, up, -1.0f) == rlpg::UpdateStatus::rejected);
-    CHECK(guide.update(0, frame, up, 1e30f) == rlpg::UpdateStatus::clamped);
-    CHECK(guide.update(0, frame, -up, 1.0f) == rlpg::UpdateStatus::outside_domain);
-    CHECK(guide.update(0, frame, up, 2.0f) == rlpg::UpdateStatus::stored);
+    CHECK(guide.update(0, frame.n, up, NAN) == rlpg::UpdateStatus::rejected);
+    CHECK(guide.update(0, frame.n, up, inf) == rlpg::UpdateStatus::rejected);
+    CHECK(guide.update(0, frame.n, up, -1.0f) == rlpg::UpdateStatus::rejected);
+    CHECK(guide.update(0, frame.n, up, 1e30f) == rlpg::UpdateStatus::clamped);
+    CHECK(guide.update(0, frame.n, -up, 1.0f) == rlpg::UpdateStatus::outside_domain);
+    CHECK(guide.update(0, frame.n, up, 2.0f) == rlpg::UpdateStatus::stored);
     guide.refresh();
     const auto stats = guide.statistics();
     CHECK(stats.rejected_targets == 3);
@@ -246,15 +247,15 @@ TEST_CASE("a direction's patch, mapped once, gives what the direction gives", "[
     const rlpg::StateId state = learned.state;
     const rlpg::Frame<float>& frame = learned.frame;
     for (int i = 0; i < 2000; ++i) {
-        const auto s = guide.sample(state, frame,
+        const auto s = guide.sample(state, frame.n,
                                     glm::vec2(learned.random.uniform(), learned.random.uniform()));
-        const unsigned patch = Guide::patch(frame, s.direction);
+        const unsigned patch = guide.patch(state, frame.n, s.direction);
         CHECK(patch == s.patch);
-        CHECK(guide.pdf(state, patch) == guide.pdf(state, frame, s.direction));
+        CHECK(guide.pdf(state, patch) == guide.pdf(state, frame.n, s.direction));
         CHECK(guide.pdf(state, patch) == s.pdf);
     }
     const glm::vec3 below = -learned.normal;
-    CHECK(Guide::patch(frame, below) == Guide::no_patch);
+    CHECK(guide.patch(state, frame.n, below) == Guide::no_patch);
     CHECK(guide.pdf(state, Guide::no_patch) == 0.0f);
     guide.prefetch_update(state, Guide::no_patch); // nothing to load, and no fault
 
@@ -264,8 +265,8 @@ TEST_CASE("a direction's patch, mapped once, gives what the direction gives", "[
     for (int i = 0; i < 500; ++i) {
         const glm::vec3 w = uniform_direction(frame, learned.random);
         const float target = learned.random.uniform();
-        CHECK(by_direction.update(1, frame, w, target) ==
-              by_patch.update(1, Guide::patch(frame, w), target));
+        CHECK(by_direction.update(1, frame.n, w, target) ==
+              by_patch.update(1, by_patch.patch(1, frame.n, w), target));
     }
     for (unsigned k = 0; k < Patches::count; ++k) {
         CHECK(by_direction.table().value(1, k) == by_patch.table().value(1, k));
@@ -274,6 +275,37 @@ TEST_CASE("a direction's patch, mapped once, gives what the direction gives", "[
     CHECK(by_patch.update(1, Guide::no_patch, 1.0f) == rlpg::UpdateStatus::outside_domain);
     CHECK(by_patch.update(1, 0, NAN) == rlpg::UpdateStatus::rejected);
     CHECK_THROWS_AS(by_patch.update(1, Guide::no_patch + 1, 1.0f), rlpg_test::AssertionFailure);
+}
+
+TEST_CASE("a state has one distribution whatever the sign of a zero in its queries' normals",
+          "[guide][frame]") {
+    // A wall facing +x, as Y-up scenes have them: its triangles' normals disagree on the sign
+    // of z, or carry a rounding error of either sign. Duff's frame of the query put one world
+    // direction in patches half a turn apart; the state's own frame puts it in one.
+    const std::vector<glm::vec3> normals{
+        {1, 0, 0.0f}, {1, 0, -0.0f}, {1, 0, 1e-7f}, {1, 0, -1e-7f}};
+    const glm::vec3 axis = glm::normalize(glm::vec3(0.5f, 0.6f, -0.3f));
+    const glm::vec3 wall(0.0f, 0.5f, 0.5f);
+    for (const glm::vec3 state_normal : {glm::vec3(1, 0, 0), glm::vec3(0.0f)}) {
+        Guide guide({{wall, state_normal}});
+        rlpg_test::Random random(19);
+        for (int i = 0; i < 40000; ++i) {
+            const glm::vec3 n = glm::normalize(normals[std::size_t(i) % normals.size()]);
+            const glm::vec3 w = uniform_direction(rlpg::Frame<float>::from_normal(n), random);
+            guide.update(0, n, w, cone_light(w, axis));
+        }
+        guide.refresh();
+        INFO("state normal " << state_normal.x);
+        CHECK(guide.pdf(0, glm::vec3(1, 0, 0), axis) > 1.5f); // learned: uniform is 0.16
+        for (int i = 0; i < 2000; ++i) {
+            const glm::vec3 w =
+                uniform_direction(rlpg::Frame<float>::from_normal(normals[0]), random);
+            const float pdf = guide.pdf(0, normals[0], w);
+            for (const glm::vec3& n : normals) {
+                REQUIRE(guide.pdf(0, glm::normalize(n), w) == pdf);
+            }
+        }
+    }
 }
 
 TEST_CASE("settings out of range are refused, by name", "[guide]") {
@@ -315,9 +347,9 @@ TEST_CASE("directions and normals must be unit length", "[guide]") {
     const Scene scene;
     const Guide guide(floor_states(4));
     const glm::vec3 w = scene.frame.to_world(glm::normalize(glm::vec3(0.3f, 0.2f, 0.5f)));
-    CHECK(Guide::patch(scene.frame, w) < Guide::no_patch);
-    CHECK_THROWS_AS(Guide::patch(scene.frame, 5.0f * w), rlpg_test::AssertionFailure);
-    CHECK_THROWS_AS(guide.pdf(0, scene.frame, 0.5f * w), rlpg_test::AssertionFailure);
+    CHECK(guide.patch(0, scene.normal, w) < Guide::no_patch);
+    CHECK_THROWS_AS(guide.patch(0, scene.normal, 5.0f * w), rlpg_test::AssertionFailure);
+    CHECK_THROWS_AS(guide.pdf(0, scene.frame.n, 0.5f * w), rlpg_test::AssertionFailure);
     CHECK_THROWS_AS(guide.lookup(glm::vec3(0.5f), 2.0f * scene.normal),
                     rlpg_test::AssertionFailure);
     CHECK_NOTHROW(guide.lookup(glm::vec3(0.5f), glm::vec3(0.0f))); // no normal
@@ -347,15 +379,15 @@ TEST_CASE("a guide moves with what it learned", "[guide]") {
     static_assert(std::is_nothrow_move_assignable_v<Guide>);
     static_assert(!std::is_copy_constructible_v<Guide>);
     LearnedCone learned(5, glm::vec3(0.5f, 0.5f, 0.0f));
-    const float pdf = learned.guide.pdf(learned.state, learned.frame, learned.axis);
+    const float pdf = learned.guide.pdf(learned.state, learned.frame.n, learned.axis);
     const rlpg::GuideStatistics before = learned.guide.statistics();
     Guide moved(std::move(learned.guide));
-    CHECK(moved.pdf(learned.state, learned.frame, learned.axis) == pdf);
+    CHECK(moved.pdf(learned.state, learned.frame.n, learned.axis) == pdf);
     CHECK(moved.statistics().updates == before.updates);
     CHECK(moved.statistics().refreshed_rows == before.refreshed_rows);
     Guide assigned(floor_states(8));
     assigned = std::move(moved);
-    CHECK(assigned.pdf(learned.state, learned.frame, learned.axis) == pdf);
+    CHECK(assigned.pdf(learned.state, learned.frame.n, learned.axis) == pdf);
     CHECK(assigned.index().size() == 4);
 }
 
@@ -372,7 +404,10 @@ TEST_CASE("a refresh beside updates loses none: after the last refresh every sna
             for (int i = 0; i < 40000; ++i) {
                 const rlpg::StateId state = rlpg::StateId(random.next() % 32);
                 const glm::vec3 w = uniform_direction(scene.frame, random);
-                guide.update(state, scene.frame, w, cone_light(w, scene.axis));
+                const float light = cone_light(w, scene.axis);
+                const glm::vec3 colour = light * glm::vec3(1.0f, random.uniform(), 0.2f);
+                guide.update(state, guide.patch(state, scene.frame.n, w), colour);
+                guide.learn_selection(state, random.uniform() - 0.5f);
             }
         });
     }
@@ -402,6 +437,61 @@ TEST_CASE("a refresh beside updates loses none: after the last refresh every sna
         }
     }
     CHECK(guide.validate());
+    // What the guide keeps beside the rows, the shares and colours: a copy through a file
+    // builds its snapshots from what was learned last, and they must be the guide's.
+    std::stringstream file;
+    guide.save(file);
+    const std::optional<Guide> copy = Guide::load(file);
+    REQUIRE(copy);
+    for (rlpg::StateId s = 0; s < 32; ++s) {
+        const rlpg::StatePoint& p = guide.index().point(s);
+        const Guide::Vertex v = guide.vertex(p.position, p.normal);
+        const Guide::Vertex c = copy->vertex(p.position, p.normal);
+        REQUIRE(v.state() == s);
+        REQUIRE(v.guide_probability() == c.guide_probability());
+        REQUIRE(v.tint() == c.tint());
+    }
+}
+
+TEST_CASE("sampling or validate() during refresh() asserts, where the assertion sees it",
+          "[guide][threads]") {
+    if (rlpg_test::thread_sanitizer) {
+        SUCCEED("the race is this test's point: not run under ThreadSanitizer");
+        return;
+    }
+    constexpr std::size_t states = 256;
+    Guide guide(floor_states(states));
+    std::atomic<bool> stop{false};
+    std::thread refresher([&] {
+        while (!stop.load()) {
+            for (std::size_t s = 0; s < states; ++s) {
+                guide.table().store(s, 0, 1.0f, 1); // every row changed: each refresh takes a while
+            }
+            guide.refresh();
+        }
+    });
+    int sampled = 0;
+    int validated = 0;
+    for (int i = 0; i < 20000000 && (sampled == 0 || validated == 0); ++i) {
+        try {
+            (void)guide.pdf(rlpg::StateId(std::size_t(i) % states), 0);
+        } catch (const rlpg_test::AssertionFailure&) {
+            ++sampled;
+        }
+        try {
+            if (i % 256 == 0) {
+                (void)guide.validate();
+            }
+        } catch (const rlpg_test::AssertionFailure&) {
+            ++validated;
+        }
+    }
+    stop = true;
+    refresher.join();
+    CHECK(sampled > 0);
+    CHECK(validated > 0);
+    CHECK_NOTHROW(guide.pdf(0, 0)); // and nothing asserts once the refresh is done
+    CHECK_NOTHROW(guide.validate());
 }
 
 TEST_CASE("threads learn and sample concurrently without losing updates", "[guide][threads]") {
@@ -416,11 +506,11 @@ TEST_CASE("threads learn and sample concurrently without losing updates", "[guid
             for (int i = 0; i < vertices; ++i) {
                 const glm::vec3 p(random.uniform(), random.uniform(), 0.0f);
                 const rlpg::StateId state = guide.lookup(p, scene.normal);
-                const auto s =
-                    guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+                const auto s = guide.sample(state, scene.frame.n,
+                                            glm::vec2(random.uniform(), random.uniform()));
                 const float target =
                     cone_light(s.direction, scene.axis) + guide.bounce_value(state, 0.5f);
-                guide.update(state, scene.frame, s.direction, target);
+                guide.update(state, scene.frame.n, s.direction, target);
             }
         });
     }
@@ -449,12 +539,12 @@ TEST_CASE("a tiny, very bright light: finite, peaked, and still unbiased", "[gui
         for (int i = 0; i < 400; ++i) {
             const glm::vec3 w = scene.frame.to_world(
                 Patches::direction(k, glm::vec2(random.uniform(), random.uniform())));
-            guide.update(state, scene.frame, w, light(w));
+            guide.update(state, scene.frame.n, w, light(w));
         }
     }
     guide.refresh();
     REQUIRE(guide.validate());
-    CHECK(guide.pdf(state, scene.frame, scene.axis) > 10.0f); // uniform is 0.16
+    CHECK(guide.pdf(state, scene.frame.n, scene.axis) > 10.0f); // uniform is 0.16
 
     // The projected solid angle of a cap above the horizon is exactly pi sin^2 cos(axis).
     const double exact = radiance * 3.14159265358979 * std::pow(std::sin(half_angle), 2) *
@@ -478,11 +568,11 @@ TEST_CASE("rows a buggy caller filled with NaN or infinity still sample safely",
     for (rlpg::StateId state = 1; state <= 3; ++state) {
         for (int i = 0; i < 200; ++i) {
             const auto s =
-                guide.sample(state, scene.frame, glm::vec2(random.uniform(), random.uniform()));
+                guide.sample(state, scene.frame.n, glm::vec2(random.uniform(), random.uniform()));
             CHECK(s.patch < Guide::patch_count);
             CHECK(glm::dot(s.direction, scene.normal) >= -1e-6f);
             CHECK(s.pdf == Approx(1.0 / (2 * pi))); // the uniform fallback
-            CHECK(guide.pdf(state, scene.frame, s.direction) == Approx(1.0 / (2 * pi)));
+            CHECK(guide.pdf(state, scene.frame.n, s.direction) == Approx(1.0 / (2 * pi)));
         }
         CHECK(guide.bounce_value(state, 0.5f) == 0.0f);
     }
@@ -497,8 +587,8 @@ TEST_CASE("samples on the horizon keep their pdf (found by fuzz_guide)", "[guide
         const float r = std::sqrt(1 - z * z);
         const glm::vec3 normal = glm::normalize(glm::vec3(r * std::cos(phi), r * std::sin(phi), z));
         const auto frame = rlpg::Frame<float>::from_normal(normal);
-        const auto s = guide.sample(0, frame, glm::vec2(0.0f, random.uniform()));
-        CHECK(guide.pdf(0, frame, s.direction) == s.pdf);
+        const auto s = guide.sample(0, frame.n, glm::vec2(0.0f, random.uniform()));
+        CHECK(guide.pdf(0, frame.n, s.direction) == s.pdf);
     }
 }
 
@@ -512,16 +602,16 @@ TEST_CASE("entries at the float maximum keep every snapshot finite (found by fuz
         const rlpg::Frame<float> frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
         for (unsigned k = 0; k < Patches::count; ++k) {
             const glm::vec3 w = frame.to_world(Patches::centre<float>(k));
-            CHECK(guide.update(0, frame, w, biggest) == rlpg::UpdateStatus::stored);
+            CHECK(guide.update(0, frame.n, w, biggest) == rlpg::UpdateStatus::stored);
         }
         guide.refresh();
         CHECK(guide.validate());
         const float bounce = guide.bounce_value(0, 1.0f);
         CHECK(std::isfinite(bounce));
         CHECK(bounce > 0.1f * biggest);
-        CHECK(std::isfinite(guide.bounce_value(0, frame, rlpg::Lambertian{1.0f})));
-        const auto s = guide.sample(0, frame, glm::vec2(0.3f, 0.6f));
-        CHECK(guide.pdf(0, frame, s.direction) == s.pdf);
+        CHECK(std::isfinite(guide.bounce_value(0, frame.n, rlpg::Lambertian{1.0f})));
+        const auto s = guide.sample(0, frame.n, glm::vec2(0.3f, 0.6f));
+        CHECK(guide.pdf(0, frame.n, s.direction) == s.pdf);
     }
 }
 
@@ -530,8 +620,8 @@ TEST_CASE("prefetch hints touch only valid memory", "[guide]") {
     const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
     for (rlpg::StateId s = 0; s < guide.index().size(); ++s) {
         guide.prefetch(s);
-        guide.prefetch_update(s, frame, glm::vec3(0, 0, 1));
-        guide.prefetch_update(s, frame, glm::vec3(0, 0, -1)); // below: nothing to prefetch
+        guide.prefetch_update(s, frame.n, glm::vec3(0, 0, 1));
+        guide.prefetch_update(s, frame.n, glm::vec3(0, 0, -1)); // below: nothing to prefetch
     }
     CHECK_THROWS_AS(guide.prefetch(rlpg::StateId(guide.index().size())),
                     rlpg_test::AssertionFailure);
@@ -558,7 +648,7 @@ TEST_CASE("the guide samples Q times each patch's mean cosine, or Q alone, over 
             const double weight = q(k) * (product ? Patches::mean_positive_cos(k) : 1.0);
             const double probability = 0.8 * weight / total + 0.2 / Patches::count;
             INFO("patch " << k << (product ? ", product" : ", Q alone"));
-            CHECK(guide.pdf(0, frame, frame.to_world(Patches::centre<float>(k))) ==
+            CHECK(guide.pdf(0, frame.n, frame.to_world(Patches::centre<float>(k))) ==
                   Approx(probability / Patches::solid_angle)
                       .margin(1.0 / rlpg::Cdf<Patches::count>::resolution / Patches::solid_angle));
         }
@@ -671,24 +761,37 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
         CHECK(copy->radiance(learned.state, k) == learned.guide.radiance(learned.state, k));
     }
     CHECK(copy->validate());
-    // The header's layout: magic, version 5, then the patch count, little-endian.
+    // The header's layout: magic, version 6, then the patch count, little-endian.
     CHECK(bytes.substr(0, 8) == "rlpgQtbl");
-    CHECK(bytes.substr(8, 4) == std::string("\5\0\0\0", 4));
+    CHECK(bytes.substr(8, 4) == std::string("\6\0\0\0", 4));
     CHECK(bytes.substr(12, 4) == std::string("\x80\0\0\0", 4));
 }
 
-TEST_CASE("version 1 to 4 files load, with the default shares, the exact lookup and no "
-          "refinement",
+TEST_CASE("version 1 to 5 files load, with the default shares, the exact lookup, no "
+          "refinement and Duff's frames",
           "[guide][io]") {
     rlpg::GuideSettings settings;
     settings.learns = rlpg::LearnedRadiance::unsampled;
     settings.selection.initial = 0.5f;
     LearnedCone learned(10, glm::vec3(0.5f, 0.5f, 0.0f), settings);
     const std::string bytes = saved(learned.guide);
+    const std::size_t lookup_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
+    const std::size_t points_at = lookup_at + 1 + 4 + 8 + 4 + 8;
+    const std::size_t states = learned.guide.index().size();
+    // Version 5 is version 6 without each state's tangent after its normal and without the
+    // colours at the end.
+    const auto version_5 = [&](std::string file) {
+        file.resize(file.size() - 16 * states);
+        for (std::size_t s = states; s-- > 0;) {
+            file.erase(points_at + s * 36 + 24, 12);
+        }
+        file[8] = 5;
+        return file;
+    };
+    const std::string v5 = version_5(bytes);
     // Version 4 is version 5 without the cell size and refinement after the lookup mode, and
     // version 3 is version 4 without the lookup mode after the lookup's other settings.
-    const std::size_t lookup_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
-    std::string v4 = bytes;
+    std::string v4 = v5;
     v4.erase(lookup_at + 1, 4 + 8 + 4);
     v4[8] = 4;
     std::string v3 = v4;
@@ -704,15 +807,21 @@ TEST_CASE("version 1 to 4 files load, with the default shares, the exact lookup 
     std::string v1 = v2;
     v1.erase(learns_at, 2);
     v1[8] = 1;
-    for (const std::string& file : {v1, v2, v3, v4}) {
+    for (const std::string& file : {v1, v2, v3, v4, v5}) {
         std::string error;
         std::optional<Guide> old = loaded(file, &error);
         INFO(error);
         REQUIRE(old);
         CHECK(old->settings().index.lookup == rlpg::Lookup::exact);
         CHECK(old->settings().refinement.memory_budget == 0);
+        // Their rows were learned in Duff's frame of the query's normal: at a state's normal,
+        // they are read in that frame still.
+        for (rlpg::StateId s = 0; s < states; ++s) {
+            const glm::vec3 n = old->index().point(s).normal;
+            CHECK(old->frame(s, n).s == rlpg::Frame<float>::from_normal(n).s);
+        }
         if (file[8] >= 3) {
-            CHECK(saved(*old) == bytes);
+            CHECK(version_5(saved(*old)) == v5);
             continue;
         }
         const bool version_1 = file[8] == 1;
@@ -740,9 +849,9 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_FALSE(loaded("not a guide at all, longer than a header would be", &error));
     CHECK_THAT(error, rlpg_test::contains("magic"));
     std::string version = bytes;
-    version[8] = 6;
+    version[8] = 7;
     CHECK_FALSE(loaded(version, &error));
-    CHECK_THAT(error, rlpg_test::contains("version 6"));
+    CHECK_THAT(error, rlpg_test::contains("version 7"));
     version[8] = 0;
     CHECK_FALSE(loaded(version, &error));
     CHECK_THAT(error, rlpg_test::contains("version 0"));
@@ -763,7 +872,7 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_FALSE(rlpg::Guide<rlpg::HemispherePatches<4, 8>>::load(in, &error));
     CHECK_THAT(error, rlpg_test::contains("128 patches (8 x 16)"));
     // A NaN in the table, a negative value, a hostile state count, a bad setting.
-    const std::size_t shares_at = bytes.size() - 4 * learned.guide.index().size();
+    const std::size_t shares_at = bytes.size() - (4 + 16) * learned.guide.index().size();
     std::string nan_value = bytes;
     const float nan = std::numeric_limits<float>::quiet_NaN();
     std::memcpy(&nan_value[shares_at - 8], &nan, 4);
@@ -773,6 +882,11 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     std::memcpy(&nan_share[shares_at], &nan, 4);
     CHECK_FALSE(loaded(nan_share, &error));
     CHECK_THAT(error, rlpg_test::contains("share's parameter is not finite"));
+    std::string negative_colour = bytes;
+    const float minus_one = -1.0f;
+    std::memcpy(&negative_colour[bytes.size() - 16], &minus_one, 4);
+    CHECK_FALSE(loaded(negative_colour, &error));
+    CHECK_THAT(error, rlpg_test::contains("colour is negative"));
     const std::size_t lookup_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
     meaningless = bytes;
     meaningless[lookup_at] = 2;
@@ -788,6 +902,12 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     hostile[states_at + 3] = '\0'; // 2^24 - 1 states, none of them in the stream
     CHECK_FALSE(loaded(hostile, &error));
     CHECK_THAT(error, rlpg_test::contains("truncated in the state points"));
+    // A tangent that is not orthogonal to its state's normal (0, 0, 1): the first state's z.
+    std::string tilted = bytes;
+    const float half = 0.5f;
+    std::memcpy(&tilted[states_at + 8 + 24 + 8], &half, 4);
+    CHECK_FALSE(loaded(tilted, &error));
+    CHECK_THAT(error, rlpg_test::contains("tangent"));
     std::string floor = bytes;
     const float two = 2.0f;
     std::memcpy(&floor[8 + 4 * 4 + 1 + 4], &two, 4); // uniform_floor
@@ -811,8 +931,8 @@ TEST_CASE("merging two halves of a run gives the run", "[guide][io]") {
         const rlpg::StateId state = rlpg::StateId(random.next() % 16);
         const glm::vec3 w = uniform_direction(scene.frame, random);
         const float target = cone_light(w, scene.axis) * (0.5f + random.uniform());
-        (i < 30000 ? first : second).update(state, scene.frame, w, target);
-        both.update(state, scene.frame, w, target);
+        (i < 30000 ? first : second).update(state, scene.frame.n, w, target);
+        both.update(state, scene.frame.n, w, target);
     }
     // State 3's share rises in the first half and falls in the second; the merge pools the
     // shares' logits by the row's visits.
@@ -862,12 +982,12 @@ TEST_CASE("a vertex is its state and frame: it samples, evaluates and reflects a
     const glm::vec3 p(0.5f, 0.5f, 0.0f);
     const Guide::Vertex v = c.guide.vertex(p, c.normal);
     CHECK(v.state() == c.state);
-    CHECK(c.guide.vertex(p, c.frame).state() == c.state);
+    CHECK(c.guide.vertex(p, c.frame.n).state() == c.state);
     const Guide::Location where = c.guide.locate(p); // the lookup in stages: the same state
     c.guide.prefetch_candidates(where);
-    CHECK(c.guide.vertex(where, c.frame).state() == c.state);
+    CHECK(c.guide.vertex(where, c.frame.n).state() == c.state);
     std::optional<Guide::Vertex> in_place; // built where it lives: the same vertex
-    in_place.emplace(c.guide, where, c.frame);
+    in_place.emplace(c.guide, where, c.frame.n);
     CHECK(in_place->state() == c.state);
     CHECK(in_place->frame().n == c.frame.n);
     CHECK(&in_place->guide() == &c.guide);
@@ -876,21 +996,24 @@ TEST_CASE("a vertex is its state and frame: it samples, evaluates and reflects a
     for (int i = 0; i < 1000; ++i) {
         const glm::vec2 u(random.uniform(), random.uniform());
         const rlpg::DirectionSample a = v.sample(u);
-        const rlpg::DirectionSample b = c.guide.sample(c.state, c.frame, u);
+        const rlpg::DirectionSample b = c.guide.sample(c.state, c.frame.n, u);
         REQUIRE(a.direction == b.direction);
         REQUIRE(a.pdf == b.pdf);
-        REQUIRE(v.patch(a.direction) == Guide::patch(c.frame, a.direction));
-        REQUIRE(v.pdf(a.direction) == c.guide.pdf(c.state, c.frame, a.direction));
+        REQUIRE(v.patch(a.direction) == c.guide.patch(c.state, c.normal, a.direction));
+        REQUIRE(v.pdf(a.direction) == c.guide.pdf(c.state, c.frame.n, a.direction));
         REQUIRE(v.radiance(a.patch) == c.guide.radiance(c.state, a.patch));
     }
     CHECK(v.reflected(0.5f) == c.guide.bounce_value(c.state, 0.5f));
-    // An RGB albedo is reduced by the guide's setting (luminance by default).
+    // An RGB albedo reflects per channel, times the state's tint: white where grey arrived.
     const glm::vec3 rgb(0.2f, 0.5f, 0.8f);
-    CHECK(v.reflected(rgb) == v.reflected(rlpg::reduce(rgb, rlpg::ColourReduction::luminance)));
+    CHECK(v.tint() == glm::vec3(1.0f));
+    CHECK(v.reflected(rgb) == rgb * v.reflected(1.0f));
     // A Lambertian BSDF through the general path gives the snapshot's value, scalar or RGB.
     CHECK(v.reflected(rlpg::Lambertian{0.5f}) == Approx(v.reflected(0.5f)).epsilon(1e-5));
-    CHECK(v.reflected([&](const glm::vec3&) { return rgb / pi; }) ==
-          Approx(v.reflected(rgb)).epsilon(1e-5));
+    const glm::vec3 general = v.reflected([&](const glm::vec3&) { return rgb / pi; });
+    for (int channel = 0; channel < 3; ++channel) {
+        CHECK(general[channel] == Approx(v.reflected(rgb)[channel]).epsilon(1e-5));
+    }
 }
 
 TEST_CASE("colour reductions", "[guide][vertex]") {
@@ -899,7 +1022,10 @@ TEST_CASE("colour reductions", "[guide][vertex]") {
           Approx(0.2126 * 0.1 + 0.7152 * 0.4 + 0.0722 * 1.0));
     CHECK(rlpg::reduce(rgb, rlpg::ColourReduction::mean) == Approx(0.5));
     CHECK(rlpg::reduce(rgb, rlpg::ColourReduction::max) == 1.0f);
-    CHECK(rlpg::reduce(glm::vec3(0.7f), rlpg::ColourReduction::luminance) == Approx(0.7f));
+    for (const auto how : {rlpg::ColourReduction::luminance, rlpg::ColourReduction::mean,
+                           rlpg::ColourReduction::max}) {
+        CHECK(rlpg::reduce(glm::vec3(0.7f), how) == 0.7f); // grey: itself, exactly
+    }
 }
 
 namespace {
@@ -1052,8 +1178,7 @@ TEST_CASE("a delta lobe beside a smooth one keeps its probability in the mixture
 TEST_CASE("a vertex refuses a normal that is not unit length", "[guide][vertex]") {
     Guide guide(floor_states(8));
     CHECK_THROWS_AS(guide.vertex(glm::vec3(0.5f), glm::vec3(0, 0, 2)), rlpg_test::AssertionFailure);
-    rlpg::Frame<float> bent;
-    bent.n = glm::vec3(0, 0, 1.5f);
+    const glm::vec3 bent(0, 0, 1.5f);
     CHECK_THROWS_AS(guide.vertex(glm::vec3(0.5f), bent), rlpg_test::AssertionFailure);
     std::optional<Guide::Vertex> in_place; // built in place: refused alike, and left empty
     CHECK_THROWS_AS(in_place.emplace(guide, guide.locate(glm::vec3(0.5f)), bent),
@@ -1066,7 +1191,7 @@ TEST_CASE("statistics tell a guide that was never refreshed", "[guide]") {
     const Scene scene;
     rlpg_test::Random random(71);
     for (int i = 0; i < 100; ++i) {
-        guide.update(rlpg::StateId(i % 3), scene.frame, uniform_direction(scene.frame, random),
+        guide.update(rlpg::StateId(i % 3), scene.normal, uniform_direction(scene.frame, random),
                      1.0f);
     }
     CHECK(guide.statistics().stale_rows == 3);

@@ -55,8 +55,49 @@ TEST_CASE("a target is the emission and weights along the path to the next guide
     // The RGB overloads reduce by luminance: grey stays itself.
     learner.scatter(x, some_patch + 1);
     learner.pass_through(glm::vec3(0.0f), glm::vec3(0.5f));
-    learner.arrive(glm::vec3(1.0f), 1.0f, glm::vec3(9.0f));
-    CHECK(entry(guide, some_patch + 1) == Approx(0.5 * (1.0 + 1.0)));
+    learner.arrive(glm::vec3(1.0f), glm::vec3(1.0f), glm::vec3(9.0f));
+    CHECK(entry(guide, some_patch + 1) == 0.5f * (1.0f + 1.0f));
+}
+
+TEST_CASE("colour is carried to the end and reduced once: the luminance of the product",
+          "[learner][colour]") {
+    const auto luminance = [](const glm::vec3& c) {
+        return 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b;
+    };
+    // Through red glass, then green glass, to a white lamp: the product of the tints is a dim
+    // yellow; the product of their luminances would be half as bright again.
+    Guide guide = one_state();
+    const Vertex x = guide.vertex(glm::vec3(0.0f), up);
+    Learner learner(guide);
+    const glm::vec3 red_glass(1.0f, 0.2f, 0.2f);
+    const glm::vec3 green_glass(0.2f, 1.0f, 0.2f);
+    learner.scatter(x, 1);
+    learner.pass_through(glm::vec3(0.0f), red_glass);
+    learner.pass_through(glm::vec3(0.0f), green_glass);
+    learner.arrive(glm::vec3(5.0f), glm::vec3(0.0f));
+    CHECK(entry(guide, 1) == Approx(luminance(red_glass * green_glass * 5.0f)));
+    CHECK(entry(guide, 1) < 0.75 * luminance(red_glass) * luminance(green_glass) * 5.0);
+
+    // A red wall y under an orange light: y's state learns the light's colour from its own
+    // targets, and what x learns of y's reflection is the luminance of albedo times light
+    // (19% more than the product of the luminances).
+    Guide scene({{glm::vec3(0.0f), up}, {glm::vec3(10.0f, 0.0f, 0.0f), up}});
+    const glm::vec3 light(17.0f, 12.0f, 4.0f);
+    const glm::vec3 red(0.63f, 0.065f, 0.05f);
+    for (unsigned k = 0; k < Patches::count; ++k) {
+        scene.update(1, k, light); // y sees the light in every direction
+    }
+    scene.refresh();
+    const Vertex y = scene.vertex(glm::vec3(10.0f, 0.0f, 0.0f), up);
+    const Vertex from = scene.vertex(glm::vec3(0.0f), up);
+    CHECK(y.tint().r == Approx(light.r / luminance(light)));
+    const float grey = y.reflected(1.0f); // pi * L / pi: the luminance of the light
+    CHECK(grey == Approx(luminance(light)).epsilon(1e-4));
+    Learner teaches(scene);
+    teaches.scatter(from, 2);
+    teaches.arrive(glm::vec3(0.0f), y.reflected(red));
+    CHECK(scene.table().value(0, 2) == Approx(luminance(red * light)).epsilon(1e-4));
+    CHECK(scene.table().value(0, 2) > 1.15 * luminance(red) * luminance(light));
 }
 
 TEST_CASE("delta lights enter the target from every light sample on the way, under every setting",

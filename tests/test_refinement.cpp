@@ -37,7 +37,7 @@ void land_on_floor(Guide& guide, const std::vector<std::size_t>& order) {
         const glm::vec3 p(float(i % 64) / 64.0f + 1e-3f, float(i / 64 % 64) / 64.0f + 1e-3f, 0.0f);
         const Guide::Vertex v = guide.vertex(p, up);
         const glm::vec3 w = glm::normalize(glm::vec3(0.2f - p.x, 0.3f - p.y, 1.0f));
-        guide.update(v.state(), v.frame(), w, 1.0f + p.x);
+        guide.update(v.state(), up, w, 1.0f + p.x);
     }
 }
 
@@ -203,7 +203,7 @@ TEST_CASE("a refined guide samples the density it reports (chi-square)", "[refin
     const int samples = 200000;
     std::vector<double> observed(Fine::count, 0.0);
     for (int i = 0; i < samples; ++i) {
-        const auto s = guide.sample(state, frame, glm::vec2(uniform(random), uniform(random)));
+        const auto s = guide.sample(state, frame.n, glm::vec2(uniform(random), uniform(random)));
         const glm::vec3 local = frame.to_local(s.direction);
         REQUIRE(s.pdf == guide.pdf(state, s.patch));
         observed[Fine::index(glm::vec3(local.x, local.y, std::max(local.z, 0.0f)))] += 1;
@@ -211,14 +211,14 @@ TEST_CASE("a refined guide samples the density it reports (chi-square)", "[refin
     std::vector<double> expected(Fine::count);
     for (unsigned cell = 0; cell < Fine::count; ++cell) {
         expected[cell] = samples *
-                         guide.pdf(state, frame, frame.to_world(Fine::centre<float>(cell))) *
+                         guide.pdf(state, frame.n, frame.to_world(Fine::centre<float>(cell))) *
                          Fine::solid_angle;
     }
     const auto result = rlpg_test::chi_square(observed, expected, 0.01);
     INFO("p = " << result.p_value << " " << result.reason);
     CHECK(result.passed);
     // It learned: where its paths went the pdf is well above the uniform 1 / (2 pi).
-    CHECK(guide.pdf(state, frame, glm::normalize(glm::vec3(-0.5f, -0.3f, 1.0f))) > 0.22f);
+    CHECK(guide.pdf(state, frame.n, glm::normalize(glm::vec3(-0.5f, -0.3f, 1.0f))) > 0.22f);
 }
 
 TEST_CASE("threads learn into a refined guide, and the budget holds throughout",

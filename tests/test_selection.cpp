@@ -1,11 +1,14 @@
 #include "support.hpp"
 
+#include <rlpg/q_table.hpp>
 #include <rlpg/selection.hpp>
 
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <thread>
 
 namespace {
 /// A state whose guide draws x in [0, 1) with density 2x and whose BSDF draws it uniformly,
@@ -148,4 +151,56 @@ TEST_CASE("bad selection settings are refused, naming the setting", "[selection]
     fixed.learned = false;
     fixed.initial = 1.0f;
     CHECK_NOTHROW(rlpg::SelectionLearner(1, fixed));
+}
+
+namespace {
+/// Spins until `counter` reaches `value`, yielding after a while (the machine may be busy).
+void wait_for(const std::atomic<int>& counter, int value) {
+    for (int spins = 0; counter.load(std::memory_order_acquire) < value; ++spins) {
+        if (spins > 1000) {
+            std::this_thread::yield();
+        }
+    }
+}
+} // namespace
+
+TEST_CASE("litmus: a refresh that takes the change flag sees the share step it stood for",
+          "[selection][threads]") {
+    // The store-buffering shape of Guide::learn_selection against refresh(): one thread steps
+    // theta, then finds the flag already set and leaves it; the other clears the flag, then
+    // reads the share. Forbidden: the flag left clear and the old share read, a step lost until
+    // the state changes again. With theta stored relaxed, x86's store buffer allows it: this
+    // test then fails in most runs (docs/design.md, "Concurrency").
+    rlpg::SelectionSettings settings;
+    settings.learning_rate = 0.5f;
+    rlpg::SelectionLearner selection(1, settings);
+    rlpg::QTable<1> table(1);
+    constexpr int rounds = 200000;
+    std::atomic<int> go{0};
+    std::atomic<int> done{0};
+    std::thread stepper([&] {
+        for (int round = 1; round <= rounds; ++round) {
+            wait_for(go, round);
+            selection.learn(0, round % 2 ? 1.0f : -1.0f);
+            table.mark_changed(0);
+            done.fetch_add(1, std::memory_order_release);
+        }
+    });
+    int lost = 0;
+    for (int round = 1; round <= rounds; ++round) {
+        (void)selection.restore(0, 0.0f);
+        table.store(0, 0, 0.0f, 0); // the flag set: the stepper leaves it be, unless cleared
+        const float before = selection.share(0);
+        go.store(round, std::memory_order_release);
+        // A delay that sweeps across the stepper's wake-up: the window is a few dozen ns.
+        for (int spin = round % 4096; spin > 0; --spin) {
+            std::atomic_signal_fence(std::memory_order_seq_cst);
+        }
+        const bool took = table.take_changed(0);
+        const float seen = selection.share(0);
+        wait_for(done, round);
+        lost += !table.changed(0) && took && seen == before && selection.share(0) != before;
+    }
+    stepper.join();
+    CHECK(lost == 0);
 }

@@ -271,7 +271,7 @@ class Tracer {
                             : 1.0f;
                     add(b.depth, b.throughput * arriving * weight);
                 }
-                b.learner.escape(luminance(arriving), weight);
+                b.learner.escape(arriving, weight);
                 continue;
             }
             ++tally.vertices;
@@ -312,13 +312,14 @@ class Tracer {
             // conductor it integrates the BSDF over the row).
             const auto reflected_estimate = [&] {
                 return guided_here && (b.learner.pending() || guided_roulette_)
-                           ? reflected(*v, x.bsdf, wo, albedo)
-                           : 0.0f;
+                           ? reflected(*v, x.bsdf, frame, wo, albedo)
+                           : Colour(0.0f);
             };
             if (b.depth + 1 >= settings_.max_depth) {
                 if (guided_here) {
-                    v.emplace(*guide_, where, frame);
-                    b.learner.arrive(luminance(emitted), reflected_estimate(), 0.0f, 0.0f, mis);
+                    v.emplace(*guide_, where, x.shading);
+                    b.learner.arrive(emitted, reflected_estimate(), Colour(0.0f), Colour(0.0f),
+                                     mis);
                 }
                 continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
             }
@@ -336,7 +337,7 @@ class Tracer {
                 light_sampled ? lights_.sample(scene_, x.p, rng.uniform(), rng.uniform2())
                               : LightSample{};
             if (guided_here) {
-                v.emplace(*guide_, where, frame);
+                v.emplace(*guide_, where, x.shading);
             }
             // The light sample's shadow ray, before anything reads the snapshot whose load
             // vertex() started: the ray hides it.
@@ -359,8 +360,8 @@ class Tracer {
                 guided_here && learned_share_ ? v->guide_probability() : strategy.guide_fraction;
             const float c =
                 plastic(x.bsdf.kind) ? share * (1.0f - x.bsdf.coat_probability(wo)) : share;
-            float direct = 0.0f;
-            float direct_delta = 0.0f;
+            Colour direct(0.0f);
+            Colour direct_delta(0.0f);
             if (light_visible) {
                 const Colour unweighted = x.bsdf.eval(wo, light_local) * light.emission *
                                           (std::abs(light_local.z) / light.pdf);
@@ -373,20 +374,20 @@ class Tracer {
                     mis.light_sample = weight;
                 }
                 add(b.depth + 1, b.throughput * unweighted * weight);
-                (light.delta ? direct_delta : direct) = luminance(unweighted);
+                (light.delta ? direct_delta : direct) = unweighted;
             }
 
             // The previous vertex learns once the light sample above has hidden the load of
             // this state's snapshot.
-            const float reflected = reflected_estimate();
+            const Colour reflected = reflected_estimate();
             if (guided_here) {
-                b.learner.arrive(luminance(emitted), reflected, direct, direct_delta, mis);
+                b.learner.arrive(emitted, reflected, direct, direct_delta, mis);
             }
             // Splitting, before directions are drawn, so that every copy draws its own.
             int copies = 1;
             if (guided_roulette_ && guided_here) {
                 const rlpg::RouletteDecision split = window_.split(
-                    luminance(b.throughput) * reflected, pixel_estimate, rng.uniform());
+                    luminance(b.throughput * reflected), pixel_estimate, rng.uniform());
                 copies = std::min(int(split.copies), 1 + budget);
                 budget -= copies - 1;
                 tally.branches += std::uint64_t(copies - 1);
@@ -442,7 +443,7 @@ class Tracer {
                 if (!(s.pdf > 0.0f) || (glm::dot(x.geometric, wi) > 0.0f) == transmitted ||
                     s.weight == Colour(0.0f)) {
                     // It reflects nothing more (a guided vertex has taught already).
-                    next.learner.arrive(luminance(emitted), 0.0f, 0.0f, direct_delta, mis);
+                    next.learner.arrive(emitted, Colour(0.0f), Colour(0.0f), direct_delta, mis);
                     continue;
                 }
                 next.throughput *= s.weight;
@@ -452,8 +453,7 @@ class Tracer {
                     // No light sample finds a direction a delta lobe drew.
                     next.learner.scatter(*v, m, s.weight, strategy.light_sampling && !s.delta);
                 } else {
-                    next.learner.pass_through(luminance(emitted), luminance(s.weight), direct_delta,
-                                              mis);
+                    next.learner.pass_through(emitted, s.weight, direct_delta, mis);
                 }
                 const rlpg::RouletteDecision fate =
                     roulette(next, v ? &*v : nullptr, m.patch, survival, pixel_estimate, rng);
@@ -483,7 +483,7 @@ class Tracer {
     rlpg::RouletteDecision roulette(Branch<Guide>& b, const Vertex* v, unsigned patch,
                                     float survival, float pixel_estimate, Rng& rng) const {
         if (guided_roulette_ && v) {
-            b.expected = luminance(b.throughput) * v->radiance(patch);
+            b.expected = luminance(b.throughput * v->tint()) * v->radiance(patch);
         }
         if (std::isnan(b.expected) && survival >= 1.0f) {
             return {1, 1.0f}; // the renderer's own roulette draws nothing where it cannot kill
@@ -562,23 +562,22 @@ class Tracer {
     /// surface of the base's albedo and its coat as a mirror; elsewhere from the diffuse
     /// albedo and the snapshot. A row of BSDF evaluations costs as much as the rest of a
     /// vertex several times over: it is kept where the lobe spans the row. albedo() is
-    /// bsdf.albedo(wo), which the vertex computes once.
+    /// bsdf.albedo(wo), which the vertex computes once; `frame` is the renderer's, wo in it.
     template <class Albedo>
-    [[nodiscard]] static float reflected(const Vertex& y, const Bsdf& bsdf, const glm::vec3& wo,
-                                         Albedo&& albedo) {
+    [[nodiscard]] static Colour reflected(const Vertex& y, const Bsdf& bsdf, const Frame& frame,
+                                          const glm::vec3& wo, Albedo&& albedo) {
         const auto mirrored = [&] {
-            return y.radiance(y.patch(y.frame().to_world(glm::vec3(-wo.x, -wo.y, wo.z))));
+            return y.tint() * y.radiance(y.patch(frame.to_world(glm::vec3(-wo.x, -wo.y, wo.z))));
         };
         if (bsdf.kind == BsdfKind::conductor) {
             if (bsdf.microfacet.alpha < mirror_below_alpha) {
-                return luminance(albedo()) * mirrored();
+                return albedo() * mirrored();
             }
             return y.reflected(
-                [&](const glm::vec3& w) { return bsdf.eval(wo, y.frame().to_local(w)); });
+                [&](const glm::vec3& w) { return bsdf.eval(wo, frame.to_local(w)); });
         }
         if (plastic(bsdf.kind)) {
-            return y.reflected(bsdf.base_albedo(wo)) +
-                   luminance(bsdf.coat_reflectance(wo)) * mirrored();
+            return y.reflected(bsdf.base_albedo(wo)) + bsdf.coat_reflectance(wo) * mirrored();
         }
         return y.reflected(albedo());
     }

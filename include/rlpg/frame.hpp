@@ -1,9 +1,10 @@
 #pragma once
 /// @file
-/// An orthonormal frame around a unit normal (Duff et al. 2017, "Building an Orthonormal Basis,
-/// Revisited"): branchless, exact at n = -z, continuous everywhere except across the plane
-/// n.z = 0, where the tangents flip. The frame is a pure function of the normal, so every call
-/// with the same normal maps a world direction to the same local direction.
+/// Orthonormal frames about a unit normal. from_normal() is Duff et al.'s branchless basis
+/// (2017, "Building an Orthonormal Basis, Revisited"): a pure function of the normal, whose
+/// tangents flip across the plane n.z = 0. about() turns a fixed reference tangent about the
+/// normal instead: what the guide uses, so that one state's rows mean the same directions for
+/// every normal its queries bring (Guide, "Frames").
 
 #include <cmath>
 #include <type_traits>
@@ -15,6 +16,19 @@
 
 namespace rlpg {
 
+/// How far from 1 the squared length of a unit vector the library takes (a normal, a
+/// direction) may be: anything within is renormalised where it matters, anything beyond is a
+/// caller's bug and asserts.
+inline constexpr float unit_tolerance = 1e-3f;
+
+namespace detail {
+template <class Vec>
+[[nodiscard]] bool near_unit(const Vec& v) {
+    using Float = typename Vec::value_type;
+    return std::abs(glm::dot(v, v) - Float(1)) <= Float(unit_tolerance);
+}
+} // namespace detail
+
 /// @tparam Float float or double.
 template <class Float>
 struct Frame {
@@ -25,13 +39,11 @@ struct Frame {
     Vec3 t{0, 1, 0};
     Vec3 n{0, 0, 1};
 
-    /// The normal must be unit length within 1% (a larger error is a caller's bug and asserts);
-    /// it is renormalized so that the frame is orthonormal to rounding.
+    /// Duff's basis; the normal must be unit length within unit_tolerance (asserted) and is
+    /// renormalised, so that the frame is orthonormal to rounding.
     static Frame from_normal(Vec3 normal) {
-        const Float length2 = glm::dot(normal, normal);
-        RLPG_ASSERT(length2 > Float(0.98) && length2 < Float(1.02),
-                    "Frame::from_normal needs a unit normal");
-        normal /= std::sqrt(length2);
+        RLPG_ASSERT(detail::near_unit(normal), "Frame::from_normal needs a unit normal");
+        normal /= std::sqrt(glm::dot(normal, normal));
         const Float sign = std::copysign(Float(1), normal.z);
         const Float a = Float(-1) / (sign + normal.z);
         const Float b = normal.x * normal.y * a;
@@ -40,6 +52,41 @@ struct Frame {
         frame.t = Vec3(b, sign + normal.y * normal.y * a, -normal.y);
         frame.n = normal;
         return frame;
+    }
+
+    /// The frame about a unit normal (not renormalised) whose s is `tangent` made orthogonal
+    /// to it. Where the
+    /// tangent is zero or within about 6 degrees of the normal, the world axis after the
+    /// normal's largest component (x -> y -> z -> x) stands in for it (axis_tangent). The
+    /// result is continuous in the normal away from those places, and the same for either sign
+    /// of a zero component.
+    static Frame about(const Vec3& normal, const Vec3& tangent) {
+        Vec3 s = tangent - glm::dot(tangent, normal) * normal;
+        if (!(glm::dot(s, s) >= Float(1e-2))) {
+            const Vec3 axis = axis_tangent(normal);
+            s = axis - glm::dot(axis, normal) * normal; // |s|^2 >= 1/2
+        }
+        // Twice: where the tangent leans towards the normal, the first pass cancels digits,
+        // and a direction on the horizon would come back below it.
+        s = glm::normalize(s);
+        s = glm::normalize(s - glm::dot(s, normal) * normal);
+        Frame frame;
+        frame.s = s;
+        frame.t = glm::cross(normal, s);
+        frame.n = normal;
+        return frame;
+    }
+
+    /// The world axis after v's largest component, by size (x -> y -> z -> x; ties go to the
+    /// first): never within 45 degrees of v.
+    static Vec3 axis_tangent(const Vec3& v) {
+        const Float x = std::abs(v.x);
+        const Float y = std::abs(v.y);
+        const Float z = std::abs(v.z);
+        if (x >= y && x >= z) {
+            return Vec3(0, 1, 0);
+        }
+        return y >= z ? Vec3(0, 0, 1) : Vec3(1, 0, 0);
     }
 
     [[nodiscard]] Vec3 to_local(const Vec3& world) const {

@@ -3,11 +3,14 @@
 /// The guide: state index, Q-table, sampler and learning rule composed into what a path tracer
 /// calls at each vertex.
 ///
-/// Frames. A row holds directions in the local frame of the *querying* point, built from its
-/// shading normal by Frame<float>::from_normal. sample(), pdf() and update() all take that
-/// frame, so for a given frame they agree on every direction's patch, and the hemisphere of a
-/// row is exactly the hemisphere above the surface being shaded: a sample never falls below it,
-/// and with uniform_floor > 0 the pdf is positive wherever a reflecting BSDF is.
+/// Frames. A row holds directions in a frame of its state's own: the query's shading normal,
+/// and the state's tangent made orthogonal to it (Frame::about). The hemisphere of a row is
+/// thus exactly the hemisphere above the surface being shaded (a sample never falls below it,
+/// and with uniform_floor > 0 the pdf is positive wherever a reflecting BSDF is), while one
+/// world direction falls in one patch at every normal the state's queries bring, whatever the
+/// renderer's shading frame or the sign of a zero component. A state's tangent is the world
+/// axis after its normal's largest component, made orthogonal to it; a state without a normal
+/// has none, and each query then uses that axis of its own normal.
 ///
 /// Passes. sample(), pdf(), radiance() and bounce_value() read a snapshot of the table (a CDF,
 /// the cosine integral, the maximum, the weight sum and the share per state), which refresh()
@@ -48,6 +51,7 @@
 #include <glm/vec3.hpp>
 
 #include "rlpg/assert.hpp"
+#include "rlpg/colour.hpp"
 #include "rlpg/detail/binary_io.hpp"
 #include "rlpg/detail/counter.hpp"
 #include "rlpg/detail/prefetch.hpp"
@@ -86,7 +90,8 @@ struct GuideSettings {
     bool cosine_product = true;
     /// What the table's values mean (see LearnedRadiance); PathLearner builds targets by it.
     LearnedRadiance learns = LearnedRadiance::all;
-    /// How the RGB overloads of Vertex and PathLearner turn colour into the table's scalar.
+    /// How an RGB target becomes the table's scalar (once, for the whole product: PathLearner
+    /// carries colour to the end), and what a state's tint is normalised by (ColourLearner).
     ColourReduction reduction = ColourReduction::luminance;
     StateIndexSettings index{};
     /// The guide's share of the mixture with the BSDF (Vertex::guide_probability), learned
@@ -183,16 +188,12 @@ class Guide {
 
     class Vertex;
 
-    /// The guide at a surface point: its state (found, and its sampling data prefetched, here)
-    /// and its frame. `normal` is the unit shading normal on the side the path arrives from
-    /// (facing the incoming ray, flipped if need be): rows hold the hemisphere above it.
+    /// The guide at a surface point: its state (found, and its sampling data prefetched, here).
+    /// `normal` is the unit shading normal on the side the path arrives from (facing the
+    /// incoming ray, flipped if need be): rows hold the hemisphere above it.
     [[nodiscard]] Vertex vertex(const glm::vec3& position, const glm::vec3& normal) const {
-        return vertex(position, Frame<float>::from_normal(normal));
-    }
-    /// The same with the renderer's own frame about that normal, built once for both: local
-    /// directions then mean the same to the renderer and the guide.
-    [[nodiscard]] Vertex vertex(const glm::vec3& position, const Frame<float>& frame) const {
-        return Vertex(*this, lookup(position, frame.n), frame);
+        const glm::vec3 n = unit(normal);
+        return Vertex(*this, lookup(position, n), n);
     }
 
     // The low-level layer beneath Vertex and PathLearner: per-call access by state and frame,
@@ -206,7 +207,10 @@ class Guide {
     /// Starts loading the state's sampling data into cache. Call it as soon as the state is
     /// known and do other work (a shadow ray) before sample() or pdf(): a cold snapshot is
     /// several dependent cache misses otherwise.
-    void prefetch(StateId state) const { detail::prefetch(&snapshot(state), sizeof(Snapshot)); }
+    void prefetch(StateId state) const {
+        RLPG_ASSERT(state < index_.size(), "state out of range");
+        detail::prefetch(&snapshots_[state], sizeof(Snapshot));
+    }
     /// The lookup of a surface point in stages, for a renderer that has work to put between
     /// them: its loads depend on each other (a cache slot, the slot's candidates, the state's
     /// snapshot) and each misses the cache in a scene of a few thousand states. locate() as
@@ -219,24 +223,27 @@ class Guide {
         return index_.locate(position);
     }
     void prefetch_candidates(const Location& where) const { index_.prefetch_candidates(where); }
-    [[nodiscard]] Vertex vertex(const Location& where, const Frame<float>& frame) const {
-        return Vertex(*this, where, frame);
+    [[nodiscard]] Vertex vertex(const Location& where, const glm::vec3& normal) const {
+        return Vertex(*this, where, normal);
     }
 
-    /// A world direction from the state's distribution, in the hemisphere of `frame.n`; u in
+    /// The state's frame at a query's unit normal (see Frames): what its patches mean there.
+    [[nodiscard]] Frame<float> frame(StateId state, const glm::vec3& normal) const {
+        return Frame<float>::about(unit(normal), tangent(state));
+    }
+
+    /// A world direction from the state's distribution, in the hemisphere of `normal`; u in
     /// [0, 1)^2. Density with respect to solid angle.
-    [[nodiscard]] DirectionSample sample(StateId state, const Frame<float>& frame,
+    [[nodiscard]] DirectionSample sample(StateId state, const glm::vec3& normal,
                                          const glm::vec2& u) const {
-        const DiscreteSample pick = snapshot(state).cdf.sample(u.x);
-        const glm::vec3 local = Patches::direction(pick.index, glm::vec2(pick.remapped, u.y));
-        return {frame.to_world(local), pick.probability * inverse_solid_angle, pick.index};
+        return sample(state, frame(state, normal), u);
     }
 
     /// Density of sample() for a unit world direction, with respect to solid angle; 0 below the
     /// hemisphere. Equals sample().pdf except on patch borders, a set of measure zero.
-    [[nodiscard]] float pdf(StateId state, const Frame<float>& frame,
+    [[nodiscard]] float pdf(StateId state, const glm::vec3& normal,
                             const glm::vec3& direction) const {
-        return pdf(state, patch(frame, direction));
+        return pdf(state, patch(frame(state, normal), direction));
     }
     /// The same for a direction's patch (or no_patch, density 0).
     [[nodiscard]] float pdf(StateId state, unsigned patch) const {
@@ -262,18 +269,15 @@ class Guide {
         return share > 0.0f && weight > 0.0f ? share * s.radiance_scale / weight : 0.0f;
     }
 
-    /// Marks a direction below the hemisphere of a frame.
+    /// Marks a direction below the hemisphere of a normal.
     static constexpr unsigned no_patch = patch_count;
-    /// The patch a unit world direction falls in, in the frame's hemisphere, or no_patch. The
-    /// direction-taking members map each direction they are given; a renderer that needs the
-    /// same direction's pdf, prefetch and update maps it once here (sample() returns its patch)
-    /// and passes the patch instead.
-    [[nodiscard]] static unsigned patch(const Frame<float>& frame, const glm::vec3& direction) {
-        // A longer or shorter vector would land in another band (asserted, not corrected).
-        RLPG_ASSERT(std::abs(glm::dot(direction, direction) - 1.0f) <= 1e-3f,
-                    "direction not unit length");
-        const glm::vec3 local = frame.to_local(direction);
-        return Patches::contains(local) ? Patches::index(local) : no_patch;
+    /// The patch a unit world direction falls in at the state, in the normal's hemisphere, or
+    /// no_patch. The direction-taking members map each direction they are given; a renderer
+    /// that needs the same direction's pdf, prefetch and update maps it once here (sample()
+    /// returns its patch) and passes the patch instead.
+    [[nodiscard]] unsigned patch(StateId state, const glm::vec3& normal,
+                                 const glm::vec3& direction) const {
+        return patch(frame(state, normal), direction);
     }
 
     /// The bounce term of the update target for a segment ending at state y, from the snapshot:
@@ -291,38 +295,30 @@ class Guide {
     /// bsdf(world_direction) -> scalar f_s. Costs patch_count BSDF calls; prefer
     /// bounce_value(y, albedo) for diffuse surfaces.
     template <class Bsdf>
-    [[nodiscard]] float bounce_value(StateId y, const Frame<float>& frame_y, Bsdf&& bsdf) const {
+    [[nodiscard]] auto bounce_value(StateId y, const glm::vec3& normal, Bsdf&& bsdf) const {
         float row[patch_count];
         std::uint32_t visits[patch_count];
         table_.read_row(y, row, visits);
         shrink_towards_mean(row, visits);
-        return bsdf_integral<Patches>(row, frame_y, bsdf);
+        return bsdf_integral<Patches>(row, frame(y, normal), bsdf);
     }
 
     /// Teaches Q(x, direction) the target Le(y, -direction) + bounce term at y (0 when the ray
     /// left the scene). Bad targets are counted and never stored.
-    UpdateStatus update(StateId x, const Frame<float>& frame_x, const glm::vec3& direction,
+    UpdateStatus update(StateId x, const glm::vec3& normal, const glm::vec3& direction,
                         float target) {
-        return update(x, patch(frame_x, direction), target);
+        return update(x, patch(x, normal, direction), target);
     }
     /// The same for the direction's patch at x (see patch()); no_patch counts as outside.
     UpdateStatus update(StateId x, unsigned patch, float target) {
-        RLPG_ASSERT(patch <= no_patch, "patch out of range");
-        const ScreenedTarget screened = screen_target(target, settings_.max_target);
-        if (screened.status == TargetStatus::rejected) {
-            rejected_.add(1);
-            return UpdateStatus::rejected;
-        }
-        if (patch == no_patch) {
-            outside_domain_.add(1);
-            return UpdateStatus::outside_domain;
-        }
-        table_.update(x, patch, screened.value, settings_.learning_rate);
-        if (screened.status == TargetStatus::clamped) {
-            clamped_.add(1);
-            return UpdateStatus::clamped;
-        }
-        return UpdateStatus::stored;
+        return learn(x, patch, target, glm::vec3(target));
+    }
+    /// The same for an RGB target: the table learns it reduced (GuideSettings::reduction), the
+    /// state's tint its colour (ColourLearner). A target with a negative or non-finite channel
+    /// is rejected.
+    UpdateStatus update(StateId x, unsigned patch, const glm::vec3& target) {
+        const bool valid = target.r >= 0.0f && target.g >= 0.0f && target.b >= 0.0f;
+        return learn(x, patch, valid ? reduce(target, settings_.reduction) : -1.0f, target);
     }
 
     /// One step of the state's share (SelectionSettings::learned) along a gradient estimate,
@@ -338,15 +334,15 @@ class Guide {
     /// Starts loading the table entry that update(state, frame, direction, ...) will change.
     /// A renderer calls it when it has chosen the direction, before it traces the ray, so
     /// that the update after the hit finds the entry in cache.
-    void prefetch_update(StateId state, const Frame<float>& frame,
-                         const glm::vec3& direction) const {
-        prefetch_update(state, patch(frame, direction));
+    void prefetch_update(StateId state, const glm::vec3& normal, const glm::vec3& direction) const {
+        prefetch_update(state, patch(state, normal, direction));
     }
     void prefetch_update(StateId state, unsigned patch) const {
         if (patch != no_patch) {
             table_.prefetch(state, patch);
         }
         selection_.prefetch(state);
+        colours_.prefetch(state);
     }
 
     /// Rebuilds the snapshot of every row that changed since its last refresh.
@@ -354,6 +350,7 @@ class Guide {
     /// The same for states [first, last): split the states among threads.
     void refresh_range(std::size_t first, std::size_t last) {
         RLPG_ASSERT(first <= last && last <= index_.size(), "refresh range out of bounds");
+        refreshing_.add(1);
         std::size_t rebuilt = 0;
         for (std::size_t s = first; s < last; ++s) {
             if (table_.take_changed(s)) {
@@ -362,11 +359,13 @@ class Guide {
             }
         }
         refreshed_.add(rebuilt);
+        refreshing_.subtract(1);
     }
 
     /// True if every table entry is finite and >= 0 and every snapshot is a valid
     /// distribution. Costs a pass over the whole table.
     [[nodiscard]] bool validate() const {
+        RLPG_ASSERT(refreshing_.load() == 0, "validate() during refresh()");
         for (std::size_t s = 0; s < index_.size(); ++s) {
             float row[patch_count];
             table_.read_row(s, row);
@@ -407,14 +406,15 @@ class Guide {
 
     [[nodiscard]] std::size_t bytes_used() const {
         return sizeof(*this) + index_.bytes_used() + table_.bytes_used() +
-               index_.size() * (sizeof(Snapshot) + SelectionLearner::bytes_per_state());
+               index_.size() * (sizeof(Snapshot) + SelectionLearner::bytes_per_state() +
+                                ColourLearner::bytes_per_state());
     }
     /// The most bytes_used() can reach with `states` states under Lookup::by_cell.
     [[nodiscard]] static std::size_t bytes_for(std::size_t states, const GuideSettings& settings) {
         return sizeof(Guide) + StateIndex::bytes_for(states, live_index(settings, states, 0.0f)) +
                sizeof(QTable<patch_count>) +
                states * (QTable<patch_count>::row_bytes() + 1 + sizeof(Snapshot) +
-                         SelectionLearner::bytes_per_state());
+                         SelectionLearner::bytes_per_state() + ColourLearner::bytes_per_state());
     }
 
     /// Splits the states whose rows took split_threshold() updates (RefinementSettings), busiest
@@ -459,6 +459,7 @@ class Guide {
         StateIndex index(plan.points, live_index(settings_, n, cell));
         QTable<patch_count> table(plan.points.size(), settings_.initial_value);
         SelectionLearner selection(plan.points.size(), settings_.selection);
+        ColourLearner colours(plan.points.size());
         for (std::size_t s = 0; s < plan.points.size(); ++s) {
             const StateId from = plan.source[s];
             for (unsigned k = 0; k < patch_count; ++k) {
@@ -466,12 +467,22 @@ class Guide {
                 table.store(s, k, table_.value(from, k), plan.child[s] ? visits / 2 : visits);
             }
             selection.restore(s, selection_.parameter(from));
+            colours.restore(s, colours_.mean(from), colours_.weight(from));
+        }
+        std::unique_ptr<Snapshot[]> snapshots(new Snapshot[n]);
+        for (std::size_t s = 0; s < n; ++s) {
+            // A child on its parent's plane keeps its parent's frame, as its row does.
+            const StatePoint& parent = points[plan.source[s]];
+            snapshots[s].tangent = plan.points[s].normal == parent.normal
+                                       ? snapshots_[plan.source[s]].tangent
+                                       : tangent_of(plan.points[s].normal);
         }
         index_ = std::move(index);
         table_ = std::move(table);
         selection_ = std::move(selection);
-        snapshots_.reset(new Snapshot[index_.size()]);
-        for (std::size_t s = 0; s < index_.size(); ++s) {
+        colours_ = std::move(colours);
+        snapshots_ = std::move(snapshots);
+        for (std::size_t s = 0; s < n; ++s) {
             (void)table_.take_changed(s);
             rebuild_snapshot(s);
         }
@@ -522,6 +533,9 @@ class Guide {
             for (int axis = 0; axis < 3; ++axis) {
                 w.f32(p.normal[axis]);
             }
+            for (int axis = 0; axis < 3; ++axis) {
+                w.f32(snapshots_[s].tangent[axis]);
+            }
         }
         for (std::size_t s = 0; s < index_.size(); ++s) {
             float row[patch_count];
@@ -534,6 +548,13 @@ class Guide {
         }
         for (std::size_t s = 0; s < index_.size(); ++s) {
             w.f32(selection_.parameter(s));
+        }
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            const glm::vec3 mean = colours_.mean(s);
+            for (int channel = 0; channel < 3; ++channel) {
+                w.f32(mean[channel]);
+            }
+            w.f32(colours_.weight(s));
         }
     }
 
@@ -569,12 +590,14 @@ class Guide {
         for (std::size_t s = 0; s < index_.size(); ++s) {
             const StatePoint& a = index_.point(StateId(s));
             const StatePoint& b = other.index_.point(StateId(s));
-            if (a.position != b.position || a.normal != b.normal) {
+            if (a.position != b.position || a.normal != b.normal ||
+                snapshots_[s].tangent != other.snapshots_[s].tangent) {
                 return MergeStatus::different_states;
             }
         }
         for (std::size_t s = 0; s < index_.size(); ++s) {
             pool_shares(other, s);
+            pool_colours(other, s);
             for (unsigned k = 0; k < patch_count; ++k) {
                 const double n1 = table_.visits(s, k);
                 const double n2 = other.table_.visits(s, k);
@@ -602,13 +625,77 @@ class Guide {
   private:
     friend class Vertex;
 
+    /// update() with the target reduced and its colour.
+    UpdateStatus learn(StateId x, unsigned patch, float target, const glm::vec3& colour) {
+        RLPG_ASSERT(patch <= no_patch, "patch out of range");
+        const ScreenedTarget screened = screen_target(target, settings_.max_target);
+        if (screened.status == TargetStatus::rejected) {
+            rejected_.add(1);
+            return UpdateStatus::rejected;
+        }
+        if (patch == no_patch) {
+            outside_domain_.add(1);
+            return UpdateStatus::outside_domain;
+        }
+        // Before the table's compare-and-swap, whose release publishes it (colour.hpp).
+        colours_.learn(x, screened.status == TargetStatus::clamped
+                              ? colour * (screened.value / target)
+                              : colour);
+        table_.update(x, patch, screened.value, settings_.learning_rate);
+        if (screened.status == TargetStatus::clamped) {
+            clamped_.add(1);
+            return UpdateStatus::clamped;
+        }
+        return UpdateStatus::stored;
+    }
+
+    DirectionSample sample(StateId state, const Frame<float>& frame, const glm::vec2& u) const {
+        const DiscreteSample pick = snapshot(state).cdf.sample(u.x);
+        const glm::vec3 local = Patches::direction(pick.index, glm::vec2(pick.remapped, u.y));
+        return {frame.to_world(local), pick.probability * inverse_solid_angle, pick.index};
+    }
+
+    static unsigned patch(const Frame<float>& frame, const glm::vec3& direction) {
+        // A longer or shorter vector would land in another band: a caller's bug, which
+        // release builds correct (or, for no direction at all, refuse).
+        const float length2 = glm::dot(direction, direction);
+        RLPG_ASSERT(detail::near_unit(direction), "direction not unit length");
+        glm::vec3 local = frame.to_local(direction);
+        if (!(std::abs(length2 - 1.0f) <= unit_tolerance)) {
+            if (!(length2 > 0.0f) || !std::isfinite(length2)) {
+                return no_patch;
+            }
+            local /= std::sqrt(length2);
+        }
+        return Patches::contains(local) ? Patches::index(local) : no_patch;
+    }
+
+    /// A normal as given within unit_tolerance (rounding); beyond it a caller's bug, asserted,
+    /// and renormalised in release builds.
+    static glm::vec3 unit(const glm::vec3& v) {
+        const bool rounded = detail::near_unit(v);
+        RLPG_ASSERT(rounded, "normal not unit length");
+        return rounded ? v : v * (1.0f / std::sqrt(glm::dot(v, v)));
+    }
+
+    /// A state's tangent (see Frames): the axis after its normal's largest component, made
+    /// orthogonal to the normal; zero for a state without one.
+    static glm::vec3 tangent_of(const glm::vec3& normal) {
+        if (detail::is_zero(normal)) {
+            return glm::vec3(0.0f);
+        }
+        return Frame<float>::about(normal, Frame<float>::axis_tangent(normal)).s;
+    }
+
     /// `count` is states.size(), taken before the index's argument moves from it.
     Guide(std::size_t count, std::vector<StatePoint>&& states, const GuideSettings& settings)
         : settings_(checked(settings, count)),
           index_(std::move(states), live_index(settings, count, settings.index.cell_size)),
           table_(index_.size(), settings.initial_value),
-          selection_(index_.size(), settings.selection), snapshots_(new Snapshot[index_.size()]) {
+          selection_(index_.size(), settings.selection), colours_(index_.size()),
+          snapshots_(new Snapshot[index_.size()]) {
         for (std::size_t s = 0; s < index_.size(); ++s) {
+            snapshots_[s].tangent = tangent_of(index_.point(StateId(s)).normal);
             rebuild_snapshot(s);
         }
     }
@@ -621,12 +708,14 @@ class Guide {
         /// normalisation; 0 where the CDF fell back to uniform.
         float radiance_scale = 0.0f;
         float guide_probability = 0.0f; ///< the state's share, SelectionLearner::share
+        glm::vec3 tangent{0.0f};        ///< the state's tangent (see Frames); set once
+        glm::vec3 tint{1.0f};           ///< ColourLearner::tint
     };
 
     static constexpr float inverse_solid_angle = float(1.0 / Patches::solid_angle);
 
     static constexpr char file_magic[8] = {'r', 'l', 'p', 'g', 'Q', 't', 'b', 'l'};
-    static constexpr std::uint32_t file_version = 5;
+    static constexpr std::uint32_t file_version = 6;
     static constexpr std::uint64_t max_cells_per_state = 64;
     /// The layout's bands and sectors where it has them (a PatchGrid), else 0 and 0.
     static constexpr std::array<std::uint32_t, 2> layout_grid() {
@@ -725,19 +814,21 @@ class Guide {
         settings.refinement.memory_budget = std::size_t(budget);
         settings.index.cell_size = cell_size;
         std::vector<StatePoint> points;
+        std::vector<glm::vec3> tangents;
         for (std::uint64_t s = 0; s < states; ++s) { // grows with what the stream holds
             StatePoint p;
-            for (int axis = 0; axis < 3; ++axis) {
-                p.position[axis] = r.f32();
-            }
-            for (int axis = 0; axis < 3; ++axis) {
-                p.normal[axis] = r.f32();
+            glm::vec3 tangent(0.0f); // version 6 on
+            for (glm::vec3* v : {&p.position, &p.normal, &tangent}) {
+                for (int axis = 0; axis < 3 && (v != &tangent || version >= 6); ++axis) {
+                    (*v)[axis] = r.f32();
+                }
             }
             if (!r.ok()) {
                 reason = "truncated in the state points";
                 return std::nullopt;
             }
             points.push_back(p);
+            tangents.push_back(tangent);
         }
         std::optional<Guide> guide;
         try {
@@ -745,6 +836,23 @@ class Guide {
         } catch (const std::invalid_argument& e) {
             reason = e.what();
             return std::nullopt;
+        }
+        for (std::size_t s = 0; s < states; ++s) {
+            const glm::vec3& normal = guide->index_.point(StateId(s)).normal;
+            if (version < 6) {
+                // Their rows were learned in Duff's frame of the query's normal: at the state's
+                // normal, the same frame. A state without a normal reads its row in the new one.
+                tangents[s] =
+                    detail::is_zero(normal) ? glm::vec3(0.0f) : Frame<float>::from_normal(normal).s;
+            } else if (detail::is_zero(normal)
+                           ? !detail::is_zero(tangents[s])
+                           : !detail::near_unit(tangents[s]) ||
+                                 !(std::abs(glm::dot(tangents[s], normal)) <= unit_tolerance)) {
+                reason = "a state's tangent is not a unit vector orthogonal to its normal (or "
+                         "not zero where it has no normal)";
+                return std::nullopt;
+            }
+            guide->snapshots_[s].tangent = tangents[s];
         }
         for (std::size_t s = 0; s < states; ++s) {
             for (unsigned k = 0; k < patch_count; ++k) {
@@ -772,6 +880,22 @@ class Guide {
                 return std::nullopt;
             }
         }
+        // Versions 1 to 5 predate colour: their states start grey.
+        for (std::size_t s = 0; version >= 6 && s < states; ++s) {
+            glm::vec3 mean;
+            for (int channel = 0; channel < 3; ++channel) {
+                mean[channel] = r.f32(); // one by one: arguments have no order
+            }
+            const float weight = r.f32();
+            if (!r.ok()) {
+                reason = "truncated in the colours";
+                return std::nullopt;
+            }
+            if (!guide->colours_.restore(s, mean, weight)) {
+                reason = "a state's colour is negative or not finite, or its weight out of range";
+                return std::nullopt;
+            }
+        }
         guide->refresh();
         return guide;
     }
@@ -793,6 +917,17 @@ class Guide {
                 (n1 * selection_.parameter(state) + n2 * other.selection_.parameter(state)) /
                 (n1 + n2);
             selection_.restore(state, float(pooled));
+        }
+    }
+
+    /// The states' colours of both guides, weighted by their weights.
+    void pool_colours(const Guide& other, std::size_t state) {
+        const float n1 = colours_.weight(state);
+        const float n2 = other.colours_.weight(state);
+        if (n2 > 0.0f) {
+            const glm::vec3 pooled =
+                (n1 * colours_.mean(state) + n2 * other.colours_.mean(state)) / (n1 + n2);
+            colours_.restore(state, pooled, std::min(n1 + n2, ColourLearner::max_weight));
         }
     }
 
@@ -860,9 +995,19 @@ class Guide {
         return s;
     }
 
+    /// The state's snapshot, which refresh() writes: reading it meanwhile is a caller's bug
+    /// that asserting builds catch where they see it happen (a relaxed count of refreshes
+    /// under way, read only by the assertion).
     const Snapshot& snapshot(StateId state) const {
         RLPG_ASSERT(state < index_.size(), "state out of range");
+        RLPG_ASSERT(refreshing_.load() == 0, "sampling during refresh()");
         return snapshots_[state];
+    }
+    /// The state's tangent, which nothing writes after construction: update() may read it
+    /// during refresh().
+    const glm::vec3& tangent(StateId state) const {
+        RLPG_ASSERT(state < index_.size(), "state out of range");
+        return snapshots_[state].tangent;
     }
 
     void rebuild_snapshot(std::size_t state) {
@@ -871,6 +1016,7 @@ class Guide {
         table_.read_row(state, row, visits);
         Snapshot& s = snapshots_[state];
         s.guide_probability = selection_.share(state);
+        s.tint = colours_.tint(state, settings_.reduction);
         shrink_towards_mean(row, visits);
         s.max_value = row_max(row, patch_count); // the prior applies to both bounce terms
         s.cosine_integral = cosine_integral<Patches>(row);
@@ -914,11 +1060,13 @@ class Guide {
     StateIndex index_;
     QTable<patch_count> table_;
     SelectionLearner selection_;
+    ColourLearner colours_;
     std::unique_ptr<Snapshot[]> snapshots_;
     detail::Counter rejected_;
     detail::Counter clamped_;
     detail::Counter outside_domain_;
     detail::Counter refreshed_;
+    detail::Counter refreshing_; ///< refresh_range() calls under way
 };
 
 /// The guide at one surface point, from Guide::vertex(): what a renderer samples, evaluates and
@@ -930,16 +1078,19 @@ template <class Patches>
 class Guide<Patches>::Vertex {
   public:
     [[nodiscard]] StateId state() const { return state_; }
-    [[nodiscard]] const Frame<float>& frame() const { return frame_; }
+    /// The state's frame at this vertex's normal (see Frames): the guide's, not the renderer's.
+    [[nodiscard]] Frame<float> frame() const {
+        return Frame<float>::about(normal_, guide_->tangent(state_));
+    }
 
     /// A direction from the state's distribution, in the hemisphere above the normal; u in
     /// [0, 1)^2.
     [[nodiscard]] DirectionSample sample(const glm::vec2& u) const {
-        return guide_->sample(state_, frame_, u);
+        return guide_->sample(state_, frame(), u);
     }
     /// The direction's patch here, or no_patch below the hemisphere.
     [[nodiscard]] unsigned patch(const glm::vec3& direction) const {
-        return Guide::patch(frame_, direction);
+        return Guide::patch(frame(), direction);
     }
     /// Density of sample(); 0 below the hemisphere.
     [[nodiscard]] float pdf(const glm::vec3& direction) const { return pdf(patch(direction)); }
@@ -1001,58 +1152,62 @@ class Guide<Patches>::Vertex {
     /// What Q has learned to arrive through a patch, as Guide::radiance: for Russian roulette.
     [[nodiscard]] float radiance(unsigned patch) const { return guide_->radiance(state_, patch); }
 
+    /// The colour of the light arriving here, as of the last refresh (ColourLearner::tint):
+    /// Q's scalar times it is the light per channel.
+    [[nodiscard]] glm::vec3 tint() const { return guide_->snapshot(state_).tint; }
+
     /// What Q says this vertex reflects towards the path, by the guide's rule: the bounce term
     /// of the target that the vertex before it learns (PathLearner::arrive), and what a
-    /// splitting decision weighs. For a Lambertian surface of this albedo (an RGB albedo is
-    /// reduced), from the snapshot.
+    /// splitting decision weighs. For a Lambertian surface of this albedo, from the snapshot;
+    /// an RGB albedo gives RGB, the albedo times the tint.
     [[nodiscard]] float reflected(float albedo) const {
         return guide_->bounce_value(state_, albedo);
     }
-    [[nodiscard]] float reflected(const glm::vec3& albedo) const {
-        return reflected(reduce(albedo, guide_->settings().reduction));
+    [[nodiscard]] glm::vec3 reflected(const glm::vec3& albedo) const {
+        return albedo * tint() * reflected(1.0f);
     }
-    /// The same for any BSDF: bsdf(world direction) -> f_s (float, or RGB reduced) towards the
-    /// path, from the live row; costs patch_count calls. Under the max rule the attenuation is
-    /// the BSDF's albedo summed over the patches.
+    /// The same for any BSDF: bsdf(world direction) -> f_s towards the path (a float, or RGB,
+    /// which gives RGB times the tint), from the live row; costs patch_count calls. Under the
+    /// max rule the attenuation is the BSDF's albedo summed over the patches.
     template <class Bsdf, class = std::enable_if_t<std::is_invocable_v<Bsdf&, const glm::vec3&>>>
-    [[nodiscard]] float reflected(Bsdf&& bsdf) const {
-        const ColourReduction how = guide_->settings().reduction;
-        const auto scalar = [&](const glm::vec3& w) {
-            if constexpr (std::is_convertible_v<std::invoke_result_t<Bsdf&, const glm::vec3&>,
-                                                float>) {
-                return float(bsdf(w));
+    [[nodiscard]] auto reflected(Bsdf&& bsdf) const {
+        const auto coloured = [&](const auto& grey) {
+            if constexpr (std::is_same_v<std::decay_t<decltype(grey)>, glm::vec3>) {
+                return grey * tint();
             } else {
-                return reduce(bsdf(w), how);
+                return grey;
             }
         };
         if (guide_->settings().rule == UpdateRule::expected_sarsa) {
-            return guide_->bounce_value(state_, frame_, scalar);
+            return coloured(guide_->bounce_value(state_, normal_, bsdf));
         }
         float ones[patch_count];
         std::fill(ones, ones + patch_count, 1.0f);
-        return guide_->bounce_value(state_, bsdf_integral<Patches>(ones, frame_, scalar));
+        return coloured(bsdf_integral<Patches>(ones, frame(), bsdf) * reflected(1.0f));
     }
 
     [[nodiscard]] const Guide& guide() const { return *guide_; }
 
-    /// guide.vertex(where, frame), built where it is to live: `v.emplace(guide, where, frame)`
-    /// for a std::optional. A vertex returned and then copied into place is written and read
-    /// back at once, in pieces of other sizes, which the processor cannot forward.
-    Vertex(const Guide& guide, const Location& where, const Frame<float>& frame)
-        : Vertex(guide, guide.index_.nearest(where, frame.n), frame) {}
+    /// guide.vertex(where, normal), built where it is to live: `v.emplace(guide, where,
+    /// normal)` for a std::optional. A vertex returned and then copied into place is written
+    /// and read back at once, in pieces of other sizes, which the processor cannot forward.
+    Vertex(const Guide& guide, const Location& where, const glm::vec3& normal)
+        : guide_(&guide), normal_(Guide::unit(normal)) {
+        state_ = guide.index_.nearest(where, normal_);
+        guide.prefetch(state_);
+    }
 
   private:
     friend class Guide;
     /// The vertex of a state just looked up: starts its snapshot's load.
-    Vertex(const Guide& guide, StateId state, const Frame<float>& frame)
-        : guide_(&guide), state_(state), frame_(frame) {
-        RLPG_ASSERT(std::abs(glm::dot(frame.n, frame.n) - 1.0f) <= 1e-3f, "normal not unit length");
+    Vertex(const Guide& guide, StateId state, const glm::vec3& unit_normal)
+        : guide_(&guide), state_(state), normal_(unit_normal) {
         guide.prefetch(state);
     }
 
     const Guide* guide_;
-    StateId state_;
-    Frame<float> frame_;
+    StateId state_ = 0;
+    glm::vec3 normal_;
 };
 
 } // namespace rlpg

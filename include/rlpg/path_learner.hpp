@@ -32,8 +32,13 @@
 /// At a guided vertex reached at the depth limit, arrive() with y.reflected(...) completes the
 /// target from what Q knows: the truncation is the renderer's, not Q's.
 ///
+/// Colour. carry, carried and every term are RGB, and the target is reduced once, at the end
+/// (GuideSettings::reduction): the reduction of a product is not the product of reductions, so
+/// a red wall under an orange light, or a chain of coloured glass, learns what the light does.
+/// The float overloads are for grey renderers: a float v stands for (v, v, v).
+///
 /// The target that teaches Q(x, w) also teaches x its share (SelectionLearner): times the
-/// gradient factor of w's draw, it is the step's gradient.
+/// gradient factor of w's draw, its reduction is the step's gradient.
 ///
 /// Updates go to the guide at once, or, given an UpdateBuffer, wait there until the renderer
 /// applies the buffers in a fixed order (deterministic images, whatever the thread timing).
@@ -57,7 +62,8 @@ namespace rlpg {
 /// in the work's order after every thread has finished.
 class UpdateBuffer {
   public:
-    void push(StateId state, unsigned patch, float target, float selection_gradient = 0.0f) {
+    void push(StateId state, unsigned patch, const glm::vec3& target,
+              float selection_gradient = 0.0f) {
         updates_.push_back({state, patch, target, selection_gradient});
     }
     /// Applies the updates in the order they came, then forgets them. Exclusive with other
@@ -76,7 +82,7 @@ class UpdateBuffer {
     struct Update {
         StateId state;
         unsigned patch;
-        float target;
+        glm::vec3 target;
         float selection_gradient;
     };
     std::vector<Update> updates_;
@@ -120,8 +126,8 @@ class PathLearner {
         RLPG_ASSERT(&x.guide() == guide_, "a vertex of another guide");
         state_ = x.state();
         patch_ = patch;
-        carry_ = 1.0f;
-        carried_ = 0.0f;
+        carry_ = glm::vec3(1.0f);
+        carried_ = glm::vec3(0.0f);
         direct_ = light_sampled && guide_->settings().learns != LearnedRadiance::all;
         selection_factor_ = 0.0f;
         pending_ = true;
@@ -148,7 +154,8 @@ class PathLearner {
     /// factor over its probability). `delta_light`: the unweighted estimate of its light
     /// sample when that came from a delta light (see arrive), else 0. `mis.emitted`: the MIS
     /// weight the image gave `emitted` (see MisWeights).
-    void pass_through(float emitted, float weight, float delta_light = 0.0f, MisWeights mis = {}) {
+    void pass_through(const glm::vec3& emitted, const glm::vec3& weight,
+                      const glm::vec3& delta_light = glm::vec3(0.0f), MisWeights mis = {}) {
         if (pending_) {
             add_emission(emitted, mis.emitted);
             carried_ += carry_ * delta_light;
@@ -156,11 +163,8 @@ class PathLearner {
             direct_ = false;
         }
     }
-    void pass_through(const glm::vec3& emitted, const glm::vec3& weight,
-                      const glm::vec3& delta_light = glm::vec3(0.0f), MisWeights mis = {}) {
-        if (pending_) {
-            pass_through(reduced(emitted), reduced(weight), reduced(delta_light), mis);
-        }
+    void pass_through(float emitted, float weight, float delta_light = 0.0f, MisWeights mis = {}) {
+        pass_through(glm::vec3(emitted), glm::vec3(weight), glm::vec3(delta_light), mis);
     }
 
     /// The path reached guided vertex y, which emits `emitted` towards it; `reflected` is
@@ -170,8 +174,9 @@ class PathLearner {
     /// `delta_light` is the same estimate when y's light sample came from a light no ray can
     /// hit (a point, spot or directional light; then light_sample is 0): no Q can learn that
     /// light, so it enters under every setting. Makes the pending update.
-    void arrive(float emitted, float reflected, float light_sample = 0.0f, float delta_light = 0.0f,
-                MisWeights mis = {}) {
+    void arrive(const glm::vec3& emitted, const glm::vec3& reflected,
+                const glm::vec3& light_sample = glm::vec3(0.0f),
+                const glm::vec3& delta_light = glm::vec3(0.0f), MisWeights mis = {}) {
         if (pending_) {
             add_emission(emitted, mis.emitted);
             const LearnedRadiance learns = guide_->settings().learns;
@@ -181,24 +186,20 @@ class PathLearner {
             finish(carried_ + carry_ * (reflected + light_share * light_sample + delta_light));
         }
     }
-    void arrive(const glm::vec3& emitted, float reflected,
-                const glm::vec3& light_sample = glm::vec3(0.0f),
-                const glm::vec3& delta_light = glm::vec3(0.0f), MisWeights mis = {}) {
-        if (pending_) {
-            arrive(reduced(emitted), reflected, reduced(light_sample), reduced(delta_light), mis);
-        }
+    void arrive(float emitted, float reflected, float light_sample = 0.0f, float delta_light = 0.0f,
+                MisWeights mis = {}) {
+        arrive(glm::vec3(emitted), glm::vec3(reflected), glm::vec3(light_sample),
+               glm::vec3(delta_light), mis);
     }
 
     /// The path left the scene, where the environment sends `environment` along it (0 for
     /// none), which the image weighs by `mis_weight`. The environment counts as a light that
     /// x's light sample finds. Makes the pending update.
-    void escape(float environment = 0.0f, float mis_weight = 1.0f) {
-        arrive(environment, 0.0f, 0.0f, 0.0f, {mis_weight, 1.0f});
-    }
     void escape(const glm::vec3& environment, float mis_weight = 1.0f) {
-        if (pending_) {
-            escape(reduced(environment), mis_weight);
-        }
+        arrive(environment, glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f), {mis_weight, 1.0f});
+    }
+    void escape(float environment = 0.0f, float mis_weight = 1.0f) {
+        escape(glm::vec3(environment), mis_weight);
     }
 
     /// The path ended without a complete estimate: the pending update is dropped.
@@ -215,14 +216,14 @@ class PathLearner {
     }
     /// Emission reached straight from x, which x's light sample could find too, enters as
     /// the setting says; any other as it is.
-    void add_emission(float emitted, float mis_weight) {
+    void add_emission(const glm::vec3& emitted, float mis_weight) {
         const bool weighted = guide_->settings().learns == LearnedRadiance::mis_weighted;
         const float share = !direct_ ? 1.0f : weighted ? mis_weight : 0.0f;
         carried_ += carry_ * share * emitted;
     }
-    void finish(float target) {
+    void finish(const glm::vec3& target) {
         pending_ = false;
-        const float selection_gradient = selection_factor_ * target;
+        const float selection_gradient = selection_factor_ * reduced(target);
         if (buffer_) {
             buffer_->push(state_, patch_, target, selection_gradient);
         } else {
@@ -235,8 +236,8 @@ class PathLearner {
     UpdateBuffer* buffer_ = nullptr;
     StateId state_ = 0;
     unsigned patch_ = 0;
-    float carry_ = 1.0f;
-    float carried_ = 0.0f;
+    glm::vec3 carry_{1.0f};
+    glm::vec3 carried_{0.0f};
     float selection_factor_ = 0.0f; ///< SelectionLearner::gradient_factor, 0 for none
     bool direct_ = false;
     bool pending_ = false;

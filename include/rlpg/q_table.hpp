@@ -11,13 +11,18 @@
 ///
 /// Change flags. A refresh that takes a row's flag must see every update that the flag stood
 /// for, on any memory model. An update writes its entry, then reads the flag (and sets it if
-/// clear); take_changed() clears the flag, then the caller reads the row. Both sides are
+/// clear); take_changed() clears the flag, then the caller reads the row. This is the
+/// store-buffering pattern, which acquire and release cannot order: both sides are
 /// sequentially consistent, so in their single total order either the update's flag read
-/// comes after the clear, and it sets the flag again for the next refresh, or it comes before,
-/// and then so does the entry's write, which the row's reads after the clear must see. With
-/// relaxed operations the second case could read the old entry and lose the update until the
-/// row changed again. On x86 these orders cost nothing over relaxed ones (a CAS is a locked
-/// instruction, a load a plain load).
+/// comes after the clear, and it reads the clear (or a later set) and the flag stands for the
+/// next refresh, or it comes before, and then so does the entry's write, which the row's reads
+/// after the clear must see. With relaxed operations the second case could read the old entry
+/// and lose the update until the row changed again. What the guide keeps beside a row rides
+/// on the same argument: the state's share is stored sequentially consistent before
+/// mark_changed() (SelectionLearner), and its colour is stored before the entry's
+/// compare-and-swap, whose release the refresh's load of that entry acquires (ColourLearner).
+/// The cost on x86: the CAS is a locked instruction either way, loads stay plain loads, and
+/// a sequentially consistent store (the flag's set, a share's theta) is an xchg.
 
 #include <algorithm>
 #include <atomic>

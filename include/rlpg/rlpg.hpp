@@ -4,6 +4,7 @@
 /// Reinforced Way", 2017). Include this for everything.
 
 #include "rlpg/assert.hpp"
+#include "rlpg/colour.hpp"
 #include "rlpg/frame.hpp"
 #include "rlpg/guide.hpp"
 #include "rlpg/patches.hpp"

@@ -21,10 +21,12 @@
 ///
 /// Concurrency: share(), parameter(), prefetch() and learn() may run concurrently from any
 /// number of threads, for any states; restore() is exclusive with learn() on its state. Two
-/// learn() calls on one state at once may lose one of the two steps (each field is
-/// a relaxed atomic, so no value is torn and every stored value is finite): a lossy optimiser,
-/// as lock-free stochastic gradient descent is, and unlike the Q-table, whose updates never
-/// are lost. Construction, move and destruction are exclusive.
+/// learn() calls on one state at once may lose one of the two steps (each field is an atomic,
+/// so no value is torn and every stored value is finite): a lossy optimiser, as lock-free
+/// stochastic gradient descent is, and unlike the Q-table, whose updates never are lost.
+/// Construction, move and destruction are exclusive. theta is stored and read sequentially
+/// consistent, which is what lets the guide's refresh see every step it was flagged for
+/// (q_table.hpp, "Change flags").
 
 #include <algorithm>
 #include <atomic>
@@ -71,7 +73,7 @@ class SelectionLearner {
         if (!settings_.learned) {
             return settings_.initial;
         }
-        const float theta = optimisers_[state].theta.load(std::memory_order_relaxed);
+        const float theta = optimisers_[state].theta.load(std::memory_order_seq_cst);
         return std::clamp(1.0f / (1.0f + std::exp(-theta)), settings_.min, settings_.max);
     }
 
@@ -123,7 +125,7 @@ class SelectionLearner {
             std::clamp(o.theta.load(std::memory_order_relaxed) - step, lowest_, highest_);
         o.m.store(m, std::memory_order_relaxed);
         o.v.store(v, std::memory_order_relaxed);
-        o.theta.store(theta, std::memory_order_relaxed);
+        o.theta.store(theta, std::memory_order_seq_cst); // before Guide::learn_selection's flag
         return true;
     }
 

@@ -7,14 +7,16 @@
 /// Max rule (the paper's pseudo code):
 ///   Q(x, w) <- (1 - a) Q(x, w) + a (Le(y, -w) + attenuation * max_k Q(y, w_k))
 /// The functions here compute the bounce term from a row of Q(y, .); the table applies the
-/// rate. Values are scalar radiance: the RGB overloads of Guide::Vertex and PathLearner reduce
-/// Le, albedo, attenuation and BSDF values alike by GuideSettings::reduction.
+/// rate. Values are scalar radiance: PathLearner carries a path's colour to the end and reduces
+/// the whole target once, by GuideSettings::reduction.
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
+#include <glm/common.hpp>
 #include <glm/vec3.hpp>
 
 #include "rlpg/detail/sum.hpp"
@@ -30,7 +32,11 @@ enum class UpdateRule { expected_sarsa, max };
 /// undervalued, at the price of steering towards saturated light that looks dim).
 enum class ColourReduction { luminance, mean, max };
 
+/// A grey value reduces to itself, exactly.
 [[nodiscard]] inline float reduce(const glm::vec3& rgb, ColourReduction how) {
+    if (rgb.r == rgb.g && rgb.g == rgb.b) {
+        return rgb.r;
+    }
     switch (how) {
     case ColourReduction::mean:
         return (rgb.r + rgb.g + rgb.b) * (1.0f / 3.0f);
@@ -91,6 +97,9 @@ constexpr std::array<float, Patches::count> scaled_mean_cosines(double scale) {
 [[nodiscard]] inline float saturate_sum(float sum) {
     return std::min(sum, std::numeric_limits<float>::max());
 }
+[[nodiscard]] inline glm::vec3 saturate_sum(const glm::vec3& sum) {
+    return glm::vec3(saturate_sum(sum.r), saturate_sum(sum.g), saturate_sum(sum.b));
+}
 } // namespace detail
 
 /// Mean of max(0, cos) over each patch, in [0, 1]: the weight of a patch in a product with a
@@ -113,13 +122,18 @@ template <class Patches>
 
 /// The expected-SARSA bounce term for any BSDF: sum_k bsdf(w_k) cos_k Q_k times the patch
 /// solid angle, with w_k the world direction of patch k's centre at y. `bsdf(world_direction)`
-/// returns the scalar f_s for the fixed outgoing direction. Costs Patches::count calls.
+/// returns f_s for the fixed outgoing direction, a float or an RGB glm::vec3, and the sum is
+/// of its type. Costs Patches::count calls.
 template <class Patches, class Bsdf>
-[[nodiscard]] float bsdf_integral(const float* q_row, const Frame<float>& frame_y, Bsdf&& bsdf) {
-    float sum = 0.0f;
+[[nodiscard]] auto bsdf_integral(const float* q_row, const Frame<float>& frame_y, Bsdf&& bsdf) {
+    using Value = std::decay_t<std::invoke_result_t<Bsdf&, const glm::vec3&>>;
+    static_assert(std::is_same_v<Value, glm::vec3> || std::is_convertible_v<Value, float>,
+                  "bsdf(direction) must return a float or a glm::vec3");
+    using Sum = std::conditional_t<std::is_same_v<Value, glm::vec3>, glm::vec3, float>;
+    Sum sum(0.0f);
     for (unsigned k = 0; k < Patches::count; ++k) {
-        const float f = bsdf(frame_y.to_world(Patches::template centre<float>(k)));
-        sum += cosine_weights<Patches>[k] * f * q_row[k];
+        const Sum f(bsdf(frame_y.to_world(Patches::template centre<float>(k))));
+        sum += cosine_weights<Patches>[k] * q_row[k] * f;
     }
     return detail::saturate_sum(sum);
 }

@@ -11,12 +11,12 @@ int main() {
     const glm::vec3 up(0.0f, 0.0f, 1.0f);
     const glm::vec3 side(1.0f, 0.0f, 0.0f);
     for (int i = 0; i < 10; ++i) {
-        guide.update(state, frame, up, 1.0f);
-        guide.update(state, frame, side, 0.0f);
+        guide.update(state, frame.n, up, 1.0f);
+        guide.update(state, frame.n, side, 0.0f);
     }
     guide.refresh();
-    const float towards_light = guide.pdf(state, frame, up);
-    const float towards_dark = guide.pdf(state, frame, side);
+    const float towards_light = guide.pdf(state, frame.n, up);
+    const float towards_dark = guide.pdf(state, frame.n, side);
     std::printf("rlpg %d.%d.%d: pdf up %.3f, sideways %.3f\n", rlpg::version_major,
                 rlpg::version_minor, rlpg::version_patch, towards_light, towards_dark);
     return towards_light > 2.0f * towards_dark ? 0 : 1;

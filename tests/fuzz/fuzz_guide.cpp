@@ -27,23 +27,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         rlpg_fuzz::require(state < g.index().size(), "state in range");
         switch (in.byte() % 4) {
         case 0: {
-            const rlpg::DirectionSample s = g.sample(state, frame, in.square());
+            const rlpg::DirectionSample s = g.sample(state, frame.n, in.square());
             rlpg_fuzz::require(std::abs(glm::length(s.direction) - 1.0f) < 1e-4f, "unit sample");
             rlpg_fuzz::require(glm::dot(s.direction, normal) >= -1e-5f, "sample above surface");
             rlpg_fuzz::require(std::isfinite(s.pdf) && s.pdf > 0.0f, "positive finite pdf");
-            rlpg_fuzz::require(g.pdf(state, frame, s.direction) > 0.0f,
+            rlpg_fuzz::require(g.pdf(state, frame.n, s.direction) > 0.0f,
                                "pdf() agrees it is possible");
             break;
         }
         case 1: {
-            const float p = g.pdf(state, frame, in.direction());
+            const float p = g.pdf(state, frame.n, in.direction());
             rlpg_fuzz::require(std::isfinite(p) && p >= 0.0f, "pdf finite and >= 0");
             break;
         }
         case 2: {
             const glm::vec3 w = in.direction();
             g.prefetch(state);
-            g.prefetch_update(state, frame, w);
+            g.prefetch_update(state, frame.n, w);
             g.update(state, g.patch(frame, w), in.raw_float()); // the direction overload's body
             break;
         }

@@ -19,6 +19,7 @@ class alignas(64) Counter {
         return *this;
     }
     void add(std::uint64_t k = 1) { n_.fetch_add(k, std::memory_order_relaxed); }
+    void subtract(std::uint64_t k = 1) { n_.fetch_sub(k, std::memory_order_relaxed); }
     [[nodiscard]] std::uint64_t load() const { return n_.load(std::memory_order_relaxed); }
 
   private:
