@@ -26,11 +26,18 @@ set(RLPG_TEST_SOURCES
 add_executable(rlpg-tests ${RLPG_TEST_SOURCES})
 target_link_libraries(rlpg-tests PRIVATE rlpg::rlpg rlpg_project_options Catch2::Catch2WithMain)
 target_compile_definitions(rlpg-tests PRIVATE
-  RLPG_EXPECTED_VERSION="${PROJECT_VERSION}"
   $<$<VERSION_GREATER_EQUAL:${Catch2_VERSION},3>:RLPG_CATCH2_V3>)
 find_package(Threads REQUIRED)
 target_link_libraries(rlpg-tests PRIVATE Threads::Threads)
 catch_discover_tests(rlpg-tests PROPERTIES LABELS unit)
+
+# The default RLPG_ASSERT, as users get it: it aborts with its message.
+add_executable(rlpg-default-assert death/default_assert.cpp)
+target_link_libraries(rlpg-default-assert PRIVATE rlpg::rlpg)
+add_test(NAME default-assert-aborts-with-its-message
+  COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:rlpg-default-assert>
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/death/check_abort.cmake)
+set_tests_properties(default-assert-aborts-with-its-message PROPERTIES LABELS unit)
 
 # What must not compile: each target fails with its static_assert's message.
 add_library(rlpg-compile-fail-sphere-guide OBJECT EXCLUDE_FROM_ALL compile_fail/sphere_guide.cpp)
@@ -86,6 +93,13 @@ if(NOT RLPG_SANITIZE)
     set_tests_properties(consumer-${mode} PROPERTIES LABELS consumer)
   endforeach()
   set_tests_properties(consumer-find_package PROPERTIES DEPENDS consumer-install)
+  # Another minor version is another API: find_package must refuse it.
+  add_test(NAME consumer-refuses-0.2
+    COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/consumer
+      -B ${consumer_dir}/refuses-0.2 -DRLPG_CONSUME=find_package -DRLPG_WANTS=0.2
+      -DCMAKE_PREFIX_PATH=${consumer_dir}/prefix -DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+  set_tests_properties(consumer-refuses-0.2 PROPERTIES LABELS consumer DEPENDS consumer-install
+    PASS_REGULAR_EXPRESSION "requested version \"0\\.2\"")
 endif()
 
 # The minimal example tracer.
@@ -230,6 +244,8 @@ if(TARGET rlpg-pathtracer)
     --save-guide ${CMAKE_CURRENT_BINARY_DIR}/no-such-dir/door.guide)
   rlpg_cli_refuses(missing-guide "--load-guide .*: rlpg::Guide::load: |cannot open it"
     --strategy nee-guided --load-guide ${CMAKE_CURRENT_BINARY_DIR}/no-such.guide --spp 1)
+  rlpg_cli_refuses(unused-guide "--load-guide .*: nee does not guide.*--strict"
+    --strict --strategy nee --load-guide ${CMAKE_CURRENT_BINARY_DIR}/no-such.guide --spp 1)
   rlpg_cli_refuses(bad-roulette-depth "--roulette-depth must be at least 1" --roulette-depth 0)
   rlpg_cli_refuses(negative-training "--train-spp must be at least 0, got -2" --train-spp -2)
   rlpg_cli_refuses(negative-training-time "--train-time must be at least 0, got -1"

@@ -735,6 +735,7 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     settings.reduction = rlpg::ColourReduction::max;
     settings.selection.max = 0.95f;
     settings.index.lookup = rlpg::Lookup::by_cell;
+    settings.scene_fingerprint = 0x0123456789abcdefull;
     LearnedCone learned(8, glm::vec3(0.5f, 0.5f, 0.0f), settings);
     learned.guide.learn_selection(learned.state, -1.0f); // a share above its initial one
     learned.guide.refresh();
@@ -751,6 +752,7 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     CHECK(copy->settings().selection.learned);
     CHECK(copy->settings().selection.max == 0.95f);
     CHECK(copy->settings().index.lookup == rlpg::Lookup::by_cell);
+    CHECK(copy->settings().scene_fingerprint == settings.scene_fingerprint);
     const auto share = [&](const Guide& g) {
         return g.vertex(glm::vec3(0.5f, 0.5f, 0.0f), learned.normal).guide_probability();
     };
@@ -776,15 +778,18 @@ TEST_CASE("version 1 to 5 files load, with the default shares, the exact lookup,
     LearnedCone learned(10, glm::vec3(0.5f, 0.5f, 0.0f), settings);
     const std::string bytes = saved(learned.guide);
     const std::size_t lookup_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
-    const std::size_t points_at = lookup_at + 1 + 4 + 8 + 4 + 8;
+    const std::size_t points_at = lookup_at + 1 + 4 + 8 + 4 + 8 + 8;
     const std::size_t states = learned.guide.index().size();
-    // Version 5 is version 6 without each state's tangent after its normal and without the
-    // colours at the end.
+    // Version 5 is version 6 without the scene's fingerprint before the state count, each
+    // state's tangent after its normal, the states' fingerprint after them and the colours at
+    // the end.
     const auto version_5 = [&](std::string file) {
         file.resize(file.size() - 16 * states);
+        file.erase(points_at + states * 36, 8);
         for (std::size_t s = states; s-- > 0;) {
             file.erase(points_at + s * 36 + 24, 12);
         }
+        file.erase(points_at - 16, 8);
         file[8] = 5;
         return file;
     };
@@ -892,7 +897,7 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     meaningless[lookup_at] = 2;
     CHECK_FALSE(loaded(meaningless, &error));
     CHECK_THAT(error, rlpg_test::contains("has no meaning"));
-    const std::size_t states_at = lookup_at + 1 + 4 + 8 + 4;
+    const std::size_t states_at = lookup_at + 1 + 4 + 8 + 4 + 8;
     std::string hostile = bytes.substr(0, states_at + 8);
     for (int i = 0; i < 8; ++i) {
         hostile[states_at + std::size_t(i)] = i < 4 ? '\xff' : '\0'; // 2^32 - 1 states
@@ -908,6 +913,11 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     std::memcpy(&tilted[states_at + 8 + 24 + 8], &half, 4);
     CHECK_FALSE(loaded(tilted, &error));
     CHECK_THAT(error, rlpg_test::contains("tangent"));
+    // A flipped bit in a position: a guide that would load, and learn somewhere else.
+    std::string flipped = bytes;
+    flipped[states_at + 8 + 1] = char(flipped[states_at + 8 + 1] ^ 0x10);
+    CHECK_FALSE(loaded(flipped, &error));
+    CHECK_THAT(error, rlpg_test::contains("fingerprint"));
     std::string floor = bytes;
     const float two = 2.0f;
     std::memcpy(&floor[8 + 4 * 4 + 1 + 4], &two, 4); // uniform_floor
@@ -972,8 +982,27 @@ TEST_CASE("merging two halves of a run gives the run", "[guide][io]") {
               Approx(both.pdf(rlpg::StateId(s), 0)).epsilon(1e-3));
     }
     CHECK(first.statistics().updates == both.statistics().updates);
+    // Refused, named, and nothing changed: other states, other settings, another scene.
+    const std::string before = saved(first);
+    std::string difference;
     Guide other_states(floor_states(17));
-    CHECK(first.merge(other_states) == Guide::MergeStatus::different_states);
+    CHECK(first.merge(other_states, &difference) == Guide::MergeStatus::different_states);
+    CHECK_THAT(difference, rlpg_test::contains("16 states against 17"));
+    std::vector<rlpg::StatePoint> moved = floor_states(16);
+    moved[5].position.x += 1e-3f;
+    CHECK(first.merge(Guide(moved), &difference) == Guide::MergeStatus::different_states);
+    CHECK_THAT(difference, rlpg_test::contains("state 5"));
+    rlpg::GuideSettings other;
+    other.learns = rlpg::LearnedRadiance::unsampled;
+    CHECK(first.merge(Guide(floor_states(16), other), &difference) ==
+          Guide::MergeStatus::different_settings);
+    CHECK_THAT(difference, rlpg_test::contains("learns"));
+    other = {};
+    other.scene_fingerprint = 42;
+    CHECK(first.merge(Guide(floor_states(16), other), &difference) ==
+          Guide::MergeStatus::different_settings);
+    CHECK_THAT(difference, rlpg_test::contains("scene_fingerprint"));
+    CHECK(saved(first) == before);
 }
 
 TEST_CASE("a vertex is its state and frame: it samples, evaluates and reflects as the guide does",

@@ -46,14 +46,19 @@ TEMPLATE_TEST_CASE("patches tile the domain with equal solid angles", "[patches]
                    (rlpg::HemispherePatches<8, 16>), (rlpg::HemispherePatches<4, 8>),
                    (rlpg::SpherePatches<8, 16>), (rlpg::HemispherePatches<3, 5>)) {
     using P = TestType;
-    CHECK(P::solid_angle * P::count == Approx(P::full_sphere ? 4 * pi : 2 * pi));
-
     // Directions uniform over the domain land uniformly over the patches.
     rlpg_test::Random random(3);
     const int samples = 200000;
     std::vector<double> observed(P::count, 0.0);
     for (int i = 0; i < samples; ++i) {
         observed[P::index(uniform_direction<P>(random))] += 1;
+    }
+    // Each patch's share of those directions, times the domain's area, measures its solid
+    // angle: the first and the last patch, against the layout's constant.
+    const double area = P::full_sphere ? 4 * pi : 2 * pi;
+    for (const unsigned k : {0u, P::count - 1}) {
+        const double p = observed[k] / samples;
+        CHECK(std::abs(p * area - P::solid_angle) < 5 * area * std::sqrt(p * (1 - p) / samples));
     }
     const std::vector<double> expected(P::count, double(samples) / P::count);
     const auto result = rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 4));

@@ -29,20 +29,43 @@ namespace {
 constexpr double pi_d = 3.14159265358979323846;
 using rlpg_test::tiny_render;
 
-/// Each strategy renders finite, its mean agrees with light sampling's within 3 combined
-/// standard errors, and its guide stays valid and saw no bad target.
+/// The mean over pixels of one image's luminance minus another's, with its standard error
+/// from the pixels' spread: the pixels are independent samples of the difference, and
+/// what both renders share (the camera's rays, the light they see directly) cancels.
+struct Difference {
+    double mean;
+    double standard_error;
+};
+Difference pixel_difference(const pt::Image& a, const pt::Image& b) {
+    REQUIRE(a.pixels.size() == b.pixels.size());
+    double sum = 0.0;
+    double sum2 = 0.0;
+    for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+        const double d = double(pt::luminance(a.pixels[i])) - double(pt::luminance(b.pixels[i]));
+        sum += d;
+        sum2 += d * d;
+    }
+    const double n = double(a.pixels.size());
+    const double mean = sum / n;
+    return {mean, std::sqrt(std::max(0.0, sum2 / n - mean * mean) / (n - 1.0))};
+}
+
+/// Each strategy renders finite, its mean agrees with light sampling's within 3 standard
+/// errors of the pixels' difference, an error small enough that a 5% bias would show, and its
+/// guide stays valid and saw no bad target.
 void check_agrees_with_nee(const pt::Scene& scene, const std::vector<std::string>& strategies,
                            int spp, int size) {
     const pt::RenderResult nee = tiny_render(scene, "nee", spp, size, size);
     for (const std::string& strategy : strategies) {
         const pt::RenderResult r = tiny_render(scene, strategy, spp, size, size);
-        INFO(strategy << ": " << r.mean_luminance << " +- " << r.mean_standard_error << ", nee "
-                      << nee.mean_luminance << " +- " << nee.mean_standard_error);
+        const Difference d = pixel_difference(r.image, nee.image);
+        INFO(strategy << ": " << r.mean_luminance << ", nee " << nee.mean_luminance
+                      << ", difference " << d.mean << " +- " << d.standard_error);
         for (const pt::Colour& c : r.image.pixels) {
             REQUIRE(std::isfinite(c.r + c.g + c.b));
         }
-        const double combined = std::hypot(r.mean_standard_error, nee.mean_standard_error);
-        CHECK(std::abs(r.mean_luminance - nee.mean_luminance) < 3.0 * combined);
+        CHECK(3.0 * d.standard_error < 0.05 * nee.mean_luminance);
+        CHECK(std::abs(d.mean) < 3.0 * d.standard_error);
         CHECK(r.guide_valid);
         CHECK(r.guide_statistics.rejected_targets == 0);
         CHECK(r.guide_statistics.outside_domain == 0);
@@ -91,7 +114,7 @@ TEST_CASE("guiding adds no bias: nee-guided and nee agree on the door and window
         INFO(name << ": nee " << nee.mean_luminance << " +- " << nee.mean_standard_error
                   << ", nee-guided " << guided.mean_luminance << " +- "
                   << guided.mean_standard_error);
-        CHECK(combined < 0.1 * nee.mean_luminance);
+        CHECK(3.0 * combined < 0.05 * nee.mean_luminance); // a 5% bias would show
         CHECK(std::abs(nee.mean_luminance - guided.mean_luminance) < 3.0 * combined);
         CHECK(guided.guide_statistics.updates > 0);
         CHECK(guided.guide_statistics.rejected_targets == 0);
@@ -312,7 +335,18 @@ TEST_CASE("a tiny, very bright light: finite, and guided renders stay unbiased",
     }
     const auto bulb = scene.add_material({pt::Colour(0.0f), pt::Colour(1e6f)});
     scene.add_quad({0.495f, 0.997f, 0.495f}, {0.01f, 0, 0}, {0, 0, 0.01f}, bulb);
-    check_agrees_with_nee(scene, {"nee-guided", "nee-guided-pure", "guided"}, 64, 32);
+    check_agrees_with_nee(scene, {"nee-guided", "nee-guided-pure"}, 64, 32);
+    // Without light samples the bulb is a lottery no test budget can bound to 5%: finite,
+    // a valid guide, and within the difference's 3 standard errors.
+    const pt::RenderResult nee = tiny_render(scene, "nee", 64, 32, 32);
+    const pt::RenderResult guided = tiny_render(scene, "guided", 64, 32, 32);
+    const Difference d = pixel_difference(guided.image, nee.image);
+    INFO("guided - nee: " << d.mean << " +- " << d.standard_error);
+    for (const pt::Colour& c : guided.image.pixels) {
+        REQUIRE(std::isfinite(c.r + c.g + c.b));
+    }
+    CHECK(std::abs(d.mean) < 3.0 * d.standard_error);
+    CHECK(guided.guide_valid);
 }
 
 TEST_CASE("cosine-weighted directions follow cos / pi (chi-square)", "[pathtracer][sampling]") {
@@ -497,7 +531,7 @@ TEST_CASE("rough glass, a thin pane and a gold mirror: every strategy agrees wit
     scene.add_quad({0.2f, 0.75f, 0.2f}, {0.6f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.6f},
                    scene.add_material(pane)); // under the light, which shines through it
     scene.add_box({0.78f, 0.0f, 0.1f}, {0.95f, 0.2f, 0.3f}, scene.add_material(gold), 0.3f);
-    check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 96, 32);
+    check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 256, 32);
 }
 
 TEST_CASE(
@@ -518,7 +552,7 @@ TEST_CASE(
     scene.add_quad({-0.5f, 1.0f, -0.5f}, {1, 0, 0}, {0, 0, 1},
                    scene.add_material({pt::Colour(0.0f), pt::Colour(5.0f)})); // faces down
     scene.camera = {{0, 0.3f, 0}, {0, 0, 0}, {0, 0, -1}, 60.0f};
-    check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 64, 24);
+    check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 256, 24);
 }
 
 TEST_CASE("plastic: the coat's mirror image of the light is weighed as a delta lobe",
@@ -549,7 +583,7 @@ TEST_CASE("plastic: the coat's mirror image of the light is weighed as a delta l
     scene.add_quad({-1, 0.6f, -6}, {2, 0, 0}, {0, 0, 2},
                    scene.add_material({pt::Colour(0.0f), pt::Colour(8.0f)})); // faces down
     scene.camera = {{0, 1.5f, 1}, {0, 0, -3.3f}, {0, 1, 0}, 40.0f};
-    check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 128, 24);
+    check_agrees_with_nee(scene, {"bsdf", "nee-guided", "guided"}, 256, 24);
 }
 
 TEST_CASE("scene units do not matter: millimetres to kilometres render the same",
@@ -889,6 +923,14 @@ TEST_CASE("a saved guide starts the next render where the last one stopped", "[p
     CHECK(warm.states >= first.states); // it goes on refining the states it loaded
     const pt::RenderResult nee = tiny_render(pt::builtin_scene("door"), "nee", 96, 64, 48);
     check_mean(warm, nee.mean_luminance, nee.mean_standard_error);
+    // A guide learned on another scene is refused, by name, unless asked for.
+    CHECK_THROWS_WITH(tiny_render(pt::builtin_scene("cornell"), settings, 32, 32),
+                      rlpg_test::contains("learned on another scene"));
+    settings.any_guide = true;
+    CHECK(tiny_render(pt::builtin_scene("cornell"), settings, 32, 32).states >= first.states);
+    CHECK(pt::fingerprint(pt::builtin_scene("door")) == pt::fingerprint(pt::builtin_scene("door")));
+    CHECK(pt::fingerprint(pt::builtin_scene("door")) !=
+          pt::fingerprint(pt::builtin_scene("window")));
     std::filesystem::remove(file);
     settings.load_guide = file;
     CHECK_THROWS_WITH(tiny_render(pt::builtin_scene("door"), settings, 64, 48),

@@ -78,6 +78,25 @@ TEST_CASE("split() and roulette() alone keep the expected weight at 1 - neither 
     CHECK(window.roulette(5.0f, 1.0f, 0.0f, 0.99f).weight == 1.0f);
 }
 
+TEST_CASE("a split makes r / upper copies on average, at most max_split, each of weight 1 / copies",
+          "[roulette]") {
+    // copies x weight is 1 by construction: what a split must get right is how many copies,
+    // the stochastic rounding of r / upper, so that each copy's ratio lands in the window.
+    const rlpg::WeightWindow window({5.0f, 4});
+    for (const float ratio : {2.0f, 2.5f, 3.3f, 4.9f, 6.1f, 100.0f}) {
+        constexpr int cells = 1 << 14;
+        double copies = 0.0;
+        for (int i = 0; i < cells; ++i) {
+            const rlpg::RouletteDecision d = window.split(ratio, 1.0f, (float(i) + 0.5f) / cells);
+            copies += d.copies;
+            REQUIRE(d.weight * float(d.copies) == Approx(1.0f));
+        }
+        const double wanted = std::min(double(ratio) / window.upper(), 4.0);
+        INFO("ratio " << ratio);
+        CHECK(copies / cells == Approx(wanted).epsilon(1e-3));
+    }
+}
+
 TEST_CASE("inside the window a path goes on unchanged - below it plays roulette - above it splits",
           "[roulette]") {
     const rlpg::WeightWindow window({5.0f, 4});

@@ -74,7 +74,9 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
                         by each state, from the strategy's (or --guide-fraction), within
                         [0.1, 0.9] (rlpg::SelectionSettings); fixed: the strategy's everywhere
   --save-guide FILE     saves the guide after the render (rlpg's format, docs/design.md)
-  --load-guide FILE     starts from a saved guide: its states, settings and table
+  --load-guide FILE     starts from a saved guide: its states, settings and table (refused
+                        if it was learned on another scene)
+  --any-guide           uses a --load-guide learned on another scene, with a warning
   --deterministic       the same image for any thread count (updates applied per pass)
   --refresh-every N     passes between refreshes of rlpg's sampling snapshot (default 1)
   --out PREFIX          writes PREFIX.exr and PREFIX.png (default out/SCENE-STRATEGY)
@@ -124,6 +126,7 @@ struct Options {
     std::string learn = "mis-weighted";
     bool deterministic = false;
     bool strict = false;
+    bool any_guide = false;
     int refresh_every = 1;
     std::string out;
     std::string reference;
@@ -212,8 +215,12 @@ Options parse(int argc, char** argv) {
             std::fputs(usage, stdout);
             std::exit(0);
         }
-        if (arg == "--deterministic" || arg == "--freeze" || arg == "--strict") {
-            (arg == "--freeze" ? o.freeze : arg == "--strict" ? o.strict : o.deterministic) = true;
+        const std::map<std::string, bool*> flags{{"--deterministic", &o.deterministic},
+                                                 {"--freeze", &o.freeze},
+                                                 {"--strict", &o.strict},
+                                                 {"--any-guide", &o.any_guide}};
+        if (const auto flag = flags.find(arg); flag != flags.end()) {
+            *flag->second = true;
             continue;
         }
         const auto setter = setters.find(arg);
@@ -322,6 +329,12 @@ pt::Scene load_scene(const Options& o) {
             }
         }
     }
+    for (const std::string& name : o.strategies) {
+        if (!o.load_guide.empty() && !(pt::parse_strategy(name).guide_fraction > 0.0f)) {
+            scene.warnings.push_back("--load-guide " + o.load_guide + ": " + name +
+                                     " does not guide, and renders without it");
+        }
+    }
     if (o.strict && !scene.warnings.empty()) {
         throw std::invalid_argument(scene.warnings.front() + " (--strict: a warning is an error; " +
                                     std::to_string(scene.warnings.size()) + " in all)");
@@ -401,6 +414,7 @@ int run(int argc, char** argv) {
         settings.freeze = o.freeze;
         settings.save_guide = o.save_guide;
         settings.load_guide = o.load_guide;
+        settings.any_guide = o.any_guide;
         settings.combination = o.combine == "equal" ? pt::PassCombination::equal
                                                     : pt::PassCombination::inverse_variance;
         settings.guide.learns = o.learn == "unsampled"      ? rlpg::LearnedRadiance::unsampled

@@ -695,8 +695,9 @@ class PixelEstimate {
 };
 
 /// The guide's settings for a render: the strategy's share is where each state's starts.
-rlpg::GuideSettings guide_settings(const RenderSettings& settings) {
+rlpg::GuideSettings guide_settings(const Scene& scene, const RenderSettings& settings) {
     rlpg::GuideSettings g = settings.guide;
+    g.scene_fingerprint = fingerprint(scene);
     const float share = settings.strategy.guide_fraction;
     g.selection.learned = settings.learned_share && share < 1.0f;
     g.selection.initial =
@@ -719,11 +720,21 @@ RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
         if (!loaded) {
             throw std::runtime_error("--load-guide " + settings.load_guide + ": " + error);
         }
+        const std::uint64_t saved_on = loaded->settings().scene_fingerprint;
+        if (saved_on != 0 && saved_on != fingerprint(scene)) {
+            const std::string other = "--load-guide " + settings.load_guide +
+                                      ": the guide was learned on another scene (its geometry's "
+                                      "fingerprint differs)";
+            if (!settings.any_guide) {
+                throw std::runtime_error(other + "; --any-guide uses it all the same");
+            }
+            std::fprintf(stderr, "rlpg-render: warning: %s\n", other.c_str());
+        }
         guide = std::make_unique<Guide>(std::move(*loaded));
     } else if (guided) {
         const std::size_t states = settings.states ? settings.states : default_states;
         guide = std::make_unique<Guide>(state_points(scene, settings, states, bvh, camera),
-                                        guide_settings(settings));
+                                        guide_settings(scene, settings));
     }
     Tracer<Guide> tracer(scene, settings, bvh, guide.get());
     const int threads = settings.threads > 0

@@ -163,6 +163,9 @@ struct RenderSettings {
     /// A guide saved by an earlier render (Guide::save) to start from instead of an empty
     /// one: its states, settings and table replace those above. Empty: none.
     std::string load_guide;
+    /// Use a loaded guide whose scene fingerprint is another scene's, with a warning, rather
+    /// than refuse it.
+    bool any_guide = false;
     /// Where to save the guide after the last pass. Empty: nowhere.
     std::string save_guide;
     bool progress = false; ///< a progress line on stderr

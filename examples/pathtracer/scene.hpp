@@ -161,6 +161,11 @@ struct SceneFileError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+/// FNV-1a of the scene's geometry (vertex positions, triangles, their materials), bit for
+/// bit: what a saved guide carries (GuideSettings::scene_fingerprint) so that a render can
+/// tell a guide learned on another scene.
+[[nodiscard]] std::uint64_t fingerprint(const Scene& scene);
+
 /// The built-in scenes: "cornell", "door", "furnace", "window". Throws std::invalid_argument
 /// otherwise.
 [[nodiscard]] Scene builtin_scene(const std::string& name);

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <stdexcept>
 
@@ -249,6 +250,25 @@ Scene furnace() {
 }
 
 } // namespace
+
+std::uint64_t fingerprint(const Scene& scene) {
+    std::uint64_t hash = 14695981039346656037ull;
+    const auto add = [&hash](std::uint32_t word) { hash = (hash ^ word) * 1099511628211ull; };
+    for (const glm::vec3& v : scene.vertices) {
+        for (int axis = 0; axis < 3; ++axis) {
+            std::uint32_t bits;
+            std::memcpy(&bits, &v[axis], sizeof bits);
+            add(bits);
+        }
+    }
+    for (const std::uint32_t i : scene.indices) {
+        add(i);
+    }
+    for (const std::uint32_t m : scene.material_of) {
+        add(m);
+    }
+    return hash;
+}
 
 const std::vector<std::string>& builtin_scene_names() {
     static const std::vector<std::string> names{"cornell", "door", "furnace", "window"};

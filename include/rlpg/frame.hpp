@@ -62,14 +62,18 @@ struct Frame {
     /// of a zero component.
     static Frame about(const Vec3& normal, const Vec3& tangent) {
         Vec3 s = tangent - glm::dot(tangent, normal) * normal;
-        if (!(glm::dot(s, s) >= Float(1e-2))) {
+        Float length2 = glm::dot(s, s);
+        if (!(length2 >= Float(1e-2))) {
             const Vec3 axis = axis_tangent(normal);
-            s = axis - glm::dot(axis, normal) * normal; // |s|^2 >= 1/2
+            s = axis - glm::dot(axis, normal) * normal;
+            length2 = glm::dot(s, s); // >= 1/2
         }
-        // Twice: where the tangent leans towards the normal, the first pass cancels digits,
-        // and a direction on the horizon would come back below it.
-        s = glm::normalize(s);
-        s = glm::normalize(s - glm::dot(s, normal) * normal);
+        s *= Float(1) / std::sqrt(length2);
+        if (length2 < Float(0.25)) {
+            // Where the tangent leans towards the normal the projection cancels digits, and a
+            // direction on the horizon would come back below it: once more.
+            s = glm::normalize(s - glm::dot(s, normal) * normal);
+        }
         Frame frame;
         frame.s = s;
         frame.t = glm::cross(normal, s);

@@ -89,6 +89,8 @@ struct GuideSettings {
     /// horizon where the cosine cancels most of what arrives.
     bool cosine_product = true;
     /// What the table's values mean (see LearnedRadiance); PathLearner builds targets by it.
+    /// `all` is right for a renderer without light sampling; one with light sampling learns
+    /// best with `mis_weighted` and its MIS weights (MisWeights), and correctly with any.
     LearnedRadiance learns = LearnedRadiance::all;
     /// How an RGB target becomes the table's scalar (once, for the whole product: PathLearner
     /// carries colour to the end), and what a state's tint is normalised by (ColourLearner).
@@ -100,6 +102,9 @@ struct GuideSettings {
     /// A memory budget within which refine() adds states where paths arrive; needs
     /// Lookup::by_cell.
     RefinementSettings refinement{};
+    /// The renderer's fingerprint of its scene (0: none), saved with the guide, so that a
+    /// renderer loading one can tell a guide learned on another scene; merge() refuses two.
+    std::uint64_t scene_fingerprint = 0;
 };
 
 /// A direction drawn by the guide; pdf with respect to solid angle.
@@ -524,6 +529,7 @@ class Guide {
         w.f32(index.cell_size);
         w.u64(settings_.refinement.memory_budget);
         w.f32(settings_.refinement.split_factor);
+        w.u64(settings_.scene_fingerprint);
         w.u64(index_.size());
         for (std::size_t s = 0; s < index_.size(); ++s) {
             const StatePoint& p = index_.point(StateId(s));
@@ -537,6 +543,7 @@ class Guide {
                 w.f32(snapshots_[s].tangent[axis]);
             }
         }
+        w.u64(states_fingerprint());
         for (std::size_t s = 0; s < index_.size(); ++s) {
             float row[patch_count];
             std::uint32_t visits[patch_count];
@@ -572,27 +579,40 @@ class Guide {
         return guide;
     }
 
-    enum class MergeStatus { merged, different_states };
+    enum class MergeStatus { merged, different_states, different_settings };
 
     /// Pools what `other` learned into this guide, entry by entry, weighted by visits: an
     /// entry seen n1 times with value q1 here and n2 times with q2 there becomes
     /// (n1 q1 + n2 q2) / (n1 + n2), seen n1 + n2 times (saturating), which under the harmonic
-    /// rate is the mean of both runs' targets; each state's share parameter is pooled the same
-    /// way, by its row's visits, where both guides learn shares. The statistics' counters add
-    /// up. For tables
-    /// learned on several machines over the same state points (refused otherwise: same count,
-    /// same positions and normals, bit for bit). Call refresh() after. Exclusive: nothing may
-    /// update either guide meanwhile.
-    MergeStatus merge(const Guide& other) {
+    /// rate is the mean of both runs' targets; each state's share and colour are pooled the
+    /// same way, by its visits and its colour's weight. The statistics' counters add up. For
+    /// tables learned on several machines over the same states with the same settings; refused
+    /// otherwise (the states' count, positions, normals or tangents differ, bit for bit, or a
+    /// setting does), nothing changed, the first difference named in `difference` if given.
+    /// Call refresh() after. Exclusive: nothing may update either guide meanwhile.
+    MergeStatus merge(const Guide& other, std::string* difference = nullptr) {
+        const auto refuse = [&](MergeStatus status, const std::string& what) {
+            if (difference) {
+                *difference = what;
+            }
+            return status;
+        };
+        if (const char* setting = first_difference(settings_, other.settings_)) {
+            return refuse(MergeStatus::different_settings,
+                          std::string("settings differ: ") + setting);
+        }
         if (other.index_.size() != index_.size()) {
-            return MergeStatus::different_states;
+            return refuse(MergeStatus::different_states, std::to_string(index_.size()) +
+                                                             " states against " +
+                                                             std::to_string(other.index_.size()));
         }
         for (std::size_t s = 0; s < index_.size(); ++s) {
             const StatePoint& a = index_.point(StateId(s));
             const StatePoint& b = other.index_.point(StateId(s));
             if (a.position != b.position || a.normal != b.normal ||
                 snapshots_[s].tangent != other.snapshots_[s].tangent) {
-                return MergeStatus::different_states;
+                return refuse(MergeStatus::different_states,
+                              "state " + std::to_string(s) + " lies elsewhere");
             }
         }
         for (std::size_t s = 0; s < index_.size(); ++s) {
@@ -785,6 +805,8 @@ class Guide {
         const std::uint64_t budget = version >= 5 ? r.u64() : 0;
         settings.refinement.split_factor =
             version >= 5 ? r.f32() : settings.refinement.split_factor;
+        // Versions 1 to 5 predate fingerprints.
+        settings.scene_fingerprint = version >= 6 ? r.u64() : 0;
         const std::uint64_t states = r.u64();
         if (!r.ok()) {
             reason = "truncated in the header";
@@ -854,6 +876,11 @@ class Guide {
             }
             guide->snapshots_[s].tangent = tangents[s];
         }
+        if (version >= 6 && r.u64() != guide->states_fingerprint()) {
+            reason = r.ok() ? "the state points do not match their fingerprint: the file is damaged"
+                            : "truncated after the state points";
+            return std::nullopt;
+        }
         for (std::size_t s = 0; s < states; ++s) {
             for (unsigned k = 0; k < patch_count; ++k) {
                 const float value = r.f32();
@@ -900,6 +927,58 @@ class Guide {
         return guide;
     }
 
+    /// FNV-1a of the states' positions, normals and tangents, bit for bit: what a saved guide
+    /// checks its state points by.
+    std::uint64_t states_fingerprint() const {
+        std::uint64_t hash = 14695981039346656037ull;
+        const auto add = [&hash](const glm::vec3& v) {
+            for (int axis = 0; axis < 3; ++axis) {
+                hash = (hash ^ detail::float_bits(v[axis])) * 1099511628211ull;
+            }
+        };
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            const StatePoint& p = index_.point(StateId(s));
+            add(p.position);
+            add(p.normal);
+            add(snapshots_[s].tangent);
+        }
+        return hash;
+    }
+
+    /// The first setting, by name, in which two guides differ (the cell size as the index has
+    /// it), or null.
+    static const char* first_difference(const GuideSettings& a, const GuideSettings& b) {
+        const SelectionSettings& sa = a.selection;
+        const SelectionSettings& sb = b.selection;
+        const StateIndexSettings& ia = a.index;
+        const StateIndexSettings& ib = b.index;
+        const std::pair<const char*, bool> same[] = {
+            {"rule", a.rule == b.rule},
+            {"learning_rate", a.learning_rate.constant == b.learning_rate.constant},
+            {"uniform_floor", a.uniform_floor == b.uniform_floor},
+            {"max_target", a.max_target == b.max_target},
+            {"initial_value", a.initial_value == b.initial_value},
+            {"prior_visits", a.prior_visits == b.prior_visits},
+            {"cosine_product", a.cosine_product == b.cosine_product},
+            {"learns", a.learns == b.learns},
+            {"reduction", a.reduction == b.reduction},
+            {"selection", sa.learned == sb.learned && sa.initial == sb.initial &&
+                              sa.min == sb.min && sa.max == sb.max &&
+                              sa.learning_rate == sb.learning_rate},
+            {"index", ia.min_normal_cos == ib.min_normal_cos &&
+                          ia.cell_size_factor == ib.cell_size_factor && ia.lookup == ib.lookup},
+            {"refinement", a.refinement.memory_budget == b.refinement.memory_budget &&
+                               a.refinement.split_factor == b.refinement.split_factor},
+            {"scene_fingerprint", a.scene_fingerprint == b.scene_fingerprint},
+        };
+        for (const auto& [name, equal] : same) {
+            if (!equal) {
+                return name;
+            }
+        }
+        return nullptr;
+    }
+
     /// The shares' thetas of both guides, weighted by the state's visits in each, where both
     /// learn them.
     void pool_shares(const Guide& other, std::size_t state) {
@@ -925,8 +1004,9 @@ class Guide {
         const float n1 = colours_.weight(state);
         const float n2 = other.colours_.weight(state);
         if (n2 > 0.0f) {
-            const glm::vec3 pooled =
-                (n1 * colours_.mean(state) + n2 * other.colours_.mean(state)) / (n1 + n2);
+            // Each mean weighed first: their sum cannot overflow where each is finite.
+            const glm::vec3 pooled = colours_.mean(state) * (n1 / (n1 + n2)) +
+                                     other.colours_.mean(state) * (n2 / (n1 + n2));
             colours_.restore(state, pooled, std::min(n1 + n2, ColourLearner::max_weight));
         }
     }
@@ -1073,14 +1153,19 @@ class Guide {
 /// learns with there. Directions are unit world vectors (asserted), densities are with
 /// respect to solid angle. A small value that refers to its guide: valid while the guide lives,
 /// and, like the guide's own sample() and pdf(), not to be used during refresh(); any number
-/// of threads may use vertices at once.
+/// of threads may use vertices at once, each its own (a vertex keeps its frame once built).
 template <class Patches>
 class Guide<Patches>::Vertex {
   public:
     [[nodiscard]] StateId state() const { return state_; }
     /// The state's frame at this vertex's normal (see Frames): the guide's, not the renderer's.
-    [[nodiscard]] Frame<float> frame() const {
-        return Frame<float>::about(normal_, guide_->tangent(state_));
+    /// Built at the first call, which reads the state's snapshot, and kept.
+    [[nodiscard]] const Frame<float>& frame() const {
+        if (!framed_) {
+            frame_ = Frame<float>::about(frame_.n, guide_->tangent(state_));
+            framed_ = true;
+        }
+        return frame_;
     }
 
     /// A direction from the state's distribution, in the hemisphere above the normal; u in
@@ -1179,7 +1264,7 @@ class Guide<Patches>::Vertex {
             }
         };
         if (guide_->settings().rule == UpdateRule::expected_sarsa) {
-            return coloured(guide_->bounce_value(state_, normal_, bsdf));
+            return coloured(guide_->bounce_value(state_, frame_.n, bsdf));
         }
         float ones[patch_count];
         std::fill(ones, ones + patch_count, 1.0f);
@@ -1191,9 +1276,9 @@ class Guide<Patches>::Vertex {
     /// guide.vertex(where, normal), built where it is to live: `v.emplace(guide, where,
     /// normal)` for a std::optional. A vertex returned and then copied into place is written
     /// and read back at once, in pieces of other sizes, which the processor cannot forward.
-    Vertex(const Guide& guide, const Location& where, const glm::vec3& normal)
-        : guide_(&guide), normal_(Guide::unit(normal)) {
-        state_ = guide.index_.nearest(where, normal_);
+    Vertex(const Guide& guide, const Location& where, const glm::vec3& normal) : guide_(&guide) {
+        frame_.n = Guide::unit(normal);
+        state_ = guide.index_.nearest(where, frame_.n);
         guide.prefetch(state_);
     }
 
@@ -1201,13 +1286,15 @@ class Guide<Patches>::Vertex {
     friend class Guide;
     /// The vertex of a state just looked up: starts its snapshot's load.
     Vertex(const Guide& guide, StateId state, const glm::vec3& unit_normal)
-        : guide_(&guide), state_(state), normal_(unit_normal) {
+        : guide_(&guide), state_(state) {
+        frame_.n = unit_normal;
         guide.prefetch(state);
     }
 
     const Guide* guide_;
     StateId state_ = 0;
-    glm::vec3 normal_;
+    mutable bool framed_ = false;
+    mutable Frame<float> frame_; ///< n from the start, s and t once framed_
 };
 
 } // namespace rlpg
