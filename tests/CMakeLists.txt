@@ -38,6 +38,11 @@ add_test(NAME default-assert-aborts-with-its-message
   COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:rlpg-default-assert>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/death/check_abort.cmake)
 set_tests_properties(default-assert-aborts-with-its-message PROPERTIES LABELS unit)
+# What a release build does with a normal or direction off unit length.
+add_executable(rlpg-release-checks death/release_checks.cpp)
+target_link_libraries(rlpg-release-checks PRIVATE rlpg::rlpg)
+add_test(NAME release-builds-renormalise-or-refuse COMMAND rlpg-release-checks)
+set_tests_properties(release-builds-renormalise-or-refuse PROPERTIES LABELS unit)
 
 # What must not compile: each target fails with its static_assert's message.
 add_library(rlpg-compile-fail-sphere-guide OBJECT EXCLUDE_FROM_ALL compile_fail/sphere_guide.cpp)

@@ -13,8 +13,8 @@
 /// has none, and each query then uses that axis of its own normal.
 ///
 /// Passes. sample(), pdf(), radiance() and bounce_value() read a snapshot of the table (a CDF,
-/// the cosine integral, the maximum, the weight sum and the share per state), which refresh()
-/// rebuilds for the rows that changed.
+/// the cosine integral, the maximum, the weight sum, the share and the tint per state), which
+/// refresh() rebuilds for the rows that changed.
 /// Within a pass the sampling distribution is therefore fixed, which keeps the pdf that MIS
 /// evaluates equal to the one that was sampled, makes results independent of thread timing
 /// within a pass, and turns the cold 128-entry prefix sum into a per-pass cost. Learning itself
@@ -22,13 +22,15 @@
 ///
 /// Concurrency: lookup(), sample(), pdf(), radiance(), bounce_value(), update() and
 /// learn_selection() may run concurrently from any number of threads (two steps of one state's
-/// share at once may lose one: SelectionLearner). refresh() and refresh_range() may run
-/// concurrently with update() and learn_selection() but not with sample(), pdf(), radiance(),
-/// bounce_value() or Vertex::guide_probability(); refresh_range() calls
-/// on disjoint ranges may run concurrently with each other. statistics() and bytes_used() may
-/// run at any time, validate() at any time but during refresh() (it reads the snapshots that
-/// refresh() writes); during updates they see some recent state. Construction, refine(), move
-/// and destruction are exclusive; a moved-from guide may only be destroyed or assigned to.
+/// share or colour at once may lose one: SelectionLearner, ColourLearner). refresh() and
+/// refresh_range() may run concurrently with update() and learn_selection(), whose every step
+/// the next refresh sees (q_table.hpp, "Change flags"), but not with sample(), pdf(),
+/// radiance(), bounce_value() or what a Vertex reads of its snapshot, which asserting builds
+/// catch; refresh_range() calls on disjoint ranges may run concurrently with each other.
+/// statistics() and bytes_used() may run at any time, validate() at any time but during refresh()
+/// (it reads the snapshots that refresh() writes); during updates they see some recent state.
+/// Construction, refine(), move and destruction are exclusive; a moved-from guide may only be
+/// destroyed or assigned to.
 
 #include <algorithm>
 #include <array>

@@ -54,6 +54,7 @@
 #include "rlpg/assert.hpp"
 #include "rlpg/detail/counter.hpp"
 #include "rlpg/detail/prefetch.hpp"
+#include "rlpg/frame.hpp"
 #include "rlpg/points.hpp"
 
 namespace rlpg {
@@ -476,7 +477,7 @@ class StateIndex {
 
         /// Zero means "no normal"; anything else must be unit length for the cosine rule.
         static bool unit_or_zero(const glm::vec3& n) {
-            return detail::is_zero(n) || std::abs(glm::dot(n, n) - 1.0f) <= 1e-3f;
+            return detail::is_zero(n) || detail::near_unit(n);
         }
 
         StateId nearest_in_tree(const glm::vec3& position, const glm::vec3& normal) const {
