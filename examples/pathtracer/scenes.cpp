@@ -2,13 +2,13 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
 #include <map>
 #include <stdexcept>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/matrix.hpp>
+#include <rlpg/detail/hash.hpp>
 
 #include "scene.hpp"
 
@@ -252,22 +252,17 @@ Scene furnace() {
 } // namespace
 
 std::uint64_t fingerprint(const Scene& scene) {
-    std::uint64_t hash = 14695981039346656037ull;
-    const auto add = [&hash](std::uint32_t word) { hash = (hash ^ word) * 1099511628211ull; };
+    rlpg::detail::Fnv1a hash;
     for (const glm::vec3& v : scene.vertices) {
-        for (int axis = 0; axis < 3; ++axis) {
-            std::uint32_t bits;
-            std::memcpy(&bits, &v[axis], sizeof bits);
-            add(bits);
-        }
+        hash.add(v);
     }
     for (const std::uint32_t i : scene.indices) {
-        add(i);
+        hash.add(i);
     }
     for (const std::uint32_t m : scene.material_of) {
-        add(m);
+        hash.add(m);
     }
-    return hash;
+    return hash.value();
 }
 
 const std::vector<std::string>& builtin_scene_names() {

@@ -90,16 +90,17 @@ class ColourLearner {
 
     [[nodiscard]] static constexpr std::size_t bytes_per_state() { return sizeof(Colour); }
 
+    /// Whether a colour is finite and >= 0 in every channel: what learn() and restore() take.
+    [[nodiscard]] static bool valid(const glm::vec3& rgb) {
+        return rgb.r >= 0.0f && rgb.g >= 0.0f && rgb.b >= 0.0f && std::isfinite(rgb.r) &&
+               std::isfinite(rgb.g) && std::isfinite(rgb.b);
+    }
+
   private:
     struct alignas(16) Colour { // never across two cache lines
         std::atomic<float> rgb[3] = {0.0f, 0.0f, 0.0f};
         std::atomic<float> weight{0.0f};
     };
-
-    static bool valid(const glm::vec3& rgb) {
-        return rgb.r >= 0.0f && rgb.g >= 0.0f && rgb.b >= 0.0f && std::isfinite(rgb.r) &&
-               std::isfinite(rgb.g) && std::isfinite(rgb.b);
-    }
 
     std::unique_ptr<Colour[]> colours_;
 };

@@ -55,11 +55,10 @@ struct Frame {
     }
 
     /// The frame about a unit normal (not renormalised) whose s is `tangent` made orthogonal
-    /// to it. Where the
-    /// tangent is zero or within about 6 degrees of the normal, the world axis after the
-    /// normal's largest component (x -> y -> z -> x) stands in for it (axis_tangent). The
-    /// result is continuous in the normal away from those places, and the same for either sign
-    /// of a zero component.
+    /// to it. Where the tangent is zero or within about 6 degrees of the normal, the world axis
+    /// after the normal's largest component (x -> y -> z -> x) stands in for it (axis_tangent).
+    /// The result is continuous in the normal away from those places, and the same for either
+    /// sign of a zero component.
     static Frame about(const Vec3& normal, const Vec3& tangent) {
         Vec3 s = tangent - glm::dot(tangent, normal) * normal;
         Float length2 = glm::dot(s, s);

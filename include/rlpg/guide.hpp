@@ -56,6 +56,7 @@
 #include "rlpg/colour.hpp"
 #include "rlpg/detail/binary_io.hpp"
 #include "rlpg/detail/counter.hpp"
+#include "rlpg/detail/hash.hpp"
 #include "rlpg/detail/prefetch.hpp"
 #include "rlpg/detail/sum.hpp"
 #include "rlpg/frame.hpp"
@@ -203,7 +204,7 @@ class Guide {
         return Vertex(*this, lookup(position, n), n);
     }
 
-    // The low-level layer beneath Vertex and PathLearner: per-call access by state and frame,
+    // The low-level layer beneath Vertex and PathLearner: per-call access by state and normal,
     // for renderers that manage states themselves, and for tests and benchmarks.
 
     /// The state a surface point (position, unit shading normal) learns and samples in.
@@ -324,7 +325,7 @@ class Guide {
     /// state's tint its colour (ColourLearner). A target with a negative or non-finite channel
     /// is rejected.
     UpdateStatus update(StateId x, unsigned patch, const glm::vec3& target) {
-        const bool valid = target.r >= 0.0f && target.g >= 0.0f && target.b >= 0.0f;
+        const bool valid = ColourLearner::valid(target);
         return learn(x, patch, valid ? reduce(target, settings_.reduction) : -1.0f, target);
     }
 
@@ -338,7 +339,7 @@ class Guide {
         }
     }
 
-    /// Starts loading the table entry that update(state, frame, direction, ...) will change.
+    /// Starts loading the table entry that update(state, normal, direction, ...) will change.
     /// A renderer calls it when it has chosen the direction, before it traces the ray, so
     /// that the update after the hit finds the entry in cache.
     void prefetch_update(StateId state, const glm::vec3& normal, const glm::vec3& direction) const {
@@ -467,7 +468,8 @@ class Guide {
         QTable<patch_count> table(plan.points.size(), settings_.initial_value);
         SelectionLearner selection(plan.points.size(), settings_.selection);
         ColourLearner colours(plan.points.size());
-        for (std::size_t s = 0; s < plan.points.size(); ++s) {
+        std::unique_ptr<Snapshot[]> snapshots(new Snapshot[n]);
+        for (std::size_t s = 0; s < n; ++s) {
             const StateId from = plan.source[s];
             for (unsigned k = 0; k < patch_count; ++k) {
                 const std::uint32_t visits = table_.visits(from, k);
@@ -475,13 +477,9 @@ class Guide {
             }
             selection.restore(s, selection_.parameter(from));
             colours.restore(s, colours_.mean(from), colours_.weight(from));
-        }
-        std::unique_ptr<Snapshot[]> snapshots(new Snapshot[n]);
-        for (std::size_t s = 0; s < n; ++s) {
             // A child on its parent's plane keeps its parent's frame, as its row does.
-            const StatePoint& parent = points[plan.source[s]];
-            snapshots[s].tangent = plan.points[s].normal == parent.normal
-                                       ? snapshots_[plan.source[s]].tangent
+            snapshots[s].tangent = plan.points[s].normal == points[from].normal
+                                       ? snapshots_[from].tangent
                                        : tangent_of(plan.points[s].normal);
         }
         index_ = std::move(index);
@@ -535,15 +533,9 @@ class Guide {
         w.u64(index_.size());
         for (std::size_t s = 0; s < index_.size(); ++s) {
             const StatePoint& p = index_.point(StateId(s));
-            for (int axis = 0; axis < 3; ++axis) {
-                w.f32(p.position[axis]);
-            }
-            for (int axis = 0; axis < 3; ++axis) {
-                w.f32(p.normal[axis]);
-            }
-            for (int axis = 0; axis < 3; ++axis) {
-                w.f32(snapshots_[s].tangent[axis]);
-            }
+            w.vec3(p.position);
+            w.vec3(p.normal);
+            w.vec3(snapshots_[s].tangent);
         }
         w.u64(states_fingerprint());
         for (std::size_t s = 0; s < index_.size(); ++s) {
@@ -559,10 +551,7 @@ class Guide {
             w.f32(selection_.parameter(s));
         }
         for (std::size_t s = 0; s < index_.size(); ++s) {
-            const glm::vec3 mean = colours_.mean(s);
-            for (int channel = 0; channel < 3; ++channel) {
-                w.f32(mean[channel]);
-            }
+            w.vec3(colours_.mean(s));
             w.f32(colours_.weight(s));
         }
     }
@@ -698,6 +687,15 @@ class Guide {
         const bool rounded = detail::near_unit(v);
         RLPG_ASSERT(rounded, "normal not unit length");
         return rounded ? v : v * (1.0f / std::sqrt(glm::dot(v, v)));
+    }
+
+    /// Whether a tangent can be its state's: a unit vector orthogonal to the normal, or zero
+    /// for a state without one.
+    static bool tangent_fits(const glm::vec3& tangent, const glm::vec3& normal) {
+        if (detail::is_zero(normal)) {
+            return detail::is_zero(tangent);
+        }
+        return detail::near_unit(tangent) && std::abs(glm::dot(tangent, normal)) <= unit_tolerance;
     }
 
     /// A state's tangent (see Frames): the axis after its normal's largest component, made
@@ -841,18 +839,14 @@ class Guide {
         std::vector<glm::vec3> tangents;
         for (std::uint64_t s = 0; s < states; ++s) { // grows with what the stream holds
             StatePoint p;
-            glm::vec3 tangent(0.0f); // version 6 on
-            for (glm::vec3* v : {&p.position, &p.normal, &tangent}) {
-                for (int axis = 0; axis < 3 && (v != &tangent || version >= 6); ++axis) {
-                    (*v)[axis] = r.f32();
-                }
-            }
+            p.position = r.vec3();
+            p.normal = r.vec3();
+            tangents.push_back(version >= 6 ? r.vec3() : glm::vec3(0.0f));
             if (!r.ok()) {
                 reason = "truncated in the state points";
                 return std::nullopt;
             }
             points.push_back(p);
-            tangents.push_back(tangent);
         }
         std::optional<Guide> guide;
         try {
@@ -863,15 +857,12 @@ class Guide {
         }
         for (std::size_t s = 0; s < states; ++s) {
             const glm::vec3& normal = guide->index_.point(StateId(s)).normal;
-            if (version < 6) {
+            if (version < 6 && !detail::is_zero(normal)) {
                 // Their rows were learned in Duff's frame of the query's normal: at the state's
                 // normal, the same frame. A state without a normal reads its row in the new one.
-                tangents[s] =
-                    detail::is_zero(normal) ? glm::vec3(0.0f) : Frame<float>::from_normal(normal).s;
-            } else if (detail::is_zero(normal)
-                           ? !detail::is_zero(tangents[s])
-                           : !detail::near_unit(tangents[s]) ||
-                                 !(std::abs(glm::dot(tangents[s], normal)) <= unit_tolerance)) {
+                tangents[s] = Frame<float>::from_normal(normal).s;
+            }
+            if (!tangent_fits(tangents[s], normal)) {
                 reason = "a state's tangent is not a unit vector orthogonal to its normal (or "
                          "not zero where it has no normal)";
                 return std::nullopt;
@@ -911,10 +902,7 @@ class Guide {
         }
         // Versions 1 to 5 predate colour: their states start grey.
         for (std::size_t s = 0; version >= 6 && s < states; ++s) {
-            glm::vec3 mean;
-            for (int channel = 0; channel < 3; ++channel) {
-                mean[channel] = r.f32(); // one by one: arguments have no order
-            }
+            const glm::vec3 mean = r.vec3();
             const float weight = r.f32();
             if (!r.ok()) {
                 reason = "truncated in the colours";
@@ -932,19 +920,14 @@ class Guide {
     /// FNV-1a of the states' positions, normals and tangents, bit for bit: what a saved guide
     /// checks its state points by.
     std::uint64_t states_fingerprint() const {
-        std::uint64_t hash = 14695981039346656037ull;
-        const auto add = [&hash](const glm::vec3& v) {
-            for (int axis = 0; axis < 3; ++axis) {
-                hash = (hash ^ detail::float_bits(v[axis])) * 1099511628211ull;
-            }
-        };
+        detail::Fnv1a hash;
         for (std::size_t s = 0; s < index_.size(); ++s) {
             const StatePoint& p = index_.point(StateId(s));
-            add(p.position);
-            add(p.normal);
-            add(snapshots_[s].tangent);
+            hash.add(p.position);
+            hash.add(p.normal);
+            hash.add(snapshots_[s].tangent);
         }
-        return hash;
+        return hash.value();
     }
 
     /// The first setting, by name, in which two guides differ (the cell size as the index has

@@ -16,7 +16,6 @@
 #include <limits>
 #include <type_traits>
 
-#include <glm/common.hpp>
 #include <glm/vec3.hpp>
 
 #include "rlpg/detail/sum.hpp"

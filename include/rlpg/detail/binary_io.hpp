@@ -9,6 +9,8 @@
 #include <istream>
 #include <ostream>
 
+#include <glm/vec3.hpp>
+
 namespace rlpg::detail {
 
 class BinaryWriter {
@@ -22,6 +24,11 @@ class BinaryWriter {
         std::uint32_t bits;
         std::memcpy(&bits, &v, sizeof bits);
         u32(bits);
+    }
+    void vec3(const glm::vec3& v) {
+        for (int axis = 0; axis < 3; ++axis) {
+            f32(v[axis]);
+        }
     }
     void raw(const char* data, std::size_t size) { out_.write(data, std::streamsize(size)); }
 
@@ -50,6 +57,14 @@ class BinaryReader {
         const std::uint32_t bits = u32();
         float v;
         std::memcpy(&v, &bits, sizeof v);
+        return v;
+    }
+    /// Three floats, read in order (a constructor's arguments would have none).
+    glm::vec3 vec3() {
+        glm::vec3 v;
+        for (int axis = 0; axis < 3; ++axis) {
+            v[axis] = f32();
+        }
         return v;
     }
     /// True if the next `size` bytes are exactly `expected`.
