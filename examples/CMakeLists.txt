@@ -1,10 +1,4 @@
-find_package(Threads REQUIRED)
-find_package(tinyexr CONFIG REQUIRED)
-find_package(tinyxml2 CONFIG REQUIRED)
-find_package(tinyobjloader CONFIG REQUIRED)
-find_package(ZLIB REQUIRED)
-find_library(RLPG_STB_LIBRARY stb REQUIRED)
-find_path(RLPG_STB_INCLUDE_DIR stb/stb_image_write.h REQUIRED)
+include(${PROJECT_SOURCE_DIR}/cmake/PathtracerDependencies.cmake)
 
 # The reference path tracer, as a library for its tests and the rlpg-render executable.
 add_library(rlpg-pathtracer STATIC
@@ -17,9 +11,8 @@ add_library(rlpg-pathtracer STATIC
   pathtracer/scenes.cpp
   pathtracer/texture.cpp)
 target_include_directories(rlpg-pathtracer PUBLIC pathtracer ${RLPG_STB_INCLUDE_DIR})
-target_link_libraries(rlpg-pathtracer PUBLIC rlpg::rlpg Threads::Threads tinyexr::tinyexr
-  tinyxml2::tinyxml2 tinyobjloader::tinyobjloader ZLIB::ZLIB
-  ${RLPG_STB_LIBRARY} PRIVATE rlpg_project_options)
+target_link_libraries(rlpg-pathtracer PUBLIC rlpg::rlpg ${RLPG_PATHTRACER_LIBRARIES}
+  PRIVATE rlpg_project_options)
 
 add_executable(rlpg-render pathtracer/main.cpp)
 target_link_libraries(rlpg-render PRIVATE rlpg-pathtracer rlpg_project_options)

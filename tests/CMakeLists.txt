@@ -224,11 +224,14 @@ if(TARGET rlpg-pathtracer)
     set_tests_properties(report-quick PROPERTIES
       PASS_REGULAR_EXPRESSION "report: wrote .*results.md" LABELS report RUN_SERIAL ON)
   endif()
-  # rlpg-render refuses the options after NAME with a message matching MESSAGE.
+  # rlpg-render refuses the options after NAME with a message matching MESSAGE and exit
+  # status 1, before it renders anything (cli_refuses.cmake).
   function(rlpg_cli_refuses name message)
-    add_test(NAME render-cli-rejects-${name} COMMAND rlpg-render --scene furnace ${ARGN})
-    set_tests_properties(render-cli-rejects-${name} PROPERTIES
-      PASS_REGULAR_EXPRESSION "${message}" LABELS pathtracer)
+    string(REPLACE ";" "|" args "--scene;furnace;${ARGN}")
+    add_test(NAME render-cli-rejects-${name}
+      COMMAND ${CMAKE_COMMAND} -DRENDER=$<TARGET_FILE:rlpg-render> "-DARGS=${args}"
+              "-DMESSAGE=${message}" -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_refuses.cmake)
+    set_tests_properties(render-cli-rejects-${name} PROPERTIES LABELS pathtracer)
   endfunction()
   rlpg_cli_refuses(bad-placement "--placement must be surfaces, box or hits"
     --placement everywhere)
@@ -263,6 +266,47 @@ if(TARGET rlpg-pathtracer)
     --strategy nee-guided --window-width 1 --spp 1)
   rlpg_cli_refuses(bad-split "max_split must be at least 1"
     --strategy nee-guided --max-split 0 --spp 1)
+  rlpg_cli_refuses(unknown-strategy-in-a-comparison "unknown strategy 'foo'"
+    --compare nee,foo --spp 1)
+  rlpg_cli_refuses(spp-out-of-range
+    "--spp must be an integer from -2147483648 to 2147483647, not 2147483648" --spp 2147483648)
+  rlpg_cli_refuses(negative-seed "--seed must be an integer from 0 to [0-9]+, not -1" --seed -1)
+  rlpg_cli_refuses(out-as-a-folder "--out .*/ names a folder: give a prefix in it"
+    --spp 1 --out ${CMAKE_CURRENT_BINARY_DIR}/cli/)
+  rlpg_cli_refuses(missing-scene-file "nowhere.xml: no such scene file"
+    --scene ${CMAKE_CURRENT_BINARY_DIR}/nowhere.xml)
+  rlpg_cli_refuses(unknown-scene "unknown scene 'nowhere' \\(built-in: cornell, door"
+    --scene nowhere)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/huge.pfm "PF\n100000 100000\n-1\n0123456789")
+  rlpg_cli_refuses(truncated-reference
+    "huge.pfm: truncated PFM file: its header says 100000x100000 pixels"
+    --spp 1 --width 8 --height 8 --reference ${CMAKE_CURRENT_BINARY_DIR}/huge.pfm)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/speck.xml
+    "<scene><sensor type=\"perspective\"/><emitter type=\"constant\"/><shape type=\"sphere\">"
+    "<float name=\"radius\" value=\"1e-28\"/></shape></scene>")
+  rlpg_cli_refuses(scene-without-area "speck.xml:1: the scene's 3968 triangles all have no area"
+    --scene ${CMAKE_CURRENT_BINARY_DIR}/speck.xml)
+  # One file of each class the loader refuses: a Mitsuba 0.6 name in a 3.0 file, a lookat
+  # that looks nowhere, an id given twice.
+  foreach(case
+      "camel|<shape type=\"rectangle\"><boolean name=\"faceNormals\" value=\"true\"/></shape>|'faceNormals' is a Mitsuba 0.6 name"
+      "lookat|<shape type=\"rectangle\"><transform name=\"to_world\"><lookat origin=\"1,1,1\" target=\"1,1,1\"/></transform></shape>|<lookat> looks nowhere"
+      "twice|<bsdf type=\"diffuse\" id=\"a\"/><bsdf type=\"diffuse\" id=\"a\"/><shape type=\"cube\"/>|a second object with id 'a'")
+    string(REPLACE "|" ";" parts "${case}")
+    list(GET parts 0 name)
+    list(GET parts 1 body)
+    list(GET parts 2 message)
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/refused-${name}.xml
+      "<scene version=\"3.0.0\"><sensor type=\"perspective\"/>${body}</scene>")
+    rlpg_cli_refuses(scene-file-${name} "refused-${name}.xml:1: .*${message}"
+      --scene ${CMAKE_CURRENT_BINARY_DIR}/refused-${name}.xml)
+  endforeach()
+  add_test(NAME render-cli-says-one-spp-measures-no-variance
+    COMMAND rlpg-render --scene furnace --strategy nee --spp 1 --width 8 --height 8
+            --out ${CMAKE_CURRENT_BINARY_DIR}/cli/one-spp)
+  set_tests_properties(render-cli-says-one-spp-measures-no-variance PROPERTIES
+    PASS_REGULAR_EXPRESSION "variance by bounces before light: none measured"
+    FAIL_REGULAR_EXPRESSION "nan" LABELS pathtracer)
   # A shared scene from the command line, when ../shared is there (the Catch2 tests say when
   # it is not).
   set(shared_ajar ${PROJECT_SOURCE_DIR}/../shared/scenes/veach-ajar/scene.xml)

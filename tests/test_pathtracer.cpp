@@ -215,6 +215,26 @@ TEST_CASE("HDR images survive a round trip - sizes are checked", "[pathtracer]")
     CHECK_THROWS_WITH(pt::load_hdr((dir / "rlpg-missing.exr").string()),
                       rlpg_test::contains("rlpg-missing.exr"));
     CHECK_THROWS_AS(pt::save_hdr(image, (dir / "x.bmp").string()), std::runtime_error);
+
+    // A reference must be radiance: one NaN, infinity or negative channel is refused by name.
+    const std::string reference = (dir / "rlpg-reference.pfm").string();
+    pt::save_hdr(image, reference);
+    CHECK(pt::load_reference(reference).pixels == pt::load_hdr(reference).pixels);
+    for (const float bad : {std::nanf(""), -1e-3f, std::numeric_limits<float>::infinity()}) {
+        pt::Image broken = image;
+        broken.pixels[7].g = bad;
+        pt::save_hdr(broken, reference);
+        INFO(bad);
+        CHECK_THROWS_WITH(pt::load_reference(reference),
+                          rlpg_test::contains("rlpg-reference.pfm: 1 of 15 pixels are negative or "
+                                              "not finite"));
+    }
+    // A PFM whose header claims more than the file holds is named, not allocated.
+    std::ofstream(reference, std::ios::binary) << "PF\n100000 100000\n-1\n0123";
+    CHECK_THROWS_WITH(pt::load_hdr(reference),
+                      rlpg_test::contains("rlpg-reference.pfm: truncated PFM file: its header "
+                                          "says 100000x100000 pixels, 120000000000 bytes, but 4"));
+    std::filesystem::remove(reference);
 }
 
 TEST_CASE("bad names and settings are refused", "[pathtracer]") {

@@ -183,12 +183,12 @@ TEST_CASE("broken scene files fail with a message that names the problem", "[pat
         {"<scene>" + sensor + R"(<shape type="rectangle"><transform name="to_world">
            <matrix value="1 0 0 0 0 1 0 0 0 0 1 0 0 0 0"/></transform><bsdf type="diffuse"/>
            </shape></scene>)",
-         "needs 16 numbers, not 15"},
+         "needs 16 numbers (or 9), not 15"},
         {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="diffuse">
            <rgb name="reflectance" value="0.5x"/></bsdf></shape></scene>)",
          "'0.5x' in 'value' is not a number"},
         {"<scene>" + sensor + R"(<shape type="rectangle"><ref id="nowhere"/></shape></scene>)",
-         "no bsdf or emitter with id 'nowhere'"},
+         "no bsdf or area emitter with id 'nowhere' in the scene"},
         {"<scene>" + sensor + R"(<emitter type="area"><rgb name="radiance" value="1"/></emitter>)" +
              shape + "</scene>",
          "an area emitter belongs to a shape"},
@@ -313,6 +313,22 @@ TEST_CASE("a sphere is tessellated at its centre and radius, normals outwards",
     }
 }
 
+TEST_CASE("shapes too small for floats: warned of, refused when nothing else is there, "
+          "rendered beside others",
+          "[pathtracer][scenes]") {
+    const std::string speck = R"(<shape type="sphere"><float name="radius" value="1e-28"/>
+        </shape>)";
+    CHECK_THROWS_WITH(scene_of("speck-alone", speck + R"(<emitter type="constant"/>)"),
+                      rlpg_test::contains("the scene's 3968 triangles all have no area"));
+    // Beside a lit rectangle it loads with a warning, and renders: its subnormal extents once
+    // gave the BVH's binning an infinite scale and a write far outside its bins.
+    const pt::Scene scene = scene_of("speck-beside", speck + R"(<shape type="rectangle">
+        <emitter type="area"><rgb name="radiance" value="1"/></emitter></shape>
+        <shape type="cube"><transform name="to_world"><translate z="3"/></transform></shape>)");
+    CHECK(first_warning_says(scene, "the sphere's 3968 of 3968 triangles have no area"));
+    check_renders(scene, 8, 8);
+}
+
 TEST_CASE("a plain OBJ with its MTL is a scene: Kd, Ke, a camera framing it",
           "[pathtracer][scenes]") {
     file_in("rlpg-objscene", "room.mtl",
@@ -353,6 +369,13 @@ TEST_CASE("broken OBJ files fail with a message naming the file", "[pathtracer][
          ":2: 'nan' in a 'v' line is not a finite number"},
         {"v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 inf\nf 1 2 3\n", ":4: 'inf'"},
         {"v 0 0 0\nv 1e39 0 0\nv 0 1 0\nf 1 2 3\n", ":2: '1e39'"},
+        // tinyobjloader would wrap this index to vertex 2.
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 4294967298\n",
+         ":4: '4294967298' in a 'f' line is not an index an OBJ file can hold"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/1/1 2 4\n",
+         ":4: '4' in a 'f' line refers to no vertex (3 given so far)"},
+        {"f 1 2 3\nv 0 0 0\nv 1 0 0\nv 0 1 0\n", ":1: '1' in a 'f' line refers to no vertex (0"},
+        {"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 -4\n", "'-4' in a 'f' line refers to no vertex"},
     };
     for (std::size_t i = 0; i < cases.size(); ++i) {
         const std::string path =
@@ -364,6 +387,17 @@ TEST_CASE("broken OBJ files fail with a message naming the file", "[pathtracer][
             pt::append_obj(*std::make_unique<pt::Scene>(), path, glm::mat4(1.0f), false, 0),
             rlpg_test::contains(path));
     }
+    // Files that parse, as scenes that cannot be rendered: named by the loader, not later.
+    const std::string flat =
+        file_in("rlpg-badobj", "flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\nf 1 3 2\n");
+    CHECK_THROWS_WITH(pt::load_obj_scene(flat),
+                      rlpg_test::contains("flat.obj: the scene's 2 triangles all have no area"));
+    // 2e38 is a finite float, but the square of the scene's diagonal is not.
+    const std::string huge =
+        file_in("rlpg-badobj", "huge.obj", "v 2e38 2e38 0\nv 0 0 0\nv 1 0 0\nf 1 2 3\n");
+    CHECK_THROWS_WITH(pt::load_obj_scene(huge),
+                      rlpg_test::contains("huge.obj: the scene is too large for float arithmetic"));
+    CHECK_NOTHROW(pt::append_obj(*std::make_unique<pt::Scene>(), huge, glm::mat4(1.0f), false, 0));
     const std::string textured =
         file_in("rlpg-badobj", "textured.obj", "mtllib textured.mtl\nusemtl t\n" + quad_obj);
     file_in("rlpg-badobj", "textured.mtl", "newmtl t\nmap_Kd missing.png\n");
@@ -430,6 +464,17 @@ TEST_CASE("includes are read in place, relative to their file; cycles and missin
     CHECK(emissive_triangles(scene) == 2);
     CHECK(scene.triangle_count() == 14);
 
+    // A name an included file gives relative to the scene file's folder, which Mitsuba's
+    // file resolver searches too.
+    file_in(dir, "meshes/quad.obj", quad_obj);
+    file_in(dir, "parts/mesh.xml", R"(<scene><shape type="obj">
+        <string name="filename" value="meshes/quad.obj"/></shape></scene>)");
+    const pt::Scene resolved = pt::load_mitsuba(file_in(dir, "resolved.xml",
+                                                        "<scene>" + sensor +
+                                                            R"(<include filename="parts/mesh.xml"/>
+        </scene>)"));
+    CHECK(resolved.triangle_count() == 2);
+
     // A cycle names the chain of includes that led to it.
     file_in(dir, "a.xml", R"(<scene><include filename="b.xml"/></scene>)");
     file_in(dir, "b.xml", "<scene>\n<include filename=\"a.xml\"/></scene>");
@@ -449,6 +494,85 @@ TEST_CASE("includes are read in place, relative to their file; cycles and missin
                       rlpg_test::contains("broken.xml:1: unsupported bsdf type 'magic'"));
     CHECK_THROWS_WITH(pt::load_mitsuba(outer), rlpg_test::contains("(included from "));
     CHECK_THROWS_WITH(pt::load_mitsuba(outer), rlpg_test::contains("outer.xml:2)"));
+}
+
+TEST_CASE("files of version 0.6 read as Mitsuba 3 upgrades them; camelCase elsewhere is named",
+          "[pathtracer][scenes]") {
+    const std::string old = R"(<scene version="0.6.0">
+        <default name="myWidth" value="8"/>
+        <sensor type="perspective"><string name="fovAxis" value="y"/>
+          <transform name="toWorld"><lookat origin="0, 0, 5" target="0, 0, 0" up="0, 1, 0"/>
+          </transform>
+          <film type="hdrfilm"><integer name="width" value="$myWidth"/>
+            <integer name="height" value="4"/></film></sensor>
+        <integrator type="path"><integer name="maxDepth" value="5"/>
+          <integer name="rrDepth" value="2"/></integrator>
+        <shape type="rectangle"><bsdf type="diffuse">
+          <rgb name="diffuseReflectance" value="0.25"/></bsdf></shape>
+        <shape type="cube"><boolean name="faceNormals" value="true"/>
+          <bsdf type="dielectric"><float name="intIOR" value="1.3"/>
+            <float name="extIOR" value="1.1"/></bsdf></shape>
+        <shape type="rectangle"><bsdf type="diffuse"><texture name="reflectance"
+          type="checkerboard"><float name="uoffset" value="0.5"/><float name="uscale" value="4"/>
+          </texture></bsdf></shape></scene>)";
+    const pt::Scene scene = pt::load_mitsuba(scene_file("version-0.6", old));
+    CHECK(scene.width == 8);
+    CHECK(scene.camera.fov_axis == pt::FovAxis::y);
+    CHECK(scene.max_depth == 5);
+    CHECK(scene.roulette_depth == 2);
+    CHECK(scene.materials[scene.material_of[0]].albedo == pt::Colour(0.25f));
+    const pt::Material& glass = scene.materials[scene.material_of[2]];
+    CHECK(glass.ior == Approx(1.3f / 1.1f));
+    // uoffset then uscale, as Mitsuba's to_uv = scale x translate: u' = 4 (u + 0.5).
+    const glm::mat3& to_uv = scene.textures.front().to_uv;
+    CHECK((to_uv * glm::vec3(0.25f, 0.0f, 1.0f)).x == Approx(3.0f));
+
+    // The same names in a file of version 3 (or of none) are refused, saying why.
+    std::string current = old;
+    current.replace(current.find("0.6.0"), 5, "3.0.0");
+    CHECK_THROWS_WITH(pt::load_mitsuba(scene_file("version-3-camel", current)),
+                      rlpg_test::contains("'fovAxis' is a Mitsuba 0.6 name"));
+    CHECK_THROWS_WITH(pt::load_mitsuba(scene_file("version-bad", R"(<scene version="three">
+        </scene>)")),
+                      rlpg_test::contains("version 'three' is not major.minor.patch"));
+
+    // A shared scene written as 0.6 (every snake_case name in camelCase, <default>s kept)
+    // renders the image of its 3.0 form.
+    const auto path = std::filesystem::path(RLPG_SHARED_SCENES) / "cornell-box" / "scene.xml";
+    if (!std::filesystem::exists(path)) {
+        WARN("skipped: " << path.string() << " is absent (../shared/scenes beside the repo)");
+        return;
+    }
+    std::ifstream in(path);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::string rewritten;
+    std::size_t renamed = 0;
+    std::istringstream lines(text);
+    for (std::string line; std::getline(lines, line);) {
+        if (line.find("<default") == std::string::npos) {
+            for (std::size_t at = 0; (at = line.find("name=\"", at)) != std::string::npos;) {
+                at += 6;
+                for (std::size_t i = at; i < line.size() && line[i] != '"'; ++i) {
+                    if (line[i] == '_' && i + 1 < line.size() && std::islower(line[i + 1])) {
+                        line.erase(i, 1);
+                        line[i] = char(std::toupper(line[i]));
+                        ++renamed;
+                    }
+                }
+            }
+        }
+        rewritten += line + "\n";
+    }
+    const std::size_t version = rewritten.find("version=\"3.0.0\"");
+    REQUIRE(version != std::string::npos);
+    rewritten.replace(version, 15, "version=\"0.6.0\"");
+    CHECK(renamed >= 10); // to_world, max_depth, ...
+    const pt::Scene upgraded = pt::load_mitsuba(scene_file("cornell-box-0.6", rewritten));
+    const pt::Scene original = pt::load_mitsuba(path.string());
+    CHECK(pt::fingerprint(upgraded) == pt::fingerprint(original));
+    const pt::Image a = rlpg_test::tiny_render(upgraded, "nee-guided", 2, 32, 32).image;
+    const pt::Image b = rlpg_test::tiny_render(original, "nee-guided", 2, 32, 32).image;
+    CHECK(a.pixels == b.pixels);
 }
 
 TEST_CASE("emitters by reference, in either order, and Mitsuba's default bsdf",
@@ -471,6 +595,79 @@ TEST_CASE("emitters by reference, in either order, and Mitsuba's default bsdf",
     CHECK(cube.kind == pt::BsdfKind::diffuse);
     CHECK(cube.albedo == pt::Colour(0.5f));
     CHECK_FALSE(cube.two_sided);
+}
+
+TEST_CASE("references resolve after parsing, ids are unique, a shape has one bsdf and emitter",
+          "[pathtracer][scenes]") {
+    // Refs to what the file declares later, as Mitsuba's own example scenes write them.
+    const pt::Scene later = scene_of("forward", R"(
+        <shape type="rectangle"><ref id="lamp"/><ref id="grey"/></shape>
+        <emitter type="area" id="lamp"><rgb name="radiance" value="2 3 4"/></emitter>
+        <bsdf type="diffuse" id="grey"><rgb name="reflectance" value="0.3"/></bsdf>)");
+    CHECK(later.materials[later.material_of[0]].emission == pt::Colour(2, 3, 4));
+    CHECK(later.materials[later.material_of[0]].albedo == pt::Colour(0.3f));
+
+    const std::vector<std::pair<std::string, std::string>> refused{
+        {R"(<bsdf type="diffuse" id="a"/><shape type="cube"><bsdf type="diffuse" id="a"/>
+           </shape>)",
+         ":3: a second object with id 'a' (the first is at "},
+        {R"(<emitter type="area" id="x"><rgb name="radiance" value="1"/></emitter>
+           <bsdf type="diffuse" id="x"/><shape type="cube"/>)",
+         "a second object with id 'x'"},
+        {R"(<shape type="cube"><emitter type="area"><rgb name="radiance" value="1"/></emitter>
+           <emitter type="area"><rgb name="radiance" value="2"/></emitter></shape>)",
+         ":4: a second emitter for one shape"},
+        {R"(<emitter type="area" id="l"><rgb name="radiance" value="1"/></emitter>
+           <shape type="cube"><ref id="l"/><ref id="l"/></shape>)",
+         "a second emitter for one shape"},
+        {R"(<shape type="cube"><bsdf type="diffuse"/><bsdf type="conductor"/></shape>)",
+         "a second bsdf for one shape"},
+    };
+    for (std::size_t i = 0; i < refused.size(); ++i) {
+        INFO(refused[i].first);
+        CHECK_THROWS_WITH(scene_of("refused-" + std::to_string(i), refused[i].first),
+                          rlpg_test::contains(refused[i].second));
+    }
+}
+
+TEST_CASE("transforms in Mitsuba 3's forms: rotate by value, 3 x 3 matrices, lookat's checks",
+          "[pathtracer][scenes]") {
+    const auto corner = [](const std::string& name, const std::string& transform) {
+        const pt::Scene scene = scene_of(name, R"(<shape type="rectangle">
+            <transform name="to_world">)" + transform +
+                                                   R"(</transform></shape>)");
+        return scene.vertex(0, 0);
+    };
+    // The rectangle's first corner is (-1, -1, 0).
+    const glm::vec3 by_value = corner("rotate-value", R"(<rotate value="1, 0, 0" angle="90"/>)");
+    const glm::vec3 by_axes = corner("rotate-axes", R"(<rotate x="1" angle="90"/>)");
+    CHECK(glm::length(by_value - by_axes) < 1e-6f);
+    CHECK(glm::length(by_value - glm::vec3(-1, 0, -1)) < 1e-6f);
+    const glm::vec3 nine = corner("matrix-9", R"(<matrix value="0 -1 0  1 0 0  0 0 1"/>)");
+    const glm::vec3 sixteen =
+        corner("matrix-16", R"(<matrix value="0 -1 0 0  1 0 0 0  0 0 1 0  0 0 0 1"/>)");
+    CHECK(nine == sixteen);
+    CHECK(nine == glm::vec3(1, -1, 0));
+
+    const auto camera = [](const std::string& name, const std::string& lookat) {
+        return pt::load_mitsuba(scene_file(name, R"(<scene><sensor type="perspective">
+            <transform name="to_world">)" + lookat + R"(</transform></sensor>
+            <shape type="rectangle"/></scene>)"));
+    };
+    // No up: any across the view, as Mitsuba makes one.
+    const pt::Scene no_up =
+        camera("lookat-no-up", R"(<lookat origin="0, 0, 5" target="0, 0, 0"/>)");
+    CHECK(std::abs(glm::dot(no_up.camera.up, glm::vec3(0, 0, 1))) < 1e-6f);
+    CHECK_THROWS_WITH(camera("lookat-nowhere", R"(<lookat origin="1, 2, 3" target="1, 2, 3"
+                                  up="0, 1, 0"/>)"),
+                      rlpg_test::contains("<lookat> looks nowhere: its target is its origin"));
+    CHECK_THROWS_WITH(camera("lookat-parallel", R"(<lookat origin="0, 0, 0" target="0, 3, 0"
+                                  up="0, 1, 0"/>)"),
+                      rlpg_test::contains("up is parallel to its view"));
+    CHECK_THROWS_WITH(corner("rotate-zero", R"(<rotate value="0, 0, 0" angle="90"/>)"),
+                      rlpg_test::contains("<rotate> needs a non-zero axis"));
+    CHECK_THROWS_WITH(corner("matrix-12", R"(<matrix value="1 0 0 0 1 0 0 0 1 0 0 0"/>)"),
+                      rlpg_test::contains("a <matrix> needs 16 numbers (or 9), not 12"));
 }
 
 TEST_CASE("a pinhole sensor accepts clip and focus distances, and warns of an aperture",
@@ -496,64 +693,96 @@ TEST_CASE("a pinhole sensor accepts clip and focus distances, and warns of an ap
                       rlpg_test::contains("'near_clip' must be positive"));
 }
 
-TEST_CASE("spectra become linear sRGB: a flat list is its constant, a measured one integrates",
+TEST_CASE("spectra become linear sRGB as Mitsuba 3 converts them: reflectances under D65, "
+          "emitters as they are",
           "[pathtracer][scenes]") {
-    // The colour-matching fit against the CIE 1931 table (published values) within 1%.
+    // The colour-matching fit against the CIE 1931 table (published values) within 1%, and
+    // D65 at published points of its table, 5 nm ones interpolated.
     CHECK(pt::cie_1931(555.0).y == Approx(1.0).epsilon(0.01));
     CHECK(pt::cie_1931(600.0).x == Approx(1.0622).epsilon(0.01));
     CHECK(pt::cie_1931(450.0).z == Approx(1.7721).epsilon(0.01));
     CHECK(pt::cie_1931(700.0).y == Approx(0.0041).margin(0.002));
+    CHECK(pt::cie_d65(560.0) == 100.0);
+    CHECK(pt::cie_d65(460.0) == Approx(117.812));
+    CHECK(pt::cie_d65(555.0) == Approx(102.023).epsilon(1e-5));
 
-    const auto load = [](const std::string& name, const std::string& reflectance) {
+    const auto load = [](const std::string& name, const std::string& tag,
+                         const std::string& value) {
         const pt::Scene scene = pt::load_mitsuba(
-            scene_file("spectrum-" + name, "<scene>" + sensor + R"(<shape type="rectangle">
-            <bsdf type="diffuse"><spectrum name="reflectance" value=")" +
-                                               reflectance + R"("/></bsdf></shape></scene>)"));
-        return scene.materials[scene.material_of[0]].albedo;
+            scene_file("spectrum-" + name, "<scene>" + sensor +
+                                               R"(<shape type="rectangle"><bsdf type="diffuse">
+            <)" + tag + R"( name="reflectance" value=")" +
+                                               value + R"("/></bsdf><emitter type="area"><)" + tag +
+                                               R"( name="radiance" value=")" + value +
+                                               R"("/></emitter></shape></scene>)"));
+        const pt::Material& m = scene.materials[scene.material_of[0]];
+        return std::pair(m.albedo, m.emission);
     };
-    CHECK(load("constant", "0.78") == pt::Colour(0.78f));
-    const pt::Colour flat = load("flat", "400:0.78, 550:0.78, 700:0.78");
+    // Constants: a reflectance's in every channel, an emitter's times the sRGB of equal energy,
+    // XYZ (1, 1, 1) through the sRGB matrix.
+    const glm::vec3 equal_energy(3.2406f - 1.5372f - 0.4986f, -0.9689f + 1.8758f + 0.0415f,
+                                 0.0557f - 0.2040f + 1.0570f);
+    const auto [constant_albedo, constant_emission] = load("constant", "spectrum", "0.78");
+    CHECK(constant_albedo == pt::Colour(0.78f));
     for (int c = 0; c < 3; ++c) {
-        CHECK(flat[c] == Approx(0.78f).epsilon(1e-5));
+        CHECK(constant_emission[c] == Approx(0.78f * equal_energy[c]).epsilon(1e-5));
     }
-    // A red-ish reflectance, against the same integral done here by the trapezoid rule on a
-    // 0.05 nm grid with the sRGB matrix written out.
-    const pt::Colour red = load("red", "400:0.05, 550:0.05, 600:0.8, 700:0.8");
-    const auto reflectance = [](double nm) {
-        return nm <= 550 ? 0.05 : nm >= 600 ? 0.8 : 0.05 + 0.75 * (nm - 550) / 50;
+    CHECK(load("rgb", "rgb", "0.78") == std::pair(pt::Colour(0.78f), pt::Colour(0.78f)));
+    // A flat list over the visible range: a reflectance white (D65 is sRGB's white), an
+    // emitter as the constant.
+    const auto [flat_albedo, flat_emission] = load("flat", "spectrum", "360:0.78, 830:0.78");
+    for (int c = 0; c < 3; ++c) {
+        CHECK(flat_albedo[c] == Approx(0.78f).epsilon(0.01));
+        CHECK(flat_emission[c] == Approx(constant_emission[c]).epsilon(0.01));
+    }
+    // A spectrum is zero outside its pairs: 550-830 nm of 1 has no blue.
+    CHECK(load("half", "spectrum", "550:1, 830:1").second.b < 0.05f * equal_energy.b);
+
+    // A red-ish spectrum against the same integral done here by the trapezoid rule on a
+    // 0.05 nm grid, the sRGB matrix written out.
+    const std::string red_list = "400:0.05, 550:0.05, 600:0.8, 700:0.8";
+    const auto [red_albedo, red_emission] = load("red", "spectrum", red_list);
+    const auto red = [](double nm) {
+        return nm < 400 || nm > 700 ? 0.0
+               : nm <= 550          ? 0.05
+               : nm >= 600          ? 0.8
+                                    : 0.05 + 0.75 * (nm - 550) / 50;
     };
-    double x = 0, y = 0, z = 0, wx = 0, wy = 0, wz = 0;
-    for (double nm = 360; nm < 830; nm += 0.05) {
-        for (const double l : {nm, nm + 0.05}) {
-            const glm::dvec3 cmf = pt::cie_1931(l) * 0.5;
-            x += reflectance(l) * cmf.x;
-            y += reflectance(l) * cmf.y;
-            z += reflectance(l) * cmf.z;
-            wx += cmf.x;
-            wy += cmf.y;
-            wz += cmf.z;
+    const auto srgb = [](const glm::dvec3& v) {
+        return glm::dvec3(3.2406 * v.x - 1.5372 * v.y - 0.4986 * v.z,
+                          -0.9689 * v.x + 1.8758 * v.y + 0.0415 * v.z,
+                          0.0557 * v.x - 0.2040 * v.y + 1.0570 * v.z);
+    };
+    for (const bool under_d65 : {true, false}) {
+        glm::dvec3 xyz(0.0);
+        double y = 0.0;
+        for (double nm = 360; nm < 830; nm += 0.05) {
+            for (const double l : {nm, nm + 0.05}) {
+                const double w = 0.5 * (under_d65 ? pt::cie_d65(l) : 1.0);
+                xyz += red(l) * w * pt::cie_1931(l);
+                y += w * pt::cie_1931(l).y;
+            }
+        }
+        const glm::dvec3 expected = srgb(xyz / y);
+        const pt::Colour got = under_d65 ? red_albedo : red_emission;
+        for (int c = 0; c < 3; ++c) {
+            INFO((under_d65 ? "reflectance" : "emission")
+                 << ", channel " << c << ": " << got[c] << " against " << expected[c]);
+            CHECK(got[c] == Approx(expected[c]).epsilon(0.01));
         }
     }
-    const auto srgb = [](double X, double Y, double Z) {
-        return glm::dvec3(3.2406 * X - 1.5372 * Y - 0.4986 * Z,
-                          -0.9689 * X + 1.8758 * Y + 0.0415 * Z,
-                          0.0557 * X - 0.2040 * Y + 1.0570 * Z);
-    };
-    const glm::dvec3 expected = srgb(x, y, z) / srgb(wx, wy, wz);
-    for (int c = 0; c < 3; ++c) {
-        INFO("channel " << c << ": " << red[c] << " against " << expected[c]);
-        CHECK(red[c] == Approx(expected[c]).epsilon(0.01));
-    }
-    CHECK(red.r > 3 * red.b);
-    // An emitter's radiance by spectrum, and lists that are not lists.
-    const pt::Scene lamp = pt::load_mitsuba(scene_file("spectrum-lamp", "<scene>" + sensor + R"(
-        <shape type="rectangle"><emitter type="area"><spectrum name="radiance" value="5"/>
-        </emitter></shape></scene>)"));
-    CHECK(lamp.materials[lamp.material_of[0]].emission == pt::Colour(5.0f));
-    CHECK_THROWS_WITH(load("decreasing", "500:0.5, 400:0.5"),
+    CHECK(red_albedo.r > 3 * red_albedo.b);
+    // A reflectance out of gamut is clamped to [0, 1]; an emitter only at 0.
+    const auto [saturated_albedo, saturated_emission] =
+        load("saturated", "spectrum", "600:0.99, 640:0.99");
+    CHECK(saturated_albedo.r <= 1.0f);
+    CHECK(saturated_albedo.g == 0.0f);
+    CHECK(saturated_emission.g == 0.0f);
+
+    CHECK_THROWS_WITH(load("decreasing", "spectrum", "500:0.5, 400:0.5"),
                       rlpg_test::contains("not a wavelength:value pair in increasing wavelength"));
-    CHECK_THROWS_WITH(load("broken", "400:0.5, 500:x"), rlpg_test::contains("'500:x'"));
-    CHECK_THROWS_WITH(load("half", "400:"), rlpg_test::contains("'400:'"));
+    CHECK_THROWS_WITH(load("broken", "spectrum", "400:0.5, 500:x"), rlpg_test::contains("'500:x'"));
+    CHECK_THROWS_WITH(load("half-pair", "spectrum", "400:"), rlpg_test::contains("'400:'"));
     CHECK_THROWS_WITH(pt::load_mitsuba(scene_file("spectrum-file", "<scene>" + sensor + R"(
         <shape type="rectangle"><bsdf type="diffuse"><spectrum name="reflectance"
         filename="paint.spd"/></bsdf></shape></scene>)")),
@@ -612,6 +841,11 @@ TEST_CASE("constant and envmap emitters light the scene from outside", "[pathtra
     CHECK(first_warning_says(with_emitters("black-sky", R"(<emitter type="constant">
         <rgb name="radiance" value="0"/></emitter>)"),
                              "sends no light"));
+    const auto black = std::filesystem::temp_directory_path() / "rlpg-black-sky.exr";
+    pt::save_hdr(pt::Image(4, 2), black.string());
+    CHECK(first_warning_says(with_emitters("black-map", R"(<emitter type="envmap">
+        <string name="filename" value=")" + black.string() + R"("/></emitter>)"),
+                             "the envmap emitter sends no light"));
 }
 
 TEST_CASE("point, spot and directional emitters: placed, aimed, and checked",
@@ -646,7 +880,9 @@ TEST_CASE("point, spot and directional emitters: placed, aimed, and checked",
     CHECK(spot.beam == Approx(0.75 * spot.cutoff)); // Mitsuba's default beam_width
     CHECK(scene.delta_lights[3].kind == Kind::directional);
     CHECK(scene.delta_lights[3].direction == glm::vec3(0, -1, 0));
-    CHECK(scene.delta_lights[3].intensity == pt::Colour(3.0f));
+    // A constant spectrum of an emitter is Mitsuba 3's equal-energy colour times its value.
+    CHECK(scene.delta_lights[3].intensity.r == Approx(3.0f * 1.2048f).epsilon(1e-4));
+    CHECK(scene.delta_lights[3].intensity.b == Approx(3.0f * 0.9087f).epsilon(1e-4));
     // The default, +z, turned 90 degrees about +x: along -y; and Mitsuba's default irradiance.
     CHECK(glm::length(scene.delta_lights[4].direction - glm::vec3(0, -1, 0)) < 1e-6f);
     CHECK(scene.delta_lights[4].intensity == pt::Colour(1.0f));
@@ -939,6 +1175,46 @@ TEST_CASE("Mitsuba serialized meshes: versions 3 and 4, either precision, any sh
     put(huge, std::uint64_t(1));
     const std::string claim = serialized_part(4, huge);
     CHECK_THROWS_WITH(refused("claim", claim), rlpg_test::contains("cannot be in this file"));
+    // A claim the stream could hold (incompressible bytes behind it), past the mesh limit.
+    std::string big;
+    put(big, std::uint32_t(0x1000));
+    big += '\0';
+    put(big, pt::max_mesh_size + 1);
+    put(big, std::uint64_t(1));
+    pt::Rng noise(7);
+    while (big.size() < 12 * (pt::max_mesh_size + 1) / 1000) {
+        put(big, noise.next());
+    }
+    CHECK_THROWS_WITH(refused("past-limit", serialized_part(4, big)),
+                      rlpg_test::contains("more than the 134217728 of each a mesh may have here"));
+
+    // A flipped bit in the stream's checksum, or data after the faces, is refused: before,
+    // the mesh loaded as if whole.
+    for (int bit = 0; bit < 32; ++bit) {
+        std::string flipped = first;
+        flipped[flipped.size() - 1 - std::size_t(bit / 8)] ^= char(1 << (bit % 8));
+        INFO("bit " << bit);
+        CHECK_THROWS_WITH(refused("flipped", flipped), rlpg_test::contains("fails its checksum"));
+    }
+    std::string longer;
+    put(longer, std::uint32_t(0x1000));
+    longer += '\0';
+    put(longer, std::uint64_t(3));
+    put(longer, std::uint64_t(1));
+    for (const float v : {0.f, 0.f, 0.f, 1.f, 0.f, 0.f, 0.f, 1.f, 0.f}) {
+        put(longer, v);
+    }
+    for (const std::uint32_t i : {0u, 1u, 2u, 7u}) { // one index too many
+        put(longer, i);
+    }
+    CHECK_THROWS_WITH(refused("longer", serialized_part(4, longer)),
+                      rlpg_test::contains("holds more than its header says"));
+    // The dictionary of a cut file, read for shape_index 1.
+    std::string cut = first + second;
+    put(cut, std::uint32_t(0xDB76A4BC)); // what a cut file's last bytes may read as
+    CHECK_THROWS_WITH(pt::read_serialized(binary_file("cut-dictionary.serialized", cut), 1),
+                      rlpg_test::contains("dictionary of meshes at the end is corrupt or cut off "
+                                          "(it claims 3681985724 meshes in"));
 }
 
 TEST_CASE("ply, serialized and disk shapes load from a scene file and render lit",
@@ -1084,6 +1360,18 @@ TEST_CASE("conductors by name, rough and thin dielectrics, named indices of refr
         refused("anisotropic", R"(<bsdf type="roughdielectric">
         <float name="alpha_u" value="0.2"/></bsdf>)"),
         rlpg_test::contains("unsupported roughdielectric property <float name=\"alpha_u\">"));
+    // Mitsuba 3's eta, the relative index, in place of int_ior and ext_ior; sample_visible on
+    // any rough BSDF (how it is sampled, not what it looks like).
+    const auto material = [](const std::string& name, const std::string& bsdf) {
+        const pt::Scene one = scene_of(name, "<shape type=\"rectangle\">" + bsdf + "</shape>");
+        return one.materials[one.material_of[0]];
+    };
+    CHECK(
+        material("eta", R"(<bsdf type="dielectric"><float name="eta" value="1.33"/></bsdf>)").ior ==
+        1.33f);
+    CHECK(material("visible", R"(<bsdf type="roughconductor">
+        <boolean name="sample_visible" value="false"/></bsdf>)")
+              .kind == pt::BsdfKind::conductor);
     check_renders(scene, 8, 8);
 }
 

@@ -19,6 +19,16 @@ struct Primitive {
 constexpr int bin_count = 16;
 constexpr std::uint32_t max_leaf = 4;
 constexpr std::uint32_t inner_flag = 0x80000000u;
+/// Below this depth the tree splits by SAH; deeper, at the median, so that even a scene whose
+/// SAH splits peel one triangle at a time keeps traversal's stack of 64 deep enough.
+constexpr std::uint32_t sah_depth = 24;
+
+/// The bin of a centre along an axis whose centres span [lo, lo + extent], extent > 0: the
+/// division first, so that a tiny (even subnormal) extent gives no infinite scale.
+int bin_of(float centre, float lo, float extent) {
+    const float t = (centre - lo) / extent;
+    return t > 0.0f ? std::min(bin_count - 1, int(t * float(bin_count))) : 0;
+}
 
 } // namespace
 
@@ -34,11 +44,11 @@ Bvh::Bvh(const Scene& scene) {
     nodes_.reserve(2 * prims.size() + 1);
 
     struct Task {
-        std::uint32_t node, begin, end;
+        std::uint32_t node, begin, end, depth;
     };
     std::vector<Task> stack;
     nodes_.push_back({});
-    stack.push_back({0, 0, std::uint32_t(prims.size())});
+    stack.push_back({0, 0, std::uint32_t(prims.size()), 0});
     while (!stack.empty()) {
         const Task task = stack.back();
         stack.pop_back();
@@ -57,18 +67,16 @@ Bvh::Bvh(const Scene& scene) {
         float best_cost = std::numeric_limits<float>::infinity();
         int best_axis = -1;
         int best_plane = 0;
-        for (int axis = 0; axis < 3; ++axis) {
+        for (int axis = 0; axis < 3 && task.depth < sah_depth; ++axis) {
             const float extent = centres.hi[axis] - centres.lo[axis];
             if (!(extent > 0.0f)) {
                 continue;
             }
             std::array<Bounds, bin_count> bins;
             std::array<std::uint32_t, bin_count> counts{};
-            const float scale = bin_count / extent;
             for (std::uint32_t i = task.begin; i < task.end; ++i) {
-                const int b = std::min(bin_count - 1,
-                                       int((prims[i].centre[axis] - centres.lo[axis]) * scale));
-                bins[b].grow(prims[i].box);
+                const int b = bin_of(prims[i].centre[axis], centres.lo[axis], extent);
+                bins[std::size_t(b)].grow(prims[i].box);
                 counts[b]++;
             }
             std::array<float, bin_count> left_cost{};
@@ -100,18 +108,24 @@ Bvh::Bvh(const Scene& scene) {
         std::uint32_t middle = task.begin;
         if (best_axis >= 0) {
             const float extent = centres.hi[best_axis] - centres.lo[best_axis];
-            const float scale = bin_count / extent;
             middle = std::uint32_t(
                 std::partition(prims.begin() + task.begin, prims.begin() + task.end,
                                [&](const Primitive& p) {
-                                   const int b = std::min(
-                                       bin_count - 1,
-                                       int((p.centre[best_axis] - centres.lo[best_axis]) * scale));
-                                   return b < best_plane;
+                                   return bin_of(p.centre[best_axis], centres.lo[best_axis],
+                                                 extent) < best_plane;
                                }) -
                 prims.begin());
-        } else if (count > max_leaf) { // all centres coincide: split in the middle
+        } else if (count > max_leaf) { // too deep for SAH, or all centres coincide: the median
+            const glm::vec3 extent = centres.hi - centres.lo;
+            best_axis = extent.x >= extent.y && extent.x >= extent.z ? 0
+                        : extent.y >= extent.z                       ? 1
+                                                                     : 2;
             middle = task.begin + count / 2;
+            std::nth_element(prims.begin() + task.begin, prims.begin() + middle,
+                             prims.begin() + task.end,
+                             [axis = best_axis](const Primitive& a, const Primitive& b) {
+                                 return a.centre[axis] < b.centre[axis];
+                             });
         }
         if (middle == task.begin || middle == task.end) {
             node.offset = task.begin;
@@ -123,8 +137,8 @@ Bvh::Bvh(const Scene& scene) {
         nodes_.push_back({});
         nodes_[task.node].offset = left;
         nodes_[task.node].count = inner_flag | std::uint32_t(std::max(best_axis, 0));
-        stack.push_back({left, task.begin, middle});
-        stack.push_back({left + 1, middle, task.end});
+        stack.push_back({left, task.begin, middle, task.depth + 1});
+        stack.push_back({left + 1, middle, task.end, task.depth + 1});
     }
 
     triangles_.resize(prims.size());

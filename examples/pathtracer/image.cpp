@@ -42,6 +42,17 @@ Image load_pfm(const std::string& path) {
         throw std::runtime_error(path + ": not a little-endian RGB PFM file");
     }
     in.get();
+    const auto header = std::uint64_t(in.tellg());
+    in.seekg(0, std::ios::end);
+    const auto size = std::uint64_t(in.tellg());
+    in.seekg(std::streamoff(header));
+    const std::uint64_t needed = std::uint64_t(width) * std::uint64_t(height) * sizeof(Colour);
+    if (size - header < needed) {
+        throw std::runtime_error(path + ": truncated PFM file: its header says " +
+                                 std::to_string(width) + "x" + std::to_string(height) +
+                                 " pixels, " + std::to_string(needed) + " bytes, but " +
+                                 std::to_string(size - header) + " follow it");
+    }
     Image image(width, height);
     for (int y = height - 1; y >= 0; --y) {
         in.read(reinterpret_cast<char*>(&image.at(0, y)), std::streamsize(sizeof(Colour)) * width);
@@ -103,6 +114,21 @@ Image load_hdr(const std::string& path) {
         image.pixels[i] = Colour(rgba[4 * i], rgba[4 * i + 1], rgba[4 * i + 2]);
     }
     return image;
+}
+
+Image load_reference(const std::string& path) {
+    Image reference = load_hdr(path);
+    const auto unusable =
+        std::count_if(reference.pixels.begin(), reference.pixels.end(), [](const Colour& c) {
+            return !(std::isfinite(c.r + c.g + c.b) && c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f);
+        });
+    if (unusable > 0) {
+        throw std::runtime_error(path + ": " + std::to_string(unusable) + " of " +
+                                 std::to_string(reference.pixels.size()) +
+                                 " pixels are negative or not finite: a reference is radiance, "
+                                 "finite and at least 0");
+    }
+    return reference;
 }
 
 void save_png(const Image& image, const std::string& path, float exposure) {

@@ -32,6 +32,10 @@ void save_png(const Image& image, const std::string& path, float exposure = 1.0f
 /// Reads .exr or .pfm. Throws std::runtime_error naming the file.
 [[nodiscard]] Image load_hdr(const std::string& path);
 
+/// A reference image, read by load_hdr and checked: radiance, every channel finite and at least
+/// 0 (else relMSE would be NaN or meaningless). Throws std::runtime_error naming the file.
+[[nodiscard]] Image load_reference(const std::string& path);
+
 /// Images side by side, left to right, for comparisons.
 [[nodiscard]] Image side_by_side(const std::vector<Image>& images);
 

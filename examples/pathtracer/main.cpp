@@ -148,7 +148,18 @@ template <class T>
 T number(const std::string& option, const std::string& text) {
     std::istringstream in(text);
     T value{};
-    if (!(in >> value) || !in.eof()) {
+    // An unsigned stream read takes "-1" as its maximum: negative is out of range instead.
+    const bool negative = std::is_unsigned_v<T> && text.find('-') != std::string::npos;
+    if (negative || !(in >> value) || !in.eof()) {
+        std::istringstream wide(text);
+        long double any = 0;
+        if (wide >> any && wide.eof()) { // a number, but not one of this option's type
+            std::ostringstream range;
+            range << option << " must be a" << (std::is_integral_v<T> ? "n integer" : " number")
+                  << " from " << +std::numeric_limits<T>::lowest() << " to "
+                  << +std::numeric_limits<T>::max() << ", not " << text;
+            throw std::invalid_argument(range.str());
+        }
         throw std::invalid_argument(option + " needs a number, not '" + text + "'");
     }
     return value;
@@ -243,6 +254,13 @@ Options parse(int argc, char** argv) {
     if (o.strategies.empty()) {
         throw std::invalid_argument("--compare needs at least one strategy");
     }
+    for (const std::string& name : o.strategies) {
+        (void)pt::parse_strategy(name); // before any renders
+    }
+    if (!o.out.empty() && std::filesystem::path(o.out).filename().empty()) {
+        throw std::invalid_argument(
+            "--out " + o.out + " names a folder: give a prefix in it, such as " + o.out + "render");
+    }
     require(o.spp >= 1, "--spp must be at least 1", o.spp);
     require(o.seconds >= 0.0, "--time must be at least 0", o.seconds);
     require(o.threads >= 0, "--threads must be at least 0 (0: every core)", o.threads);
@@ -305,6 +323,9 @@ pt::Scene load_scene(const Options& o) {
             throw std::invalid_argument(o.scene +
                                         ": scene files are Mitsuba 3 XML (.xml) or OBJ (.obj)");
         }
+    } else if (std::filesystem::path(o.scene).has_extension() ||
+               o.scene.find('/') != std::string::npos) {
+        throw std::invalid_argument(o.scene + ": no such scene file");
     } else {
         scene = pt::builtin_scene(o.scene);
     }
@@ -359,7 +380,7 @@ int run(int argc, char** argv) {
     const pt::Scene scene = load_scene(o);
     pt::Image reference;
     if (!o.reference.empty()) {
-        reference = pt::load_hdr(o.reference);
+        reference = pt::load_reference(o.reference);
         if (reference.width != scene.width || reference.height != scene.height) {
             throw std::invalid_argument(o.reference + " is " + std::to_string(reference.width) +
                                         "x" + std::to_string(reference.height) +
@@ -484,10 +505,15 @@ int run(int argc, char** argv) {
             std::printf(", %d training passes", result.training_passes);
         }
         const pt::BounceShares& shares = result.last.variance_by_bounces;
-        std::printf("\n  variance by bounces before light: 0: %.1f%%, 1: %.1f%%, 2: %.1f%%, "
-                    "3+: %.1f%%; %.2f paths per camera sample",
-                    100 * shares[0], 100 * shares[1], 100 * shares[2], 100 * shares[3],
-                    result.last.branches_per_path);
+        if (std::all_of(shares.begin(), shares.end(), [](double v) { return std::isfinite(v); })) {
+            std::printf("\n  variance by bounces before light: 0: %.1f%%, 1: %.1f%%, 2: %.1f%%, "
+                        "3+: %.1f%%;",
+                        100 * shares[0], 100 * shares[1], 100 * shares[2], 100 * shares[3]);
+        } else {
+            std::printf("\n  variance by bounces before light: none measured (it needs 2 spp "
+                        "and light found);");
+        }
+        std::printf(" %.2f paths per camera sample", result.last.branches_per_path);
         std::printf("\n  wrote %s.exr and %s.png\n", prefix.c_str(), prefix.c_str());
         rows.push_back({name, std::move(result), relmse});
     }

@@ -4,11 +4,12 @@
 //
 // The metals' values are reduced here from the measured spectra Mitsuba ships for each name
 // (mitsuba-data, ior/NAME.eta.spd and NAME.k.spd; the luxpop.com database, after Palik's
-// Handbook of Optical Constants of Solids): eta(lambda) and k(lambda), each taken through
-// spectrum_to_rgb (spectrum.hpp: the CIE 1931 functions from 360 to 830 nm, linear sRGB, a flat
-// spectrum keeping its value), negative channels clipped to 0, rounded to four decimals.
-// Mitsuba's RGB mode normalises by the illuminant instead, so its channels differ from these by
-// up to a few percent; gold comes out with a normal-incidence reflectance of (0.96, 0.81, 0.35).
+// Handbook of Optical Constants of Solids): eta(lambda) and k(lambda), each integrated against
+// the CIE 1931 functions from 360 to 830 nm, taken to linear sRGB and divided channel by channel
+// by what a flat spectrum gives (so a flat spectrum keeps its value), negative channels clipped
+// to 0, rounded to four decimals. Mitsuba's RGB mode integrates them without that division, so
+// its channels differ from these by up to a few percent; gold comes out with a normal-incidence
+// reflectance of (0.96, 0.81, 0.35).
 
 #include <array>
 #include <optional>

@@ -279,6 +279,29 @@ class Inflater {
         read(&v, sizeof(v));
         return v;
     }
+    /// The stream ends here and its checksum holds: a flipped bit is refused, not rendered.
+    void finish() {
+        unsigned char extra = 0;
+        for (;;) {
+            stream_.next_out = &extra;
+            stream_.avail_out = 1;
+            const int status = inflate(&stream_, Z_NO_FLUSH);
+            if (status == Z_STREAM_END && stream_.avail_out == 1) {
+                return;
+            }
+            if (status == Z_OK && stream_.avail_out == 1 && stream_.avail_in == 0 &&
+                remaining_ > 0) {
+                stream_.avail_in =
+                    uInt(std::min<std::size_t>(remaining_, std::numeric_limits<uInt>::max()));
+                remaining_ -= stream_.avail_in;
+                continue;
+            }
+            fail(path_, stream_.avail_out == 0
+                            ? "the compressed mesh holds more than its header says: it is corrupt"
+                            : "the compressed mesh fails its checksum or is truncated: it is "
+                              "corrupt");
+        }
+    }
     /// Decompressed bytes still to come cannot exceed this: deflate expands at most 1032:1.
     [[nodiscard]] double bound() const {
         return 1032.0 * (double(stream_.avail_in) + double(remaining_)) + 1024.0;
@@ -299,17 +322,24 @@ T little_endian_at(const std::vector<unsigned char>& bytes, std::size_t at) {
     return v;
 }
 
-/// count x dim floats or doubles, as floats.
-std::vector<float> read_reals(Inflater& z, std::uint64_t count, bool doubles) {
-    std::vector<float> out(static_cast<std::size_t>(count));
-    if (doubles) {
-        std::vector<double> wide(out.size());
-        z.read(wide.data(), wide.size() * sizeof(double));
-        std::transform(wide.begin(), wide.end(), out.begin(), [](double d) { return float(d); });
-    } else {
-        z.read(out.data(), out.size() * sizeof(float));
+/// `count` values of type T from the stream, as Out, a chunk at a time: the memory follows
+/// what the stream holds, not what a corrupt header claims.
+template <class T, class Out = T>
+std::vector<Out> read_values(Inflater& z, std::uint64_t count) {
+    constexpr std::uint64_t chunk = 1 << 20;
+    std::vector<Out> out;
+    std::vector<T> buffer;
+    for (std::uint64_t done = 0; done < count; done += chunk) {
+        buffer.resize(std::size_t(std::min(chunk, count - done)));
+        z.read(buffer.data(), buffer.size() * sizeof(T));
+        out.insert(out.end(), buffer.begin(), buffer.end());
     }
     return out;
+}
+
+/// count floats or doubles, as floats.
+std::vector<float> read_reals(Inflater& z, std::uint64_t count, bool doubles) {
+    return doubles ? read_values<double, float>(z, count) : read_values<float>(z, count);
 }
 
 } // namespace
@@ -326,8 +356,11 @@ Mesh read_ply(const std::string& path) {
     if (vertex_element == elements.end()) {
         fail(path, "no vertex element");
     }
-    if (vertex_element->count > std::numeric_limits<std::uint32_t>::max()) {
-        fail(path, "more than 2^32 - 1 vertices");
+    for (const PlyElement& e : elements) {
+        if ((e.name == "vertex" || e.name == "face") && e.count > max_mesh_size) {
+            fail(path, std::to_string(e.count) + " " + e.name + " records: more than the " +
+                           std::to_string(max_mesh_size) + " a mesh may have here");
+        }
     }
     const std::uint64_t vertex_count = vertex_element->count;
     Mesh mesh;
@@ -434,7 +467,12 @@ Mesh read_serialized(const std::string& path, std::uint32_t shape_index) {
         const std::size_t entry = version == 4 ? 8 : 4;
         const std::uint32_t count =
             bytes.size() >= 8 ? little_endian_at<std::uint32_t>(bytes, bytes.size() - 4) : 0;
-        if (shape_index >= count || std::uint64_t(count) * entry + 4 > bytes.size()) {
+        if (std::uint64_t(count) * entry + 4 > bytes.size()) {
+            fail(path, "its dictionary of meshes at the end is corrupt or cut off (it claims " +
+                           std::to_string(count) + " meshes in " + std::to_string(bytes.size()) +
+                           " bytes): is the file truncated?");
+        }
+        if (shape_index >= count) {
             fail(path, "shape_index " + std::to_string(shape_index) + " but the file holds " +
                            std::to_string(count) + " meshes");
         }
@@ -466,9 +504,14 @@ Mesh read_serialized(const std::string& path, std::uint32_t shape_index) {
     const double expected =
         double(vertex_count) * real * (3 + 3 * normals + 2 * uvs + 3 * colours) +
         double(face_count) * 12.0;
-    if (vertex_count > std::numeric_limits<std::uint32_t>::max() || expected > z.bound()) {
+    if (expected > z.bound()) {
         fail(path, std::to_string(vertex_count) + " vertices and " + std::to_string(face_count) +
                        " triangles cannot be in this file: it is corrupt");
+    }
+    if (vertex_count > max_mesh_size || face_count > max_mesh_size) {
+        fail(path, std::to_string(vertex_count) + " vertices and " + std::to_string(face_count) +
+                       " triangles: more than the " + std::to_string(max_mesh_size) +
+                       " of each a mesh may have here");
     }
     Mesh mesh;
     const std::vector<float> p = read_reals(z, 3 * vertex_count, doubles);
@@ -492,8 +535,8 @@ Mesh read_serialized(const std::string& path, std::uint32_t shape_index) {
     if (colours) {
         (void)read_reals(z, 3 * vertex_count, doubles);
     }
-    std::vector<std::uint32_t> corners(std::size_t(3 * face_count));
-    z.read(corners.data(), corners.size() * sizeof(std::uint32_t));
+    const std::vector<std::uint32_t> corners = read_values<std::uint32_t>(z, 3 * face_count);
+    z.finish();
     for (std::size_t f = 0; f < face_count; ++f) {
         mesh.faces.push_back({corners[3 * f], corners[3 * f + 1], corners[3 * f + 2]});
     }

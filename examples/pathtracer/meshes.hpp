@@ -9,6 +9,10 @@
 
 namespace pt {
 
+/// The vertices, and the triangles, one PLY or serialized mesh may have here (2^27, 6 GiB of
+/// scene at most): a larger count, which a corrupt header can claim, is refused by name.
+inline constexpr std::uint64_t max_mesh_size = std::uint64_t(1) << 27;
+
 /// A PLY file's positions, and its vertex normals (nx, ny, nz) and uvs (u and v, s and t, or
 /// texture_u and texture_v) where it has them; polygons are fanned from their first corner
 /// into triangles. Other properties and elements are skipped. Mesh::materials stays empty.

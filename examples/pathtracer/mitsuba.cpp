@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <list>
 #include <map>
 #include <optional>
 #include <sstream>
@@ -32,43 +33,166 @@ using Element = tinyxml2::XMLElement;
 
 class Loader {
   public:
-    explicit Loader(std::string path) : path_(std::move(path)) {}
+    explicit Loader(const std::string& path) : main_path_(path), path_(path) {}
 
     Scene load() {
-        tinyxml2::XMLDocument doc;
-        parse(doc, path_, nullptr);
         includes_.push_back({canonical(path_), ""});
+        const Element* root = read(path_, nullptr);
         scene_.name = std::filesystem::path(path_).parent_path().filename().string();
         if (scene_.name.empty()) {
             scene_.name = std::filesystem::path(path_).stem().string();
         }
-        children(doc.RootElement());
+        gather(root);
+        // Mitsuba resolves references after parsing: what shapes refer to comes first.
+        const auto referable = [this](const Element* e) {
+            const std::string tag = e->Name();
+            return tag == "bsdf" || (tag == "emitter" && !outside_emitter(attribute(e, "type")));
+        };
+        for (const bool referred : {true, false}) {
+            for (const Item& item : items_) {
+                if (referable(item.element) == referred) {
+                    path_ = item.file;
+                    includes_ = item.includes;
+                    element(item.element);
+                }
+            }
+        }
+        path_ = main_path_;
+        includes_.resize(1);
         if (!has_sensor_) {
-            fail(doc.RootElement(), "the scene has no <sensor>");
+            fail(root, "the scene has no <sensor>");
         }
         if (scene_.triangle_count() == 0) {
-            fail(doc.RootElement(), "the scene has no shapes");
+            fail(root, "the scene has no shapes");
+        }
+        if (const std::optional<std::string> problem = geometry_problem(scene_)) {
+            fail(root, *problem);
         }
         scene_.pad_vertex_attributes();
         return scene_;
     }
 
   private:
-    /// Reads the file into `doc`, whose root must be <scene>; `by` is the <include> naming it.
-    void parse(tinyxml2::XMLDocument& doc, const std::string& file, const Element* by) const {
+    /// Reads `file`, whose root must be <scene>, into a document kept for the whole load, and
+    /// upgrades it from its version; `by` is the <include> naming it.
+    Element* read(const std::string& file, const Element* by) {
         if (!std::filesystem::is_regular_file(file)) {
             const std::string what = file + ": not a readable file";
             by ? fail(by, "cannot include " + what) : throw SceneFileError(what);
         }
+        tinyxml2::XMLDocument& doc = documents_.emplace_back();
         if (doc.LoadFile(file.c_str()) != tinyxml2::XML_SUCCESS) {
             throw SceneFileError(file + ":" + std::to_string(doc.ErrorLineNum()) + ": " +
                                  doc.ErrorStr() + included_from());
         }
-        const Element* root = doc.RootElement();
+        Element* root = doc.RootElement();
         if (!root || std::string(root->Name()) != "scene") {
             throw SceneFileError(file + ":" + std::to_string(root ? root->GetLineNum() : 0) +
                                  ": the root element must be <scene>" + included_from());
         }
+        const std::string outer = path_;
+        path_ = file;
+        if (major_version(root) < 2) {
+            upgrade(root);
+        }
+        path_ = outer;
+        return root;
+    }
+
+    /// The major version of a file: its root's version="major.minor.patch", or 3 without one.
+    int major_version(const Element* root) const {
+        if (!root->Attribute("version")) {
+            return 3;
+        }
+        const std::string version = attribute(root, "version");
+        int major = 0;
+        int minor = 0;
+        int patch = 0;
+        char end = 0;
+        if (std::sscanf(version.c_str(), "%d.%d.%d%c", &major, &minor, &patch, &end) != 3 ||
+            major < 0 || minor < 0 || patch < 0) {
+            fail(root, "version '" + version + "' is not major.minor.patch (such as 3.0.0)");
+        }
+        return major;
+    }
+
+    /// Mitsuba 3's reading of files before version 2.0, in place: names in camelCase
+    /// (toWorld, maxDepth, intIOR) in snake_case (to_world, max_depth, int_ior), a diffuse
+    /// bsdf's diffuse_reflectance as its reflectance, a texture's uoffset, voffset, uscale and
+    /// vscale as its to_uv.
+    static void upgrade(Element* e) {
+        for (Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+            if (std::string(c->Name()) != "default" && c->Attribute("name")) {
+                c->SetAttribute("name", snake_case(c->Attribute("name")).c_str());
+            }
+            upgrade(c);
+        }
+        const std::string tag = e->Name();
+        const char* type = e->Attribute("type");
+        if (tag == "bsdf" && type && std::string(type) == "diffuse") {
+            if (Element* c = named_child(e, "diffuse_reflectance")) {
+                c->SetAttribute("name", "reflectance");
+            }
+        }
+        if (tag == "texture") {
+            std::array<const char*, 4> values{"0", "0", "1", "1"}; // offsets, then scales
+            const std::array<const char*, 4> names{"uoffset", "voffset", "uscale", "vscale"};
+            bool any = false;
+            for (std::size_t i = 0; i < names.size(); ++i) {
+                if (Element* c = named_child(e, names[i]); c && c->Attribute("value")) {
+                    values[i] = c->Attribute("value");
+                    any = true;
+                }
+            }
+            if (any) {
+                Element* to_uv = e->InsertNewChildElement("transform");
+                to_uv->SetAttribute("name", "to_uv");
+                for (const char* step : {"translate", "scale"}) {
+                    Element* s = to_uv->InsertNewChildElement(step);
+                    const std::size_t at = std::string(step) == "scale" ? 2 : 0;
+                    s->SetAttribute("x", values[at]);
+                    s->SetAttribute("y", values[at + 1]);
+                }
+                for (const char* name : names) {
+                    if (Element* c = named_child(e, name)) {
+                        e->DeleteChild(c);
+                    }
+                }
+            }
+        }
+    }
+
+    static Element* named_child(Element* e, const char* name) {
+        for (Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+            if (c->Attribute("name") && std::string(c->Attribute("name")) == name) {
+                return c;
+            }
+        }
+        return nullptr;
+    }
+
+    /// Mitsuba 3's camelCase to snake_case: an underscore where a lower-case letter meets an
+    /// upper-case one, and the upper-case run after it in lower case.
+    static std::string snake_case(const std::string& name) {
+        std::string out;
+        for (std::size_t i = 0; i < name.size(); ++i) {
+            const auto lower = [&](std::size_t j) {
+                return std::islower(static_cast<unsigned char>(name[j])) != 0;
+            };
+            const auto upper = [&](std::size_t j) {
+                return std::isupper(static_cast<unsigned char>(name[j])) != 0;
+            };
+            if (i > 0 && lower(i - 1) && upper(i)) {
+                out += '_';
+                for (; i < name.size() && upper(i); ++i) {
+                    out += char(std::tolower(static_cast<unsigned char>(name[i])));
+                }
+                --i;
+            } else {
+                out += name[i];
+            }
+        }
+        return out;
     }
 
     /// Every attribute of every element Mitsuba knows is one that element takes, as Mitsuba's
@@ -122,8 +246,9 @@ class Loader {
         }
     }
 
-    /// The top-level elements of a <scene>, its own or an included file's.
-    void children(const Element* root) {
+    /// The top-level elements of a <scene>, its own or an included file's, in the order read:
+    /// <default>s and <include>s taken now, the rest kept with the file they came from.
+    void gather(const Element* root) {
         check_attributes(root);
         for (const Element* e = root->FirstChildElement(); e; e = e->NextSiblingElement()) {
             const std::string tag = e->Name();
@@ -131,37 +256,63 @@ class Loader {
                 defaults_[attribute(e, "name")] = attribute(e, "value");
             } else if (tag == "include") {
                 include(e);
-            } else if (tag == "integrator") {
-                integrator(e);
-            } else if (tag == "sensor") {
-                sensor(e);
-                has_sensor_ = true;
-            } else if (tag == "bsdf") {
-                const std::string id = attribute(e, "id");
-                named_[id] = bsdf(e);
-            } else if (tag == "emitter" &&
-                       (attribute(e, "type") == "constant" || attribute(e, "type") == "envmap")) {
-                environment(e);
-            } else if (tag == "emitter" &&
-                       (attribute(e, "type") == "point" || attribute(e, "type") == "spot" ||
-                        attribute(e, "type") == "directional")) {
-                delta_light(e);
-            } else if (tag == "emitter") {
-                if (!e->Attribute("id")) {
-                    fail(e, "an area emitter belongs to a shape: nest it in one, or give it an id "
-                            "and <ref> it from one");
-                }
-                emitters_[attribute(e, "id")] = area_emission(e);
-            } else if (tag == "shape") {
-                shape(e);
             } else {
-                fail(e, "unsupported element <" + tag + ">");
+                note_ids(e);
+                items_.push_back({e, path_, includes_});
             }
         }
     }
 
+    /// Every id that e and its children give (a <ref> names one) is new, as Mitsuba insists.
+    void note_ids(const Element* e) {
+        if (e->Attribute("id") && std::string(e->Name()) != "ref") {
+            const std::string id = attribute(e, "id");
+            const std::string here = path_ + ":" + std::to_string(e->GetLineNum());
+            if (const auto [first, added] = ids_.emplace(id, here); !added) {
+                fail(e, "a second object with id '" + id + "' (the first is at " + first->second +
+                            ")");
+            }
+        }
+        for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+            note_ids(c);
+        }
+    }
+
+    static bool outside_emitter(const std::string& type) {
+        return type == "constant" || type == "envmap" || type == "point" || type == "spot" ||
+               type == "directional";
+    }
+
+    /// A top-level element other than <default> and <include>.
+    void element(const Element* e) {
+        const std::string tag = e->Name();
+        const std::string type = e->Attribute("type") ? attribute(e, "type") : "";
+        if (tag == "integrator") {
+            integrator(e);
+        } else if (tag == "sensor") {
+            sensor(e);
+            has_sensor_ = true;
+        } else if (tag == "bsdf") {
+            named_[attribute(e, "id")] = bsdf(e);
+        } else if (tag == "emitter" && (type == "constant" || type == "envmap")) {
+            environment(e);
+        } else if (tag == "emitter" && outside_emitter(type)) {
+            delta_light(e);
+        } else if (tag == "emitter") {
+            if (!e->Attribute("id")) {
+                fail(e, "an area emitter belongs to a shape: nest it in one, or give it an id "
+                        "and <ref> it from one");
+            }
+            emitters_[attribute(e, "id")] = area_emission(e);
+        } else if (tag == "shape") {
+            shape(e);
+        } else {
+            fail(e, "unsupported element <" + tag + ">");
+        }
+    }
+
     /// <include filename="..."/>: the named file's <scene> children, read in place, its names
-    /// relative to itself, as Mitsuba reads them.
+    /// relative to itself (or else to the scene file), as Mitsuba reads them.
     void include(const Element* e) {
         const std::string file = relative(attribute(e, "filename"));
         const std::string key = canonical(file);
@@ -171,11 +322,10 @@ class Loader {
             }
         }
         includes_.push_back({key, path_ + ":" + std::to_string(e->GetLineNum())});
-        tinyxml2::XMLDocument doc;
-        parse(doc, file, e);
+        const Element* root = read(file, e);
         const std::string outer = path_;
         path_ = file;
-        children(doc.RootElement());
+        gather(root);
         path_ = outer;
         includes_.pop_back();
     }
@@ -198,8 +348,16 @@ class Loader {
 
   private:
     [[noreturn]] void fail(const Element* e, const std::string& what) const {
+        // A camelCase name is Mitsuba 0.6's, read so only in a file that says its version.
+        const char* name = e ? e->Attribute("name") : nullptr;
+        const std::string hint =
+            name && snake_case(name) != name
+                ? " ('" + std::string(name) + "' is a Mitsuba 0.6 name: a file of version " +
+                      "0.6.0 or older, <scene version=\"0.6.0\">, reads it as '" +
+                      snake_case(name) + "')"
+                : "";
         throw SceneFileError(
-            path_ + ":" + std::to_string(e ? e->GetLineNum() : 0) + ": " + what +
+            path_ + ":" + std::to_string(e ? e->GetLineNum() : 0) + ": " + what + hint +
             (what.find("(included from") == std::string::npos ? included_from() : ""));
     }
     void warn(const Element* e, const std::string& what) {
@@ -228,7 +386,8 @@ class Loader {
         return value;
     }
 
-    std::vector<float> numbers(const Element* e, const char* name, std::size_t count) const {
+    /// The numbers of an attribute, separated by spaces or commas.
+    std::vector<float> numbers(const Element* e, const char* name) const {
         std::string text = attribute(e, name);
         for (char& c : text) {
             c = c == ',' ? ' ' : c;
@@ -240,6 +399,8 @@ class Loader {
             float v = 0.0f;
             try {
                 v = std::stof(token, &used);
+            } catch (const std::out_of_range&) {
+                fail(e, "'" + token + "' in '" + name + "' is out of a float's range");
             } catch (const std::exception&) {
                 used = 0;
             }
@@ -248,6 +409,11 @@ class Loader {
             }
             values.push_back(v);
         }
+        return values;
+    }
+
+    std::vector<float> numbers(const Element* e, const char* name, std::size_t count) const {
+        std::vector<float> values = numbers(e, name);
         if (values.size() == 1 && count == 3) { // an rgb of one value is grey
             values.assign(3, values[0]);
         }
@@ -286,11 +452,15 @@ class Loader {
         for (const Element* t = e->FirstChildElement(); t; t = t->NextSiblingElement()) {
             const std::string tag = t->Name();
             glm::mat4 step(1.0f);
-            if (tag == "matrix") {
-                const auto v = numbers(t, "value", 16);
-                for (int row = 0; row < 4; ++row) {
-                    for (int col = 0; col < 4; ++col) {
-                        step[col][row] = v[std::size_t(row * 4 + col)]; // glm is column-major
+            if (tag == "matrix") { // 4 x 4, or the 3 x 3 of a linear map, row by row
+                const auto v = numbers(t, "value");
+                if (v.size() != 16 && v.size() != 9) {
+                    fail(t, "a <matrix> needs 16 numbers (or 9), not " + std::to_string(v.size()));
+                }
+                const int n = v.size() == 16 ? 4 : 3;
+                for (int row = 0; row < n; ++row) {
+                    for (int col = 0; col < n; ++col) {
+                        step[col][row] = v[std::size_t(row * n + col)]; // glm is column-major
                     }
                 }
             } else if (tag == "translate" || tag == "scale") {
@@ -312,7 +482,7 @@ class Loader {
                     }
                 }
             } else if (tag == "rotate") {
-                glm::vec3 axis(0.0f);
+                glm::vec3 axis = t->Attribute("value") ? vec3_of(t, "value") : glm::vec3(0.0f);
                 for (int a = 0; a < 3; ++a) {
                     const char* name = a == 0 ? "x" : a == 1 ? "y" : "z";
                     if (t->Attribute(name)) {
@@ -325,8 +495,21 @@ class Loader {
                 step = rotation(glm::normalize(axis), numbers(t, "angle", 1)[0]);
             } else if (tag == "lookat") {
                 const glm::vec3 origin = vec3_of(t, "origin");
-                const glm::vec3 dir = glm::normalize(vec3_of(t, "target") - origin);
-                const glm::vec3 left = glm::normalize(glm::cross(vec3_of(t, "up"), dir));
+                const glm::vec3 view = vec3_of(t, "target") - origin;
+                if (!(glm::length(view) > 0.0f)) {
+                    fail(t, "<lookat> looks nowhere: its target is its origin");
+                }
+                const glm::vec3 dir = glm::normalize(view);
+                // Without an up, any perpendicular one, as Mitsuba makes.
+                const glm::vec3 given = t->Attribute("up")       ? vec3_of(t, "up")
+                                        : std::abs(dir.y) < 0.9f ? glm::vec3(0, 1, 0)
+                                                                 : glm::vec3(1, 0, 0);
+                const glm::vec3 side = glm::cross(given, dir);
+                if (!(glm::length(side) > 1e-6f * glm::length(given))) {
+                    fail(t, "<lookat>'s up is parallel to its view (or zero): give an up across "
+                            "the view");
+                }
+                const glm::vec3 left = glm::normalize(side);
                 const glm::vec3 up = glm::cross(dir, left);
                 step = glm::mat4(glm::vec4(left, 0), glm::vec4(up, 0), glm::vec4(dir, 0),
                                  glm::vec4(origin, 1));
@@ -416,19 +599,22 @@ class Loader {
             } else if (tag == "string" || tag == "rfilter") {
                 warn(c, "film <" + tag + "> " + name + " ignored: output is EXR and PNG");
             } else {
-                fail(c, "unsupported film property <" + tag + ">");
+                fail(c, "unsupported film property <" + tag + " name=\"" + name + "\">");
             }
         }
     }
 
-    /// A file name relative to the scene file's folder, as Mitsuba resolves them.
+    /// A file name relative to the folder of the file naming it or, failing that, of the scene
+    /// file, as Mitsuba's file resolver finds them.
     [[nodiscard]] std::string relative(const std::string& name) const {
-        return (std::filesystem::path(path_).parent_path() / name).string();
+        const std::string here = (std::filesystem::path(path_).parent_path() / name).string();
+        const std::string main = (std::filesystem::path(main_path_).parent_path() / name).string();
+        return std::filesystem::exists(here) || !std::filesystem::exists(main) ? here : main;
     }
 
     /// An <rgb>, or a <spectrum>: a constant (value="0.5") or wavelength:value pairs
-    /// ("400:0.3, 500:0.6"), in linear sRGB (spectrum.hpp); out of gamut is clipped at 0.
-    Colour colour_value(const Element* e) const {
+    /// ("400:0.3, 500:0.6"), in linear sRGB as Mitsuba 3 converts `of` (spectrum.hpp).
+    Colour colour_value(const Element* e, SpectrumOf of) const {
         if (std::string(e->Name()) != "spectrum") {
             return vec3_of(e, "value");
         }
@@ -437,7 +623,7 @@ class Loader {
         }
         const std::string text = attribute(e, "value");
         if (text.find(':') == std::string::npos) {
-            return Colour(numbers(e, "value", 1)[0]);
+            return constant_spectrum_to_rgb(numbers(e, "value", 1)[0], of);
         }
         std::vector<std::pair<float, float>> samples;
         std::istringstream pairs(text);
@@ -456,11 +642,11 @@ class Loader {
             }
             samples.emplace_back(nm, v);
         }
-        return glm::max(spectrum_to_rgb(samples), Colour(0.0f));
+        return spectrum_to_rgb(samples, of);
     }
 
     Colour reflectance_of(const Element* e) const {
-        const Colour c = colour_value(e);
+        const Colour c = colour_value(e, SpectrumOf::reflectance);
         if (!(c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f) || max_component(c) > 1.0f) {
             fail(e, "a reflectance must lie in [0, 1]");
         }
@@ -600,7 +786,7 @@ class Loader {
                 reflectance(c, m);
             } else if (metal && (tag == "rgb" || tag == "spectrum") &&
                        (name == "eta" || name == "k")) {
-                const Colour v = colour_value(c);
+                const Colour v = colour_value(c, SpectrumOf::index);
                 if (!(v.r >= 0.0f && v.g >= 0.0f && v.b >= 0.0f)) {
                     fail(c, "'" + name + "' must not be negative");
                 }
@@ -631,19 +817,21 @@ class Loader {
             } else if ((dielectric(m.kind) || coated) && (tag == "float" || tag == "string") &&
                        (name == "int_ior" || name == "ext_ior")) {
                 (name == "int_ior" ? int_ior : ext_ior) = ior(c);
+            } else if ((dielectric(m.kind) || coated) && tag == "float" && name == "eta") {
+                int_ior = positive(c); // the relative index, in place of int_ior / ext_ior
+                ext_ior = 1.0f;
             } else if (coated && colour && name == "diffuse_reflectance") {
                 reflectance(c, m);
             } else if (coated && (tag == "rgb" || tag == "spectrum") &&
                        name == "specular_reflectance") {
-                m.specular = colour_value(c);
+                m.specular = colour_value(c, SpectrumOf::reflectance);
                 if (!(m.specular.r >= 0.0f && m.specular.g >= 0.0f && m.specular.b >= 0.0f)) {
                     fail(c, "specular_reflectance must not be negative");
                 }
             } else if (coated && tag == "boolean" && name == "nonlinear") {
                 m.nonlinear = boolean(c);
-            } else if (m.kind == BsdfKind::rough_plastic && tag == "boolean" &&
-                       name == "sample_visible") {
-                (void)boolean(c); // how the coat is sampled, not what it looks like
+            } else if (rough && tag == "boolean" && name == "sample_visible") {
+                (void)boolean(c); // how microfacets are sampled, not what they look like
             } else {
                 fail(c, "unsupported " + type + " property <" + tag + " name=\"" + name + "\">");
             }
@@ -684,6 +872,14 @@ class Loader {
         glm::mat4 to_world(1.0f);
         Material material;
         bool has_bsdf = false;
+        bool has_emitter = false;
+        // One bsdf and one emitter at most, as Mitsuba insists.
+        const auto one = [&](const Element* c, bool& has, const char* what) {
+            if (has) {
+                fail(c, std::string("a second ") + what + " for one shape");
+            }
+            has = true;
+        };
         bool face_normals = false;
         std::string filename;
         glm::vec3 centre(0.0f);
@@ -697,18 +893,19 @@ class Loader {
             } else if (tag == "ref") {
                 const std::string id = attribute(c, "id");
                 if (const auto b = named_.find(id); b != named_.end()) {
+                    one(c, has_bsdf, "bsdf");
                     material = with_emission(b->second, material.emission);
-                    has_bsdf = true;
                 } else if (const auto l = emitters_.find(id); l != emitters_.end()) {
+                    one(c, has_emitter, "emitter");
                     material.emission = l->second;
                 } else {
-                    fail(c,
-                         "no bsdf or emitter with id '" + id + "' (declare it before the shape)");
+                    fail(c, "no bsdf or area emitter with id '" + id + "' in the scene");
                 }
             } else if (tag == "bsdf") {
+                one(c, has_bsdf, "bsdf");
                 material = with_emission(bsdf(c), material.emission);
-                has_bsdf = true;
             } else if (tag == "emitter") {
+                one(c, has_emitter, "emitter");
                 material.emission = area_emission(c);
             } else if (tag == "boolean" && name == "face_normals") {
                 face_normals = boolean(c);
@@ -725,7 +922,8 @@ class Loader {
             } else if (type == "sphere" && tag == "float" && name == "radius") {
                 radius = positive(c);
             } else {
-                fail(c, "unsupported " + type + " property <" + tag + ">");
+                fail(c, "unsupported " + type + " property <" + tag +
+                            (name.empty() ? "" : " name=\"" + name + "\"") + ">");
             }
         }
         if (!has_bsdf) { // Mitsuba's default: diffuse, reflectance 0.5, one-sided
@@ -774,7 +972,13 @@ class Loader {
             to_world = to_world * glm::mat4(glm::vec4(radius, 0, 0, 0), glm::vec4(0, radius, 0, 0),
                                             glm::vec4(0, 0, radius, 0), glm::vec4(centre, 1));
         }
+        const std::size_t first = scene_.triangle_count();
         scene_.add_mesh(mesh, to_world);
+        if (const std::size_t flat = triangles_without_area(scene_, first)) {
+            warn(e, "the " + type + "'s " + std::to_string(flat) + " of " +
+                        std::to_string(scene_.triangle_count() - first) +
+                        " triangles have no area (degenerate, or too small for floats)");
+        }
     }
 
     /// <integrator>: its type is the renderer's choice (--strategy), its depths count.
@@ -827,7 +1031,7 @@ class Loader {
             const std::string tag = c->Name();
             const std::string name = c->Attribute("name") ? attribute(c, "name") : "";
             if (type == "constant" && (tag == "rgb" || tag == "spectrum") && name == "radiance") {
-                env.radiance = colour_value(c);
+                env.radiance = colour_value(c, SpectrumOf::emission);
                 if (!(env.radiance.r >= 0.0f && env.radiance.g >= 0.0f && env.radiance.b >= 0.0f)) {
                     fail(c, "radiance must not be negative");
                 }
@@ -864,7 +1068,9 @@ class Loader {
                 fail(e, error.what());
             }
         }
-        if (!env.present()) {
+        const bool black = std::all_of(env.image.pixels.begin(), env.image.pixels.end(),
+                                       [](const Colour& c) { return max_component(c) <= 0.0f; });
+        if (!env.present() || (type == "envmap" && black)) {
             warn(e, "the " + type + " emitter sends no light");
         }
     }
@@ -887,8 +1093,8 @@ class Loader {
             const std::string tag = c->Name();
             const std::string name = c->Attribute("name") ? attribute(c, "name") : "";
             if ((tag == "rgb" || tag == "spectrum" || tag == "float") && name == power) {
-                light.intensity =
-                    tag == "float" ? Colour(numbers(c, "value", 1)[0]) : colour_value(c);
+                light.intensity = tag == "float" ? Colour(numbers(c, "value", 1)[0])
+                                                 : colour_value(c, SpectrumOf::emission);
                 if (!(light.intensity.r >= 0.0f && light.intensity.g >= 0.0f &&
                       light.intensity.b >= 0.0f)) {
                     fail(c, name + " must not be negative");
@@ -953,7 +1159,7 @@ class Loader {
         if (!radiance) {
             fail(e, "an area emitter needs <rgb name=\"radiance\"> or a <spectrum>");
         }
-        const Colour c = colour_value(radiance);
+        const Colour c = colour_value(radiance, SpectrumOf::emission);
         if (!(c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f)) {
             fail(radiance, "radiance must not be negative");
         }
@@ -1037,9 +1243,19 @@ class Loader {
         std::string key; ///< the file, canonical, to find cycles
         std::string at;  ///< file:line of the <include>; empty for the scene file
     };
+    /// A top-level element, and the file and includes it was read from.
+    struct Item {
+        const Element* element;
+        std::string file;
+        std::vector<Include> includes;
+    };
 
-    std::string path_; ///< the file being read
+    std::string main_path_; ///< the scene file
+    std::string path_;      ///< the file being read
     std::vector<Include> includes_;
+    std::list<tinyxml2::XMLDocument> documents_; ///< every file read, while items point in them
+    std::vector<Item> items_;
+    std::map<std::string, std::string> ids_; ///< each id, and the file:line that gave it
     std::map<std::string, std::string> defaults_;
     std::map<std::string, Material> named_;
     std::map<std::string, Colour> emitters_;

@@ -1,11 +1,13 @@
 #include "obj.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <string>
@@ -17,24 +19,55 @@
 namespace pt {
 namespace {
 
-/// tinyobjloader reads a coordinate written `nan` or `inf` (or too large for a float) as 0:
-/// refuse it first, with its line.
-void refuse_non_finite(const std::string& path) {
+/// tinyobjloader reads a coordinate written `nan` or `inf` (or too large for a float) as 0,
+/// and a face index past 2^31 - 1 as another (it wraps): refuse them first, with their line.
+void check_numbers(const std::string& path) {
     std::ifstream in(path);
     std::string line;
+    long long vertices = 0;
     for (int number = 1; std::getline(in, line); ++number) {
         std::istringstream words(line);
         std::string keyword;
         words >> keyword;
+        const auto refuse = [&](const std::string& token, const std::string& what) {
+            throw SceneFileError(path + ":" + std::to_string(number) + ": '" + token + "' in a '" +
+                                 keyword + "' line " + what);
+        };
+        if (keyword == "f") {
+            for (std::string token; words >> token;) {
+                // vertex/uv/normal, the latter two optional; the vertex must exist by now.
+                std::istringstream parts(token);
+                std::string part;
+                for (int k = 0; std::getline(parts, part, '/'); ++k) {
+                    if (part.empty() && k > 0) {
+                        continue;
+                    }
+                    char* end = nullptr;
+                    errno = 0;
+                    const long long index = std::strtoll(part.c_str(), &end, 10);
+                    if (*end != '\0' || part.empty() || errno == ERANGE ||
+                        index > std::numeric_limits<int>::max() ||
+                        index < -std::numeric_limits<int>::max()) {
+                        refuse(token, "is not an index an OBJ file can hold (1 to 2^31 - 1, or "
+                                      "negative for one counted back)");
+                    }
+                    if (k == 0 && (index == 0 || index > vertices || index < -vertices)) {
+                        refuse(token, "refers to no vertex (" + std::to_string(vertices) +
+                                          " given so far)");
+                    }
+                }
+            }
+            continue;
+        }
         if (keyword != "v" && keyword != "vn" && keyword != "vt") {
             continue;
         }
+        vertices += keyword == "v";
         for (std::string token; words >> token;) {
             char* end = nullptr;
             const float value = std::strtof(token.c_str(), &end);
             if (*end != '\0' || !std::isfinite(value)) {
-                throw SceneFileError(path + ":" + std::to_string(number) + ": '" + token +
-                                     "' in a '" + keyword + "' line is not a finite number");
+                refuse(token, "is not a finite number");
             }
         }
     }
@@ -45,7 +78,7 @@ tinyobj::ObjReader read(const std::string& path, bool with_materials,
     if (!std::filesystem::is_regular_file(path)) {
         throw SceneFileError(path + ": not a readable file");
     }
-    refuse_non_finite(path);
+    check_numbers(path);
     tinyobj::ObjReaderConfig config;
     config.triangulate = true;
     config.mtl_search_path = std::filesystem::path(path).parent_path().string();
@@ -94,7 +127,7 @@ Mesh mesh_of(const std::string& path, const tinyobj::ObjReader& reader, bool fac
                     throw SceneFileError(path + ": a face refers to a missing vertex");
                 }
                 const float* v = &attrib.vertices[3 * std::size_t(index.vertex_index)];
-                if (!std::isfinite(v[0] + v[1] + v[2])) {
+                if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2])) {
                     throw SceneFileError(path + ": a vertex is not finite");
                 }
                 mesh.positions.emplace_back(v[0], v[1], v[2]);
@@ -172,6 +205,9 @@ Scene load_obj_scene(const std::string& path) {
                        scene.warnings),
                    glm::mat4(1.0f));
     scene.add_material(Material{}); // faces without a material: grey diffuse
+    if (const std::optional<std::string> problem = geometry_problem(scene)) {
+        throw SceneFileError(path + ": " + *problem);
+    }
     Bounds bounds;
     for (const glm::vec3& v : scene.vertices) {
         bounds.grow(v);

@@ -166,6 +166,14 @@ struct SceneFileError : std::runtime_error {
 /// tell a guide learned on another scene.
 [[nodiscard]] std::uint64_t fingerprint(const Scene& scene);
 
+/// The triangles from `first` on that have no area in world space (degenerate, or too small
+/// for floats): no ray hits them.
+[[nodiscard]] std::size_t triangles_without_area(const Scene& scene, std::size_t first = 0);
+
+/// Why the scene's geometry cannot be rendered, or nothing: it has no triangle of any area,
+/// or it spans more than a float holds. Loaders throw it as a SceneFileError.
+[[nodiscard]] std::optional<std::string> geometry_problem(const Scene& scene);
+
 /// The built-in scenes: "cornell", "door", "furnace", "window". Throws std::invalid_argument
 /// otherwise.
 [[nodiscard]] Scene builtin_scene(const std::string& name);

@@ -265,6 +265,32 @@ std::uint64_t fingerprint(const Scene& scene) {
     return hash.value();
 }
 
+std::size_t triangles_without_area(const Scene& scene, std::size_t first) {
+    std::size_t count = 0;
+    for (std::size_t t = first; t < scene.triangle_count(); ++t) {
+        const glm::vec3 v0 = scene.vertex(t, 0);
+        count += glm::cross(scene.vertex(t, 1) - v0, scene.vertex(t, 2) - v0) == glm::vec3(0.0f);
+    }
+    return count;
+}
+
+std::optional<std::string> geometry_problem(const Scene& scene) {
+    const std::size_t flat = triangles_without_area(scene);
+    if (flat == scene.triangle_count()) {
+        return "the scene's " + std::to_string(flat) +
+               " triangles all have no area (degenerate, or too small for floats)";
+    }
+    Bounds bounds;
+    for (const glm::vec3& v : scene.vertices) {
+        bounds.grow(v);
+    }
+    if (!std::isfinite(bounds.diagonal())) {
+        return "the scene is too large for float arithmetic (the square of its diagonal "
+               "overflows): scale it down";
+    }
+    return std::nullopt;
+}
+
 const std::vector<std::string>& builtin_scene_names() {
     static const std::vector<std::string> names{"cornell", "door", "furnace", "window"};
     return names;

@@ -5,7 +5,7 @@
 set(RLPG_FUZZ_SEED 1 CACHE STRING "libFuzzer -seed for ctest's runs (0: random)")
 set(RLPG_FUZZ_RUNS 100000 CACHE STRING "libFuzzer -runs for ctest's runs (-1: unbounded)")
 set(RLPG_FUZZ_SECONDS 0 CACHE STRING "libFuzzer -max_total_time for ctest's runs (0: none)")
-foreach(harness fuzz_sampler fuzz_guide fuzz_state_index fuzz_patches fuzz_load)
+foreach(harness fuzz_sampler fuzz_guide fuzz_state_index fuzz_patches fuzz_load fuzz_scene)
   add_executable(${harness} ${harness}.cpp)
   target_link_libraries(${harness} PRIVATE rlpg::rlpg rlpg_project_options)
   target_compile_options(${harness} PRIVATE -fsanitize=fuzzer,address,undefined
@@ -29,3 +29,13 @@ foreach(harness fuzz_sampler fuzz_guide fuzz_state_index fuzz_patches fuzz_load)
     set_tests_properties(${harness}_regressions PROPERTIES LABELS fuzz)
   endif()
 endforeach()
+
+# The scene harness builds the path tracer's loaders itself, instrumented (the examples are not
+# built in the fuzz preset).
+include(${PROJECT_SOURCE_DIR}/cmake/PathtracerDependencies.cmake)
+set(pathtracer ${PROJECT_SOURCE_DIR}/examples/pathtracer)
+target_sources(fuzz_scene PRIVATE ${pathtracer}/bvh.cpp ${pathtracer}/image.cpp
+  ${pathtracer}/meshes.cpp ${pathtracer}/mitsuba.cpp ${pathtracer}/obj.cpp
+  ${pathtracer}/scenes.cpp ${pathtracer}/texture.cpp)
+target_include_directories(fuzz_scene PRIVATE ${pathtracer} ${RLPG_STB_INCLUDE_DIR})
+target_link_libraries(fuzz_scene PRIVATE ${RLPG_PATHTRACER_LIBRARIES})
