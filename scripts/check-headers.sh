@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
-# Every public header compiles on its own, warning-free, as C++17 and C++20 with g++ and clang++.
+# Every public header compiles on its own, warning-free (conversions and signedness included),
+# as C++17 and C++20 with g++ and clang++.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-flags="-fsyntax-only -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -Wno-sign-conversion"
+flags="-fsyntax-only -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -Wsign-conversion"
 for header in include/rlpg/*.hpp include/rlpg/detail/*.hpp; do
   for compiler in g++ clang++; do
     for standard in 17 20; do

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <random>
 #include <vector>
 
 namespace {
@@ -110,6 +111,41 @@ TEMPLATE_TEST_CASE("index() inverts direction() inside every patch", "[patches]"
     CHECK(P::index(V3(-1, TestType(-0.0), 0)) == 8);
     CHECK(S::index(V3(0, 0, -1)) == 0);
     CHECK(P::contains(V3(1, 0, TestType(-1e-7))));
+}
+
+TEMPLATE_TEST_CASE("invert() is direction()'s inverse: the patch and u back, and the direction",
+                   "[patches]", float, double) {
+    using V2 = glm::vec<2, TestType>;
+    using V3 = glm::vec<3, TestType>;
+    // Float's angle errors reach a few ulps of 2 pi once divided by the sector's width.
+    const TestType tolerance = sizeof(TestType) > 4 ? TestType(1e-9) : TestType(2e-4);
+    const auto check = [&](auto grid) {
+        using G = decltype(grid);
+        std::mt19937 rng(7);
+        std::uniform_real_distribution<TestType> unit(TestType(0.001), TestType(0.999));
+        for (unsigned patch = 0; patch < G::count; ++patch) {
+            for (int i = 0; i < 16; ++i) {
+                const V2 u(unit(rng), unit(rng));
+                const V3 d = G::direction(patch, u);
+                const auto [back, u_back] = G::invert(d);
+                INFO("patch " << patch << ", u (" << u.x << ", " << u.y << ")");
+                CHECK(back == patch);
+                CHECK(std::abs(u_back.x - u.x) < tolerance);
+                CHECK(std::abs(u_back.y - u.y) < tolerance);
+                CHECK(glm::length(G::direction(back, u_back) - d) < 4 * tolerance);
+            }
+        }
+        // The poles and a seam: in range, and back to the same direction.
+        for (const V3 d : {V3(0, 0, 1), V3(1, TestType(-0.0), 0), V3(-1, TestType(-0.0), 0)}) {
+            const auto [patch, u] = G::invert(d);
+            CHECK(patch == G::index(d));
+            CHECK((u.x >= 0 && u.x <= 1 && u.y >= 0 && u.y <= 1));
+            CHECK(glm::length(G::direction(patch, u) - d) < 4 * tolerance);
+        }
+    };
+    check(rlpg::HemispherePatches<8, 16>{});
+    check(rlpg::HemispherePatches<4, 8>{});
+    check(rlpg::SpherePatches<5, 7>{}); // an odd sector count: atan2's sectors
 }
 
 TEMPLATE_TEST_CASE("direction() has the azimuth of its (z, phi) to four epsilons", "[patches]",

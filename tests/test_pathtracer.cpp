@@ -787,6 +787,14 @@ TEST_CASE("a time budget includes training", "[pathtracer][training]") {
     CHECK(r.training_passes >= 1);
     CHECK(r.spp >= 1);
     CHECK(r.seconds >= 0.3);
+    // Training that takes the whole time (or a first pass slower than it) still leaves the
+    // image one pass.
+    settings.seconds = 0.05;
+    settings.train_seconds = 0.2;
+    const pt::RenderResult all = tiny_render(pt::builtin_scene("cornell"), settings, 16, 16);
+    CHECK(all.training_passes >= 1);
+    CHECK(all.spp == 1);
+    CHECK(pt::luminance(all.image.mean()) > 0.0f);
 }
 
 TEST_CASE("learning all radiance, what light sampling misses or its MIS share: all unbiased",

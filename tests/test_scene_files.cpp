@@ -1424,5 +1424,5 @@ TEST_CASE("plastic and roughplastic: Mitsuba's defaults, a coat table, nonlinear
     CHECK_THROWS_WITH(scene_of("plastic-negative", R"(<shape type="rectangle">
         <bsdf type="roughplastic"><rgb name="specular_reflectance" value="-0.5"/></bsdf>
         </shape>)"),
-                      rlpg_test::contains("specular_reflectance must not be negative"));
+                      rlpg_test::contains("'specular_reflectance' must not be negative"));
 }

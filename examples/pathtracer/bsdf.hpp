@@ -310,56 +310,12 @@ struct Bsdf {
             s.delta = true;
             return true;
         case BsdfKind::plastic:
-        case BsdfKind::rough_plastic: {
-            const float p = coat_probability(wo);
-            if (u_lobe >= p) {
-                s.wi = cosine_hemisphere(u);
-            } else if (kind == BsdfKind::plastic) {
-                s.wi = {-wo.x, -wo.y, wo.z};
-                s.pdf = p;
-                float cos_t = 0.0f;
-                s.weight = specular * (fresnel_dielectric(wo.z, eta.x, cos_t) / p);
-                s.delta = true;
-                return p > 0.0f;
-            } else if (!reflect_off_microfacet(wo, u, s)) {
-                return false;
-            }
-            return weigh(wo, s);
-        }
-        case BsdfKind::rough_dielectric: {
-            const glm::vec3 m = microfacet.sample(u);
-            const float wo_m = glm::dot(wo, m);
-            if (wo_m <= 0.0f) {
-                return false;
-            }
-            float cos_t = 0.0f;
-            const float f = fresnel_dielectric(wo_m, eta.x, cos_t);
-            if (u_lobe < f) {
-                s.wi = 2.0f * wo_m * m - wo;
-                if (s.wi.z <= 0.0f) {
-                    return false;
-                }
-            } else {
-                s.wi = glm::normalize((wo_m / eta.x - cos_t) * m - wo / eta.x);
-                if (s.wi.z >= 0.0f) {
-                    return false;
-                }
-            }
-            return weigh(wo, s);
-        }
-        case BsdfKind::thin_dielectric: {
-            // Inside the pane, light reflects back and forth: of what enters, R^2, R^4, ...
-            // comes back, so the pane reflects R + T^2 R / (1 - R^2) = 2R / (1 + R) in all.
-            float cos_t = 0.0f;
-            const float r = fresnel_dielectric(wo.z, eta.x, cos_t);
-            const float reflected = 2.0f * r / (1.0f + r);
-            const bool reflect = u_lobe < reflected;
-            s.wi = reflect ? glm::vec3(-wo.x, -wo.y, wo.z) : -wo;
-            s.pdf = reflect ? reflected : 1.0f - reflected;
-            s.weight = Colour(1.0f);
-            s.delta = true;
-            return s.pdf > 0.0f;
-        }
+        case BsdfKind::rough_plastic:
+            return sample_plastic(wo, u_lobe, u, s);
+        case BsdfKind::rough_dielectric:
+            return sample_rough_dielectric(wo, u_lobe, u, s);
+        case BsdfKind::thin_dielectric:
+            return sample_pane(wo, u_lobe, s);
         case BsdfKind::dielectric:
             break;
         }
@@ -376,6 +332,63 @@ struct Bsdf {
         }
         s.delta = true;
         return true;
+    }
+
+    /// The coat (its mirror, or its microfacets) with coat_probability, else the base.
+    [[nodiscard]] bool sample_plastic(const glm::vec3& wo, float u_lobe, const glm::vec2& u,
+                                      BsdfSample& s) const {
+        const float p = coat_probability(wo);
+        if (u_lobe >= p) {
+            s.wi = cosine_hemisphere(u);
+        } else if (kind == BsdfKind::plastic) {
+            s.wi = {-wo.x, -wo.y, wo.z};
+            s.pdf = p;
+            float cos_t = 0.0f;
+            s.weight = specular * (fresnel_dielectric(wo.z, eta.x, cos_t) / p);
+            s.delta = true;
+            return p > 0.0f;
+        } else if (!reflect_off_microfacet(wo, u, s)) {
+            return false;
+        }
+        return weigh(wo, s);
+    }
+
+    /// A microfacet normal, then reflection off it with the Fresnel chance, else refraction.
+    [[nodiscard]] bool sample_rough_dielectric(const glm::vec3& wo, float u_lobe,
+                                               const glm::vec2& u, BsdfSample& s) const {
+        const glm::vec3 m = microfacet.sample(u);
+        const float wo_m = glm::dot(wo, m);
+        if (wo_m <= 0.0f) {
+            return false;
+        }
+        float cos_t = 0.0f;
+        const float f = fresnel_dielectric(wo_m, eta.x, cos_t);
+        if (u_lobe < f) {
+            s.wi = 2.0f * wo_m * m - wo;
+            if (s.wi.z <= 0.0f) {
+                return false;
+            }
+        } else {
+            s.wi = glm::normalize((wo_m / eta.x - cos_t) * m - wo / eta.x);
+            if (s.wi.z >= 0.0f) {
+                return false;
+            }
+        }
+        return weigh(wo, s);
+    }
+
+    /// A thin pane: inside, light reflects back and forth, so of what enters R^2, R^4, ...
+    /// comes back, and the pane reflects R + T^2 R / (1 - R^2) = 2R / (1 + R) in all.
+    [[nodiscard]] bool sample_pane(const glm::vec3& wo, float u_lobe, BsdfSample& s) const {
+        float cos_t = 0.0f;
+        const float r = fresnel_dielectric(wo.z, eta.x, cos_t);
+        const float reflected = 2.0f * r / (1.0f + r);
+        const bool reflect = u_lobe < reflected;
+        s.wi = reflect ? glm::vec3(-wo.x, -wo.y, wo.z) : -wo;
+        s.pdf = reflect ? reflected : 1.0f - reflected;
+        s.weight = Colour(1.0f);
+        s.delta = true;
+        return s.pdf > 0.0f;
     }
 
     /// The chance a plastic samples its coat rather than its base: what the coat reflects,

@@ -30,6 +30,74 @@ int bin_of(float centre, float lo, float extent) {
     return t > 0.0f ? std::min(bin_count - 1, int(t * float(bin_count))) : 0;
 }
 
+/// Where a node's primitives split: an axis and the first bin of the upper side, with the
+/// split's surface-area cost; no axis when no plane separates their centres.
+struct Split {
+    int axis = -1;
+    int plane = 0;
+    float cost = std::numeric_limits<float>::infinity();
+};
+
+/// Binned SAH: the best of bin_count - 1 planes on each axis.
+Split best_split(const Primitive* begin, const Primitive* end, const Bounds& centres) {
+    Split best;
+    for (int axis = 0; axis < 3; ++axis) {
+        const float extent = centres.hi[axis] - centres.lo[axis];
+        if (!(extent > 0.0f)) {
+            continue;
+        }
+        std::array<Bounds, bin_count> bins;
+        std::array<std::uint32_t, bin_count> counts{};
+        for (const Primitive* p = begin; p != end; ++p) {
+            const auto b = std::size_t(bin_of(p->centre[axis], centres.lo[axis], extent));
+            bins[b].grow(p->box);
+            counts[b]++;
+        }
+        std::array<float, bin_count> left_cost{};
+        Bounds left;
+        std::uint32_t left_count = 0;
+        for (std::size_t b = 0; b + 1 < bin_count; ++b) {
+            left.grow(bins[b]);
+            left_count += counts[b];
+            left_cost[b] = left.area() * float(left_count);
+        }
+        Bounds right;
+        std::uint32_t right_count = 0;
+        for (std::size_t b = bin_count - 1; b > 0; --b) {
+            right.grow(bins[b]);
+            right_count += counts[b];
+            const float cost = left_cost[b - 1] + right.area() * float(right_count);
+            if (cost < best.cost) {
+                best = {axis, int(b), cost};
+            }
+        }
+    }
+    return best;
+}
+
+/// Orders [begin, end) into the two sides of a split and returns where the upper one starts:
+/// by SAH's plane, or (no plane, or too deep for SAH) at the median along the widest axis.
+/// Sets split.axis to the axis the children are ordered along.
+Primitive* partition(Primitive* begin, Primitive* end, const Bounds& centres, Split& split) {
+    if (split.axis >= 0) {
+        const int axis = split.axis;
+        const float extent = centres.hi[axis] - centres.lo[axis];
+        return std::partition(begin, end, [&](const Primitive& p) {
+            return bin_of(p.centre[axis], centres.lo[axis], extent) < split.plane;
+        });
+    }
+    const glm::vec3 extent = centres.hi - centres.lo;
+    const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0
+                     : extent.y >= extent.z                       ? 1
+                                                                  : 2;
+    split.axis = axis;
+    Primitive* middle = begin + (end - begin) / 2;
+    std::nth_element(begin, middle, end, [axis](const Primitive& a, const Primitive& b) {
+        return a.centre[axis] < b.centre[axis];
+    });
+    return middle;
+}
+
 } // namespace
 
 Bvh::Bvh(const Scene& scene) {
@@ -62,71 +130,14 @@ Bvh::Bvh(const Scene& scene) {
         node.lo = bounds.lo;
         node.hi = bounds.hi;
         const std::uint32_t count = task.end - task.begin;
-
-        // Binned SAH: the best of bin_count - 1 planes on each axis.
-        float best_cost = std::numeric_limits<float>::infinity();
-        int best_axis = -1;
-        int best_plane = 0;
-        for (int axis = 0; axis < 3 && task.depth < sah_depth; ++axis) {
-            const float extent = centres.hi[axis] - centres.lo[axis];
-            if (!(extent > 0.0f)) {
-                continue;
-            }
-            std::array<Bounds, bin_count> bins;
-            std::array<std::uint32_t, bin_count> counts{};
-            for (std::uint32_t i = task.begin; i < task.end; ++i) {
-                const int b = bin_of(prims[i].centre[axis], centres.lo[axis], extent);
-                bins[std::size_t(b)].grow(prims[i].box);
-                counts[b]++;
-            }
-            std::array<float, bin_count> left_cost{};
-            Bounds left;
-            std::uint32_t left_count = 0;
-            for (int b = 0; b < bin_count - 1; ++b) {
-                left.grow(bins[b]);
-                left_count += counts[b];
-                left_cost[b] = left.area() * float(left_count);
-            }
-            Bounds right;
-            std::uint32_t right_count = 0;
-            for (int b = bin_count - 1; b > 0; --b) {
-                right.grow(bins[b]);
-                right_count += counts[b];
-                const float cost = left_cost[b - 1] + right.area() * float(right_count);
-                if (cost < best_cost) {
-                    best_cost = cost;
-                    best_axis = axis;
-                    best_plane = b;
-                }
-            }
-        }
-        // Leaf when small, or when no split beats intersecting everything here.
-        const float leaf_cost = bounds.area() * float(count);
-        if (count <= max_leaf && (best_axis < 0 || best_cost >= leaf_cost)) {
-            best_axis = -1;
-        }
-        std::uint32_t middle = task.begin;
-        if (best_axis >= 0) {
-            const float extent = centres.hi[best_axis] - centres.lo[best_axis];
-            middle = std::uint32_t(
-                std::partition(prims.begin() + task.begin, prims.begin() + task.end,
-                               [&](const Primitive& p) {
-                                   return bin_of(p.centre[best_axis], centres.lo[best_axis],
-                                                 extent) < best_plane;
-                               }) -
-                prims.begin());
-        } else if (count > max_leaf) { // too deep for SAH, or all centres coincide: the median
-            const glm::vec3 extent = centres.hi - centres.lo;
-            best_axis = extent.x >= extent.y && extent.x >= extent.z ? 0
-                        : extent.y >= extent.z                       ? 1
-                                                                     : 2;
-            middle = task.begin + count / 2;
-            std::nth_element(prims.begin() + task.begin, prims.begin() + middle,
-                             prims.begin() + task.end,
-                             [axis = best_axis](const Primitive& a, const Primitive& b) {
-                                 return a.centre[axis] < b.centre[axis];
-                             });
-        }
+        Primitive* const begin = prims.data() + task.begin;
+        Split split = task.depth < sah_depth ? best_split(begin, begin + count, centres) : Split{};
+        // Leaf when small, and no split beats intersecting everything here.
+        const bool leaf =
+            count <= max_leaf && (split.axis < 0 || split.cost >= bounds.area() * float(count));
+        const auto middle =
+            leaf ? task.begin
+                 : std::uint32_t(partition(begin, begin + count, centres, split) - prims.data());
         if (middle == task.begin || middle == task.end) {
             node.offset = task.begin;
             node.count = count;
@@ -136,7 +147,7 @@ Bvh::Bvh(const Scene& scene) {
         nodes_.push_back({});
         nodes_.push_back({});
         nodes_[task.node].offset = left;
-        nodes_[task.node].count = inner_flag | std::uint32_t(std::max(best_axis, 0));
+        nodes_[task.node].count = inner_flag | std::uint32_t(split.axis);
         stack.push_back({left, task.begin, middle, task.depth + 1});
         stack.push_back({left + 1, middle, task.end, task.depth + 1});
     }

@@ -165,10 +165,78 @@ T number(const std::string& option, const std::string& text) {
     return value;
 }
 
-Options parse(int argc, char** argv) {
-    Options o;
-    // Each option that takes a value, and what it sets.
-    using Setter = std::function<void(const std::string& option, const std::string& value)>;
+/// Refuses a value not among `choices`: "--option must be a, b or c".
+void one_of(const std::string& option, const std::string& value,
+            const std::vector<std::string>& choices) {
+    if (std::find(choices.begin(), choices.end(), value) != choices.end()) {
+        return;
+    }
+    std::string list;
+    for (std::size_t i = 0; i < choices.size(); ++i) {
+        list += (i == 0 ? "" : i + 1 == choices.size() ? " or " : ", ") + choices[i];
+    }
+    throw std::invalid_argument(option + " must be " + list);
+}
+
+/// Each option's range, named with the value given; throws std::invalid_argument.
+void check(const Options& o) {
+    // Each option's range, named with the value given.
+    const auto require = [](bool in_range, const char* rule, auto value) {
+        if (!in_range) {
+            std::ostringstream message;
+            message << rule << ", got " << value;
+            throw std::invalid_argument(message.str());
+        }
+    };
+    if (o.strategies.empty()) {
+        throw std::invalid_argument("--compare needs at least one strategy");
+    }
+    for (const std::string& name : o.strategies) {
+        (void)pt::parse_strategy(name); // before any renders
+    }
+    if (!o.out.empty() && std::filesystem::path(o.out).filename().empty()) {
+        throw std::invalid_argument(
+            "--out " + o.out + " names a folder: give a prefix in it, such as " + o.out + "render");
+    }
+    require(o.spp >= 1, "--spp must be at least 1", o.spp);
+    require(o.seconds >= 0.0, "--time must be at least 0", o.seconds);
+    require(o.threads >= 0, "--threads must be at least 0 (0: every core)", o.threads);
+    require(o.width >= 0, "--width must not be negative (0: the scene's)", o.width);
+    require(o.height >= 0, "--height must not be negative (0: the scene's)", o.height);
+    require(o.max_depth == unset || o.max_depth >= 1 || o.max_depth == -1,
+            "--max-depth must be -1 (no limit) or at least 1", o.max_depth);
+    require(o.prior_visits >= 0.0f, "--prior-visits must be at least 0", o.prior_visits);
+    require(o.refresh_every >= 1, "--refresh-every must be at least 1", o.refresh_every);
+    require(o.learning_rate >= 0.0f && o.learning_rate <= 1.0f, "--learning-rate must be in [0, 1]",
+            o.learning_rate);
+    require(o.guide_fraction == -1.0f || (o.guide_fraction > 0.0f && o.guide_fraction <= 1.0f),
+            "--guide-fraction must be in (0, 1]", o.guide_fraction);
+    require(o.min_alpha >= 0.0f, "--min-alpha must be at least 0", o.min_alpha);
+    one_of("--rule", o.rule, {"sarsa", "max"});
+    one_of("--placement", o.placement, {"surfaces", "box", "hits"});
+    one_of("--lookup", o.lookup, {"exact", "cell"});
+    one_of("--roulette", o.roulette, {"guided", "classic"});
+    one_of("--learn", o.learn, {"all", "unsampled", "mis-weighted"});
+    one_of("--share", o.share, {"fixed", "learned"});
+    one_of("--combine", o.combine, {"equal", "inverse-variance"});
+    require(o.cell_size > 0.0f && std::isfinite(o.cell_size), "--cell-size must be above 0",
+            o.cell_size);
+    require(o.guide_memory >= 0.0 && o.guide_memory <= 1 << 20,
+            "--guide-memory must be in [0, 1048576] MiB", o.guide_memory);
+    if (o.lookup == "exact" && o.guide_memory > 0.0) {
+        throw std::invalid_argument("--lookup exact needs --guide-memory 0: the guide refines "
+                                    "where the lookup by cell says paths arrived");
+    }
+    require(o.roulette_depth == unset || o.roulette_depth >= 1,
+            "--roulette-depth must be at least 1", o.roulette_depth);
+    require(o.train_spp >= 0, "--train-spp must be at least 0", o.train_spp);
+    require(o.train_seconds >= 0.0, "--train-time must be at least 0", o.train_seconds);
+}
+
+using Setter = std::function<void(const std::string& option, const std::string& value)>;
+
+/// Each option that takes a value, and what it sets in `o`.
+std::map<std::string, Setter> setters_of(Options& o) {
     const auto text = [](std::string& field) {
         return [&field](const std::string&, const std::string& v) { field = v; };
     };
@@ -177,7 +245,7 @@ Options parse(int argc, char** argv) {
             field = number<std::decay_t<decltype(field)>>(option, v);
         };
     };
-    const std::map<std::string, Setter> setters{
+    return {
         {"--scene", text(o.scene)},
         {"--strategy", [&](const std::string&, const std::string& v) { o.strategies = {v}; }},
         {"--compare",
@@ -220,16 +288,21 @@ Options parse(int argc, char** argv) {
         {"--reference", text(o.reference)},
         {"--csv", text(o.csv)},
     };
+}
+
+Options parse(int argc, char** argv) {
+    Options o;
+    const std::map<std::string, Setter> setters = setters_of(o);
+    const std::map<std::string, bool*> flags{{"--deterministic", &o.deterministic},
+                                             {"--freeze", &o.freeze},
+                                             {"--strict", &o.strict},
+                                             {"--any-guide", &o.any_guide}};
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         if (arg == "--help" || arg == "-h") {
             std::fputs(usage, stdout);
             std::exit(0);
         }
-        const std::map<std::string, bool*> flags{{"--deterministic", &o.deterministic},
-                                                 {"--freeze", &o.freeze},
-                                                 {"--strict", &o.strict},
-                                                 {"--any-guide", &o.any_guide}};
         if (const auto flag = flags.find(arg); flag != flags.end()) {
             *flag->second = true;
             continue;
@@ -243,71 +316,7 @@ Options parse(int argc, char** argv) {
         }
         setter->second(arg, argv[++i]);
     }
-    // Each option's range, named with the value given.
-    const auto require = [](bool in_range, const char* rule, auto value) {
-        if (!in_range) {
-            std::ostringstream message;
-            message << rule << ", got " << value;
-            throw std::invalid_argument(message.str());
-        }
-    };
-    if (o.strategies.empty()) {
-        throw std::invalid_argument("--compare needs at least one strategy");
-    }
-    for (const std::string& name : o.strategies) {
-        (void)pt::parse_strategy(name); // before any renders
-    }
-    if (!o.out.empty() && std::filesystem::path(o.out).filename().empty()) {
-        throw std::invalid_argument(
-            "--out " + o.out + " names a folder: give a prefix in it, such as " + o.out + "render");
-    }
-    require(o.spp >= 1, "--spp must be at least 1", o.spp);
-    require(o.seconds >= 0.0, "--time must be at least 0", o.seconds);
-    require(o.threads >= 0, "--threads must be at least 0 (0: every core)", o.threads);
-    require(o.width >= 0, "--width must not be negative (0: the scene's)", o.width);
-    require(o.height >= 0, "--height must not be negative (0: the scene's)", o.height);
-    require(o.max_depth == unset || o.max_depth >= 1 || o.max_depth == -1,
-            "--max-depth must be -1 (no limit) or at least 1", o.max_depth);
-    require(o.prior_visits >= 0.0f, "--prior-visits must be at least 0", o.prior_visits);
-    require(o.refresh_every >= 1, "--refresh-every must be at least 1", o.refresh_every);
-    require(o.learning_rate >= 0.0f && o.learning_rate <= 1.0f, "--learning-rate must be in [0, 1]",
-            o.learning_rate);
-    require(o.guide_fraction == -1.0f || (o.guide_fraction > 0.0f && o.guide_fraction <= 1.0f),
-            "--guide-fraction must be in (0, 1]", o.guide_fraction);
-    require(o.min_alpha >= 0.0f, "--min-alpha must be at least 0", o.min_alpha);
-    if (o.rule != "sarsa" && o.rule != "max") {
-        throw std::invalid_argument("--rule must be sarsa or max");
-    }
-    if (o.placement != "surfaces" && o.placement != "box" && o.placement != "hits") {
-        throw std::invalid_argument("--placement must be surfaces, box or hits");
-    }
-    if (o.lookup != "exact" && o.lookup != "cell") {
-        throw std::invalid_argument("--lookup must be exact or cell");
-    }
-    require(o.cell_size > 0.0f && std::isfinite(o.cell_size), "--cell-size must be above 0",
-            o.cell_size);
-    require(o.guide_memory >= 0.0 && o.guide_memory <= 1 << 20,
-            "--guide-memory must be in [0, 1048576] MiB", o.guide_memory);
-    if (o.lookup == "exact" && o.guide_memory > 0.0) {
-        throw std::invalid_argument("--lookup exact needs --guide-memory 0: the guide refines "
-                                    "where the lookup by cell says paths arrived");
-    }
-    if (o.roulette != "guided" && o.roulette != "classic") {
-        throw std::invalid_argument("--roulette must be guided or classic");
-    }
-    if (o.learn != "all" && o.learn != "unsampled" && o.learn != "mis-weighted") {
-        throw std::invalid_argument("--learn must be all, unsampled or mis-weighted");
-    }
-    if (o.share != "fixed" && o.share != "learned") {
-        throw std::invalid_argument("--share must be fixed or learned");
-    }
-    if (o.combine != "equal" && o.combine != "inverse-variance") {
-        throw std::invalid_argument("--combine must be equal or inverse-variance");
-    }
-    require(o.roulette_depth == unset || o.roulette_depth >= 1,
-            "--roulette-depth must be at least 1", o.roulette_depth);
-    require(o.train_spp >= 0, "--train-spp must be at least 0", o.train_spp);
-    require(o.train_seconds >= 0.0, "--train-time must be at least 0", o.train_seconds);
+    check(o);
     return o;
 }
 
@@ -375,19 +384,23 @@ void write_images(const pt::Image& image, const std::string& prefix) {
     pt::save_png(image, prefix + ".png");
 }
 
-int run(int argc, char** argv) {
-    const Options o = parse(argc, argv);
-    const pt::Scene scene = load_scene(o);
-    pt::Image reference;
-    if (!o.reference.empty()) {
-        reference = pt::load_reference(o.reference);
-        if (reference.width != scene.width || reference.height != scene.height) {
-            throw std::invalid_argument(o.reference + " is " + std::to_string(reference.width) +
-                                        "x" + std::to_string(reference.height) +
-                                        " but the film is " + std::to_string(scene.width) + "x" +
-                                        std::to_string(scene.height));
-        }
+/// The reference image (--reference), checked against the film; empty without one.
+pt::Image reference_of(const Options& o, const pt::Scene& scene) {
+    if (o.reference.empty()) {
+        return {};
     }
+    pt::Image reference = pt::load_reference(o.reference);
+    if (reference.width != scene.width || reference.height != scene.height) {
+        throw std::invalid_argument(o.reference + " is " + std::to_string(reference.width) + "x" +
+                                    std::to_string(reference.height) + " but the film is " +
+                                    std::to_string(scene.width) + "x" +
+                                    std::to_string(scene.height));
+    }
+    return reference;
+}
+
+/// The per-pass statistics file (--csv) with its header; not open without one.
+std::ofstream csv_of(const Options& o) {
     std::ofstream csv;
     if (!o.csv.empty()) {
         csv.open(o.csv);
@@ -402,78 +415,161 @@ int run(int argc, char** argv) {
         }
         csv << "\n";
     }
+    return csv;
+}
 
-    struct Row {
-        std::string strategy;
-        pt::RenderResult result;
-        double relmse;
+/// One pass of strategy `name` as a CSV row.
+void write_csv_row(std::ostream& csv, const std::string& name, const pt::PassReport& r) {
+    csv << name << "," << r.pass << "," << r.spp << "," << r.seconds << "," << r.relmse << ","
+        << r.rmse << "," << r.mape << "," << r.mean_path_length << "," << r.zero_fraction << ","
+        << r.upkeep_share << "," << r.guide_bytes << "," << r.training << "," << r.branches_per_path
+        << "," << r.relmse_trimmed << "," << r.mean_luminance << "," << r.standard_error << ","
+        << r.reference_luminance << "," << r.vertex_nanoseconds;
+    for (const double share : r.variance_by_bounces) {
+        csv << "," << share;
+    }
+    csv << "\n";
+}
+
+/// The render settings of strategy `name`: the options, else the scene file's, else the
+/// renderer's defaults.
+pt::RenderSettings settings_of(const Options& o, const pt::Scene& scene, const std::string& name) {
+    pt::RenderSettings settings;
+    settings.strategy = pt::parse_strategy(name);
+    settings.spp = o.spp;
+    settings.seconds = o.seconds;
+    settings.threads = o.threads;
+    settings.seed = o.seed;
+    settings.states = o.states;
+    const auto depth = [](int option, std::optional<int> file, int fallback) {
+        return option == unset ? file.value_or(fallback)
+               : option == -1  ? std::numeric_limits<int>::max()
+                               : option;
     };
+    settings.max_depth = depth(o.max_depth, scene.max_depth, settings.max_depth);
+    settings.roulette_depth =
+        depth(o.roulette_depth, scene.roulette_depth, settings.roulette_depth);
+    settings.deterministic = o.deterministic;
+    settings.refresh_every = o.refresh_every;
+    settings.roulette = o.roulette == "classic" ? pt::Roulette::classic : pt::Roulette::guided;
+    settings.window = {o.window_width, o.max_split};
+    settings.max_branches = o.max_branches;
+    settings.train_spp = o.train_spp;
+    settings.train_seconds = o.train_seconds;
+    settings.freeze = o.freeze;
+    settings.save_guide = o.save_guide;
+    settings.load_guide = o.load_guide;
+    settings.any_guide = o.any_guide;
+    settings.combination =
+        o.combine == "equal" ? pt::PassCombination::equal : pt::PassCombination::inverse_variance;
+    settings.guide.learns = o.learn == "unsampled"      ? rlpg::LearnedRadiance::unsampled
+                            : o.learn == "mis-weighted" ? rlpg::LearnedRadiance::mis_weighted
+                                                        : rlpg::LearnedRadiance::all;
+    settings.guide.prior_visits = o.prior_visits;
+    settings.guide.learning_rate = o.learning_rate > 0.0f
+                                       ? rlpg::LearningRate::fixed(o.learning_rate)
+                                       : rlpg::LearningRate::harmonic();
+    settings.patches = o.patches;
+    settings.guide.index.lookup = o.lookup == "cell" ? rlpg::Lookup::by_cell : rlpg::Lookup::exact;
+    settings.guide.index.cell_size_factor = o.cell_size;
+    settings.guide.refinement.memory_budget = std::size_t(o.guide_memory * (1 << 20));
+    settings.placement = o.placement == "box"    ? pt::StatePlacement::box
+                         : o.placement == "hits" ? pt::StatePlacement::hit_points
+                                                 : pt::StatePlacement::surfaces;
+    settings.guide_min_alpha = o.min_alpha;
+    if (o.guide_fraction > 0.0f && settings.strategy.guide_fraction > 0.0f) {
+        settings.strategy.guide_fraction = o.guide_fraction;
+    }
+    settings.learned_share = o.share == "learned";
+    settings.guide.rule =
+        o.rule == "max" ? rlpg::UpdateRule::max : rlpg::UpdateRule::expected_sarsa;
+    settings.progress = true;
+    return settings;
+}
+
+/// A render's summary: speed, paths, the guide, the error against the reference.
+void print_result(const Options& o, const std::string& name, const pt::RenderResult& result,
+                  double relmse, const std::string& prefix) {
+    std::printf(
+        "%s: %d spp in %.2f s, %.2f Mrays/s, zero-contribution paths %.1f%%, "
+        "mean path length %.2f, %.0f ns per path vertex, guide upkeep %.1f%% of thread time",
+        name.c_str(), result.spp, result.seconds, double(result.rays) / result.seconds * 1e-6,
+        100.0 * result.last.zero_fraction, result.last.mean_path_length,
+        result.last.vertex_nanoseconds, 100.0 * result.last.upkeep_share);
+    if (result.states) {
+        const rlpg::GuideStatistics& g = result.guide_statistics;
+        std::printf(", states %zu of %zu visited, %.1f MiB, lookup cache %zu %s, %llu "
+                    "lookups by the tree",
+                    g.visited_states, result.states, double(result.guide_bytes) / (1 << 20),
+                    g.cached_cells, o.lookup == "cell" ? "answers" : "cells",
+                    static_cast<unsigned long long>(g.tree_queries));
+    }
+    if (!o.reference.empty()) {
+        std::printf(", relMSE %.5f (without the worst 0.1%% of pixels %.5f), RMSE %.5f, "
+                    "MAPE %.4f",
+                    relmse, result.last.relmse_trimmed, result.last.rmse, result.last.mape);
+    }
+    if (result.training_passes) {
+        std::printf(", %d training passes", result.training_passes);
+    }
+    const pt::BounceShares& shares = result.last.variance_by_bounces;
+    if (std::all_of(shares.begin(), shares.end(), [](double v) { return std::isfinite(v); })) {
+        std::printf("\n  variance by bounces before light: 0: %.1f%%, 1: %.1f%%, 2: %.1f%%, "
+                    "3+: %.1f%%;",
+                    100 * shares[0], 100 * shares[1], 100 * shares[2], 100 * shares[3]);
+    } else {
+        std::printf("\n  variance by bounces before light: none measured (it needs 2 spp "
+                    "and light found);");
+    }
+    std::printf(" %.2f paths per camera sample", result.last.branches_per_path);
+    std::printf("\n  wrote %s.exr and %s.png\n", prefix.c_str(), prefix.c_str());
+}
+
+struct Row {
+    std::string strategy;
+    pt::RenderResult result;
+    double relmse;
+};
+
+/// --compare's table of error, time and efficiency, and its side-by-side image.
+void print_comparison(const Options& o, const pt::Scene& scene, const std::vector<Row>& rows) {
+    std::printf("\n%-16s %8s %8s %10s %10s %9s\n", "strategy", "time s", "spp", "relMSE",
+                "efficiency", "speed-up");
+    const Row& base = rows.front();
+    for (const Row& row : rows) {
+        // Efficiency 1 / (error x time); the speed-up is relative to the first strategy.
+        const double efficiency = 1.0 / (row.relmse * row.result.seconds);
+        const double base_efficiency = 1.0 / (base.relmse * base.result.seconds);
+        std::printf("%-16s %8.2f %8d %10.5f %10.2f %8.2fx\n", row.strategy.c_str(),
+                    row.result.seconds, row.result.spp, row.relmse, efficiency,
+                    efficiency / base_efficiency);
+    }
+    std::vector<pt::Image> images;
+    for (const Row& row : rows) {
+        images.push_back(row.result.image);
+    }
+    const std::string prefix =
+        o.out.empty() ? "out/" + scene.name + "-compare" : o.out + "-compare";
+    write_images(pt::side_by_side(images), prefix);
+    std::printf("side by side (%s): %s.png\n",
+                o.strategies.size() > 1 ? "left to right as listed" : "one", prefix.c_str());
+    if (o.reference.empty()) {
+        std::printf("(no --reference: relMSE and speed-up need one)\n");
+    }
+}
+
+int run(int argc, char** argv) {
+    const Options o = parse(argc, argv);
+    const pt::Scene scene = load_scene(o);
+    const pt::Image reference = reference_of(o, scene);
+    std::ofstream csv = csv_of(o);
     std::vector<Row> rows;
     for (const std::string& name : o.strategies) {
-        pt::RenderSettings settings;
-        settings.strategy = pt::parse_strategy(name);
-        settings.spp = o.spp;
-        settings.seconds = o.seconds;
-        settings.threads = o.threads;
-        settings.seed = o.seed;
-        settings.states = o.states;
-        const auto depth = [](int option, std::optional<int> file, int fallback) {
-            return option == unset ? file.value_or(fallback)
-                   : option == -1  ? std::numeric_limits<int>::max()
-                                   : option;
-        };
-        settings.max_depth = depth(o.max_depth, scene.max_depth, settings.max_depth);
-        settings.roulette_depth =
-            depth(o.roulette_depth, scene.roulette_depth, settings.roulette_depth);
-        settings.deterministic = o.deterministic;
-        settings.refresh_every = o.refresh_every;
-        settings.roulette = o.roulette == "classic" ? pt::Roulette::classic : pt::Roulette::guided;
-        settings.window = {o.window_width, o.max_split};
-        settings.max_branches = o.max_branches;
-        settings.train_spp = o.train_spp;
-        settings.train_seconds = o.train_seconds;
-        settings.freeze = o.freeze;
-        settings.save_guide = o.save_guide;
-        settings.load_guide = o.load_guide;
-        settings.any_guide = o.any_guide;
-        settings.combination = o.combine == "equal" ? pt::PassCombination::equal
-                                                    : pt::PassCombination::inverse_variance;
-        settings.guide.learns = o.learn == "unsampled"      ? rlpg::LearnedRadiance::unsampled
-                                : o.learn == "mis-weighted" ? rlpg::LearnedRadiance::mis_weighted
-                                                            : rlpg::LearnedRadiance::all;
-        settings.guide.prior_visits = o.prior_visits;
-        settings.guide.learning_rate = o.learning_rate > 0.0f
-                                           ? rlpg::LearningRate::fixed(o.learning_rate)
-                                           : rlpg::LearningRate::harmonic();
-        settings.patches = o.patches;
-        settings.guide.index.lookup =
-            o.lookup == "cell" ? rlpg::Lookup::by_cell : rlpg::Lookup::exact;
-        settings.guide.index.cell_size_factor = o.cell_size;
-        settings.guide.refinement.memory_budget = std::size_t(o.guide_memory * (1 << 20));
-        settings.placement = o.placement == "box"    ? pt::StatePlacement::box
-                             : o.placement == "hits" ? pt::StatePlacement::hit_points
-                                                     : pt::StatePlacement::surfaces;
-        settings.guide_min_alpha = o.min_alpha;
-        if (o.guide_fraction > 0.0f && settings.strategy.guide_fraction > 0.0f) {
-            settings.strategy.guide_fraction = o.guide_fraction;
-        }
-        settings.learned_share = o.share == "learned";
-        settings.guide.rule =
-            o.rule == "max" ? rlpg::UpdateRule::max : rlpg::UpdateRule::expected_sarsa;
-        settings.progress = true;
+        pt::RenderSettings settings = settings_of(o, scene, name);
         settings.reference = o.reference.empty() ? nullptr : &reference;
         settings.on_pass = [&](const pt::PassReport& r) {
             if (csv) {
-                csv << name << "," << r.pass << "," << r.spp << "," << r.seconds << "," << r.relmse
-                    << "," << r.rmse << "," << r.mape << "," << r.mean_path_length << ","
-                    << r.zero_fraction << "," << r.upkeep_share << "," << r.guide_bytes << ","
-                    << r.training << "," << r.branches_per_path << "," << r.relmse_trimmed << ","
-                    << r.mean_luminance << "," << r.standard_error << "," << r.reference_luminance
-                    << "," << r.vertex_nanoseconds;
-                for (const double share : r.variance_by_bounces) {
-                    csv << "," << share;
-                }
-                csv << "\n";
+                write_csv_row(csv, name, r);
             }
         };
         pt::RenderResult result = pt::render(scene, settings);
@@ -482,66 +578,11 @@ int run(int argc, char** argv) {
         write_images(result.image, prefix);
         const double relmse =
             o.reference.empty() ? std::nan("") : pt::compare(result.image, reference).relmse;
-        std::printf(
-            "%s: %d spp in %.2f s, %.2f Mrays/s, zero-contribution paths %.1f%%, "
-            "mean path length %.2f, %.0f ns per path vertex, guide upkeep %.1f%% of thread time",
-            name.c_str(), result.spp, result.seconds, double(result.rays) / result.seconds * 1e-6,
-            100.0 * result.last.zero_fraction, result.last.mean_path_length,
-            result.last.vertex_nanoseconds, 100.0 * result.last.upkeep_share);
-        if (result.states) {
-            const rlpg::GuideStatistics& g = result.guide_statistics;
-            std::printf(", states %zu of %zu visited, %.1f MiB, lookup cache %zu %s, %llu "
-                        "lookups by the tree",
-                        g.visited_states, result.states, double(result.guide_bytes) / (1 << 20),
-                        g.cached_cells, o.lookup == "cell" ? "answers" : "cells",
-                        static_cast<unsigned long long>(g.tree_queries));
-        }
-        if (!o.reference.empty()) {
-            std::printf(", relMSE %.5f (without the worst 0.1%% of pixels %.5f), RMSE %.5f, "
-                        "MAPE %.4f",
-                        relmse, result.last.relmse_trimmed, result.last.rmse, result.last.mape);
-        }
-        if (result.training_passes) {
-            std::printf(", %d training passes", result.training_passes);
-        }
-        const pt::BounceShares& shares = result.last.variance_by_bounces;
-        if (std::all_of(shares.begin(), shares.end(), [](double v) { return std::isfinite(v); })) {
-            std::printf("\n  variance by bounces before light: 0: %.1f%%, 1: %.1f%%, 2: %.1f%%, "
-                        "3+: %.1f%%;",
-                        100 * shares[0], 100 * shares[1], 100 * shares[2], 100 * shares[3]);
-        } else {
-            std::printf("\n  variance by bounces before light: none measured (it needs 2 spp "
-                        "and light found);");
-        }
-        std::printf(" %.2f paths per camera sample", result.last.branches_per_path);
-        std::printf("\n  wrote %s.exr and %s.png\n", prefix.c_str(), prefix.c_str());
+        print_result(o, name, result, relmse, prefix);
         rows.push_back({name, std::move(result), relmse});
     }
-
     if (o.compare) {
-        std::printf("\n%-16s %8s %8s %10s %10s %9s\n", "strategy", "time s", "spp", "relMSE",
-                    "efficiency", "speed-up");
-        const Row& base = rows.front();
-        for (const Row& row : rows) {
-            // Efficiency 1 / (error x time); the speed-up is relative to the first strategy.
-            const double efficiency = 1.0 / (row.relmse * row.result.seconds);
-            const double base_efficiency = 1.0 / (base.relmse * base.result.seconds);
-            std::printf("%-16s %8.2f %8d %10.5f %10.2f %8.2fx\n", row.strategy.c_str(),
-                        row.result.seconds, row.result.spp, row.relmse, efficiency,
-                        efficiency / base_efficiency);
-        }
-        std::vector<pt::Image> images;
-        for (const Row& row : rows) {
-            images.push_back(row.result.image);
-        }
-        const std::string prefix =
-            o.out.empty() ? "out/" + scene.name + "-compare" : o.out + "-compare";
-        write_images(pt::side_by_side(images), prefix);
-        std::printf("side by side (%s): %s.png\n",
-                    o.strategies.size() > 1 ? "left to right as listed" : "one", prefix.c_str());
-        if (o.reference.empty()) {
-            std::printf("(no --reference: relMSE and speed-up need one)\n");
-        }
+        print_comparison(o, scene, rows);
     }
     return 0;
 }

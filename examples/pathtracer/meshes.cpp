@@ -344,6 +344,85 @@ std::vector<float> read_reals(Inflater& z, std::uint64_t count, bool doubles) {
 
 } // namespace
 
+namespace {
+
+/// The records of one PLY element: vertices (positions, normals, uvs) or faces (fanned into
+/// triangles) into the mesh; other elements are read past.
+void read_ply_element(PlyValues& values, const PlyElement& e, std::uint64_t vertex_count,
+                      Mesh& mesh, const std::string& path) {
+    std::array<std::optional<std::size_t>, 3> xyz{};
+    std::array<std::optional<std::size_t>, 3> normal{};
+    std::array<std::optional<std::size_t>, 2> uv{};
+    std::optional<std::size_t> indices;
+    if (e.name == "vertex") {
+        xyz = {scalar_property(e, {"x"}), scalar_property(e, {"y"}), scalar_property(e, {"z"})};
+        if (!xyz[0] || !xyz[1] || !xyz[2]) {
+            fail(path, "the vertex element needs properties x, y and z");
+        }
+        normal = {scalar_property(e, {"nx"}), scalar_property(e, {"ny"}),
+                  scalar_property(e, {"nz"})};
+        uv = {scalar_property(e, {"u", "s", "texture_u", "texture_s"}),
+              scalar_property(e, {"v", "t", "texture_v", "texture_t"})};
+    } else if (e.name == "face") {
+        for (std::size_t i = 0; i < e.properties.size(); ++i) {
+            const PlyProperty& p = e.properties[i];
+            if ((p.name == "vertex_indices" || p.name == "vertex_index") && p.list_count) {
+                indices = i;
+            }
+        }
+        if (!indices) {
+            fail(path, "the face element needs a list property vertex_indices");
+        }
+    }
+    const bool with_normals = normal[0] && normal[1] && normal[2];
+    const bool with_uvs = uv[0] && uv[1];
+    std::vector<double> record(e.properties.size());
+    std::vector<std::uint32_t> corners;
+    for (std::uint64_t r = 0; r < e.count; ++r) {
+        for (std::size_t i = 0; i < e.properties.size(); ++i) {
+            const PlyProperty& p = e.properties[i];
+            if (!p.list_count) {
+                record[i] = values.next(p.type);
+                continue;
+            }
+            const double n = values.next(*p.list_count);
+            if (n < 0) {
+                fail(path, "a list of negative length");
+            }
+            corners.clear();
+            for (double k = 0; k < n; ++k) {
+                const double v = values.next(p.type);
+                if (indices == i && (v < 0 || v >= double(vertex_count))) {
+                    fail(path, "face " + std::to_string(r) + " refers to vertex " +
+                                   std::to_string(std::int64_t(v)) + " of " +
+                                   std::to_string(vertex_count));
+                }
+                corners.push_back(std::uint32_t(v));
+            }
+            if (indices == i) {
+                if (corners.size() < 3) {
+                    fail(path, "face " + std::to_string(r) + " has fewer than 3 corners");
+                }
+                for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
+                    mesh.faces.push_back({corners[0], corners[k], corners[k + 1]});
+                }
+            }
+        }
+        if (e.name == "vertex") {
+            const auto at = [&](const std::optional<std::size_t>& i) { return float(record[*i]); };
+            mesh.positions.emplace_back(at(xyz[0]), at(xyz[1]), at(xyz[2]));
+            if (with_normals) {
+                mesh.normals.emplace_back(at(normal[0]), at(normal[1]), at(normal[2]));
+            }
+            if (with_uvs) {
+                mesh.uvs.emplace_back(at(uv[0]), at(uv[1]));
+            }
+        }
+    }
+}
+
+} // namespace
+
 Mesh read_ply(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
     if (!in) {
@@ -362,93 +441,21 @@ Mesh read_ply(const std::string& path) {
                            std::to_string(max_mesh_size) + " a mesh may have here");
         }
     }
-    const std::uint64_t vertex_count = vertex_element->count;
     Mesh mesh;
     PlyValues values(in, format, path);
     for (const PlyElement& e : elements) {
-        std::array<std::optional<std::size_t>, 3> xyz{};
-        std::array<std::optional<std::size_t>, 3> normal{};
-        std::array<std::optional<std::size_t>, 2> uv{};
-        std::optional<std::size_t> indices;
-        if (e.name == "vertex") {
-            xyz = {scalar_property(e, {"x"}), scalar_property(e, {"y"}), scalar_property(e, {"z"})};
-            if (!xyz[0] || !xyz[1] || !xyz[2]) {
-                fail(path, "the vertex element needs properties x, y and z");
-            }
-            normal = {scalar_property(e, {"nx"}), scalar_property(e, {"ny"}),
-                      scalar_property(e, {"nz"})};
-            uv = {scalar_property(e, {"u", "s", "texture_u", "texture_s"}),
-                  scalar_property(e, {"v", "t", "texture_v", "texture_t"})};
-        } else if (e.name == "face") {
-            for (std::size_t i = 0; i < e.properties.size(); ++i) {
-                const PlyProperty& p = e.properties[i];
-                if ((p.name == "vertex_indices" || p.name == "vertex_index") && p.list_count) {
-                    indices = i;
-                }
-            }
-            if (!indices) {
-                fail(path, "the face element needs a list property vertex_indices");
-            }
-        }
-        const bool with_normals = normal[0] && normal[1] && normal[2];
-        const bool with_uvs = uv[0] && uv[1];
-        std::vector<double> record(e.properties.size());
-        std::vector<std::uint32_t> corners;
-        for (std::uint64_t r = 0; r < e.count; ++r) {
-            for (std::size_t i = 0; i < e.properties.size(); ++i) {
-                const PlyProperty& p = e.properties[i];
-                if (!p.list_count) {
-                    record[i] = values.next(p.type);
-                    continue;
-                }
-                const double n = values.next(*p.list_count);
-                if (n < 0) {
-                    fail(path, "a list of negative length");
-                }
-                corners.clear();
-                for (double k = 0; k < n; ++k) {
-                    const double v = values.next(p.type);
-                    if (indices == i && (v < 0 || v >= double(vertex_count))) {
-                        fail(path, "face " + std::to_string(r) + " refers to vertex " +
-                                       std::to_string(std::int64_t(v)) + " of " +
-                                       std::to_string(vertex_count));
-                    }
-                    corners.push_back(std::uint32_t(v));
-                }
-                if (indices == i) {
-                    if (corners.size() < 3) {
-                        fail(path, "face " + std::to_string(r) + " has fewer than 3 corners");
-                    }
-                    for (std::size_t k = 1; k + 1 < corners.size(); ++k) {
-                        mesh.faces.push_back({corners[0], corners[k], corners[k + 1]});
-                    }
-                }
-            }
-            if (e.name == "vertex") {
-                const auto at = [&](const std::optional<std::size_t>& i) {
-                    return float(record[*i]);
-                };
-                mesh.positions.emplace_back(at(xyz[0]), at(xyz[1]), at(xyz[2]));
-                if (with_normals) {
-                    mesh.normals.emplace_back(at(normal[0]), at(normal[1]), at(normal[2]));
-                }
-                if (with_uvs) {
-                    mesh.uvs.emplace_back(at(uv[0]), at(uv[1]));
-                }
-            }
-        }
+        read_ply_element(values, e, vertex_element->count, mesh, path);
     }
     check_faces(mesh, path);
     return mesh;
 }
 
-Mesh read_serialized(const std::string& path, std::uint32_t shape_index) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        fail(path, "cannot open it");
-    }
-    const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
-                                           std::istreambuf_iterator<char>());
+namespace {
+
+/// Where mesh `shape_index` of a serialized file starts, and the file's version.
+std::pair<std::size_t, std::uint16_t> serialized_mesh_at(const std::vector<unsigned char>& bytes,
+                                                         std::uint32_t shape_index,
+                                                         const std::string& path) {
     const auto header_at = [&](std::size_t at) {
         if (at + 4 > bytes.size() || little_endian_at<std::uint16_t>(bytes, at) != 0x041C) {
             fail(path, "not a Mitsuba serialized mesh (no format id 0x041C)");
@@ -460,31 +467,43 @@ Mesh read_serialized(const std::string& path, std::uint32_t shape_index) {
         return version;
     };
     const std::uint16_t version = header_at(0);
-    std::size_t offset = 0;
-    if (shape_index > 0) {
-        // The dictionary at the end: an offset per mesh (64 bits from version 4), then the
-        // number of meshes.
-        const std::size_t entry = version == 4 ? 8 : 4;
-        const std::uint32_t count =
-            bytes.size() >= 8 ? little_endian_at<std::uint32_t>(bytes, bytes.size() - 4) : 0;
-        if (std::uint64_t(count) * entry + 4 > bytes.size()) {
-            fail(path, "its dictionary of meshes at the end is corrupt or cut off (it claims " +
-                           std::to_string(count) + " meshes in " + std::to_string(bytes.size()) +
-                           " bytes): is the file truncated?");
-        }
-        if (shape_index >= count) {
-            fail(path, "shape_index " + std::to_string(shape_index) + " but the file holds " +
-                           std::to_string(count) + " meshes");
-        }
-        const std::size_t at = bytes.size() - 4 - entry * (count - shape_index);
-        const std::uint64_t found = version == 4 ? little_endian_at<std::uint64_t>(bytes, at)
-                                                 : little_endian_at<std::uint32_t>(bytes, at);
-        if (found > bytes.size() || header_at(std::size_t(found)) != version) {
-            fail(path, "the dictionary's offset of mesh " + std::to_string(shape_index) +
-                           " points to no mesh of this version");
-        }
-        offset = std::size_t(found);
+    if (shape_index == 0) {
+        return {0, version};
     }
+    // The dictionary at the end: an offset per mesh (64 bits from version 4), then the number
+    // of meshes.
+    const std::size_t entry = version == 4 ? 8 : 4;
+    const std::uint32_t count =
+        bytes.size() >= 8 ? little_endian_at<std::uint32_t>(bytes, bytes.size() - 4) : 0;
+    if (std::uint64_t(count) * entry + 4 > bytes.size()) {
+        fail(path, "its dictionary of meshes at the end is corrupt or cut off (it claims " +
+                       std::to_string(count) + " meshes in " + std::to_string(bytes.size()) +
+                       " bytes): is the file truncated?");
+    }
+    if (shape_index >= count) {
+        fail(path, "shape_index " + std::to_string(shape_index) + " but the file holds " +
+                       std::to_string(count) + " meshes");
+    }
+    const std::size_t at = bytes.size() - 4 - entry * (count - shape_index);
+    const std::uint64_t found = version == 4 ? little_endian_at<std::uint64_t>(bytes, at)
+                                             : little_endian_at<std::uint32_t>(bytes, at);
+    if (found > bytes.size() || header_at(std::size_t(found)) != version) {
+        fail(path, "the dictionary's offset of mesh " + std::to_string(shape_index) +
+                       " points to no mesh of this version");
+    }
+    return {std::size_t(found), version};
+}
+
+} // namespace
+
+Mesh read_serialized(const std::string& path, std::uint32_t shape_index) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        fail(path, "cannot open it");
+    }
+    const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)),
+                                           std::istreambuf_iterator<char>());
+    const auto [offset, version] = serialized_mesh_at(bytes, shape_index, path);
     Inflater z(bytes.data() + offset + 4, bytes.size() - offset - 4, path);
     const auto flags = z.value<std::uint32_t>();
     if (version == 4) {

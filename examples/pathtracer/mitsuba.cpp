@@ -726,6 +726,16 @@ class Loader {
         return v;
     }
 
+    /// A BSDF being read: its material so far, its indices of refraction, and how a
+    /// conductor's was given.
+    struct BsdfReading {
+        Material m;
+        float int_ior = 1.5046f; // Mitsuba's defaults: BK7 glass in air
+        float ext_ior = 1.000277f;
+        bool named = false;    ///< by `material`
+        bool measured = false; ///< by `eta` and `k`
+    };
+
     /// A BSDF element as a material (emission is the shape's).
     Material bsdf(const Element* e) {
         const std::string type = attribute(e, "type");
@@ -741,110 +751,123 @@ class Loader {
             m.two_sided = true;
             return m;
         }
+        BsdfReading r{bsdf_defaults(e, type)};
+        if (plastic(r.m.kind)) {
+            r.int_ior = 1.49f; // polypropylene
+        }
+        for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
+            bsdf_property(c, type, r);
+        }
+        if (r.named && r.measured) {
+            fail(e, "give a conductor its material or its eta and k, not both");
+        }
+        r.m.ior = r.int_ior / r.ext_ior;
+        if (plastic(r.m.kind)) {
+            r.m.coat = std::make_shared<const CoatTable>(CoatTable::make(
+                r.m.ior, {r.m.distribution, r.m.alpha}, r.m.kind == BsdfKind::plastic));
+        }
+        return r.m;
+    }
+
+    /// A one-sided BSDF of `type` with Mitsuba's defaults.
+    Material bsdf_defaults(const Element* e, const std::string& type) const {
         Material m;
         m.two_sided = false;
-        float int_ior = 1.5046f; // Mitsuba's defaults: BK7 glass in air
-        float ext_ior = 1.000277f;
         if (type == "diffuse") {
             m.kind = BsdfKind::diffuse;
         } else if (type == "roughconductor" || type == "conductor") {
             m.kind = type == "conductor" ? BsdfKind::smooth_conductor : BsdfKind::conductor;
             m.albedo = Colour(1.0f);
-            m.alpha = 0.1f;
-            m.distribution = Microfacet::beckmann;
             m.eta = Colour(0.0f); // Mitsuba's default, material "none": a perfect mirror
             m.k = Colour(1.0f);
         } else if (type == "plastic" || type == "roughplastic") {
             m.kind = type == "plastic" ? BsdfKind::plastic : BsdfKind::rough_plastic;
-            m.albedo = Colour(0.5f); // Mitsuba's defaults: a grey base under polypropylene
-            m.alpha = 0.1f;
-            m.distribution = Microfacet::beckmann;
-            int_ior = 1.49f;
+            m.albedo = Colour(0.5f); // a grey base
         } else if (type == "dielectric" || type == "roughdielectric" || type == "thindielectric") {
             m.kind = type == "dielectric"        ? BsdfKind::dielectric
                      : type == "roughdielectric" ? BsdfKind::rough_dielectric
                                                  : BsdfKind::thin_dielectric;
             m.albedo = Colour(1.0f);
-            m.alpha = 0.1f;
-            m.distribution = Microfacet::beckmann;
         } else {
             fail(e, "unsupported bsdf type '" + type + "'");
         }
+        if (m.kind != BsdfKind::diffuse) {
+            m.alpha = 0.1f;
+            m.distribution = Microfacet::beckmann;
+        }
+        return m;
+    }
+
+    /// One property of a BSDF of `type`, into r; one the type does not take is an error.
+    void bsdf_property(const Element* c, const std::string& type, BsdfReading& r) {
+        Material& m = r.m;
         const bool metal = m.kind == BsdfKind::conductor || m.kind == BsdfKind::smooth_conductor;
         const bool rough = m.kind == BsdfKind::conductor || m.kind == BsdfKind::rough_dielectric ||
                            m.kind == BsdfKind::rough_plastic;
         const bool coated = plastic(m.kind);
-        bool named = false;
-        bool measured = false;
-        for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
-            const std::string tag = c->Name();
-            const std::string name = attribute(c, "name");
-            const bool colour = tag == "rgb" || tag == "spectrum" || tag == "texture";
-            if (m.kind == BsdfKind::diffuse && colour && name == "reflectance") {
-                reflectance(c, m);
-            } else if (metal && colour && name == "specular_reflectance") {
-                reflectance(c, m);
-            } else if (metal && (tag == "rgb" || tag == "spectrum") &&
-                       (name == "eta" || name == "k")) {
-                const Colour v = colour_value(c, SpectrumOf::index);
-                if (!(v.r >= 0.0f && v.g >= 0.0f && v.b >= 0.0f)) {
-                    fail(c, "'" + name + "' must not be negative");
-                }
-                (name == "eta" ? m.eta : m.k) = v;
-                measured = true;
-            } else if (metal && tag == "string" && name == "material") {
-                const std::string value = attribute(c, "value");
-                const std::optional<NamedConductor> known = named_conductor(value);
-                if (!known) {
-                    std::string names;
-                    for (const NamedConductor& n : named_conductors) {
-                        names += (names.empty() ? "" : ", ") + std::string(n.name);
-                    }
-                    fail(c,
-                         "unknown conductor material '" + value + "' (Mitsuba's: " + names + ")");
-                }
-                m.eta = known->eta;
-                m.k = known->k;
-                named = true;
-            } else if (rough && tag == "float" && name == "alpha") {
-                m.alpha = positive(c);
-            } else if (rough && tag == "string" && name == "distribution") {
-                const std::string d = attribute(c, "value");
-                if (d != "ggx" && d != "beckmann") {
-                    fail(c, "unsupported microfacet distribution '" + d + "' (ggx, beckmann)");
-                }
-                m.distribution = d == "ggx" ? Microfacet::ggx : Microfacet::beckmann;
-            } else if ((dielectric(m.kind) || coated) && (tag == "float" || tag == "string") &&
-                       (name == "int_ior" || name == "ext_ior")) {
-                (name == "int_ior" ? int_ior : ext_ior) = ior(c);
-            } else if ((dielectric(m.kind) || coated) && tag == "float" && name == "eta") {
-                int_ior = positive(c); // the relative index, in place of int_ior / ext_ior
-                ext_ior = 1.0f;
-            } else if (coated && colour && name == "diffuse_reflectance") {
-                reflectance(c, m);
-            } else if (coated && (tag == "rgb" || tag == "spectrum") &&
-                       name == "specular_reflectance") {
-                m.specular = colour_value(c, SpectrumOf::reflectance);
-                if (!(m.specular.r >= 0.0f && m.specular.g >= 0.0f && m.specular.b >= 0.0f)) {
-                    fail(c, "specular_reflectance must not be negative");
-                }
-            } else if (coated && tag == "boolean" && name == "nonlinear") {
-                m.nonlinear = boolean(c);
-            } else if (rough && tag == "boolean" && name == "sample_visible") {
-                (void)boolean(c); // how microfacets are sampled, not what they look like
-            } else {
-                fail(c, "unsupported " + type + " property <" + tag + " name=\"" + name + "\">");
+        const bool refracts = dielectric(m.kind) || coated;
+        const std::string tag = c->Name();
+        const std::string name = attribute(c, "name");
+        const bool colour = tag == "rgb" || tag == "spectrum";
+        const bool textured = colour || tag == "texture";
+        if ((m.kind == BsdfKind::diffuse && textured && name == "reflectance") ||
+            (metal && textured && name == "specular_reflectance") ||
+            (coated && textured && name == "diffuse_reflectance")) {
+            reflectance(c, m);
+        } else if (metal && colour && (name == "eta" || name == "k")) {
+            (name == "eta" ? m.eta : m.k) = non_negative(c, SpectrumOf::index);
+            r.measured = true;
+        } else if (metal && tag == "string" && name == "material") {
+            const NamedConductor known = conductor(c);
+            m.eta = known.eta;
+            m.k = known.k;
+            r.named = true;
+        } else if (rough && tag == "float" && name == "alpha") {
+            m.alpha = positive(c);
+        } else if (rough && tag == "string" && name == "distribution") {
+            const std::string d = attribute(c, "value");
+            if (d != "ggx" && d != "beckmann") {
+                fail(c, "unsupported microfacet distribution '" + d + "' (ggx, beckmann)");
             }
+            m.distribution = d == "ggx" ? Microfacet::ggx : Microfacet::beckmann;
+        } else if (refracts && (tag == "float" || tag == "string") &&
+                   (name == "int_ior" || name == "ext_ior")) {
+            (name == "int_ior" ? r.int_ior : r.ext_ior) = ior(c);
+        } else if (refracts && tag == "float" && name == "eta") {
+            r.int_ior = positive(c); // the relative index, in place of int_ior / ext_ior
+            r.ext_ior = 1.0f;
+        } else if (coated && colour && name == "specular_reflectance") {
+            m.specular = non_negative(c, SpectrumOf::reflectance);
+        } else if (coated && tag == "boolean" && name == "nonlinear") {
+            m.nonlinear = boolean(c);
+        } else if (rough && tag == "boolean" && name == "sample_visible") {
+            (void)boolean(c); // how microfacets are sampled, not what they look like
+        } else {
+            fail(c, "unsupported " + type + " property <" + tag + " name=\"" + name + "\">");
         }
-        if (named && measured) {
-            fail(e, "give a conductor its material or its eta and k, not both");
+    }
+
+    /// A colour that must not be negative.
+    Colour non_negative(const Element* c, SpectrumOf of) const {
+        const Colour v = colour_value(c, of);
+        if (!(v.r >= 0.0f && v.g >= 0.0f && v.b >= 0.0f)) {
+            fail(c, "'" + attribute(c, "name") + "' must not be negative");
         }
-        m.ior = int_ior / ext_ior;
-        if (coated) {
-            m.coat = std::make_shared<const CoatTable>(
-                CoatTable::make(m.ior, {m.distribution, m.alpha}, m.kind == BsdfKind::plastic));
+        return v;
+    }
+
+    /// A conductor by one of Mitsuba's names.
+    NamedConductor conductor(const Element* c) const {
+        const std::string value = attribute(c, "value");
+        const std::optional<NamedConductor> known = named_conductor(value);
+        if (!known) {
+            std::string names;
+            for (const NamedConductor& n : named_conductors) {
+                names += (names.empty() ? "" : ", ") + std::string(n.name);
+            }
+            fail(c, "unknown conductor material '" + value + "' (Mitsuba's: " + names + ")");
         }
-        return m;
+        return *known;
     }
 
     /// An index of refraction: a number, or one of the names Mitsuba knows ("bk7", "water").
@@ -861,18 +884,22 @@ class Loader {
         return *known;
     }
 
-    void shape(const Element* e) {
-        const std::string type = attribute(e, "type");
-        static const std::vector<std::string> types{"rectangle", "cube", "disk",      "sphere",
-                                                    "obj",       "ply",  "serialized"};
-        if (std::find(types.begin(), types.end(), type) == types.end()) {
-            fail(e, "unsupported shape type '" + type + "'");
-        }
-        const bool from_file = type == "obj" || type == "ply" || type == "serialized";
-        glm::mat4 to_world(1.0f);
+    /// What a <shape> says about itself.
+    struct ShapeProperties {
+        glm::mat4 to_world{1.0f};
         Material material;
         bool has_bsdf = false;
         bool has_emitter = false;
+        bool face_normals = false;
+        std::string filename;
+        glm::vec3 centre{0.0f};
+        float radius = 1.0f;
+        std::uint32_t shape_index = 0;
+    };
+
+    ShapeProperties shape_properties(const Element* e, const std::string& type) {
+        const bool from_file = type == "obj" || type == "ply" || type == "serialized";
+        ShapeProperties p;
         // One bsdf and one emitter at most, as Mitsuba insists.
         const auto one = [&](const Element* c, bool& has, const char* what) {
             if (has) {
@@ -880,100 +907,115 @@ class Loader {
             }
             has = true;
         };
-        bool face_normals = false;
-        std::string filename;
-        glm::vec3 centre(0.0f);
-        float radius = 1.0f;
-        std::uint32_t shape_index = 0;
         for (const Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
             const std::string tag = c->Name();
             const std::string name = c->Attribute("name") ? attribute(c, "name") : "";
             if (tag == "transform" && name == "to_world") {
-                to_world = transform(c);
+                p.to_world = transform(c);
             } else if (tag == "ref") {
                 const std::string id = attribute(c, "id");
                 if (const auto b = named_.find(id); b != named_.end()) {
-                    one(c, has_bsdf, "bsdf");
-                    material = with_emission(b->second, material.emission);
+                    one(c, p.has_bsdf, "bsdf");
+                    p.material = with_emission(b->second, p.material.emission);
                 } else if (const auto l = emitters_.find(id); l != emitters_.end()) {
-                    one(c, has_emitter, "emitter");
-                    material.emission = l->second;
+                    one(c, p.has_emitter, "emitter");
+                    p.material.emission = l->second;
                 } else {
                     fail(c, "no bsdf or area emitter with id '" + id + "' in the scene");
                 }
             } else if (tag == "bsdf") {
-                one(c, has_bsdf, "bsdf");
-                material = with_emission(bsdf(c), material.emission);
+                one(c, p.has_bsdf, "bsdf");
+                p.material = with_emission(bsdf(c), p.material.emission);
             } else if (tag == "emitter") {
-                one(c, has_emitter, "emitter");
-                material.emission = area_emission(c);
+                one(c, p.has_emitter, "emitter");
+                p.material.emission = area_emission(c);
             } else if (tag == "boolean" && name == "face_normals") {
-                face_normals = boolean(c);
+                p.face_normals = boolean(c);
             } else if (from_file && tag == "string" && name == "filename") {
-                filename = attribute(c, "value");
+                p.filename = attribute(c, "value");
             } else if (type == "serialized" && tag == "integer" && name == "shape_index") {
                 const int index = integer(c);
                 if (index < 0) {
                     fail(c, "shape_index must not be negative");
                 }
-                shape_index = std::uint32_t(index);
+                p.shape_index = std::uint32_t(index);
             } else if (type == "sphere" && tag == "point" && name == "center") {
-                centre = xyz_of(c);
+                p.centre = xyz_of(c);
             } else if (type == "sphere" && tag == "float" && name == "radius") {
-                radius = positive(c);
+                p.radius = positive(c);
             } else {
                 fail(c, "unsupported " + type + " property <" + tag +
                             (name.empty() ? "" : " name=\"" + name + "\"") + ">");
             }
         }
-        if (!has_bsdf) { // Mitsuba's default: diffuse, reflectance 0.5, one-sided
-            material.kind = BsdfKind::diffuse;
-            material.albedo = Colour(0.5f);
-            material.two_sided = false;
-        }
-        if (glm::determinant(to_world) == 0.0f) {
-            fail(e, "the shape's to_world is singular");
-        }
-        if (material.emission != Colour(0.0f) && material.kind != BsdfKind::diffuse) {
-            fail(e, "emitters must be diffuse here");
-        }
-        const std::uint32_t id = scene_.add_material(material);
-        if (from_file && filename.empty()) {
+        if (from_file && p.filename.empty()) {
             fail(e, "a" + std::string(type == "obj" ? "n " : " ") + type +
                         " shape needs <string name=\"filename\">");
         }
-        Mesh mesh;
-        try {
-            if (type == "obj") {
-                append_obj(scene_, relative(filename), to_world, face_normals, id);
-                return;
+        return p;
+    }
+
+    /// A shape's mesh in its own space: a PLY or serialized file's, or a built-in one's.
+    Mesh shape_mesh(const Element* e, const std::string& type, const ShapeProperties& p) {
+        if (type == "ply" || type == "serialized") {
+            Mesh mesh;
+            try {
+                mesh = type == "ply" ? read_ply(relative(p.filename))
+                                     : read_serialized(relative(p.filename), p.shape_index);
+            } catch (const SceneFileError& error) {
+                fail(e, error.what());
             }
-            if (type == "ply" || type == "serialized") {
-                mesh = type == "ply" ? read_ply(relative(filename))
-                                     : read_serialized(relative(filename), shape_index);
-                // Mitsuba's: smooth normals where the file has none, unless face_normals.
-                if (face_normals) {
-                    mesh.normals.clear();
-                } else if (mesh.normals.empty()) {
-                    add_vertex_normals(mesh);
-                }
+            // Mitsuba's: smooth normals where the file has none, unless face_normals.
+            if (p.face_normals) {
+                mesh.normals.clear();
+            } else if (mesh.normals.empty()) {
+                add_vertex_normals(mesh);
             }
-        } catch (const SceneFileError& error) {
-            fail(e, error.what());
+            return mesh;
         }
-        if (!from_file) {
-            mesh = type == "rectangle" ? rectangle()
-                   : type == "cube"    ? cube()
-                   : type == "disk"    ? disk()
-                                       : sphere(face_normals);
+        return type == "rectangle" ? rectangle()
+               : type == "cube"    ? cube()
+               : type == "disk"    ? disk()
+                                   : sphere(p.face_normals);
+    }
+
+    void shape(const Element* e) {
+        const std::string type = attribute(e, "type");
+        static const std::vector<std::string> types{"rectangle", "cube", "disk",      "sphere",
+                                                    "obj",       "ply",  "serialized"};
+        if (std::find(types.begin(), types.end(), type) == types.end()) {
+            fail(e, "unsupported shape type '" + type + "'");
         }
+        ShapeProperties p = shape_properties(e, type);
+        if (!p.has_bsdf) { // Mitsuba's default: diffuse, reflectance 0.5, one-sided
+            p.material.kind = BsdfKind::diffuse;
+            p.material.albedo = Colour(0.5f);
+            p.material.two_sided = false;
+        }
+        if (glm::determinant(p.to_world) == 0.0f) {
+            fail(e, "the shape's to_world is singular");
+        }
+        if (p.material.emission != Colour(0.0f) && p.material.kind != BsdfKind::diffuse) {
+            fail(e, "emitters must be diffuse here");
+        }
+        const std::uint32_t id = scene_.add_material(p.material);
+        if (type == "obj") {
+            try {
+                append_obj(scene_, relative(p.filename), p.to_world, p.face_normals, id);
+            } catch (const SceneFileError& error) {
+                fail(e, error.what());
+            }
+            return;
+        }
+        Mesh mesh = shape_mesh(e, type, p);
         mesh.materials.assign(mesh.faces.size(), id);
         if (type == "sphere") {
-            to_world = to_world * glm::mat4(glm::vec4(radius, 0, 0, 0), glm::vec4(0, radius, 0, 0),
-                                            glm::vec4(0, 0, radius, 0), glm::vec4(centre, 1));
+            const float r = p.radius;
+            p.to_world = p.to_world * glm::mat4(glm::vec4(r, 0, 0, 0), glm::vec4(0, r, 0, 0),
+                                                glm::vec4(0, 0, r, 0), glm::vec4(p.centre, 1));
         }
         const std::size_t first = scene_.triangle_count();
-        scene_.add_mesh(mesh, to_world);
+        scene_.add_mesh(mesh, p.to_world);
         if (const std::size_t flat = triangles_without_area(scene_, first)) {
             warn(e, "the " + type + "'s " + std::to_string(flat) + " of " +
                         std::to_string(scene_.triangle_count() - first) +

@@ -242,239 +242,310 @@ class Tracer {
     /// unknown), for the guided roulette.
     PathRadiance trace(const Ray& camera_ray, float pixel_estimate, Rng& rng, Tally& tally,
                        rlpg::UpdateBuffer* deferred) const {
-        const Strategy& strategy = settings_.strategy;
-        PathRadiance result;
-        const auto add = [&](int bounces, const Colour& c) {
-            result.radiance += c;
-            result.by_bounces[std::size_t(std::min(bounces, bounce_buckets - 1))] += luminance(c);
-        };
-
+        Path path{pixel_estimate, rng, tally};
         // Splitting makes copies of a path; a camera sample makes at most max_branches of
         // them, the first included.
-        BranchStack<Guide> pending;
-        int budget = settings_.max_branches - 1;
-        pending.push({camera_ray, Colour(1.0f), 0.0f, true, 0,
-                      guided_ && !frozen_ ? Learner(*guide_, deferred) : Learner(),
-                      std::numeric_limits<float>::quiet_NaN()});
+        path.budget = settings_.max_branches - 1;
+        path.pending.push({camera_ray, Colour(1.0f), 0.0f, true, 0,
+                           guided_ && !frozen_ ? Learner(*guide_, deferred) : Learner(),
+                           std::numeric_limits<float>::quiet_NaN()});
         ++tally.branches;
-        while (!pending.empty()) {
-            Branch<Guide> b = pending.pop();
+        while (!path.pending.empty()) {
+            Branch<Guide> b = path.pending.pop();
             Hit hit;
             ++tally.rays;
             if (!bvh_.intersect(b.ray, std::numeric_limits<float>::infinity(), hit)) {
-                const Colour arriving = scene_.environment.eval(b.ray.direction);
-                float weight = 1.0f;
-                if (arriving != Colour(0.0f)) {
-                    weight =
-                        strategy.light_sampling && !b.last_delta
-                            ? power_heuristic(b.last_pdf, lights_.pdf_environment(b.ray.direction))
-                            : 1.0f;
-                    add(b.depth, b.throughput * arriving * weight);
-                }
-                b.learner.escape(arriving, weight);
+                escape(b, path);
                 continue;
             }
             ++tally.vertices;
-            const glm::vec3 hit_point = b.ray.origin + hit.t * b.ray.direction;
-            // The lookup's first load, started before shading (see below).
-            const typename Guide::Location where =
-                guided_ ? guide_->locate(hit_point) : typename Guide::Location();
-            const Surface x = surface(b.ray, hit, hit_point);
-            const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
-            const Colour emitted = x.front ? material.emission : Colour(0.0f);
-            // What the learner weighs what this vertex found by (MisWeights).
-            rlpg::MisWeights mis;
-            if (emitted != Colour(0.0f)) {
-                if (strategy.light_sampling && !b.last_delta) {
-                    const float cos_light = -glm::dot(x.geometric, b.ray.direction);
-                    const float light_pdf =
-                        lights_.pdf_hit(scene_, std::uint32_t(hit.triangle), hit.t, cos_light);
-                    mis.emitted = power_heuristic(b.last_pdf, light_pdf);
-                }
-                add(b.depth, b.throughput * emitted * mis.emitted);
-            }
-
-            const Frame frame = Frame::from_normal(x.shading);
-            const glm::vec3 wo = frame.to_local(-b.ray.direction);
-            const bool guided_here = guided_ && x.guidable;
-            std::optional<Vertex> v; // emplaced: a returned vertex copied in would stall
-            // For the roulette and the bounce term, computed once: a conductor's is a Fresnel
-            // term per channel.
-            std::optional<Colour> albedo_once;
-            const auto albedo = [&] {
-                if (!albedo_once) {
-                    albedo_once = x.bsdf.albedo(wo);
-                }
-                return *albedo_once;
-            };
-            // What Q expects this vertex to reflect towards wo: the previous vertex's bounce
-            // term, and what the splitting decision weighs; computed only for them (on a rough
-            // conductor it integrates the BSDF over the row).
-            const auto reflected_estimate = [&] {
-                return guided_here && (b.learner.pending() || guided_roulette_)
-                           ? reflected(*v, x.bsdf, frame, wo, albedo)
-                           : Colour(0.0f);
-            };
+            At at = arrive(b, hit, path);
             if (b.depth + 1 >= settings_.max_depth) {
-                if (guided_here) {
-                    v.emplace(*guide_, where, x.shading);
-                    b.learner.arrive(emitted, reflected_estimate(), Colour(0.0f), Colour(0.0f),
-                                     mis);
+                if (at.guided) {
+                    at.v.emplace(*guide_, at.where, at.x.shading);
+                    b.learner.arrive(at.emitted, reflected_estimate(at, b), Colour(0.0f),
+                                     Colour(0.0f), at.mis);
                 }
                 continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
             }
-            // The lookup's loads depend on each other: the slot started at the hit, its
-            // candidates start here, the light sample is drawn while they arrive, and its
-            // shadow ray hides the snapshot's.
-            if (guided_here) {
-                guide_->prefetch_candidates(where);
+            sample_light(at, b, path);
+            // The previous vertex learns once the light sample has hidden the load of this
+            // state's snapshot.
+            const Colour reflected = reflected_estimate(at, b);
+            if (at.guided) {
+                b.learner.arrive(at.emitted, reflected, at.direct, at.direct_delta, at.mis);
             }
-            // The unweighted light sample, for the learner: from a light a ray can reach, or
-            // from a delta light, which only light samples find.
-            const bool light_sampled =
-                strategy.light_sampling && !lights_.empty() && !x.bsdf.delta();
-            const LightSample light =
-                light_sampled ? lights_.sample(scene_, x.p, rng.uniform(), rng.uniform2())
-                              : LightSample{};
-            if (guided_here) {
-                v.emplace(*guide_, where, x.shading);
-            }
-            // The light sample's shadow ray, before anything reads the snapshot whose load
-            // vertex() started: the ray hides it.
-            glm::vec3 light_local(0.0f);
-            bool light_visible = false;
-            if (light_sampled) {
-                light_local = frame.to_local(light.direction);
-                // Through the surface only where it transmits, and never against the side
-                // the surface itself puts the light's direction on.
-                const bool above = glm::dot(x.geometric, light.direction) > 0.0f;
-                if ((light_local.z > 0.0f || x.bsdf.transmits()) &&
-                    (light_local.z > 0.0f) == above && light_local.z != 0.0f && light.pdf > 0.0f) {
-                    ++tally.rays;
-                    light_visible = visible(x.p, above ? x.geometric : -x.geometric, light);
-                }
-            }
-            // At guided vertices; on a plastic the guide takes its share of the base's
-            // directions only, the BSDF sampling the coat.
-            const float share =
-                guided_here && learned_share_ ? v->guide_probability() : strategy.guide_fraction;
-            const float c =
-                plastic(x.bsdf.kind) ? share * (1.0f - x.bsdf.coat_probability(wo)) : share;
-            Colour direct(0.0f);
-            Colour direct_delta(0.0f);
-            if (light_visible) {
-                const Colour unweighted = x.bsdf.eval(wo, light_local) * light.emission *
-                                          (std::abs(light_local.z) / light.pdf);
-                float weight = 1.0f; // a delta light: no other technique finds it
-                if (!light.delta) {
-                    const float bsdf_pdf = x.bsdf.pdf(wo, light_local);
-                    const float pdf =
-                        guided_here ? v->mixture_pdf(c, light.direction, bsdf_pdf) : bsdf_pdf;
-                    weight = power_heuristic(light.pdf, pdf);
-                    mis.light_sample = weight;
-                }
-                add(b.depth + 1, b.throughput * unweighted * weight);
-                (light.delta ? direct_delta : direct) = unweighted;
-            }
-
-            // The previous vertex learns once the light sample above has hidden the load of
-            // this state's snapshot.
-            const Colour reflected = reflected_estimate();
-            if (guided_here) {
-                b.learner.arrive(emitted, reflected, direct, direct_delta, mis);
-            }
-            // Splitting, before directions are drawn, so that every copy draws its own.
-            int copies = 1;
-            if (guided_roulette_ && guided_here) {
-                const rlpg::RouletteDecision split = window_.split(
-                    luminance(b.throughput * reflected), pixel_estimate, rng.uniform());
-                copies = std::min(int(split.copies), 1 + budget);
-                budget -= copies - 1;
-                tally.branches += std::uint64_t(copies - 1);
-            }
+            const int copies = split(at, b, reflected, path);
             // The renderer's own roulette looks at the throughput BSDF sampling would have: a
             // guided sample heads where light is, and its smaller weight must not get it killed.
             const float survival = b.depth + 1 >= settings_.roulette_depth
-                                       ? std::min(0.95f, max_component(b.throughput * albedo()))
+                                       ? std::min(0.95f, max_component(b.throughput * albedo(at)))
                                        : 1.0f;
             for (int copy = 0; copy < copies; ++copy) {
-                // Its ray, pdf and whether a delta lobe drew it are set once it is drawn.
-                Branch<Guide> next{
-                    {},        b.throughput / float(copies), 0.0f, false, b.depth + 1,
-                    b.learner, b.expected / float(copies)};
-                BsdfSample s{};
-                glm::vec3 wi(0.0f);
-                rlpg::MixtureSample m{{}, 0.0f, rlpg::Technique::bsdf, Guide::no_patch};
-                if (guided_here) {
-                    const float u_select = rng.uniform();
-                    const glm::vec2 u = rng.uniform2();
-                    const auto sample_bsdf = [&] {
-                        const float u_lobe = rng.uniform();
-                        return x.bsdf.sample(wo, u_lobe, rng.uniform2(), s)
-                                   ? rlpg::BsdfDirection{frame.to_world(s.wi), s.pdf, s.delta}
-                                   : rlpg::BsdfDirection{{}, 0.0f};
-                    };
-                    // Asked for the guide's direction only, once: its f_s is kept for the
-                    // weight.
-                    Colour f(0.0f);
-                    const auto bsdf_pdf = [&](const glm::vec3& w) {
-                        s.wi = frame.to_local(w);
-                        f = x.bsdf.eval(wo, s.wi);
-                        return x.bsdf.pdf(wo, s.wi);
-                    };
-                    m = v->sample_mixture(c, u_select, u, sample_bsdf, bsdf_pdf);
-                    wi = m.direction;
-                    // A BSDF draw's weight is over its own pdf (a delta lobe's over its
-                    // chance), so the mixture's pdf only rescales it.
-                    if (m.pdf > 0.0f) {
-                        s.weight = m.technique == rlpg::Technique::guide
-                                       ? f * (s.wi.z / m.pdf)
-                                       : s.weight * (s.pdf / m.pdf);
-                    }
-                    s.pdf = m.pdf;
-                } else {
-                    const float u_lobe = rng.uniform();
-                    if (x.bsdf.sample(wo, u_lobe, rng.uniform2(), s)) {
-                        wi = frame.to_world(s.wi);
-                    }
-                }
-                // The shading normal may disagree with the surface itself: no light leaks.
-                const bool transmitted = s.wi.z <= 0.0f;
-                if (!(s.pdf > 0.0f) || (glm::dot(x.geometric, wi) > 0.0f) == transmitted ||
-                    s.weight == Colour(0.0f)) {
-                    // It reflects nothing more (a guided vertex has taught already).
-                    next.learner.arrive(emitted, Colour(0.0f), Colour(0.0f), direct_delta, mis);
-                    continue;
-                }
-                next.throughput *= s.weight;
-                next.last_pdf = s.pdf;
-                next.last_delta = s.delta;
-                if (guided_here) {
-                    // No light sample finds a direction a delta lobe drew.
-                    next.learner.scatter(*v, m, s.weight, strategy.light_sampling && !s.delta);
-                } else {
-                    next.learner.pass_through(emitted, s.weight, direct_delta, mis);
-                }
-                const rlpg::RouletteDecision fate =
-                    roulette(next, v ? &*v : nullptr, m.patch, survival, pixel_estimate, rng);
-                if (fate.copies == 0) {
-                    continue; // the kill knows nothing of w's light: it teaches nothing, no bias
-                }
-                next.throughput *= fate.weight;
-                next.expected *= fate.weight;
-                next.ray = spawn(x.p, transmitted ? -x.geometric : x.geometric, wi);
-                pending.push(next);
+                scatter(at, b, copies, survival, path);
             }
         }
         ++tally.paths;
-        tally.dark_paths += result.radiance == Colour(0.0f);
-        return result;
+        tally.dark_paths += path.result.radiance == Colour(0.0f);
+        return path.result;
     }
 
-    /// From now on the guide only samples: nothing learns, nothing needs a refresh.
+    /// From now on the guide only samples: nothing learns, nothing needs a refresh.    /// From now
+    /// on the guide only samples: nothing learns, nothing needs a refresh.
     void freeze() { frozen_ = true; }
 
   private:
+    /// A hit point as shading sees it; both normals face the incoming ray's side.
+    struct Surface {
+        glm::vec3 p;
+        glm::vec3 geometric;
+        glm::vec3 shading;
+        bool front; ///< the ray hit the side the winding's normal points to
+        bool guidable;
+        Bsdf bsdf;
+    };
+
+    /// One camera sample's state: its estimate so far, the copies waiting, the budget of
+    /// copies left, and what it draws from and counts into.
+    struct Path {
+        // Not an aggregate: its stack's storage, kilobytes, is not zeroed for every sample.
+        Path(float estimate, Rng& r, Tally& t) : pixel_estimate(estimate), rng(r), tally(t) {}
+
+        float pixel_estimate;
+        Rng& rng;
+        Tally& tally;
+        PathRadiance result{};
+        BranchStack<Guide> pending;
+        int budget = 0;
+
+        void add(int bounces, const Colour& c) {
+            result.radiance += c;
+            result.by_bounces[std::size_t(std::min(bounces, bounce_buckets - 1))] += luminance(c);
+        }
+    };
+
+    /// What one vertex knows once a branch arrives: the surface, its frame, the guide's vertex
+    /// there (emplaced when it is needed: a returned one copied in would stall), and what the
+    /// light sample found.
+    struct At {
+        typename Guide::Location where;
+        Surface x;
+        Colour emitted;
+        Frame frame;
+        glm::vec3 wo;
+        bool guided;
+        std::optional<Vertex> v{};
+        rlpg::MisWeights mis{};    ///< what the learner weighs what this vertex found by
+        float guide_share = 0.0f;  ///< of the directions drawn here (of a plastic's base's)
+        Colour direct{0.0f};       ///< the light sample, unweighted, from an area light
+        Colour direct_delta{0.0f}; ///< from a delta light
+        std::optional<Colour> albedo{};
+    };
+
+    /// A branch that leaves the scene: the environment's light, weighed against light
+    /// sampling's.
+    void escape(Branch<Guide>& b, Path& path) const {
+        const Colour arriving = scene_.environment.eval(b.ray.direction);
+        float weight = 1.0f;
+        if (arriving != Colour(0.0f)) {
+            weight = settings_.strategy.light_sampling && !b.last_delta
+                         ? power_heuristic(b.last_pdf, lights_.pdf_environment(b.ray.direction))
+                         : 1.0f;
+            path.add(b.depth, b.throughput * arriving * weight);
+        }
+        b.learner.escape(arriving, weight);
+    }
+
+    /// A branch meets a surface: the lookup's first load starts before shading, and what the
+    /// surface emits counts, weighed against light sampling's.
+    At arrive(const Branch<Guide>& b, const Hit& hit, Path& path) const {
+        const glm::vec3 hit_point = b.ray.origin + hit.t * b.ray.direction;
+        const typename Guide::Location where =
+            guided_ ? guide_->locate(hit_point) : typename Guide::Location();
+        const Surface x = surface(b.ray, hit, hit_point);
+        const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
+        const Frame frame = Frame::from_normal(x.shading);
+        At at{where,
+              x,
+              x.front ? material.emission : Colour(0.0f),
+              frame,
+              frame.to_local(-b.ray.direction),
+              guided_ && x.guidable};
+        if (at.emitted != Colour(0.0f)) {
+            if (settings_.strategy.light_sampling && !b.last_delta) {
+                const float cos_light = -glm::dot(x.geometric, b.ray.direction);
+                const float light_pdf =
+                    lights_.pdf_hit(scene_, std::uint32_t(hit.triangle), hit.t, cos_light);
+                at.mis.emitted = power_heuristic(b.last_pdf, light_pdf);
+            }
+            path.add(b.depth, b.throughput * at.emitted * at.mis.emitted);
+        }
+        return at;
+    }
+
+    /// For the roulette and the bounce term, computed once: a conductor's is a Fresnel term
+    /// per channel.
+    Colour albedo(At& at) const {
+        if (!at.albedo) {
+            at.albedo = at.x.bsdf.albedo(at.wo);
+        }
+        return *at.albedo;
+    }
+
+    /// What Q expects this vertex to reflect towards wo: the previous vertex's bounce term, and
+    /// what the splitting decision weighs; computed only for them (on a rough conductor it
+    /// integrates the BSDF over the row).
+    Colour reflected_estimate(At& at, const Branch<Guide>& b) const {
+        return at.guided && (b.learner.pending() || guided_roulette_)
+                   ? reflected(*at.v, at.x.bsdf, at.frame, at.wo, [&] { return albedo(at); })
+                   : Colour(0.0f);
+    }
+
+    /// The light sample, unweighted for the learner, weighted by MIS into the image: from a
+    /// light a ray can reach, or from a delta light, which only light samples find. The
+    /// lookup's loads depend on each other: the slot started at the hit, its candidates start
+    /// here, the light sample is drawn while they arrive, and its shadow ray hides the
+    /// snapshot's, which vertex() starts.
+    void sample_light(At& at, const Branch<Guide>& b, Path& path) const {
+        const Surface& x = at.x;
+        if (at.guided) {
+            guide_->prefetch_candidates(at.where);
+        }
+        const bool light_sampled =
+            settings_.strategy.light_sampling && !lights_.empty() && !x.bsdf.delta();
+        const LightSample light =
+            light_sampled ? lights_.sample(scene_, x.p, path.rng.uniform(), path.rng.uniform2())
+                          : LightSample{};
+        if (at.guided) {
+            at.v.emplace(*guide_, at.where, x.shading);
+        }
+        glm::vec3 light_local(0.0f);
+        bool light_visible = false;
+        if (light_sampled) {
+            light_local = at.frame.to_local(light.direction);
+            // Through the surface only where it transmits, and never against the side the
+            // surface itself puts the light's direction on.
+            const bool above = glm::dot(x.geometric, light.direction) > 0.0f;
+            if ((light_local.z > 0.0f || x.bsdf.transmits()) && (light_local.z > 0.0f) == above &&
+                light_local.z != 0.0f && light.pdf > 0.0f) {
+                ++path.tally.rays;
+                light_visible = visible(x.p, above ? x.geometric : -x.geometric, light);
+            }
+        }
+        // At guided vertices; on a plastic the guide takes its share of the base's directions
+        // only, the BSDF sampling the coat.
+        const float share = at.guided && learned_share_ ? at.v->guide_probability()
+                                                        : settings_.strategy.guide_fraction;
+        at.guide_share =
+            plastic(x.bsdf.kind) ? share * (1.0f - x.bsdf.coat_probability(at.wo)) : share;
+        if (light_visible) {
+            const Colour unweighted = x.bsdf.eval(at.wo, light_local) * light.emission *
+                                      (std::abs(light_local.z) / light.pdf);
+            float weight = 1.0f; // a delta light: no other technique finds it
+            if (!light.delta) {
+                const float bsdf_pdf = x.bsdf.pdf(at.wo, light_local);
+                const float pdf = at.guided
+                                      ? at.v->mixture_pdf(at.guide_share, light.direction, bsdf_pdf)
+                                      : bsdf_pdf;
+                weight = power_heuristic(light.pdf, pdf);
+                at.mis.light_sample = weight;
+            }
+            path.add(b.depth + 1, b.throughput * unweighted * weight);
+            (light.delta ? at.direct_delta : at.direct) = unweighted;
+        }
+    }
+
+    /// How many copies the branch goes on as: the weight window's splitting, before directions
+    /// are drawn so that every copy draws its own, within the camera sample's budget.
+    int split(const At& at, const Branch<Guide>& b, const Colour& reflected, Path& path) const {
+        if (!guided_roulette_ || !at.guided) {
+            return 1;
+        }
+        const rlpg::RouletteDecision decision = window_.split(
+            luminance(b.throughput * reflected), path.pixel_estimate, path.rng.uniform());
+        const int copies = std::min(int(decision.copies), 1 + path.budget);
+        path.budget -= copies - 1;
+        path.tally.branches += std::uint64_t(copies - 1);
+        return copies;
+    }
+
+    /// A direction drawn by the guide's mixture (at a guided vertex) or the BSDF, with its
+    /// sample's weight f cos / pdf and pdf in solid angle; m says how it was drawn.
+    BsdfSample draw(At& at, Rng& rng, glm::vec3& wi, rlpg::MixtureSample& m) const {
+        const Surface& x = at.x;
+        BsdfSample s{};
+        if (!at.guided) {
+            const float u_lobe = rng.uniform();
+            if (x.bsdf.sample(at.wo, u_lobe, rng.uniform2(), s)) {
+                wi = at.frame.to_world(s.wi);
+            }
+            return s;
+        }
+        const float u_select = rng.uniform();
+        const glm::vec2 u = rng.uniform2();
+        const auto sample_bsdf = [&] {
+            const float u_lobe = rng.uniform();
+            return x.bsdf.sample(at.wo, u_lobe, rng.uniform2(), s)
+                       ? rlpg::BsdfDirection{at.frame.to_world(s.wi), s.pdf, s.delta}
+                       : rlpg::BsdfDirection{{}, 0.0f};
+        };
+        // Asked for the guide's direction only, once: its f_s is kept for the weight.
+        Colour f(0.0f);
+        const auto bsdf_pdf = [&](const glm::vec3& w) {
+            s.wi = at.frame.to_local(w);
+            f = x.bsdf.eval(at.wo, s.wi);
+            return x.bsdf.pdf(at.wo, s.wi);
+        };
+        m = at.v->sample_mixture(at.guide_share, u_select, u, sample_bsdf, bsdf_pdf);
+        wi = m.direction;
+        // A BSDF draw's weight is over its own pdf (a delta lobe's over its chance), so the
+        // mixture's pdf only rescales it.
+        if (m.pdf > 0.0f) {
+            s.weight = m.technique == rlpg::Technique::guide ? f * (s.wi.z / m.pdf)
+                                                             : s.weight * (s.pdf / m.pdf);
+        }
+        s.pdf = m.pdf;
+        return s;
+    }
+
+    /// One copy of the branch goes on: its direction, what its learner carries, the roulette,
+    /// and its ray onto the stack.
+    void scatter(At& at, const Branch<Guide>& b, int copies, float survival, Path& path) const {
+        const Surface& x = at.x;
+        // Its ray, pdf and whether a delta lobe drew it are set once it is drawn.
+        Branch<Guide> next{{},        b.throughput / float(copies), 0.0f, false, b.depth + 1,
+                           b.learner, b.expected / float(copies)};
+        glm::vec3 wi(0.0f);
+        rlpg::MixtureSample m{{}, 0.0f, rlpg::Technique::bsdf, Guide::no_patch};
+        const BsdfSample s = draw(at, path.rng, wi, m);
+        // The shading normal may disagree with the surface itself: no light leaks.
+        const bool transmitted = s.wi.z <= 0.0f;
+        if (!(s.pdf > 0.0f) || (glm::dot(x.geometric, wi) > 0.0f) == transmitted ||
+            s.weight == Colour(0.0f)) {
+            // It reflects nothing more (a guided vertex has taught already).
+            next.learner.arrive(at.emitted, Colour(0.0f), Colour(0.0f), at.direct_delta, at.mis);
+            return;
+        }
+        next.throughput *= s.weight;
+        next.last_pdf = s.pdf;
+        next.last_delta = s.delta;
+        if (at.guided) {
+            // No light sample finds a direction a delta lobe drew.
+            next.learner.scatter(*at.v, m, s.weight, settings_.strategy.light_sampling && !s.delta);
+        } else {
+            next.learner.pass_through(at.emitted, s.weight, at.direct_delta, at.mis);
+        }
+        const rlpg::RouletteDecision fate = roulette(next, at.v ? &*at.v : nullptr, m.patch,
+                                                     survival, path.pixel_estimate, path.rng);
+        if (fate.copies == 0) {
+            return; // the kill knows nothing of w's light: it teaches nothing, no bias
+        }
+        next.throughput *= fate.weight;
+        next.expected *= fate.weight;
+        next.ray = spawn(x.p, transmitted ? -x.geometric : x.geometric, wi);
+        path.pending.push(next);
+    }
+
     /// Whether a path goes on after its vertex. The guided roulette weighs what the path is
     /// expected to bring against its pixel's estimate, with the renderer's own survival as the
     /// floor: at a guided vertex its throughput (after the vertex) times the radiance Q learned
@@ -491,16 +562,6 @@ class Tracer {
         // Without information (NaN) the window plays the renderer's roulette alone.
         return window_.roulette(b.expected, pixel_estimate, survival, rng.uniform());
     }
-
-    /// A hit point as shading sees it; both normals face the incoming ray's side.
-    struct Surface {
-        glm::vec3 p;
-        glm::vec3 geometric;
-        glm::vec3 shading;
-        bool front; ///< the ray hit the side the winding's normal points to
-        bool guidable;
-        Bsdf bsdf;
-    };
 
     [[nodiscard]] Surface surface(const Ray& ray, const Hit& hit, const glm::vec3& p) const {
         Surface x;
@@ -705,230 +766,303 @@ rlpg::GuideSettings guide_settings(const Scene& scene, const RenderSettings& set
     return g;
 }
 
-template <class Patches>
-RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
-    using Guide = rlpg::Guide<Patches>;
-    const bool guided = settings.strategy.guide_fraction > 0.0f;
-    const auto start = Clock::now();
-    const Bvh bvh(scene);
-    const Lens camera(scene);
-    std::unique_ptr<Guide> guide;
-    if (guided && !settings.load_guide.empty()) {
-        std::ifstream in(settings.load_guide, std::ios::binary);
-        std::string error = "cannot open it";
-        std::optional<Guide> loaded = in ? Guide::load(in, &error) : std::nullopt;
-        if (!loaded) {
-            throw std::runtime_error("--load-guide " + settings.load_guide + ": " + error);
-        }
-        const std::uint64_t saved_on = loaded->settings().scene_fingerprint;
-        if (saved_on != 0 && saved_on != fingerprint(scene)) {
-            const std::string other = "--load-guide " + settings.load_guide +
-                                      ": the guide was learned on another scene (its geometry's "
-                                      "fingerprint differs)";
-            if (!settings.any_guide) {
-                throw std::runtime_error(other + "; --any-guide uses it all the same");
-            }
-            std::fprintf(stderr, "rlpg-render: warning: %s\n", other.c_str());
-        }
-        guide = std::make_unique<Guide>(std::move(*loaded));
-    } else if (guided) {
-        const std::size_t states = settings.states ? settings.states : default_states;
-        guide = std::make_unique<Guide>(state_points(scene, settings, states, bvh, camera),
-                                        guide_settings(scene, settings));
+/// The guide a render starts from: the one --load-guide saved (refused if it was learned on
+/// another scene, unless any_guide), else new states placed on the scene; none unguided.
+template <class Guide>
+std::unique_ptr<Guide> starting_guide(const Scene& scene, const RenderSettings& settings,
+                                      const Bvh& bvh, const Lens& camera) {
+    if (!(settings.strategy.guide_fraction > 0.0f)) {
+        return nullptr;
     }
-    Tracer<Guide> tracer(scene, settings, bvh, guide.get());
-    const int threads = settings.threads > 0
-                            ? settings.threads
-                            : int(std::max(1u, std::thread::hardware_concurrency()));
-    const std::size_t pixel_count = std::size_t(scene.width) * std::size_t(scene.height);
-    Film film(pixel_count);
-    const bool combined = settings.combination == PassCombination::inverse_variance;
-    IterationCombiner iterations(combined ? pixel_count : 0);
-    PixelEstimate estimate(scene.width, scene.height);
-    constexpr int tile = 16;
-    const int tiles_x = (scene.width + tile - 1) / tile;
-    const int tiles = tiles_x * ((scene.height + tile - 1) / tile);
-    const bool tty = isatty(2) != 0;
-
-    RenderResult result;
-    Tally total;
-    double thread_seconds = 0.0;
-    double total_refresh_seconds = 0.0;
-    std::vector<rlpg::UpdateBuffer> deferred(settings.deterministic ? tiles : 0);
-    const double reference_luminance =
-        settings.reference ? luminance(settings.reference->mean()) : std::nan("");
-    bool training = settings.train_spp > 0 || settings.train_seconds > 0.0;
-    bool learning = guided;
-    for (int pass = 0;; ++pass) {
-        std::atomic<int> next_tile{0};
-        std::vector<Tally> tallies(std::size_t(threads), Tally{});
-        std::vector<double> busy(std::size_t(threads), 0.0);
-        std::vector<double> refresh_seconds(std::size_t(threads), 0.0);
-        // The guide's upkeep on thread t, counted as busy time and as upkeep.
-        const auto upkeep = [&](int t, auto&& work) {
-            const double work_start = thread_cpu_seconds();
-            work();
-            const double spent = thread_cpu_seconds() - work_start;
-            busy[std::size_t(t)] += spent;
-            refresh_seconds[std::size_t(t)] += spent;
-        };
-        if (learning && pass > 0 && (pass & (pass - 1)) == 0) { // after passes 1, 2, 4, 8, ...
-            upkeep(0, [&] { (void)guide->refine(); });
+    if (settings.load_guide.empty()) {
+        const std::size_t states = settings.states ? settings.states : default_states;
+        return std::make_unique<Guide>(state_points(scene, settings, states, bvh, camera),
+                                       guide_settings(scene, settings));
+    }
+    std::ifstream in(settings.load_guide, std::ios::binary);
+    std::string error = "cannot open it";
+    std::optional<Guide> loaded = in ? Guide::load(in, &error) : std::nullopt;
+    if (!loaded) {
+        throw std::runtime_error("--load-guide " + settings.load_guide + ": " + error);
+    }
+    const std::uint64_t saved_on = loaded->settings().scene_fingerprint;
+    if (saved_on != 0 && saved_on != fingerprint(scene)) {
+        const std::string other = "--load-guide " + settings.load_guide +
+                                  ": the guide was learned on another scene (its geometry's "
+                                  "fingerprint differs)";
+        if (!settings.any_guide) {
+            throw std::runtime_error(other + "; --any-guide uses it all the same");
         }
-        on_threads(threads, [&](int t) {
+        std::fprintf(stderr, "rlpg-render: warning: %s\n", other.c_str());
+    }
+    return std::make_unique<Guide>(std::move(*loaded));
+}
+
+/// One render: passes over the film's tiles on every thread, the guide learning during each
+/// and refreshed after it, until the spp or the time is reached.
+template <class Patches>
+class Render {
+    using Guide = rlpg::Guide<Patches>;
+    static constexpr int tile = 16;
+
+  public:
+    Render(const Scene& scene, const RenderSettings& settings)
+        : scene_(scene), settings_(settings), start_(Clock::now()), bvh_(scene), camera_(scene),
+          guide_(starting_guide<Guide>(scene, settings, bvh_, camera_)),
+          tracer_(scene, settings, bvh_, guide_.get()),
+          threads_(settings.threads > 0 ? settings.threads
+                                        : int(std::max(1u, std::thread::hardware_concurrency()))),
+          pixels_(std::size_t(scene.width) * std::size_t(scene.height)), film_(pixels_),
+          combined_(settings.combination == PassCombination::inverse_variance),
+          iterations_(combined_ ? pixels_ : 0), estimate_(scene.width, scene.height),
+          tiles_x_((scene.width + tile - 1) / tile),
+          tiles_(tiles_x_ * ((scene.height + tile - 1) / tile)),
+          deferred_(settings.deterministic ? std::size_t(tiles_) : 0),
+          training_(settings.train_spp > 0 || settings.train_seconds > 0.0),
+          learning_(guide_ != nullptr) {}
+
+    RenderResult run() {
+        for (int pass = 0;; ++pass) {
+            if (learning_ && pass > 0 && (pass & (pass - 1)) == 0) { // after 1, 2, 4, 8, ...
+                upkeep(0, [&] { (void)guide_->refine(); });
+            }
+            trace_pass(pass);
+            learn_from_pass(pass);
+            const bool was_training = end_pass(pass);
+            // One image pass at least, even where training took the whole time.
+            const bool done = !training_ && result_.spp >= 1 &&
+                              (settings_.seconds > 0.0 ? result_.seconds >= settings_.seconds
+                                                       : result_.spp >= settings_.spp);
+            result_.last = report(pass, was_training, done);
+            if (done) {
+                return finish();
+            }
+            if (was_training && !training_) { // what the image holds starts now
+                film_.clear();
+                iterations_.clear();
+                if (guide_ && settings_.freeze) {
+                    learning_ = false;
+                    tracer_.freeze();
+                }
+            }
+        }
+    }
+
+  private:
+    /// Every pixel once, a tile at a time on every thread.
+    void trace_pass(int pass) {
+        std::atomic<int> next_tile{0};
+        std::vector<Tally> tallies(std::size_t(threads_), Tally{});
+        on_threads(threads_, [&](int t) {
             const double thread_start = thread_cpu_seconds();
             // Counted in a local: neighbouring threads' tallies share cache lines.
             Tally tally;
-            for (int k; (k = next_tile.fetch_add(1)) < tiles;) {
-                const int x0 = (k % tiles_x) * tile;
-                const int y0 = (k / tiles_x) * tile;
-                for (int y = y0; y < std::min(y0 + tile, scene.height); ++y) {
-                    for (int x = x0; x < std::min(x0 + tile, scene.width); ++x) {
-                        const std::size_t i =
-                            std::size_t(y) * std::size_t(scene.width) + std::size_t(x);
-                        Rng rng(mix(settings.seed * 0x9E3779B97F4A7C15ull + std::uint64_t(pass)),
-                                i);
-                        const glm::vec2 jitter = rng.uniform2();
-                        const Ray ray = camera.ray(float(x) + jitter.x, float(y) + jitter.y, scene);
-                        const PathRadiance l = tracer.trace(
-                            ray, estimate[i], rng, tally,
-                            settings.deterministic ? &deferred[std::size_t(k)] : nullptr);
-                        film.add(i, l);
-                        if (combined) {
-                            iterations.add(i, l);
-                        }
-                        estimate.add(i, l.radiance);
-                    }
-                }
+            for (int k; (k = next_tile.fetch_add(1)) < tiles_;) {
+                trace_tile(pass, k, tally);
             }
             tallies[std::size_t(t)] = tally;
-            busy[std::size_t(t)] = thread_cpu_seconds() - thread_start;
+            busy_[std::size_t(t)] = thread_cpu_seconds() - thread_start;
         });
-        if (learning && settings.deterministic) { // in tile order, whichever thread traced them
+        for (const Tally& tally : tallies) {
+            total_.add(tally);
+        }
+    }
+
+    void trace_tile(int pass, int k, Tally& tally) {
+        const int x0 = (k % tiles_x_) * tile;
+        const int y0 = (k / tiles_x_) * tile;
+        for (int y = y0; y < std::min(y0 + tile, scene_.height); ++y) {
+            for (int x = x0; x < std::min(x0 + tile, scene_.width); ++x) {
+                const std::size_t i = std::size_t(y) * std::size_t(scene_.width) + std::size_t(x);
+                Rng rng(mix(settings_.seed * 0x9E3779B97F4A7C15ull + std::uint64_t(pass)), i);
+                const glm::vec2 jitter = rng.uniform2();
+                const Ray ray = camera_.ray(float(x) + jitter.x, float(y) + jitter.y, scene_);
+                const PathRadiance l =
+                    tracer_.trace(ray, estimate_[i], rng, tally,
+                                  settings_.deterministic ? &deferred_[std::size_t(k)] : nullptr);
+                film_.add(i, l);
+                if (combined_) {
+                    iterations_.add(i, l);
+                }
+                estimate_.add(i, l.radiance);
+            }
+        }
+    }
+
+    /// The deterministic mode's updates, in tile order whichever thread traced them, and the
+    /// snapshot's refresh, which takes in what the passes since the last one learned.
+    void learn_from_pass(int pass) {
+        if (learning_ && settings_.deterministic) {
             upkeep(0, [&] {
-                for (rlpg::UpdateBuffer& updates : deferred) {
-                    updates.apply(*guide);
+                for (rlpg::UpdateBuffer& updates : deferred_) {
+                    updates.apply(*guide_);
                 }
             });
         }
-        if (learning && (pass + 1) % settings.refresh_every == 0) {
-            // The snapshot takes in what the passes since the last refresh learned.
-            const std::size_t states = guide->index().size();
-            on_threads(threads, [&](int t) {
-                upkeep(t, [&] {
-                    guide->refresh_range(states * std::size_t(t) / std::size_t(threads),
-                                         states * std::size_t(t + 1) / std::size_t(threads));
-                });
+        if (learning_ && (pass + 1) % settings_.refresh_every == 0) {
+            const std::size_t states = guide_->index().size();
+            const auto share = [&](int t) {
+                return states * std::size_t(t) / std::size_t(threads_);
+            };
+            on_threads(threads_, [&](int t) {
+                upkeep(t, [&] { guide_->refresh_range(share(t), share(t + 1)); });
             });
         }
-        for (int t = 0; t < threads; ++t) {
-            total.add(tallies[std::size_t(t)]);
-            thread_seconds += busy[std::size_t(t)];
-            total_refresh_seconds += refresh_seconds[std::size_t(t)];
+    }
+
+    /// The guide's upkeep on thread t, counted as busy time and as upkeep.
+    template <class Work>
+    void upkeep(int t, Work&& work) {
+        const double work_start = thread_cpu_seconds();
+        work();
+        const double spent = thread_cpu_seconds() - work_start;
+        busy_[std::size_t(t)] += spent;
+        refresh_seconds_[std::size_t(t)] += spent;
+    }
+
+    /// Adds up the pass's time and counts; whether it was a training pass.
+    bool end_pass(int pass) {
+        for (int t = 0; t < threads_; ++t) {
+            thread_seconds_ += busy_[std::size_t(t)];
+            refresh_total_ += refresh_seconds_[std::size_t(t)];
         }
-        if (guided && settings.roulette == Roulette::guided) {
-            estimate.update(pass + 1);
+        std::fill(busy_.begin(), busy_.end(), 0.0);
+        std::fill(refresh_seconds_.begin(), refresh_seconds_.end(), 0.0);
+        if (guide_ && settings_.roulette == Roulette::guided) {
+            estimate_.update(pass + 1);
         }
-        if (combined) {
-            iterations.end_pass();
+        if (combined_) {
+            iterations_.end_pass();
         }
-        result.seconds = seconds_since(start);
-        const bool was_training = training;
-        if (training) {
-            ++result.training_passes;
-            training = pass + 1 < settings.train_spp || result.seconds < settings.train_seconds;
+        result_.seconds = seconds_since(start_);
+        const bool was_training = training_;
+        if (training_) {
+            ++result_.training_passes;
+            training_ = pass + 1 < settings_.train_spp || result_.seconds < settings_.train_seconds;
         } else {
-            ++result.spp;
+            ++result_.spp;
         }
+        return was_training;
+    }
 
+    /// The pass's report, with the image's statistics where a reference asks for them or the
+    /// render is done (they cost a pass over the image); prints the progress line.
+    PassReport report(int pass, bool was_training, bool done) {
         const double nan = std::nan("");
-        PassReport report{pass,
-                          std::max(result.spp, 1),
-                          result.seconds,
-                          nan,
-                          nan,
-                          nan,
-                          nan,
-                          0.0,
-                          0.0,
-                          nan,
-                          double(total.vertices) / double(total.paths),
-                          double(total.dark_paths) / double(total.paths),
-                          0.0,
-                          guide ? guide->bytes_used() : 0,
-                          was_training,
-                          double(total.branches) / double(total.paths),
-                          {nan, nan, nan, nan},
-                          thread_seconds * 1e9 /
-                              double(std::max<std::uint64_t>(1, total.vertices))};
-        const int image_passes = was_training ? result.training_passes : result.spp;
-        report.upkeep_share = thread_seconds > 0.0 ? total_refresh_seconds / thread_seconds : 0.0;
-        const bool done = !training && (settings.seconds > 0.0 ? result.seconds >= settings.seconds
-                                                               : result.spp >= settings.spp);
-        if (settings.reference || done) { // the image's statistics cost a pass over it
-            // During training the report measures the training passes' image.
-            if (combined && !was_training) {
-                result.image = iterations.image(scene.width, scene.height, report.mean_luminance,
-                                                report.standard_error);
-            } else {
-                result.image = film.image(scene.width, scene.height, image_passes);
-                std::tie(report.mean_luminance, report.standard_error) =
-                    film.mean_and_error(image_passes);
-            }
-            report.variance_by_bounces = film.variance_by_bounces(image_passes, settings.reference);
-            if (settings.reference) {
-                const ErrorMetrics error = compare(result.image, *settings.reference);
-                report.relmse = error.relmse;
-                report.rmse = error.rmse;
-                report.mape = error.mape;
-                report.relmse_trimmed = error.relmse_trimmed;
-                report.reference_luminance = reference_luminance;
-            }
+        const auto paths = double(total_.paths);
+        PassReport r{pass,
+                     std::max(result_.spp, 1),
+                     result_.seconds,
+                     nan,
+                     nan,
+                     nan,
+                     nan,
+                     0.0,
+                     0.0,
+                     nan,
+                     double(total_.vertices) / paths,
+                     double(total_.dark_paths) / paths,
+                     0.0,
+                     guide_ ? guide_->bytes_used() : 0,
+                     was_training,
+                     double(total_.branches) / paths,
+                     {nan, nan, nan, nan},
+                     thread_seconds_ * 1e9 / double(std::max<std::uint64_t>(1, total_.vertices))};
+        r.upkeep_share = thread_seconds_ > 0.0 ? refresh_total_ / thread_seconds_ : 0.0;
+        if (settings_.reference || done) {
+            measure_image(r, was_training);
         }
-        if (settings.on_pass) {
-            settings.on_pass(report);
+        if (settings_.on_pass) {
+            settings_.on_pass(r);
         }
-        if (settings.progress && (tty || done)) {
-            const double fraction = settings.seconds > 0.0 ? result.seconds / settings.seconds
-                                                           : double(result.spp) / settings.spp;
-            std::fprintf(stderr, "%s%-16s pass %4d  spp %5d  %6.1f s  ETA %5.1f s  %6.2f Mrays/s%s",
-                         tty ? "\r" : "", settings.strategy.name.c_str(), pass + 1, result.spp,
-                         result.seconds,
-                         fraction > 0.0 ? std::max(0.0, result.seconds / fraction - result.seconds)
-                                        : nan,
-                         double(total.rays) / result.seconds * 1e-6, done ? "\n" : "");
+        if (settings_.progress && (tty_ || done)) {
+            const double fraction = settings_.seconds > 0.0 ? result_.seconds / settings_.seconds
+                                                            : double(result_.spp) / settings_.spp;
+            std::fprintf(
+                stderr, "%s%-16s pass %4d  spp %5d  %6.1f s  ETA %5.1f s  %6.2f Mrays/s%s",
+                tty_ ? "\r" : "", settings_.strategy.name.c_str(), pass + 1, result_.spp,
+                result_.seconds,
+                fraction > 0.0 ? std::max(0.0, result_.seconds / fraction - result_.seconds) : nan,
+                double(total_.rays) / result_.seconds * 1e-6, done ? "\n" : "");
         }
-        result.last = report;
-        if (done) {
-            break;
+        return r;
+    }
+
+    /// The image so far into the result, and its statistics into r; during training, those of
+    /// the training passes' image.
+    void measure_image(PassReport& r, bool was_training) {
+        const int image_passes = was_training ? result_.training_passes : result_.spp;
+        if (combined_ && !was_training) {
+            result_.image =
+                iterations_.image(scene_.width, scene_.height, r.mean_luminance, r.standard_error);
+        } else {
+            result_.image = film_.image(scene_.width, scene_.height, image_passes);
+            std::tie(r.mean_luminance, r.standard_error) = film_.mean_and_error(image_passes);
         }
-        if (was_training && !training) { // what the image holds starts now
-            film.clear();
-            iterations.clear();
-            if (guide && settings.freeze) {
-                learning = false;
-                tracer.freeze();
-            }
+        r.variance_by_bounces = film_.variance_by_bounces(image_passes, settings_.reference);
+        if (settings_.reference) {
+            const ErrorMetrics error = compare(result_.image, *settings_.reference);
+            r.relmse = error.relmse;
+            r.rmse = error.rmse;
+            r.mape = error.mape;
+            r.relmse_trimmed = error.relmse_trimmed;
+            r.reference_luminance = luminance(settings_.reference->mean());
         }
     }
 
-    result.rays = total.rays;
-    result.mean_luminance = result.last.mean_luminance;
-    result.mean_standard_error = result.last.standard_error;
-    if (guide && !settings.save_guide.empty()) {
-        std::ofstream out(settings.save_guide, std::ios::binary);
-        guide->save(out);
-        if (!out.flush()) {
-            throw std::runtime_error("--save-guide " + settings.save_guide + ": cannot write it");
+    /// The result's totals and the guide's state; saves the guide if asked.
+    RenderResult finish() {
+        result_.rays = total_.rays;
+        result_.mean_luminance = result_.last.mean_luminance;
+        result_.mean_standard_error = result_.last.standard_error;
+        if (!guide_) {
+            return result_;
         }
+        if (!settings_.save_guide.empty()) {
+            std::ofstream out(settings_.save_guide, std::ios::binary);
+            guide_->save(out);
+            if (!out.flush()) {
+                throw std::runtime_error("--save-guide " + settings_.save_guide +
+                                         ": cannot write it");
+            }
+        }
+        result_.states = guide_->index().size();
+        result_.guide_bytes = guide_->bytes_used();
+        result_.guide_statistics = guide_->statistics();
+        result_.guide_valid = guide_->validate();
+        return result_;
     }
-    if (guide) {
-        result.states = guide->index().size();
-        result.guide_bytes = guide->bytes_used();
-        result.guide_statistics = guide->statistics();
-        result.guide_valid = guide->validate();
-    }
-    return result;
+
+    const Scene& scene_;
+    const RenderSettings& settings_;
+    const Clock::time_point start_;
+    const Bvh bvh_;
+    const Lens camera_;
+    const std::unique_ptr<Guide> guide_;
+    Tracer<Guide> tracer_;
+    const int threads_;
+    const std::size_t pixels_;
+    Film film_;
+    const bool combined_;
+    IterationCombiner iterations_;
+    PixelEstimate estimate_;
+    const int tiles_x_;
+    const int tiles_;
+    std::vector<rlpg::UpdateBuffer> deferred_;
+    const bool tty_ = isatty(2) != 0;
+    bool training_;
+    bool learning_;
+    std::vector<double> busy_ = std::vector<double>(std::size_t(threads_), 0.0);
+    std::vector<double> refresh_seconds_ = std::vector<double>(std::size_t(threads_), 0.0);
+    Tally total_;
+    double thread_seconds_ = 0.0;
+    double refresh_total_ = 0.0;
+    RenderResult result_;
+};
+
+template <class Patches>
+RenderResult render_with(const Scene& scene, const RenderSettings& settings) {
+    return Render<Patches>(scene, settings).run();
 }
 
 } // namespace

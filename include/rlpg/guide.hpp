@@ -748,11 +748,55 @@ class Guide {
 
     static std::optional<Guide> read(std::istream& in, std::string& reason) {
         detail::BinaryReader r(in);
+        std::uint32_t version = 0;
+        std::uint64_t states = 0;
+        const std::optional<GuideSettings> settings = read_header(r, reason, version, states);
+        if (!settings) {
+            return std::nullopt;
+        }
+        std::vector<StatePoint> points;
+        std::vector<glm::vec3> tangents;
+        for (std::uint64_t s = 0; s < states; ++s) { // grows with what the stream holds
+            StatePoint p;
+            p.position = r.vec3();
+            p.normal = r.vec3();
+            tangents.push_back(version >= 6 ? r.vec3() : glm::vec3(0.0f));
+            if (!r.ok()) {
+                reason = "truncated in the state points";
+                return std::nullopt;
+            }
+            points.push_back(p);
+        }
+        std::optional<Guide> guide;
+        try {
+            guide.emplace(std::move(points), *settings);
+        } catch (const std::invalid_argument& e) {
+            reason = e.what();
+            return std::nullopt;
+        }
+        if (!guide->read_frames(tangents, version, reason)) {
+            return std::nullopt;
+        }
+        if (version >= 6 && r.u64() != guide->states_fingerprint()) {
+            reason = r.ok() ? "the state points do not match their fingerprint: the file is damaged"
+                            : "truncated after the state points";
+            return std::nullopt;
+        }
+        if (!guide->read_rows(r, version, reason)) {
+            return std::nullopt;
+        }
+        guide->refresh();
+        return guide;
+    }
+
+    /// The file's header up to its state count: its version, layout and settings, checked.
+    static std::optional<GuideSettings> read_header(detail::BinaryReader& r, std::string& reason,
+                                                    std::uint32_t& version, std::uint64_t& states) {
         if (!r.matches(file_magic, sizeof file_magic)) {
             reason = "not a saved rlpg guide (wrong magic)";
             return std::nullopt;
         }
-        const std::uint32_t version = r.u32();
+        version = r.u32();
         if (r.ok() && (version < 1 || version > file_version)) {
             reason = "format version " + std::to_string(version) + ", this build reads 1 to " +
                      std::to_string(file_version);
@@ -769,6 +813,45 @@ class Guide {
                      layout(patch_count, layout_grid());
             return std::nullopt;
         }
+        SavedSettings saved = read_settings(r, version);
+        states = r.u64();
+        if (!r.ok()) {
+            reason = "truncated in the header";
+            return std::nullopt;
+        }
+        if (!saved.meaningful) {
+            reason = "rule, cosine_product, learns, reduction, selection.learned or "
+                     "index.lookup has no meaning";
+            return std::nullopt;
+        }
+        if (states == 0 || states >= std::numeric_limits<StateId>::max()) {
+            reason = "state count " + std::to_string(states) + " out of range";
+            return std::nullopt;
+        }
+        // The lookup cache is allocated up front: bounded by the states, so that a file
+        // cannot make its reader allocate far more than the file holds.
+        if (saved.max_cells > max_cells_per_state * states) {
+            reason = "max_cached_cells above " + std::to_string(max_cells_per_state) + " per state";
+            return std::nullopt;
+        }
+        saved.settings.index.max_cached_cells = std::size_t(saved.max_cells);
+        if (saved.budget > std::numeric_limits<std::size_t>::max()) {
+            reason = "memory budget above this machine's address space";
+            return std::nullopt;
+        }
+        saved.settings.refinement.memory_budget = std::size_t(saved.budget);
+        return saved.settings;
+    }
+
+    /// Settings as a file holds them, before they are checked.
+    struct SavedSettings {
+        GuideSettings settings;
+        std::uint64_t max_cells;
+        std::uint64_t budget;
+        bool meaningful; ///< every enumeration's byte names one of its values
+    };
+
+    static SavedSettings read_settings(detail::BinaryReader& r, std::uint32_t version) {
         GuideSettings settings;
         const std::uint8_t rule = r.u8();
         settings.rule = rule == 0 ? UpdateRule::expected_sarsa : UpdateRule::max;
@@ -801,120 +884,79 @@ class Guide {
         const std::uint8_t lookup = version >= 4 ? r.u8() : 0;
         settings.index.lookup = Lookup(lookup);
         // Versions 1 to 4 predate refinement: their guides keep their states.
-        const float cell_size = version >= 5 ? r.f32() : 0.0f;
+        settings.index.cell_size = version >= 5 ? r.f32() : 0.0f;
         const std::uint64_t budget = version >= 5 ? r.u64() : 0;
         settings.refinement.split_factor =
             version >= 5 ? r.f32() : settings.refinement.split_factor;
         // Versions 1 to 5 predate fingerprints.
         settings.scene_fingerprint = version >= 6 ? r.u64() : 0;
-        const std::uint64_t states = r.u64();
-        if (!r.ok()) {
-            reason = "truncated in the header";
-            return std::nullopt;
-        }
-        if (rule > 1 || cosine_product > 1 || learns > 2 || reduction > 2 || learned > 1 ||
-            lookup > 1) {
-            reason = "rule, cosine_product, learns, reduction, selection.learned or "
-                     "index.lookup has no meaning";
-            return std::nullopt;
-        }
-        if (states == 0 || states >= std::numeric_limits<StateId>::max()) {
-            reason = "state count " + std::to_string(states) + " out of range";
-            return std::nullopt;
-        }
-        // The lookup cache is allocated up front: bounded by the states, so that a file
-        // cannot make its reader allocate far more than the file holds.
-        if (max_cells > max_cells_per_state * states) {
-            reason = "max_cached_cells above " + std::to_string(max_cells_per_state) + " per state";
-            return std::nullopt;
-        }
-        settings.index.max_cached_cells = std::size_t(max_cells);
-        if (budget > std::numeric_limits<std::size_t>::max()) {
-            reason = "memory budget above this machine's address space";
-            return std::nullopt;
-        }
-        settings.refinement.memory_budget = std::size_t(budget);
-        settings.index.cell_size = cell_size;
-        std::vector<StatePoint> points;
-        std::vector<glm::vec3> tangents;
-        for (std::uint64_t s = 0; s < states; ++s) { // grows with what the stream holds
-            StatePoint p;
-            p.position = r.vec3();
-            p.normal = r.vec3();
-            tangents.push_back(version >= 6 ? r.vec3() : glm::vec3(0.0f));
-            if (!r.ok()) {
-                reason = "truncated in the state points";
-                return std::nullopt;
-            }
-            points.push_back(p);
-        }
-        std::optional<Guide> guide;
-        try {
-            guide.emplace(std::move(points), settings);
-        } catch (const std::invalid_argument& e) {
-            reason = e.what();
-            return std::nullopt;
-        }
-        for (std::size_t s = 0; s < states; ++s) {
-            const glm::vec3& normal = guide->index_.point(StateId(s)).normal;
+        const bool meaningful = rule <= 1 && cosine_product <= 1 && learns <= 2 && reduction <= 2 &&
+                                learned <= 1 && lookup <= 1;
+        return {settings, max_cells, budget, meaningful};
+    }
+
+    /// Each state's tangent, as read; files before version 6 learned their rows in Duff's
+    /// frame of the query's normal, at the state's normal the same frame (a state without a
+    /// normal reads its row in the new one).
+    bool read_frames(std::vector<glm::vec3>& tangents, std::uint32_t version, std::string& reason) {
+        for (std::size_t s = 0; s < tangents.size(); ++s) {
+            const glm::vec3& normal = index_.point(StateId(s)).normal;
             if (version < 6 && !detail::is_zero(normal)) {
-                // Their rows were learned in Duff's frame of the query's normal: at the state's
-                // normal, the same frame. A state without a normal reads its row in the new one.
                 tangents[s] = Frame<float>::from_normal(normal).s;
             }
             if (!tangent_fits(tangents[s], normal)) {
                 reason = "a state's tangent is not a unit vector orthogonal to its normal (or "
                          "not zero where it has no normal)";
-                return std::nullopt;
+                return false;
             }
-            guide->snapshots_[s].tangent = tangents[s];
+            snapshots_[s].tangent = tangents[s];
         }
-        if (version >= 6 && r.u64() != guide->states_fingerprint()) {
-            reason = r.ok() ? "the state points do not match their fingerprint: the file is damaged"
-                            : "truncated after the state points";
-            return std::nullopt;
-        }
+        return true;
+    }
+
+    /// Every state's row of the table, its share (version 3 on) and its colour (version 6
+    /// on; before, states start grey), checked.
+    bool read_rows(detail::BinaryReader& r, std::uint32_t version, std::string& reason) {
+        const std::size_t states = index_.size();
         for (std::size_t s = 0; s < states; ++s) {
             for (unsigned k = 0; k < patch_count; ++k) {
                 const float value = r.f32();
                 const std::uint32_t visits = r.u32();
                 if (!r.ok()) {
                     reason = "truncated in the table";
-                    return std::nullopt;
+                    return false;
                 }
                 if (!(value >= 0.0f) || !std::isfinite(value)) {
                     reason = "a table value is negative or not finite";
-                    return std::nullopt;
+                    return false;
                 }
-                guide->table_.store(s, k, value, visits);
+                table_.store(s, k, value, visits);
             }
         }
         for (std::size_t s = 0; version >= 3 && s < states; ++s) {
             const float parameter = r.f32();
             if (!r.ok()) {
                 reason = "truncated in the shares";
-                return std::nullopt;
+                return false;
             }
-            if (!guide->selection_.restore(s, parameter)) {
+            if (!selection_.restore(s, parameter)) {
                 reason = "a share's parameter is not finite or outside its bounds";
-                return std::nullopt;
+                return false;
             }
         }
-        // Versions 1 to 5 predate colour: their states start grey.
         for (std::size_t s = 0; version >= 6 && s < states; ++s) {
             const glm::vec3 mean = r.vec3();
             const float weight = r.f32();
             if (!r.ok()) {
                 reason = "truncated in the colours";
-                return std::nullopt;
+                return false;
             }
-            if (!guide->colours_.restore(s, mean, weight)) {
+            if (!colours_.restore(s, mean, weight)) {
                 reason = "a state's colour is negative or not finite, or its weight out of range";
-                return std::nullopt;
+                return false;
             }
         }
-        guide->refresh();
-        return guide;
+        return true;
     }
 
     /// FNV-1a of the states' positions, normals and tangents, bit for bit: what a saved guide

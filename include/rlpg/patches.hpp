@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 #include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
@@ -97,6 +98,23 @@ struct PatchGrid {
         return {r * xy.x, r * xy.y, z};
     }
 
+    /// The inverse of direction(): the patch of a unit local direction in the domain, and the
+    /// u in [0, 1]^2 that direction() maps to it there.
+    template <class Float>
+    [[nodiscard]] static std::pair<unsigned, glm::vec<2, Float>>
+    invert(const glm::vec<3, Float>& local) {
+        const unsigned patch = index(local);
+        const unsigned band = patch / PhiCount;
+        const unsigned sector = patch % PhiCount;
+        const Float z = std::clamp(local.z, Float(z_min), Float(1));
+        Float phi = std::atan2(local.y, local.x);
+        phi += phi < 0 ? Float(2 * pi) : Float(0);
+        const auto unit = [](Float x) { return std::clamp(x, Float(0), Float(1)); };
+        return {patch,
+                {unit((z - Float(z_min)) * Float(CosCount / z_extent) - Float(band)),
+                 unit(phi * Float(1 / sector_angle) - Float(sector))}};
+    }
+
     /// The sector of phi = atan2(y, x) in [0, 2 pi), with the pole (0, 0) in sector 0. For an
     /// even count without atan2, which costs more than the rest of a lookup: the half plane
     /// first, then the borders inside it, where the sign of a cross product orders angles.
@@ -174,7 +192,7 @@ struct PatchGrid {
     }
 
     /// cos and sin of the sector borders 2 pi k / PhiCount in [0, pi).
-    static constexpr auto border_table(int component) {
+    static constexpr auto border_table(std::size_t component) {
         std::array<double, PhiCount / 2 + 1> table{};
         for (unsigned k = 0; k < table.size(); ++k) {
             table[k] = detail::constexpr_sin_cos(2.0 * pi * k / PhiCount)[component];
@@ -184,7 +202,7 @@ struct PatchGrid {
     static constexpr auto border_sin = border_table(0);
     static constexpr auto border_cos = border_table(1);
     /// cos and sin of the sector centres (k + 1/2) 2 pi / PhiCount, mirrored from [0, pi).
-    static constexpr auto centre_table(int component) {
+    static constexpr auto centre_table(std::size_t component) {
         std::array<double, PhiCount> table{};
         for (unsigned k = 0; k < PhiCount; ++k) {
             const double phi = (k + 0.5) * sector_angle;

@@ -108,8 +108,8 @@ inline double sequence_value(Sequence sequence, unsigned dimension, std::uint64_
     std::vector<StatePoint> points(count);
     for (std::size_t i = 0; i < count; ++i) {
         glm::vec3 t;
-        for (unsigned axis = 0; axis < 3; ++axis) {
-            t[axis] = float(detail::sequence_value(sequence, axis, i, count));
+        for (int axis = 0; axis < 3; ++axis) {
+            t[axis] = float(detail::sequence_value(sequence, unsigned(axis), i, count));
         }
         points[i].position = lo + (hi - lo) * t;
     }
@@ -185,6 +185,32 @@ points_on_mesh(const std::vector<glm::vec3>& vertices, const std::vector<std::ui
     return points;
 }
 
+namespace detail {
+
+/// A triangle with area, as cover_triangles orders and serves them.
+struct Face {
+    double area;
+    glm::dvec3 centroid;
+    glm::dvec3 normal;
+};
+
+/// The triangles of the mesh that have area, in order.
+inline std::vector<Face> faces_with_area(const std::vector<glm::vec3>& vertices,
+                                         const std::vector<std::uint32_t>& indices) {
+    std::vector<Face> faces;
+    for (std::size_t t = 0; t < indices.size() / 3; ++t) {
+        const std::array<glm::dvec3, 3> v = checked_triangle(vertices, indices, t);
+        const glm::dvec3 cross = glm::cross(v[1] - v[0], v[2] - v[0]);
+        const double length = glm::length(cross);
+        if (length > 0.0) {
+            faces.push_back({0.5 * length, (v[0] + v[1] + v[2]) / 3.0, cross / length});
+        }
+    }
+    return faces;
+}
+
+} // namespace detail
+
 /// `points` with a state added at the centroid of every triangle that has none near it: none
 /// within `radius` of the centroid that normals_compatible accepts for the triangle's normal.
 /// Placement by area leaves small
@@ -213,21 +239,10 @@ cover_triangles(std::vector<StatePoint> points, const std::vector<glm::vec3>& ve
         }
     }
     detail::check_index_count(indices);
-    struct Face {
-        double area;
-        glm::dvec3 centroid;
-        glm::dvec3 normal;
-    };
-    std::vector<Face> faces;
+    std::vector<detail::Face> faces = detail::faces_with_area(vertices, indices);
     double area = 0.0;
-    for (std::size_t t = 0; t < indices.size() / 3; ++t) {
-        const std::array<glm::dvec3, 3> v = detail::checked_triangle(vertices, indices, t);
-        const glm::dvec3 cross = glm::cross(v[1] - v[0], v[2] - v[0]);
-        const double length = glm::length(cross);
-        if (length > 0.0) {
-            faces.push_back({0.5 * length, (v[0] + v[1] + v[2]) / 3.0, cross / length});
-            area += 0.5 * length;
-        }
+    for (const detail::Face& face : faces) {
+        area += face.area;
     }
     if (radius == 0.0f) {
         radius = float(std::sqrt(area / double(points.size())));
@@ -236,7 +251,7 @@ cover_triangles(std::vector<StatePoint> points, const std::vector<glm::vec3>& ve
         return points; // no area: no face to cover
     }
     std::stable_sort(faces.begin(), faces.end(),
-                     [](const Face& a, const Face& b) { return a.area > b.area; });
+                     [](const detail::Face& a, const detail::Face& b) { return a.area > b.area; });
 
     // A hash grid of cells one radius wide: a point's neighbours within the radius lie in
     // the 27 cells around its own.
@@ -272,7 +287,7 @@ cover_triangles(std::vector<StatePoint> points, const std::vector<glm::vec3>& ve
         }
         return false;
     };
-    for (const Face& face : faces) {
+    for (const detail::Face& face : faces) {
         const glm::vec3 centroid(face.centroid);
         const glm::vec3 normal(face.normal);
         if (!served(centroid, normal)) {

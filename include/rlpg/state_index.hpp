@@ -439,7 +439,8 @@ class StateIndex {
                 }
             }
             if (!spacing.empty()) {
-                std::nth_element(spacing.begin(), spacing.begin() + spacing.size() / 2,
+                std::nth_element(spacing.begin(),
+                                 spacing.begin() + std::ptrdiff_t(spacing.size() / 2),
                                  spacing.end());
                 return spacing[spacing.size() / 2];
             }
