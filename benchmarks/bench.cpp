@@ -127,7 +127,7 @@ void set_rate(benchmark::State& state) {
 /// Looks up 4 x `states` random points on the box's surfaces.
 void visit_box(const rlpg::Guide<>& guide, std::size_t states) {
     for (const Query& q : surface_queries(4 * states, false)) {
-        benchmark::DoNotOptimize(guide.lookup(q.position, q.normal));
+        benchmark::DoNotOptimize(rlpg::states(guide).lookup(q.position, q.normal));
     }
 }
 
@@ -141,9 +141,9 @@ rlpg::Guide<> busy_guide(std::size_t states) {
     visit_box(guide, states);
     // Each row's updates well above split_factor x sqrt(all updates).
     const auto visits = std::uint32_t(32.0 * double(states) / 128.0);
-    for (std::size_t s = 0; s < guide.index().size(); ++s) {
+    for (std::size_t s = 0; s < rlpg::states(guide).index().size(); ++s) {
         for (unsigned k = 0; k < 128; ++k) {
-            guide.table().store(s, k, 1.0f, visits);
+            rlpg::states(guide).table().store(s, k, 1.0f, visits);
         }
     }
     return guide;
@@ -184,11 +184,11 @@ void LookupRefined(benchmark::State& state) {
     std::size_t i = 0;
     for (auto _ : state) {
         const Query& q = queries[i++ & (query_count - 1)];
-        benchmark::DoNotOptimize(guide.lookup(q.position, q.normal));
+        benchmark::DoNotOptimize(rlpg::states(guide).lookup(q.position, q.normal));
     }
-    state.counters["states"] = double(guide.index().size());
-    state.counters["tree_share"] =
-        double(guide.index().tree_queries()) / double(4 * states + state.iterations());
+    state.counters["states"] = double(rlpg::states(guide).index().size());
+    state.counters["tree_share"] = double(rlpg::states(guide).index().tree_queries()) /
+                                   double(4 * states + state.iterations());
     set_rate(state);
 }
 
@@ -202,7 +202,7 @@ void Refine(benchmark::State& state) {
         rlpg::Guide<> guide = busy_guide(states);
         state.ResumeTiming();
         benchmark::DoNotOptimize(guide.refine());
-        ended = guide.index().size();
+        ended = rlpg::states(guide).index().size();
     }
     state.counters["states"] = double(ended);
     state.counters["time_per_state"] =
@@ -525,7 +525,7 @@ rlpg::Guide<>& vertex_guide(rlpg::Lookup lookup = rlpg::Lookup::exact,
         settings.index = with_lookup(lookup);
         guide = std::make_unique<rlpg::Guide<>>(rlpg::in_morton_order(box_states(states, true)),
                                                 settings);
-        warm_up(guide->index(), true);
+        warm_up(rlpg::states(*guide).index(), true);
     }
     return *guide;
 }
@@ -536,9 +536,9 @@ void learn_once(rlpg::Guide<>& guide) {
     std::lock_guard<std::mutex> lock(mutex);
     if (learned.insert(&guide).second) {
         std::mt19937 rng(13);
-        for (std::size_t s = 0; s < guide.index().size(); ++s) {
+        for (std::size_t s = 0; s < rlpg::states(guide).index().size(); ++s) {
             for (unsigned k = 0; k < 128; k += 3) {
-                guide.table().store(s, k, float(rng() % 100) * 0.01f, 1 + rng() % 8);
+                rlpg::states(guide).table().store(s, k, float(rng() % 100) * 0.01f, 1 + rng() % 8);
             }
         }
         guide.refresh();
@@ -553,9 +553,9 @@ void RefreshRow(benchmark::State& state) {
     learn_once(guide);
     std::size_t s = 0;
     for (auto _ : state) {
-        guide.table().mark_changed(s);
+        rlpg::states(guide).table().mark_changed(s);
         guide.refresh_range(s, s + 1);
-        s = s + 1 == guide.index().size() ? 0 : s + 1;
+        s = s + 1 == rlpg::states(guide).index().size() ? 0 : s + 1;
     }
     set_rate(state);
 }
@@ -567,8 +567,8 @@ void ShareStep(benchmark::State& state) {
     auto& guide = vertex_guide();
     std::mt19937 rng(29);
     for (auto _ : state) {
-        const auto s = rlpg::StateId(rng() % guide.index().size());
-        guide.learn_selection(s, uniform_of(rng) - 0.5f);
+        const auto s = rlpg::StateId(rng() % rlpg::states(guide).index().size());
+        rlpg::states(guide).learn_selection(s, uniform_of(rng) - 0.5f);
     }
     set_rate(state);
 }
@@ -583,9 +583,10 @@ void BounceValue(benchmark::State& state) {
     const bool cold = state.range(0) != 0;
     std::mt19937 rng(19);
     for (auto _ : state) {
-        const auto s = rlpg::StateId(cold ? rng() % guide.index().size() : 7);
-        benchmark::DoNotOptimize(General ? guide.bounce_value(s, frame.n, rlpg::Lambertian{0.5f})
-                                         : guide.bounce_value(s, 0.5f));
+        const auto s = rlpg::StateId(cold ? rng() % rlpg::states(guide).index().size() : 7);
+        benchmark::DoNotOptimize(
+            General ? rlpg::states(guide).bounce_value(s, frame.n, rlpg::Lambertian{0.5f})
+                    : rlpg::states(guide).bounce_value(s, 0.5f));
     }
     set_rate(state);
 }
@@ -608,17 +609,18 @@ void guided_vertex(benchmark::State& state, rlpg::Guide<>& guide, StateOf&& stat
         const Query& q = queries[i++ & (query_count - 1)];
         const auto frame = rlpg::Frame<float>::from_normal(q.normal);
         const rlpg::StateId s = state_of(q);
-        guide.prefetch(s);
-        const float target = 0.5f + guide.bounce_value(s, 0.5f);
+        rlpg::states(guide).prefetch(s);
+        const float target = 0.5f + rlpg::states(guide).bounce_value(s, 0.5f);
         if (learns) {
-            benchmark::DoNotOptimize(guide.update(previous, previous_patch, target));
+            benchmark::DoNotOptimize(rlpg::states(guide).update(previous, previous_patch, target));
         } else {
             benchmark::DoNotOptimize(target);
         }
         const glm::vec2 u(uniform_of(rng), uniform_of(rng));
-        const rlpg::DirectionSample d = guide.sample(s, frame.n, u);
-        benchmark::DoNotOptimize(guide.pdf(s, frame.n, d.direction)); // as a light sample would
-        guide.prefetch_update(s, d.patch);
+        const rlpg::DirectionSample d = rlpg::states(guide).sample(s, frame.n, u);
+        benchmark::DoNotOptimize(
+            rlpg::states(guide).pdf(s, frame.n, d.direction)); // as a light sample would
+        rlpg::states(guide).prefetch_update(s, d.patch);
         previous = s;
         previous_patch = d.patch;
     }
@@ -627,7 +629,8 @@ void guided_vertex(benchmark::State& state, rlpg::Guide<>& guide, StateOf&& stat
 
 void GuidedVertex(benchmark::State& state) {
     auto& guide = vertex_guide(state.range(1) != 0 ? rlpg::Lookup::by_cell : rlpg::Lookup::exact);
-    guided_vertex(state, guide, [&](const Query& q) { return guide.lookup(q.position, q.normal); });
+    guided_vertex(state, guide,
+                  [&](const Query& q) { return rlpg::states(guide).lookup(q.position, q.normal); });
 }
 
 /// The same vertex without the update: its lookup's and snapshot's loads, which wait on each
@@ -635,14 +638,16 @@ void GuidedVertex(benchmark::State& state) {
 void GuidedVertexWithoutUpdate(benchmark::State& state) {
     auto& guide = vertex_guide(rlpg::Lookup::by_cell);
     guided_vertex(
-        state, guide, [&](const Query& q) { return guide.lookup(q.position, q.normal); }, false);
+        state, guide,
+        [&](const Query& q) { return rlpg::states(guide).lookup(q.position, q.normal); }, false);
 }
 
 /// The same vertex at 1000 states, whose data stay in cache: the vertex's own work, the floor
 /// under the cold vertices' waits.
 void GuidedVertexInCache(benchmark::State& state) {
     auto& guide = vertex_guide(rlpg::Lookup::by_cell, 1000);
-    guided_vertex(state, guide, [&](const Query& q) { return guide.lookup(q.position, q.normal); });
+    guided_vertex(state, guide,
+                  [&](const Query& q) { return rlpg::states(guide).lookup(q.position, q.normal); });
 }
 
 /// The same vertex with its state known beforehand (looked up before the timing, kept beside
@@ -653,7 +658,7 @@ void GuidedVertexKnownState(benchmark::State& state) {
     const auto& queries = queries_for(state.range(0) != 0);
     std::vector<rlpg::StateId> states;
     for (const Query& q : queries) {
-        states.push_back(guide.lookup(q.position, q.normal));
+        states.push_back(rlpg::states(guide).lookup(q.position, q.normal));
     }
     guided_vertex(state, guide, [&](const Query& q) { return states[&q - queries.data()]; });
 }
@@ -682,28 +687,28 @@ void GuidedVertexStaged(benchmark::State& state) {
         where[(i + k) % depth] = guide.locate(query(i + k).position);
     }
     guide.prefetch_candidates(where[(i + 1) % depth]);
-    looked_up[i % depth] = guide.index().nearest(where[i % depth], query(i).normal);
+    looked_up[i % depth] = rlpg::states(guide).index().nearest(where[i % depth], query(i).normal);
     std::array<rlpg::StateId, depth> sampled_state{};
     std::array<unsigned, depth> sampled_patch{};
     for (auto _ : state) {
         where[(i + 3) % depth] = guide.locate(query(i + 3).position);
         guide.prefetch_candidates(where[(i + 2) % depth]);
         const rlpg::StateId next =
-            guide.index().nearest(where[(i + 1) % depth], query(i + 1).normal);
-        guide.prefetch(next);
+            rlpg::states(guide).index().nearest(where[(i + 1) % depth], query(i + 1).normal);
+        rlpg::states(guide).prefetch(next);
         looked_up[(i + 1) % depth] = next;
 
         const Query& q = query(i);
         const rlpg::StateId s = looked_up[i % depth];
         const auto frame = rlpg::Frame<float>::from_normal(q.normal);
-        const float target = 0.5f + guide.bounce_value(s, 0.5f);
+        const float target = 0.5f + rlpg::states(guide).bounce_value(s, 0.5f);
         const std::size_t learner = (i + depth - 2) % depth;
         benchmark::DoNotOptimize(
-            guide.update(sampled_state[learner], sampled_patch[learner], target));
+            rlpg::states(guide).update(sampled_state[learner], sampled_patch[learner], target));
         const glm::vec2 u(uniform_of(rng), uniform_of(rng));
-        const rlpg::DirectionSample d = guide.sample(s, frame.n, u);
-        benchmark::DoNotOptimize(guide.pdf(s, frame.n, d.direction));
-        guide.prefetch_update(s, d.patch);
+        const rlpg::DirectionSample d = rlpg::states(guide).sample(s, frame.n, u);
+        benchmark::DoNotOptimize(rlpg::states(guide).pdf(s, frame.n, d.direction));
+        rlpg::states(guide).prefetch_update(s, d.patch);
         sampled_state[i % depth] = s;
         sampled_patch[i % depth] = d.patch;
         ++i;

@@ -95,10 +95,10 @@ int main() {
     }
     const glm::vec3 up(0, 0, 1);
     const float towards_sun = guide.vertex({0.75f, 0.5f, 0.0f}, up).pdf(renderer::sun);
-    const rlpg::StateId ceiling = guide.lookup({0.25f, 0.5f, 1.0f}, -up);
+    const rlpg::StateId ceiling = rlpg::states(guide).lookup({0.25f, 0.5f, 1.0f}, -up);
     std::uint64_t ceiling_visits = 0;
     for (unsigned k = 0; k < rlpg::Guide<>::patch_count; ++k) {
-        ceiling_visits += guide.table().visits(ceiling, k);
+        ceiling_visits += rlpg::states(guide).table().visits(ceiling, k);
     }
     std::printf("pdf towards the sun %.2f (uniform %.2f), ceiling updates %llu\n", towards_sun,
                 1.0 / (2 * renderer::pi), static_cast<unsigned long long>(ceiling_visits));

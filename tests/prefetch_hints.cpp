@@ -22,11 +22,11 @@ void rlpg_hint_candidates(const rlpg::Guide<>& guide, const rlpg::Guide<>::Locat
 }
 
 void rlpg_hint_snapshot(const rlpg::Guide<>& guide, rlpg::StateId state) {
-    guide.prefetch(state);
+    rlpg::states(guide).prefetch(state);
 }
 
 void rlpg_hint_update(const rlpg::Guide<>& guide, rlpg::StateId state, unsigned patch) {
-    guide.prefetch_update(state, patch);
+    rlpg::states(guide).prefetch_update(state, patch);
 }
 
 } // extern "C"

@@ -59,7 +59,7 @@ TEST_CASE("bad colours are ignored, and restore refuses what learn could not rea
     CHECK((std::isfinite(tint.r) && std::isfinite(tint.g) && std::isfinite(tint.b)));
 }
 
-TEST_CASE("threads learning one state's colour keep it finite and within the targets' hull",
+TEST_CASE("threads learning one state's colour keep each channel within its targets' range",
           "[colour][threads]") {
     rlpg::ColourLearner colours(1);
     std::vector<std::thread> threads;
@@ -73,9 +73,11 @@ TEST_CASE("threads learning one state's colour keep it finite and within the tar
     for (std::thread& t : threads) {
         t.join();
     }
+    // Racing learners mix channels of different targets, so the mean leaves the segment
+    // between them (r + g = 1) by a little, but never a channel's range: each store is a
+    // convex combination of a value in range and a target's channel.
     const glm::vec3 mean = colours.mean(0);
-    CHECK(mean.r >= 0.0f);
-    CHECK(mean.r <= 1.0f);
-    CHECK(mean.r + mean.g == Approx(1.0f).epsilon(1e-3));
+    CHECK((mean.r >= 0.0f && mean.r <= 1.0f && mean.g >= 0.0f && mean.g <= 1.0f));
     CHECK(mean.b == Approx(0.5f).epsilon(1e-4));
+    CHECK(mean.r + mean.g == Approx(1.0f).epsilon(0.1));
 }

@@ -41,7 +41,7 @@ void learn_cone(Guide& guide, rlpg::StateId state, const rlpg::Frame<float>& fra
                 const glm::vec3& axis, rlpg_test::Random& random) {
     for (int i = 0; i < 40000; ++i) {
         const glm::vec3 w = uniform_direction(frame, random);
-        guide.update(state, frame.n, w, cone_light(w, axis));
+        rlpg::states(guide).update(state, frame.n, w, cone_light(w, axis));
     }
     guide.refresh();
 }
@@ -59,8 +59,10 @@ struct LearnedCone : Scene {
     rlpg::StateId state;
     LearnedCone(std::uint64_t seed, const glm::vec3& position,
                 const rlpg::GuideSettings& settings = {})
-        : random(seed), guide(floor_states(4), settings), state(guide.lookup(position, normal)) {
-        frame = guide.frame(state, normal); // the state's patches, for tests that bin by them
+        : random(seed), guide(floor_states(4), settings),
+          state(rlpg::states(guide).lookup(position, normal)) {
+        frame = rlpg::states(guide).frame(
+            state, normal); // the state's patches, for tests that bin by them
         learn_cone(guide, state, frame, axis, random);
     }
 };
@@ -76,8 +78,8 @@ Estimate guided_irradiance(const Guide& guide, rlpg::StateId state, const Scene&
     double sum = 0.0;
     double sum2 = 0.0;
     for (int i = 0; i < samples; ++i) {
-        const auto s =
-            guide.sample(state, scene.frame.n, glm::vec2(random.uniform(), random.uniform()));
+        const auto s = rlpg::states(guide).sample(state, scene.frame.n,
+                                                  glm::vec2(random.uniform(), random.uniform()));
         REQUIRE(std::isfinite(s.pdf));
         const double f =
             light(s.direction) * std::max(0.0f, glm::dot(s.direction, scene.normal)) / s.pdf;
@@ -104,8 +106,8 @@ TEST_CASE("sample() and pdf() agree (chi-square on cells finer than the patches)
         const int samples = 200000;
         std::vector<double> observed(Fine::count, 0.0);
         for (int i = 0; i < samples; ++i) {
-            const auto s =
-                guide.sample(state, scene.frame.n, glm::vec2(random.uniform(), random.uniform()));
+            const auto s = rlpg::states(guide).sample(
+                state, scene.frame.n, glm::vec2(random.uniform(), random.uniform()));
             const glm::vec3 local = scene.frame.to_local(s.direction);
             REQUIRE(local.z >= -1e-6f);
             REQUIRE(std::abs(glm::length(s.direction) - 1.0f) < 1e-5f);
@@ -115,14 +117,15 @@ TEST_CASE("sample() and pdf() agree (chi-square on cells finer than the patches)
         std::vector<double> expected(Fine::count);
         for (unsigned cell = 0; cell < Fine::count; ++cell) {
             const glm::vec3 centre = scene.frame.to_world(Fine::centre<float>(cell));
-            expected[cell] = samples * guide.pdf(state, scene.frame.n, centre) * Fine::solid_angle;
+            expected[cell] =
+                samples * rlpg::states(guide).pdf(state, scene.frame.n, centre) * Fine::solid_angle;
         }
         const auto result =
             rlpg_test::chi_square(observed, expected, rlpg_test::sidak_alpha(0.01, 2));
         INFO("floor " << floor << ": p = " << result.p_value << " " << result.reason);
         CHECK(result.passed);
         // Learned: towards the light the pdf is many times the uniform 1 / (2 pi).
-        CHECK(guide.pdf(state, scene.frame.n, scene.axis) > 2.0f);
+        CHECK(rlpg::states(guide).pdf(state, scene.frame.n, scene.axis) > 2.0f);
     }
 }
 
@@ -135,10 +138,10 @@ TEST_CASE("pdf() is zero below the surface and positive above it with a floor", 
     for (int i = 0; i < 1000; ++i) {
         const glm::vec3 w = uniform_direction(scene.frame, random);
         // The floor's share of a patch, to within the one unit of 2^-16 its rounding may lose.
-        CHECK(guide.pdf(state, scene.frame.n, w) >=
+        CHECK(rlpg::states(guide).pdf(state, scene.frame.n, w) >=
               (0.1f / Patches::count - 1.0f / rlpg::Cdf<Patches::count>::resolution) /
                   Patches::solid_angle);
-        CHECK(guide.pdf(state, scene.frame.n, -w) == 0.0f);
+        CHECK(rlpg::states(guide).pdf(state, scene.frame.n, -w) == 0.0f);
     }
 }
 
@@ -187,12 +190,14 @@ TEST_CASE("learning a furnace converges to Le / (1 - albedo)", "[guide]") {
         for (int pass = 0; pass < 40; ++pass) {
             for (unsigned k = 0; k < Guide::patch_count; ++k) {
                 const glm::vec3 w = Patches::centre<float>(k);
-                guide.update(0, frame.n, w, emitted + guide.bounce_value(0, albedo));
+                rlpg::states(guide).update(0, frame.n, w,
+                                           emitted + rlpg::states(guide).bounce_value(0, albedo));
             }
             guide.refresh();
         }
         for (unsigned k = 0; k < Guide::patch_count; ++k) {
-            CHECK(guide.table().value(0, k) == Approx(emitted / (1 - albedo)).epsilon(1e-4));
+            CHECK(rlpg::states(guide).table().value(0, k) ==
+                  Approx(emitted / (1 - albedo)).epsilon(1e-4));
         }
         CHECK(guide.validate());
     }
@@ -204,8 +209,9 @@ TEST_CASE("the general BSDF path equals the diffuse path for a Lambertian BSDF",
     const Guide& guide = c.guide;
     const rlpg::StateId state = c.state;
     const float albedo = 0.7f;
-    const float general = guide.bounce_value(state, scene.frame.n, rlpg::Lambertian{albedo});
-    CHECK(general == Approx(guide.bounce_value(state, albedo)).epsilon(1e-5));
+    const float general =
+        rlpg::states(guide).bounce_value(state, scene.frame.n, rlpg::Lambertian{albedo});
+    CHECK(general == Approx(rlpg::states(guide).bounce_value(state, albedo)).epsilon(1e-5));
 }
 
 TEST_CASE("bad targets are counted and never stored", "[guide]") {
@@ -215,12 +221,12 @@ TEST_CASE("bad targets are counted and never stored", "[guide]") {
     const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
     const glm::vec3 up(0, 0, 1);
     const float inf = std::numeric_limits<float>::infinity();
-    CHECK(guide.update(0, frame.n, up, NAN) == rlpg::UpdateStatus::rejected);
-    CHECK(guide.update(0, frame.n, up, inf) == rlpg::UpdateStatus::rejected);
-    CHECK(guide.update(0, frame.n, up, -1.0f) == rlpg::UpdateStatus::rejected);
-    CHECK(guide.update(0, frame.n, up, 1e30f) == rlpg::UpdateStatus::clamped);
-    CHECK(guide.update(0, frame.n, -up, 1.0f) == rlpg::UpdateStatus::outside_domain);
-    CHECK(guide.update(0, frame.n, up, 2.0f) == rlpg::UpdateStatus::stored);
+    CHECK(rlpg::states(guide).update(0, frame.n, up, NAN) == rlpg::UpdateStatus::rejected);
+    CHECK(rlpg::states(guide).update(0, frame.n, up, inf) == rlpg::UpdateStatus::rejected);
+    CHECK(rlpg::states(guide).update(0, frame.n, up, -1.0f) == rlpg::UpdateStatus::rejected);
+    CHECK(rlpg::states(guide).update(0, frame.n, up, 1e30f) == rlpg::UpdateStatus::clamped);
+    CHECK(rlpg::states(guide).update(0, frame.n, -up, 1.0f) == rlpg::UpdateStatus::outside_domain);
+    CHECK(rlpg::states(guide).update(0, frame.n, up, 2.0f) == rlpg::UpdateStatus::stored);
     guide.refresh();
     const auto stats = guide.statistics();
     CHECK(stats.rejected_targets == 3);
@@ -230,13 +236,14 @@ TEST_CASE("bad targets are counted and never stored", "[guide]") {
     CHECK(stats.visited_states == 1);
     CHECK(stats.refreshed_rows == 1);
     CHECK(stats.tree_queries == 0); // no lookups yet
-    (void)guide.lookup(glm::vec3(0.5f, 0.5f, 0.0f), up);
-    CHECK(guide.statistics().tree_queries == guide.index().tree_queries());
-    CHECK(guide.table().value(0, Patches::index(up)) == 51.0f); // the mean of 100 (clamped) and 2
+    (void)rlpg::states(guide).lookup(glm::vec3(0.5f, 0.5f, 0.0f), up);
+    CHECK(guide.statistics().tree_queries == rlpg::states(guide).index().tree_queries());
+    CHECK(rlpg::states(guide).table().value(0, Patches::index(up)) ==
+          51.0f); // the mean of 100 (clamped) and 2
     CHECK(guide.validate());
-    CHECK(guide.bytes_used() > guide.table().bytes_used());
+    CHECK(guide.bytes_used() > rlpg::states(guide).table().bytes_used());
 
-    guide.table().store(1, 3, NAN, 1); // a buggy caller writes the table directly
+    rlpg::states(guide).table().store(1, 3, NAN, 1); // a buggy caller writes the table directly
     guide.refresh();
     CHECK_FALSE(guide.validate());
 }
@@ -247,17 +254,18 @@ TEST_CASE("a direction's patch, mapped once, gives what the direction gives", "[
     const rlpg::StateId state = learned.state;
     const rlpg::Frame<float>& frame = learned.frame;
     for (int i = 0; i < 2000; ++i) {
-        const auto s = guide.sample(state, frame.n,
-                                    glm::vec2(learned.random.uniform(), learned.random.uniform()));
-        const unsigned patch = guide.patch(state, frame.n, s.direction);
+        const auto s = rlpg::states(guide).sample(
+            state, frame.n, glm::vec2(learned.random.uniform(), learned.random.uniform()));
+        const unsigned patch = rlpg::states(guide).patch(state, frame.n, s.direction);
         CHECK(patch == s.patch);
-        CHECK(guide.pdf(state, patch) == guide.pdf(state, frame.n, s.direction));
-        CHECK(guide.pdf(state, patch) == s.pdf);
+        CHECK(rlpg::states(guide).pdf(state, patch) ==
+              rlpg::states(guide).pdf(state, frame.n, s.direction));
+        CHECK(rlpg::states(guide).pdf(state, patch) == s.pdf);
     }
     const glm::vec3 below = -learned.normal;
-    CHECK(guide.patch(state, frame.n, below) == Guide::no_patch);
-    CHECK(guide.pdf(state, Guide::no_patch) == 0.0f);
-    guide.prefetch_update(state, Guide::no_patch); // nothing to load, and no fault
+    CHECK(rlpg::states(guide).patch(state, frame.n, below) == Guide::no_patch);
+    CHECK(rlpg::states(guide).pdf(state, Guide::no_patch) == 0.0f);
+    rlpg::states(guide).prefetch_update(state, Guide::no_patch); // nothing to load, and no fault
 
     // The two update overloads move the same entry the same way, and agree on bad input.
     Guide by_direction(floor_states(4));
@@ -265,16 +273,21 @@ TEST_CASE("a direction's patch, mapped once, gives what the direction gives", "[
     for (int i = 0; i < 500; ++i) {
         const glm::vec3 w = uniform_direction(frame, learned.random);
         const float target = learned.random.uniform();
-        CHECK(by_direction.update(1, frame.n, w, target) ==
-              by_patch.update(1, by_patch.patch(1, frame.n, w), target));
+        CHECK(
+            rlpg::states(by_direction).update(1, frame.n, w, target) ==
+            rlpg::states(by_patch).update(1, rlpg::states(by_patch).patch(1, frame.n, w), target));
     }
     for (unsigned k = 0; k < Patches::count; ++k) {
-        CHECK(by_direction.table().value(1, k) == by_patch.table().value(1, k));
-        CHECK(by_direction.table().visits(1, k) == by_patch.table().visits(1, k));
+        CHECK(rlpg::states(by_direction).table().value(1, k) ==
+              rlpg::states(by_patch).table().value(1, k));
+        CHECK(rlpg::states(by_direction).table().visits(1, k) ==
+              rlpg::states(by_patch).table().visits(1, k));
     }
-    CHECK(by_patch.update(1, Guide::no_patch, 1.0f) == rlpg::UpdateStatus::outside_domain);
-    CHECK(by_patch.update(1, 0, NAN) == rlpg::UpdateStatus::rejected);
-    CHECK_THROWS_AS(by_patch.update(1, Guide::no_patch + 1, 1.0f), rlpg_test::AssertionFailure);
+    CHECK(rlpg::states(by_patch).update(1, Guide::no_patch, 1.0f) ==
+          rlpg::UpdateStatus::outside_domain);
+    CHECK(rlpg::states(by_patch).update(1, 0, NAN) == rlpg::UpdateStatus::rejected);
+    CHECK_THROWS_AS(rlpg::states(by_patch).update(1, Guide::no_patch + 1, 1.0f),
+                    rlpg_test::AssertionFailure);
 }
 
 TEST_CASE("a state has one distribution whatever the sign of a zero in its queries' normals",
@@ -292,17 +305,18 @@ TEST_CASE("a state has one distribution whatever the sign of a zero in its queri
         for (int i = 0; i < 40000; ++i) {
             const glm::vec3 n = glm::normalize(normals[std::size_t(i) % normals.size()]);
             const glm::vec3 w = uniform_direction(rlpg::Frame<float>::from_normal(n), random);
-            guide.update(0, n, w, cone_light(w, axis));
+            rlpg::states(guide).update(0, n, w, cone_light(w, axis));
         }
         guide.refresh();
         INFO("state normal " << state_normal.x);
-        CHECK(guide.pdf(0, glm::vec3(1, 0, 0), axis) > 1.5f); // learned: uniform is 0.16
+        CHECK(rlpg::states(guide).pdf(0, glm::vec3(1, 0, 0), axis) >
+              1.5f); // learned: uniform is 0.16
         for (int i = 0; i < 2000; ++i) {
             const glm::vec3 w =
                 uniform_direction(rlpg::Frame<float>::from_normal(normals[0]), random);
-            const float pdf = guide.pdf(0, normals[0], w);
+            const float pdf = rlpg::states(guide).pdf(0, normals[0], w);
             for (const glm::vec3& n : normals) {
-                REQUIRE(guide.pdf(0, glm::normalize(n), w) == pdf);
+                REQUIRE(rlpg::states(guide).pdf(0, glm::normalize(n), w) == pdf);
             }
         }
     }
@@ -347,12 +361,14 @@ TEST_CASE("directions and normals must be unit length", "[guide]") {
     const Scene scene;
     const Guide guide(floor_states(4));
     const glm::vec3 w = scene.frame.to_world(glm::normalize(glm::vec3(0.3f, 0.2f, 0.5f)));
-    CHECK(guide.patch(0, scene.normal, w) < Guide::no_patch);
-    CHECK_THROWS_AS(guide.patch(0, scene.normal, 5.0f * w), rlpg_test::AssertionFailure);
-    CHECK_THROWS_AS(guide.pdf(0, scene.frame.n, 0.5f * w), rlpg_test::AssertionFailure);
-    CHECK_THROWS_AS(guide.lookup(glm::vec3(0.5f), 2.0f * scene.normal),
+    CHECK(rlpg::states(guide).patch(0, scene.normal, w) < Guide::no_patch);
+    CHECK_THROWS_AS(rlpg::states(guide).patch(0, scene.normal, 5.0f * w),
                     rlpg_test::AssertionFailure);
-    CHECK_NOTHROW(guide.lookup(glm::vec3(0.5f), glm::vec3(0.0f))); // no normal
+    CHECK_THROWS_AS(rlpg::states(guide).pdf(0, scene.frame.n, 0.5f * w),
+                    rlpg_test::AssertionFailure);
+    CHECK_THROWS_AS(rlpg::states(guide).lookup(glm::vec3(0.5f), 2.0f * scene.normal),
+                    rlpg_test::AssertionFailure);
+    CHECK_NOTHROW(rlpg::states(guide).lookup(glm::vec3(0.5f), glm::vec3(0.0f))); // no normal
     CHECK_THROWS_WITH(Guide({{{0, 0, 0}, {0, 0, 2}}}), rlpg_test::contains("unit length"));
 }
 
@@ -362,16 +378,16 @@ TEST_CASE("the max rule's bounce term takes the row prior, as sampling does", "[
     settings.prior_visits = 4.0f;
     Guide guide(floor_states(4), settings);
     // One lucky visit of 10 against 100 visits of 0: the row's mean is 10 / 101.
-    guide.table().store(0, 3, 10.0f, 1);
-    guide.table().store(0, 7, 0.0f, 100);
+    rlpg::states(guide).table().store(0, 3, 10.0f, 1);
+    rlpg::states(guide).table().store(0, 7, 0.0f, 100);
     guide.refresh();
     const double mean = 10.0 / 101.0;
-    CHECK(guide.bounce_value(0, 1.0f) == Approx((10.0 + 4.0 * mean) / 5.0));
+    CHECK(rlpg::states(guide).bounce_value(0, 1.0f) == Approx((10.0 + 4.0 * mean) / 5.0));
     settings.prior_visits = 0.0f;
     Guide raw(floor_states(4), settings);
-    raw.table().store(0, 3, 10.0f, 1);
+    rlpg::states(raw).table().store(0, 3, 10.0f, 1);
     raw.refresh();
-    CHECK(raw.bounce_value(0, 0.5f) == Approx(5.0));
+    CHECK(rlpg::states(raw).bounce_value(0, 0.5f) == Approx(5.0));
 }
 
 TEST_CASE("a guide moves with what it learned", "[guide]") {
@@ -379,16 +395,16 @@ TEST_CASE("a guide moves with what it learned", "[guide]") {
     static_assert(std::is_nothrow_move_assignable_v<Guide>);
     static_assert(!std::is_copy_constructible_v<Guide>);
     LearnedCone learned(5, glm::vec3(0.5f, 0.5f, 0.0f));
-    const float pdf = learned.guide.pdf(learned.state, learned.frame.n, learned.axis);
+    const float pdf = rlpg::states(learned.guide).pdf(learned.state, learned.frame.n, learned.axis);
     const rlpg::GuideStatistics before = learned.guide.statistics();
     Guide moved(std::move(learned.guide));
-    CHECK(moved.pdf(learned.state, learned.frame.n, learned.axis) == pdf);
+    CHECK(rlpg::states(moved).pdf(learned.state, learned.frame.n, learned.axis) == pdf);
     CHECK(moved.statistics().updates == before.updates);
     CHECK(moved.statistics().refreshed_rows == before.refreshed_rows);
     Guide assigned(floor_states(8));
     assigned = std::move(moved);
-    CHECK(assigned.pdf(learned.state, learned.frame.n, learned.axis) == pdf);
-    CHECK(assigned.index().size() == 4);
+    CHECK(rlpg::states(assigned).pdf(learned.state, learned.frame.n, learned.axis) == pdf);
+    CHECK(rlpg::states(assigned).index().size() == 4);
 }
 
 TEST_CASE("a refresh beside updates loses none: after the last refresh every snapshot is the "
@@ -406,8 +422,9 @@ TEST_CASE("a refresh beside updates loses none: after the last refresh every sna
                 const glm::vec3 w = uniform_direction(scene.frame, random);
                 const float light = cone_light(w, scene.axis);
                 const glm::vec3 colour = light * glm::vec3(1.0f, random.uniform(), 0.2f);
-                guide.update(state, guide.patch(state, scene.frame.n, w), colour);
-                guide.learn_selection(state, random.uniform() - 0.5f);
+                rlpg::states(guide).update(
+                    state, rlpg::states(guide).patch(state, scene.frame.n, w), colour);
+                rlpg::states(guide).learn_selection(state, random.uniform() - 0.5f);
             }
         });
     }
@@ -427,13 +444,14 @@ TEST_CASE("a refresh beside updates loses none: after the last refresh every sna
     Guide fresh(floor_states(32));
     for (std::size_t s = 0; s < 32; ++s) {
         for (unsigned k = 0; k < Patches::count; ++k) {
-            fresh.table().store(s, k, guide.table().value(s, k), guide.table().visits(s, k));
+            rlpg::states(fresh).table().store(s, k, rlpg::states(guide).table().value(s, k),
+                                              rlpg::states(guide).table().visits(s, k));
         }
     }
     fresh.refresh();
     for (rlpg::StateId s = 0; s < 32; ++s) {
         for (unsigned k = 0; k < Patches::count; ++k) {
-            REQUIRE(guide.pdf(s, k) == fresh.pdf(s, k));
+            REQUIRE(rlpg::states(guide).pdf(s, k) == rlpg::states(fresh).pdf(s, k));
         }
     }
     CHECK(guide.validate());
@@ -444,7 +462,7 @@ TEST_CASE("a refresh beside updates loses none: after the last refresh every sna
     const std::optional<Guide> copy = Guide::load(file);
     REQUIRE(copy);
     for (rlpg::StateId s = 0; s < 32; ++s) {
-        const rlpg::StatePoint& p = guide.index().point(s);
+        const rlpg::StatePoint& p = rlpg::states(guide).index().point(s);
         const Guide::Vertex v = guide.vertex(p.position, p.normal);
         const Guide::Vertex c = copy->vertex(p.position, p.normal);
         REQUIRE(v.state() == s);
@@ -465,7 +483,8 @@ TEST_CASE("sampling or validate() during refresh() asserts, where the assertion 
     std::thread refresher([&] {
         while (!stop.load()) {
             for (std::size_t s = 0; s < states; ++s) {
-                guide.table().store(s, 0, 1.0f, 1); // every row changed: each refresh takes a while
+                rlpg::states(guide).table().store(
+                    s, 0, 1.0f, 1); // every row changed: each refresh takes a while
             }
             guide.refresh();
         }
@@ -474,7 +493,7 @@ TEST_CASE("sampling or validate() during refresh() asserts, where the assertion 
     int validated = 0;
     for (int i = 0; i < 20000000 && (sampled == 0 || validated == 0); ++i) {
         try {
-            (void)guide.pdf(rlpg::StateId(std::size_t(i) % states), 0);
+            (void)rlpg::states(guide).pdf(rlpg::StateId(std::size_t(i) % states), 0);
         } catch (const rlpg_test::AssertionFailure&) {
             ++sampled;
         }
@@ -490,7 +509,7 @@ TEST_CASE("sampling or validate() during refresh() asserts, where the assertion 
     refresher.join();
     CHECK(sampled > 0);
     CHECK(validated > 0);
-    CHECK_NOTHROW(guide.pdf(0, 0)); // and nothing asserts once the refresh is done
+    CHECK_NOTHROW(rlpg::states(guide).pdf(0, 0)); // and nothing asserts once the refresh is done
     CHECK_NOTHROW(guide.validate());
 }
 
@@ -505,12 +524,12 @@ TEST_CASE("threads learn and sample concurrently without losing updates", "[guid
             rlpg_test::Random random(std::uint64_t(60 + t));
             for (int i = 0; i < vertices; ++i) {
                 const glm::vec3 p(random.uniform(), random.uniform(), 0.0f);
-                const rlpg::StateId state = guide.lookup(p, scene.normal);
-                const auto s = guide.sample(state, scene.frame.n,
-                                            glm::vec2(random.uniform(), random.uniform()));
-                const float target =
-                    cone_light(s.direction, scene.axis) + guide.bounce_value(state, 0.5f);
-                guide.update(state, scene.frame.n, s.direction, target);
+                const rlpg::StateId state = rlpg::states(guide).lookup(p, scene.normal);
+                const auto s = rlpg::states(guide).sample(
+                    state, scene.frame.n, glm::vec2(random.uniform(), random.uniform()));
+                const float target = cone_light(s.direction, scene.axis) +
+                                     rlpg::states(guide).bounce_value(state, 0.5f);
+                rlpg::states(guide).update(state, scene.frame.n, s.direction, target);
             }
         });
     }
@@ -533,18 +552,19 @@ TEST_CASE("a tiny, very bright light: finite, peaked, and still unbiased", "[gui
         return glm::dot(w, scene.axis) > std::cos(half_angle) ? radiance : 0.0f;
     };
     Guide guide(floor_states(4));
-    const rlpg::StateId state = guide.lookup(glm::vec3(0.5f, 0.5f, 0.0f), scene.normal);
+    const rlpg::StateId state =
+        rlpg::states(guide).lookup(glm::vec3(0.5f, 0.5f, 0.0f), scene.normal);
     rlpg_test::Random random(59);
     for (unsigned k = 0; k < Guide::patch_count; ++k) { // stratified over every patch
         for (int i = 0; i < 400; ++i) {
             const glm::vec3 w = scene.frame.to_world(
                 Patches::direction(k, glm::vec2(random.uniform(), random.uniform())));
-            guide.update(state, scene.frame.n, w, light(w));
+            rlpg::states(guide).update(state, scene.frame.n, w, light(w));
         }
     }
     guide.refresh();
     REQUIRE(guide.validate());
-    CHECK(guide.pdf(state, scene.frame.n, scene.axis) > 10.0f); // uniform is 0.16
+    CHECK(rlpg::states(guide).pdf(state, scene.frame.n, scene.axis) > 10.0f); // uniform is 0.16
 
     // The projected solid angle of a cap above the horizon is exactly pi sin^2 cos(axis).
     const double exact = radiance * 3.14159265358979 * std::pow(std::sin(half_angle), 2) *
@@ -559,22 +579,23 @@ TEST_CASE("a tiny, very bright light: finite, peaked, and still unbiased", "[gui
 TEST_CASE("rows a buggy caller filled with NaN or infinity still sample safely", "[guide][hard]") {
     const Scene scene;
     Guide guide(floor_states(4));
-    guide.table().store(1, 5, NAN, 1);
-    guide.table().store(2, 7, std::numeric_limits<float>::infinity(), 3);
-    guide.table().store(3, 9, -2.0f, 3);
+    rlpg::states(guide).table().store(1, 5, NAN, 1);
+    rlpg::states(guide).table().store(2, 7, std::numeric_limits<float>::infinity(), 3);
+    rlpg::states(guide).table().store(3, 9, -2.0f, 3);
     guide.refresh();
     CHECK_FALSE(guide.validate());
     rlpg_test::Random random(61);
     for (rlpg::StateId state = 1; state <= 3; ++state) {
         for (int i = 0; i < 200; ++i) {
-            const auto s =
-                guide.sample(state, scene.frame.n, glm::vec2(random.uniform(), random.uniform()));
+            const auto s = rlpg::states(guide).sample(
+                state, scene.frame.n, glm::vec2(random.uniform(), random.uniform()));
             CHECK(s.patch < Guide::patch_count);
             CHECK(glm::dot(s.direction, scene.normal) >= -1e-6f);
             CHECK(s.pdf == Approx(1.0 / (2 * pi))); // the uniform fallback
-            CHECK(guide.pdf(state, scene.frame.n, s.direction) == Approx(1.0 / (2 * pi)));
+            CHECK(rlpg::states(guide).pdf(state, scene.frame.n, s.direction) ==
+                  Approx(1.0 / (2 * pi)));
         }
-        CHECK(guide.bounce_value(state, 0.5f) == 0.0f);
+        CHECK(rlpg::states(guide).bounce_value(state, 0.5f) == 0.0f);
     }
 }
 
@@ -587,8 +608,8 @@ TEST_CASE("samples on the horizon keep their pdf (found by fuzz_guide)", "[guide
         const float r = std::sqrt(1 - z * z);
         const glm::vec3 normal = glm::normalize(glm::vec3(r * std::cos(phi), r * std::sin(phi), z));
         const auto frame = rlpg::Frame<float>::from_normal(normal);
-        const auto s = guide.sample(0, frame.n, glm::vec2(0.0f, random.uniform()));
-        CHECK(guide.pdf(0, frame.n, s.direction) == s.pdf);
+        const auto s = rlpg::states(guide).sample(0, frame.n, glm::vec2(0.0f, random.uniform()));
+        CHECK(rlpg::states(guide).pdf(0, frame.n, s.direction) == s.pdf);
     }
 }
 
@@ -602,28 +623,29 @@ TEST_CASE("entries at the float maximum keep every snapshot finite (found by fuz
         const rlpg::Frame<float> frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
         for (unsigned k = 0; k < Patches::count; ++k) {
             const glm::vec3 w = frame.to_world(Patches::centre<float>(k));
-            CHECK(guide.update(0, frame.n, w, biggest) == rlpg::UpdateStatus::stored);
+            CHECK(rlpg::states(guide).update(0, frame.n, w, biggest) == rlpg::UpdateStatus::stored);
         }
         guide.refresh();
         CHECK(guide.validate());
-        const float bounce = guide.bounce_value(0, 1.0f);
+        const float bounce = rlpg::states(guide).bounce_value(0, 1.0f);
         CHECK(std::isfinite(bounce));
         CHECK(bounce > 0.1f * biggest);
-        CHECK(std::isfinite(guide.bounce_value(0, frame.n, rlpg::Lambertian{1.0f})));
-        const auto s = guide.sample(0, frame.n, glm::vec2(0.3f, 0.6f));
-        CHECK(guide.pdf(0, frame.n, s.direction) == s.pdf);
+        CHECK(std::isfinite(rlpg::states(guide).bounce_value(0, frame.n, rlpg::Lambertian{1.0f})));
+        const auto s = rlpg::states(guide).sample(0, frame.n, glm::vec2(0.3f, 0.6f));
+        CHECK(rlpg::states(guide).pdf(0, frame.n, s.direction) == s.pdf);
     }
 }
 
 TEST_CASE("prefetch hints touch only valid memory", "[guide]") {
     Guide guide(floor_states(16));
     const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0, 0, 1));
-    for (rlpg::StateId s = 0; s < guide.index().size(); ++s) {
-        guide.prefetch(s);
-        guide.prefetch_update(s, frame.n, glm::vec3(0, 0, 1));
-        guide.prefetch_update(s, frame.n, glm::vec3(0, 0, -1)); // below: nothing to prefetch
+    for (rlpg::StateId s = 0; s < rlpg::states(guide).index().size(); ++s) {
+        rlpg::states(guide).prefetch(s);
+        rlpg::states(guide).prefetch_update(s, frame.n, glm::vec3(0, 0, 1));
+        rlpg::states(guide).prefetch_update(s, frame.n,
+                                            glm::vec3(0, 0, -1)); // below: nothing to prefetch
     }
-    CHECK_THROWS_AS(guide.prefetch(rlpg::StateId(guide.index().size())),
+    CHECK_THROWS_AS(rlpg::states(guide).prefetch(rlpg::StateId(rlpg::states(guide).index().size())),
                     rlpg_test::AssertionFailure);
     CHECK(guide.statistics().updates == 0);
 }
@@ -639,7 +661,7 @@ TEST_CASE("the guide samples Q times each patch's mean cosine, or Q alone, over 
         double total = 0.0;
         const auto q = [](unsigned k) { return float(1 + k % 7); };
         for (unsigned k = 0; k < Patches::count; ++k) {
-            guide.table().store(0, k, q(k), 1);
+            rlpg::states(guide).table().store(0, k, q(k), 1);
             total += q(k) * (product ? Patches::mean_positive_cos(k) : 1.0);
         }
         guide.refresh();
@@ -648,7 +670,7 @@ TEST_CASE("the guide samples Q times each patch's mean cosine, or Q alone, over 
             const double weight = q(k) * (product ? Patches::mean_positive_cos(k) : 1.0);
             const double probability = 0.8 * weight / total + 0.2 / Patches::count;
             INFO("patch " << k << (product ? ", product" : ", Q alone"));
-            CHECK(guide.pdf(0, frame.n, frame.to_world(Patches::centre<float>(k))) ==
+            CHECK(rlpg::states(guide).pdf(0, frame.n, frame.to_world(Patches::centre<float>(k))) ==
                   Approx(probability / Patches::solid_angle)
                       .margin(1.0 / rlpg::Cdf<Patches::count>::resolution / Patches::solid_angle));
         }
@@ -667,11 +689,12 @@ TEST_CASE("radiance() reads back what each patch learned, with the row prior", "
             double weighted = 0.0;
             double total = 0.0;
             for (unsigned k = 0; k < Patches::count; ++k) {
-                guide.table().store(0, k, q(k), visits(k));
+                rlpg::states(guide).table().store(0, k, q(k), visits(k));
                 weighted += double(visits(k)) * q(k);
                 total += visits(k);
             }
-            CHECK(guide.radiance(0, 3) == 0.0f); // not refreshed yet: the snapshot is empty
+            CHECK(rlpg::states(guide).radiance(0, 3) ==
+                  0.0f); // not refreshed yet: the snapshot is empty
             guide.refresh();
             const double mean = weighted / total;
             const double prior = settings.prior_visits;
@@ -689,10 +712,10 @@ TEST_CASE("radiance() reads back what each patch learned, with the row prior", "
             const double unit = row / (1.0 - floor) / rlpg::Cdf<Patches::count>::resolution;
             for (unsigned k = 0; k < Patches::count; ++k) {
                 INFO("patch " << k << ", floor " << floor << (product ? ", product" : ""));
-                CHECK(guide.radiance(0, k) ==
+                CHECK(rlpg::states(guide).radiance(0, k) ==
                       Approx(expected(k)).epsilon(1e-5).margin(unit / weight(k)));
             }
-            CHECK(guide.radiance(0, Guide::no_patch) == 0.0f);
+            CHECK(rlpg::states(guide).radiance(0, Guide::no_patch) == 0.0f);
         }
     }
 }
@@ -703,15 +726,15 @@ TEST_CASE("radiance() is 0 where the snapshot keeps nothing of Q", "[guide][hard
     Guide guide(floor_states(4), uniform);
     Guide corrupt(floor_states(4));
     for (unsigned k = 0; k < Patches::count; ++k) {
-        guide.table().store(0, k, 2.0f, 1);
-        corrupt.table().store(0, k, k == 9 ? NAN : 2.0f, 1);
+        rlpg::states(guide).table().store(0, k, 2.0f, 1);
+        rlpg::states(corrupt).table().store(0, k, k == 9 ? NAN : 2.0f, 1);
     }
     guide.refresh();
     corrupt.refresh();
     for (unsigned k = 0; k < Patches::count; ++k) {
-        CHECK(guide.radiance(0, k) == 0.0f);
-        CHECK(corrupt.radiance(0, k) == 0.0f);
-        CHECK(corrupt.radiance(1, k) == 0.0f); // never visited
+        CHECK(rlpg::states(guide).radiance(0, k) == 0.0f);
+        CHECK(rlpg::states(corrupt).radiance(0, k) == 0.0f);
+        CHECK(rlpg::states(corrupt).radiance(1, k) == 0.0f); // never visited
     }
 }
 
@@ -737,7 +760,8 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     settings.index.lookup = rlpg::Lookup::by_cell;
     settings.scene_fingerprint = 0x0123456789abcdefull;
     LearnedCone learned(8, glm::vec3(0.5f, 0.5f, 0.0f), settings);
-    learned.guide.learn_selection(learned.state, -1.0f); // a share above its initial one
+    rlpg::states(learned.guide)
+        .learn_selection(learned.state, -1.0f); // a share above its initial one
     learned.guide.refresh();
     const std::string bytes = saved(learned.guide);
     std::string error;
@@ -759,8 +783,10 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     CHECK(share(learned.guide) > settings.selection.initial);
     CHECK(share(*copy) == share(learned.guide));
     for (unsigned k = 0; k < Patches::count; ++k) {
-        CHECK(copy->pdf(learned.state, k) == learned.guide.pdf(learned.state, k));
-        CHECK(copy->radiance(learned.state, k) == learned.guide.radiance(learned.state, k));
+        CHECK(rlpg::states(*copy).pdf(learned.state, k) ==
+              rlpg::states(learned.guide).pdf(learned.state, k));
+        CHECK(rlpg::states(*copy).radiance(learned.state, k) ==
+              rlpg::states(learned.guide).radiance(learned.state, k));
     }
     CHECK(copy->validate());
     // The header's layout: magic, version 6, then the patch count, little-endian.
@@ -779,7 +805,7 @@ TEST_CASE("version 1 to 5 files load, with the default shares, the exact lookup,
     const std::string bytes = saved(learned.guide);
     const std::size_t lookup_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
     const std::size_t points_at = lookup_at + 1 + 4 + 8 + 4 + 8 + 8;
-    const std::size_t states = learned.guide.index().size();
+    const std::size_t states = rlpg::states(learned.guide).index().size();
     // Version 5 is version 6 without the scene's fingerprint before the state count, each
     // state's tangent after its normal, the states' fingerprint after them and the colours at
     // the end.
@@ -805,7 +831,7 @@ TEST_CASE("version 1 to 5 files load, with the default shares, the exact lookup,
     // Version 2 is version 3 without the shares: their settings after the colour reduction,
     // and their parameters after the table.
     const std::size_t learns_at = 8 + 4 * 4 + 1 + 5 * 4 + 1;
-    std::string v2 = v3.substr(0, v3.size() - 4 * learned.guide.index().size());
+    std::string v2 = v3.substr(0, v3.size() - 4 * rlpg::states(learned.guide).index().size());
     v2.erase(learns_at + 2, 1 + 4 * 4);
     v2[8] = 2;
     // Version 1 is version 2 without the two bytes after cosine_product.
@@ -822,8 +848,8 @@ TEST_CASE("version 1 to 5 files load, with the default shares, the exact lookup,
         // Their rows were learned in Duff's frame of the query's normal: at a state's normal,
         // they are read in that frame still.
         for (rlpg::StateId s = 0; s < states; ++s) {
-            const glm::vec3 n = old->index().point(s).normal;
-            CHECK(old->frame(s, n).s == rlpg::Frame<float>::from_normal(n).s);
+            const glm::vec3 n = rlpg::states(*old).index().point(s).normal;
+            CHECK(rlpg::states(*old).frame(s, n).s == rlpg::Frame<float>::from_normal(n).s);
         }
         if (file[8] >= 3) {
             CHECK(version_5(saved(*old)) == v5);
@@ -835,7 +861,8 @@ TEST_CASE("version 1 to 5 files load, with the default shares, the exact lookup,
         CHECK(old->settings().reduction == rlpg::ColourReduction::luminance);
         CHECK(old->settings().selection.initial == rlpg::SelectionSettings{}.initial);
         for (unsigned k = 0; k < Patches::count; ++k) {
-            CHECK(old->pdf(learned.state, k) == learned.guide.pdf(learned.state, k));
+            CHECK(rlpg::states(*old).pdf(learned.state, k) ==
+                  rlpg::states(learned.guide).pdf(learned.state, k));
         }
     }
 }
@@ -877,7 +904,8 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_FALSE(rlpg::Guide<rlpg::HemispherePatches<4, 8>>::load(in, &error));
     CHECK_THAT(error, rlpg_test::contains("128 patches (8 x 16)"));
     // A NaN in the table, a negative value, a hostile state count, a bad setting.
-    const std::size_t shares_at = bytes.size() - (4 + 16) * learned.guide.index().size();
+    const std::size_t shares_at =
+        bytes.size() - (4 + 16) * rlpg::states(learned.guide).index().size();
     std::string nan_value = bytes;
     const float nan = std::numeric_limits<float>::quiet_NaN();
     std::memcpy(&nan_value[shares_at - 8], &nan, 4);
@@ -941,26 +969,26 @@ TEST_CASE("merging two halves of a run gives the run", "[guide][io]") {
         const rlpg::StateId state = rlpg::StateId(random.next() % 16);
         const glm::vec3 w = uniform_direction(scene.frame, random);
         const float target = cone_light(w, scene.axis) * (0.5f + random.uniform());
-        (i < 30000 ? first : second).update(state, scene.frame.n, w, target);
-        both.update(state, scene.frame.n, w, target);
+        rlpg::states((i < 30000 ? first : second)).update(state, scene.frame.n, w, target);
+        rlpg::states(both).update(state, scene.frame.n, w, target);
     }
     // State 3's share rises in the first half and falls in the second; the merge pools the
     // shares' logits by the row's visits.
     const auto share = [](Guide& g) {
         g.refresh();
-        const rlpg::StatePoint& p = g.index().point(3);
+        const rlpg::StatePoint& p = rlpg::states(g).index().point(3);
         return double(g.vertex(p.position, p.normal).guide_probability());
     };
     const auto visits = [](const Guide& g) {
         double n = 0.0;
         for (unsigned k = 0; k < Patches::count; ++k) {
-            n += g.table().visits(3, k);
+            n += rlpg::states(g).table().visits(3, k);
         }
         return n;
     };
     for (int i = 0; i < 20; ++i) {
-        first.learn_selection(3, -1.0f);
-        second.learn_selection(3, 1.0f);
+        rlpg::states(first).learn_selection(3, -1.0f);
+        rlpg::states(second).learn_selection(3, 1.0f);
     }
     const auto logit = [](double c) { return std::log(c / (1.0 - c)); };
     const double n1 = visits(first);
@@ -974,12 +1002,13 @@ TEST_CASE("merging two halves of a run gives the run", "[guide][io]") {
     for (std::size_t s = 0; s < 16; ++s) {
         for (unsigned k = 0; k < Patches::count; ++k) {
             // Under the harmonic rate both are the mean of the same targets.
-            REQUIRE(first.table().visits(s, k) == both.table().visits(s, k));
-            REQUIRE(first.table().value(s, k) ==
-                    Approx(both.table().value(s, k)).epsilon(1e-4).margin(1e-6));
+            REQUIRE(rlpg::states(first).table().visits(s, k) ==
+                    rlpg::states(both).table().visits(s, k));
+            REQUIRE(rlpg::states(first).table().value(s, k) ==
+                    Approx(rlpg::states(both).table().value(s, k)).epsilon(1e-4).margin(1e-6));
         }
-        CHECK(first.pdf(rlpg::StateId(s), 0) ==
-              Approx(both.pdf(rlpg::StateId(s), 0)).epsilon(1e-3));
+        CHECK(rlpg::states(first).pdf(rlpg::StateId(s), 0) ==
+              Approx(rlpg::states(both).pdf(rlpg::StateId(s), 0)).epsilon(1e-3));
     }
     CHECK(first.statistics().updates == both.statistics().updates);
     // Refused, named, and nothing changed: other states, other settings, another scene.
@@ -1025,14 +1054,15 @@ TEST_CASE("a vertex is its state and frame: it samples, evaluates and reflects a
     for (int i = 0; i < 1000; ++i) {
         const glm::vec2 u(random.uniform(), random.uniform());
         const rlpg::DirectionSample a = v.sample(u);
-        const rlpg::DirectionSample b = c.guide.sample(c.state, c.frame.n, u);
+        const rlpg::DirectionSample b = rlpg::states(c.guide).sample(c.state, c.frame.n, u);
         REQUIRE(a.direction == b.direction);
         REQUIRE(a.pdf == b.pdf);
-        REQUIRE(v.patch(a.direction) == c.guide.patch(c.state, c.normal, a.direction));
-        REQUIRE(v.pdf(a.direction) == c.guide.pdf(c.state, c.frame.n, a.direction));
-        REQUIRE(v.radiance(a.patch) == c.guide.radiance(c.state, a.patch));
+        REQUIRE(v.patch(a.direction) ==
+                rlpg::states(c.guide).patch(c.state, c.normal, a.direction));
+        REQUIRE(v.pdf(a.direction) == rlpg::states(c.guide).pdf(c.state, c.frame.n, a.direction));
+        REQUIRE(v.radiance(a.patch) == rlpg::states(c.guide).radiance(c.state, a.patch));
     }
-    CHECK(v.reflected(0.5f) == c.guide.bounce_value(c.state, 0.5f));
+    CHECK(v.reflected(0.5f) == rlpg::states(c.guide).bounce_value(c.state, 0.5f));
     // An RGB albedo reflects per channel, times the state's tint: white where grey arrived.
     const glm::vec3 rgb(0.2f, 0.5f, 0.8f);
     CHECK(v.tint() == glm::vec3(1.0f));
@@ -1220,8 +1250,8 @@ TEST_CASE("statistics tell a guide that was never refreshed", "[guide]") {
     const Scene scene;
     rlpg_test::Random random(71);
     for (int i = 0; i < 100; ++i) {
-        guide.update(rlpg::StateId(i % 3), scene.normal, uniform_direction(scene.frame, random),
-                     1.0f);
+        rlpg::states(guide).update(rlpg::StateId(i % 3), scene.normal,
+                                   uniform_direction(scene.frame, random), 1.0f);
     }
     CHECK(guide.statistics().stale_rows == 3);
     CHECK(guide.statistics().refreshed_rows == 0);

@@ -31,7 +31,7 @@ Guide one_state(rlpg::LearnedRadiance learns) {
 /// The entry a fresh table learned exactly, since the first update of an entry under the
 /// harmonic rate replaces it with the target.
 float entry(const Guide& guide, unsigned patch) {
-    return guide.table().value(0, patch);
+    return rlpg::states(guide).table().value(0, patch);
 }
 
 constexpr unsigned some_patch = 37;
@@ -51,7 +51,7 @@ TEST_CASE("a target is the emission and weights along the path to the next guide
     learner.arrive(2.0f, 3.0f, 7.0f); // y: emission, reflected, and a light sample left out
     CHECK_FALSE(learner.pending());
     CHECK(entry(guide, some_patch) == Approx(0.5 + 0.8 * 0.25 + 0.8 * 0.5 * (2.0 + 3.0)));
-    CHECK(guide.table().visits(0, some_patch) == 1);
+    CHECK(rlpg::states(guide).table().visits(0, some_patch) == 1);
     // The RGB overloads reduce by luminance: grey stays itself.
     learner.scatter(x, some_patch + 1);
     learner.pass_through(glm::vec3(0.0f), glm::vec3(0.5f));
@@ -85,7 +85,7 @@ TEST_CASE("colour is carried to the end and reduced once: the luminance of the p
     const glm::vec3 light(17.0f, 12.0f, 4.0f);
     const glm::vec3 red(0.63f, 0.065f, 0.05f);
     for (unsigned k = 0; k < Patches::count; ++k) {
-        scene.update(1, k, light); // y sees the light in every direction
+        rlpg::states(scene).update(1, k, light); // y sees the light in every direction
     }
     scene.refresh();
     const Vertex y = scene.vertex(glm::vec3(10.0f, 0.0f, 0.0f), up);
@@ -96,8 +96,8 @@ TEST_CASE("colour is carried to the end and reduced once: the luminance of the p
     Learner teaches(scene);
     teaches.scatter(from, 2);
     teaches.arrive(glm::vec3(0.0f), y.reflected(red));
-    CHECK(scene.table().value(0, 2) == Approx(luminance(red * light)).epsilon(1e-4));
-    CHECK(scene.table().value(0, 2) > 1.15 * luminance(red) * luminance(light));
+    CHECK(rlpg::states(scene).table().value(0, 2) == Approx(luminance(red * light)).epsilon(1e-4));
+    CHECK(rlpg::states(scene).table().value(0, 2) > 1.15 * luminance(red) * luminance(light));
 }
 
 TEST_CASE("delta lights enter the target from every light sample on the way, under every setting",
@@ -147,7 +147,7 @@ TEST_CASE("learning what light sampling misses: direct emission out, the next li
     learner.scatter(x, 4, true);
     learner.escape(3.0f);
     CHECK(entry(guide, 4) == 0.0f);
-    CHECK(guide.table().visits(0, 4) == 1);
+    CHECK(rlpg::states(guide).table().visits(0, 4) == 1);
 }
 
 TEST_CASE("learning what directions bring beside light samples: both enter by their MIS weights",
@@ -221,7 +221,7 @@ TEST_CASE("a kill teaches nothing, and the path may scatter again", "[learner]")
     CHECK_FALSE(learner.pending());
     learner.arrive(4.0f, 4.0f); // nothing pending: nothing learned
     learner.escape(4.0f);
-    CHECK(guide.table().visits(0, 5) == 0);
+    CHECK(rlpg::states(guide).table().visits(0, 5) == 0);
     CHECK(guide.statistics().updates == 0);
     learner.scatter(x, 6);
     learner.escape(1.0f);
@@ -346,8 +346,10 @@ TEST_CASE("buffered updates applied in a fixed order give the same table as appl
         CHECK(b.size() == 0);
     }
     for (unsigned k = 0; k < Patches::count; ++k) {
-        REQUIRE(buffered.table().value(0, k) == in_order.table().value(0, k)); // bit for bit
-        REQUIRE(buffered.table().visits(0, k) == in_order.table().visits(0, k));
+        REQUIRE(rlpg::states(buffered).table().value(0, k) ==
+                rlpg::states(in_order).table().value(0, k)); // bit for bit
+        REQUIRE(rlpg::states(buffered).table().visits(0, k) ==
+                rlpg::states(in_order).table().visits(0, k));
     }
 }
 

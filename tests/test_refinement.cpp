@@ -37,7 +37,7 @@ void land_on_floor(Guide& guide, const std::vector<std::size_t>& order) {
         const glm::vec3 p(float(i % 64) / 64.0f + 1e-3f, float(i / 64 % 64) / 64.0f + 1e-3f, 0.0f);
         const Guide::Vertex v = guide.vertex(p, up);
         const glm::vec3 w = glm::normalize(glm::vec3(0.2f - p.x, 0.3f - p.y, 1.0f));
-        guide.update(v.state(), up, w, 1.0f + p.x);
+        rlpg::states(guide).update(v.state(), up, w, 1.0f + p.x);
     }
 }
 
@@ -56,12 +56,13 @@ std::string saved(const Guide& guide) {
 }
 
 bool same_states(const Guide& a, const Guide& b) {
-    if (a.index().size() != b.index().size()) {
+    if (rlpg::states(a).index().size() != rlpg::states(b).index().size()) {
         return false;
     }
-    for (rlpg::StateId s = 0; s < a.index().size(); ++s) {
-        if (a.index().point(s).position != b.index().point(s).position ||
-            a.index().point(s).normal != b.index().point(s).normal) {
+    for (rlpg::StateId s = 0; s < rlpg::states(a).index().size(); ++s) {
+        if (rlpg::states(a).index().point(s).position !=
+                rlpg::states(b).index().point(s).position ||
+            rlpg::states(a).index().point(s).normal != rlpg::states(b).index().point(s).normal) {
             return false;
         }
     }
@@ -138,15 +139,17 @@ TEST_CASE("refinement adds states where paths land, within the budget, each chil
     REQUIRE(before);
     const std::size_t added = guide.refine();
     REQUIRE(added > 0);
-    CHECK(guide.index().size() == 16 + added);
+    CHECK(rlpg::states(guide).index().size() == 16 + added);
     CHECK(guide.bytes_used() <= budget);
     CHECK(guide.validate());
     // A child's row is its parent's with half the visits; one of them takes the parent's id
     // and samples as it did, but for the prior, which weighs more against fewer visits.
     const auto child_of = [&](rlpg::StateId s, rlpg::StateId parent) {
         for (unsigned k = 0; k < Patches::count; ++k) {
-            if (guide.table().value(s, k) != before->table().value(parent, k) ||
-                guide.table().visits(s, k) != before->table().visits(parent, k) / 2) {
+            if (rlpg::states(guide).table().value(s, k) !=
+                    rlpg::states(*before).table().value(parent, k) ||
+                rlpg::states(guide).table().visits(s, k) !=
+                    rlpg::states(*before).table().visits(parent, k) / 2) {
                 return false;
             }
         }
@@ -154,18 +157,21 @@ TEST_CASE("refinement adds states where paths land, within the budget, each chil
     };
     std::size_t split = 0;
     for (rlpg::StateId s = 0; s < 16; ++s) {
-        if (guide.index().point(s).position == before->index().point(s).position) {
-            CHECK(guide.table().visits(s, 0) == before->table().visits(s, 0));
+        if (rlpg::states(guide).index().point(s).position ==
+            rlpg::states(*before).index().point(s).position) {
+            CHECK(rlpg::states(guide).table().visits(s, 0) ==
+                  rlpg::states(*before).table().visits(s, 0));
             continue;
         }
         ++split;
         CHECK(child_of(s, s));
         for (unsigned k = 0; k < Patches::count; ++k) {
-            CHECK(guide.pdf(s, k) == Approx(before->pdf(s, k)).epsilon(0.02).margin(1e-4));
+            CHECK(rlpg::states(guide).pdf(s, k) ==
+                  Approx(rlpg::states(*before).pdf(s, k)).epsilon(0.02).margin(1e-4));
         }
     }
     CHECK(split == added);
-    for (rlpg::StateId s = 16; s < guide.index().size(); ++s) {
+    for (rlpg::StateId s = 16; s < rlpg::states(guide).index().size(); ++s) {
         bool found = false;
         for (rlpg::StateId parent = 0; parent < 16 && !found; ++parent) {
             found = child_of(s, parent);
@@ -182,8 +188,8 @@ TEST_CASE("refinement adds states where paths land, within the budget, each chil
             (void)g.refine();
             CHECK(g.bytes_used() <= small_budget);
         }
-        CHECK(g.index().size() > 80);
-        CHECK(g.index().size() <= 100);
+        CHECK(rlpg::states(g).index().size() > 80);
+        CHECK(rlpg::states(g).index().size() <= 100);
     }
 }
 
@@ -195,7 +201,7 @@ TEST_CASE("a refined guide samples the density it reports (chi-square)", "[refin
         REQUIRE(guide.refine() > 0);
     }
     guide.refresh();
-    const rlpg::StateId state = guide.lookup(glm::vec3(0.7f, 0.6f, 0.0f), up);
+    const rlpg::StateId state = rlpg::states(guide).lookup(glm::vec3(0.7f, 0.6f, 0.0f), up);
     const rlpg::Frame<float> frame = rlpg::Frame<float>::from_normal(up);
     using Fine = rlpg::HemispherePatches<16, 32>;
     std::mt19937 random(5);
@@ -203,22 +209,25 @@ TEST_CASE("a refined guide samples the density it reports (chi-square)", "[refin
     const int samples = 200000;
     std::vector<double> observed(Fine::count, 0.0);
     for (int i = 0; i < samples; ++i) {
-        const auto s = guide.sample(state, frame.n, glm::vec2(uniform(random), uniform(random)));
+        const auto s =
+            rlpg::states(guide).sample(state, frame.n, glm::vec2(uniform(random), uniform(random)));
         const glm::vec3 local = frame.to_local(s.direction);
-        REQUIRE(s.pdf == guide.pdf(state, s.patch));
+        REQUIRE(s.pdf == rlpg::states(guide).pdf(state, s.patch));
         observed[Fine::index(glm::vec3(local.x, local.y, std::max(local.z, 0.0f)))] += 1;
     }
     std::vector<double> expected(Fine::count);
     for (unsigned cell = 0; cell < Fine::count; ++cell) {
-        expected[cell] = samples *
-                         guide.pdf(state, frame.n, frame.to_world(Fine::centre<float>(cell))) *
-                         Fine::solid_angle;
+        expected[cell] =
+            samples *
+            rlpg::states(guide).pdf(state, frame.n, frame.to_world(Fine::centre<float>(cell))) *
+            Fine::solid_angle;
     }
     const auto result = rlpg_test::chi_square(observed, expected, 0.01);
     INFO("p = " << result.p_value << " " << result.reason);
     CHECK(result.passed);
     // It learned: where its paths went the pdf is well above the uniform 1 / (2 pi).
-    CHECK(guide.pdf(state, frame.n, glm::normalize(glm::vec3(-0.5f, -0.3f, 1.0f))) > 0.22f);
+    CHECK(rlpg::states(guide).pdf(state, frame.n, glm::normalize(glm::vec3(-0.5f, -0.3f, 1.0f))) >
+          0.22f);
 }
 
 TEST_CASE("threads learn into a refined guide, and the budget holds throughout",
@@ -243,7 +252,7 @@ TEST_CASE("threads learn into a refined guide, and the budget holds throughout",
         CHECK(guide.bytes_used() <= budget);
         CHECK(guide.validate());
     }
-    CHECK(guide.index().size() > 8);
+    CHECK(rlpg::states(guide).index().size() > 8);
 }
 
 TEST_CASE("the refined states depend on where paths land, not on the order they land in",
@@ -272,10 +281,11 @@ TEST_CASE("a guide from the scene's bounds places its states where paths land",
     }
     // States now face the floor, on it to within a cell: the box's corners are gone from
     // where the floor's paths look.
-    const rlpg::StateId s = guide.lookup(glm::vec3(0.5f, 0.5f, 0.0f), up);
-    CHECK(guide.index().point(s).normal == up);
-    CHECK(std::abs(guide.index().point(s).position.z) <= guide.index().cell_size());
-    CHECK(guide.index().size() > 16);
+    const rlpg::StateId s = rlpg::states(guide).lookup(glm::vec3(0.5f, 0.5f, 0.0f), up);
+    CHECK(rlpg::states(guide).index().point(s).normal == up);
+    CHECK(std::abs(rlpg::states(guide).index().point(s).position.z) <=
+          rlpg::states(guide).index().cell_size());
+    CHECK(rlpg::states(guide).index().size() > 16);
     CHECK_THROWS_WITH(Guide(glm::vec3(0.0f), glm::vec3(1.0f), 8, rlpg::GuideSettings{}),
                       Catch::Contains("memory_budget"));
 }
@@ -298,12 +308,12 @@ TEST_CASE("a refined guide saves and loads with its states, cells and budget",
     REQUIRE(copy);
     CHECK(saved(*copy) == bytes);
     CHECK(same_states(*copy, guide));
-    CHECK(copy->index().cell_size() == guide.index().cell_size());
+    CHECK(rlpg::states(*copy).index().cell_size() == rlpg::states(guide).index().cell_size());
     CHECK(copy->settings().refinement.memory_budget == (1u << 20));
     CHECK(copy->settings().refinement.split_factor == 0.25f);
-    for (rlpg::StateId s = 0; s < guide.index().size(); ++s) {
+    for (rlpg::StateId s = 0; s < rlpg::states(guide).index().size(); ++s) {
         for (unsigned k = 0; k < Patches::count; k += 7) {
-            CHECK(copy->pdf(s, k) == guide.pdf(s, k));
+            CHECK(rlpg::states(*copy).pdf(s, k) == rlpg::states(guide).pdf(s, k));
         }
     }
     // It refines on as the original would.
@@ -329,5 +339,5 @@ TEST_CASE("refinement's settings are refused where they cannot hold", "[refineme
     Guide fixed(floor_states(8), rlpg::GuideSettings{});
     land_on_floor(fixed, in_order(20000));
     CHECK(fixed.refine() == 0);
-    CHECK(fixed.index().size() == 8);
+    CHECK(rlpg::states(fixed).index().size() == 8);
 }

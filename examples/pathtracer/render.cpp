@@ -900,7 +900,7 @@ class Render {
             });
         }
         if (learning_ && (pass + 1) % settings_.refresh_every == 0) {
-            const std::size_t states = guide_->index().size();
+            const std::size_t states = guide_->state_count();
             const auto share = [&](int t) {
                 return states * std::size_t(t) / std::size_t(threads_);
             };
@@ -1026,7 +1026,7 @@ class Render {
                                          ": cannot write it");
             }
         }
-        result_.states = guide_->index().size();
+        result_.states = guide_->state_count();
         result_.guide_bytes = guide_->bytes_used();
         result_.guide_statistics = guide_->statistics();
         result_.guide_valid = guide_->validate();

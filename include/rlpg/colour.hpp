@@ -9,9 +9,10 @@
 /// never worse than the grey term, which is tint (1, 1, 1).
 ///
 /// Concurrency: learn(), mean(), weight(), tint() and prefetch() may run concurrently from any
-/// number of threads; two learn() calls on one state at once may lose one of the two (each
-/// field is a relaxed atomic: no value is torn, and every stored one is finite and >= 0), as
-/// the shares' optimiser may. restore() is exclusive with learn() on its state. Guide::update
+/// number of threads; two learn() calls on one state at once may lose one of the two, or mix
+/// their channels (each field is a relaxed atomic: no value is torn, every stored one is
+/// finite and >= 0, and each channel stays within its targets' range), as the shares'
+/// optimiser may. restore() is exclusive with learn() on its state. Guide::update
 /// learns the colour before the table's compare-and-swap, whose release publishes it to the
 /// refresh that reads the row (q_table.hpp, "Change flags").
 

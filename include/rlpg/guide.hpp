@@ -46,6 +46,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -180,6 +181,8 @@ class Guide {
   public:
     using PatchLayout = Patches;
     static constexpr unsigned patch_count = Patches::count;
+    /// Marks a direction below the hemisphere of a normal.
+    static constexpr unsigned no_patch = patch_count;
 
     /// Throws std::invalid_argument for an empty or non-finite point set, bad settings, or
     /// more states than the memory budget holds.
@@ -204,21 +207,6 @@ class Guide {
         return Vertex(*this, lookup(position, n), n);
     }
 
-    // The low-level layer beneath Vertex and PathLearner: per-call access by state and normal,
-    // for renderers that manage states themselves, and for tests and benchmarks.
-
-    /// The state a surface point (position, unit shading normal) learns and samples in.
-    [[nodiscard]] StateId lookup(const glm::vec3& position, const glm::vec3& normal) const {
-        return index_.nearest(position, normal);
-    }
-
-    /// Starts loading the state's sampling data into cache. Call it as soon as the state is
-    /// known and do other work (a shadow ray) before sample() or pdf(): a cold snapshot is
-    /// several dependent cache misses otherwise.
-    void prefetch(StateId state) const {
-        RLPG_ASSERT(state < index_.size(), "state out of range");
-        detail::prefetch(&snapshots_[state], sizeof(Snapshot));
-    }
     /// The lookup of a surface point in stages, for a renderer that has work to put between
     /// them: its loads depend on each other (a cache slot, the slot's candidates, the state's
     /// snapshot) and each misses the cache in a scene of a few thousand states. locate() as
@@ -233,124 +221,6 @@ class Guide {
     void prefetch_candidates(const Location& where) const { index_.prefetch_candidates(where); }
     [[nodiscard]] Vertex vertex(const Location& where, const glm::vec3& normal) const {
         return Vertex(*this, where, normal);
-    }
-
-    /// The state's frame at a query's unit normal (see Frames): what its patches mean there.
-    [[nodiscard]] Frame<float> frame(StateId state, const glm::vec3& normal) const {
-        return Frame<float>::about(unit(normal), tangent(state));
-    }
-
-    /// A world direction from the state's distribution, in the hemisphere of `normal`; u in
-    /// [0, 1)^2. Density with respect to solid angle.
-    [[nodiscard]] DirectionSample sample(StateId state, const glm::vec3& normal,
-                                         const glm::vec2& u) const {
-        return sample(state, frame(state, normal), u);
-    }
-
-    /// Density of sample() for a unit world direction, with respect to solid angle; 0 below the
-    /// hemisphere. Equals sample().pdf except on patch borders, a set of measure zero.
-    [[nodiscard]] float pdf(StateId state, const glm::vec3& normal,
-                            const glm::vec3& direction) const {
-        return pdf(state, patch(frame(state, normal), direction));
-    }
-    /// The same for a direction's patch (or no_patch, density 0).
-    [[nodiscard]] float pdf(StateId state, unsigned patch) const {
-        return patch == no_patch ? 0.0f
-                                 : snapshot(state).cdf.probability(patch) * inverse_solid_angle;
-    }
-
-    /// The radiance Q has learned to arrive at the state through a patch (luminance, with the
-    /// row prior of GuideSettings::prior_visits), as of the last refresh: what a path that
-    /// leaves in that patch should expect to find, for Russian roulette and splitting
-    /// (WeightWindow). Read back from the sampling snapshot, so it costs no more cache lines
-    /// than pdf(), and as precise as the snapshot's probabilities: to within 2^-16 of the
-    /// row's weight (Cdf::resolution), about 0.2% of a patch that holds an average share at
-    /// 128 patches. 0 for no_patch, for a row that has learned nothing, and under
-    /// uniform_floor 1 (the snapshot then keeps no trace of Q).
-    [[nodiscard]] float radiance(StateId state, unsigned patch) const {
-        if (patch == no_patch) {
-            return 0.0f;
-        }
-        const Snapshot& s = snapshot(state);
-        const float share = s.cdf.probability(patch) - settings_.uniform_floor / float(patch_count);
-        const float weight = settings_.cosine_product ? mean_cosines<Patches>[patch] : 1.0f;
-        return share > 0.0f && weight > 0.0f ? share * s.radiance_scale / weight : 0.0f;
-    }
-
-    /// Marks a direction below the hemisphere of a normal.
-    static constexpr unsigned no_patch = patch_count;
-    /// The patch a unit world direction falls in at the state, in the normal's hemisphere, or
-    /// no_patch. The direction-taking members map each direction they are given; a renderer
-    /// that needs the same direction's pdf, prefetch and update maps it once here (sample()
-    /// returns its patch) and passes the patch instead.
-    [[nodiscard]] unsigned patch(StateId state, const glm::vec3& normal,
-                                 const glm::vec3& direction) const {
-        return patch(frame(state, normal), direction);
-    }
-
-    /// The bounce term of the update target for a segment ending at state y, from the snapshot:
-    /// expected SARSA: albedo / pi * integral of cos+ Q(y, .); max rule: albedo * max Q(y, .).
-    /// `albedo` is the diffuse reflectance at y (or, for the max rule, any attenuation).
-    [[nodiscard]] float bounce_value(StateId y, float albedo) const {
-        const Snapshot& s = snapshot(y);
-        return settings_.rule == UpdateRule::expected_sarsa
-                   ? albedo * s.cosine_integral * float(1.0 / Patches::pi)
-                   : albedo * s.max_value;
-    }
-
-    /// Expected-SARSA bounce term for any BSDF at y, from the live row (with the same prior
-    /// as the snapshot): sum over patches of bsdf(w_k) cos_k Q(y, w_k) dw, where
-    /// bsdf(world_direction) -> scalar f_s. Costs patch_count BSDF calls; prefer
-    /// bounce_value(y, albedo) for diffuse surfaces.
-    template <class Bsdf>
-    [[nodiscard]] auto bounce_value(StateId y, const glm::vec3& normal, Bsdf&& bsdf) const {
-        float row[patch_count];
-        std::uint32_t visits[patch_count];
-        table_.read_row(y, row, visits);
-        shrink_towards_mean(row, visits);
-        return bsdf_integral<Patches>(row, frame(y, normal), bsdf);
-    }
-
-    /// Teaches Q(x, direction) the target Le(y, -direction) + bounce term at y (0 when the ray
-    /// left the scene). Bad targets are counted and never stored.
-    UpdateStatus update(StateId x, const glm::vec3& normal, const glm::vec3& direction,
-                        float target) {
-        return update(x, patch(x, normal, direction), target);
-    }
-    /// The same for the direction's patch at x (see patch()); no_patch counts as outside.
-    UpdateStatus update(StateId x, unsigned patch, float target) {
-        return learn(x, patch, target, glm::vec3(target));
-    }
-    /// The same for an RGB target: the table learns it reduced (GuideSettings::reduction), the
-    /// state's tint its colour (ColourLearner). A target with a negative or non-finite channel
-    /// is rejected.
-    UpdateStatus update(StateId x, unsigned patch, const glm::vec3& target) {
-        const bool valid = ColourLearner::valid(target);
-        return learn(x, patch, valid ? reduce(target, settings_.reduction) : -1.0f, target);
-    }
-
-    /// One step of the state's share (SelectionSettings::learned) along a gradient estimate,
-    /// SelectionLearner::gradient_factor times the direction's target; PathLearner makes it.
-    /// Seen by sampling after the next refresh().
-    void learn_selection(StateId x, float gradient) {
-        RLPG_ASSERT(x < index_.size(), "state out of range");
-        if (selection_.learn(x, gradient)) {
-            table_.mark_changed(x);
-        }
-    }
-
-    /// Starts loading the table entry that update(state, normal, direction, ...) will change.
-    /// A renderer calls it when it has chosen the direction, before it traces the ray, so
-    /// that the update after the hit finds the entry in cache.
-    void prefetch_update(StateId state, const glm::vec3& normal, const glm::vec3& direction) const {
-        prefetch_update(state, patch(state, normal, direction));
-    }
-    void prefetch_update(StateId state, unsigned patch) const {
-        if (patch != no_patch) {
-            table_.prefetch(state, patch);
-        }
-        selection_.prefetch(state);
-        colours_.prefetch(state);
     }
 
     /// Rebuilds the snapshot of every row that changed since its last refresh.
@@ -628,13 +498,148 @@ class Guide {
     }
 
     [[nodiscard]] const GuideSettings& settings() const { return settings_; }
+    [[nodiscard]] std::size_t state_count() const { return index_.size(); }
+
+  private:
+    friend class Vertex;
+    template <class G>
+    friend class GuideStates;
+
+    // The layer by state beneath Vertex, PathLearner and UpdateBuffer, which GuideStates
+    // publishes.
+
+    /// The state a surface point (position, unit shading normal) learns and samples in.
+    [[nodiscard]] StateId lookup(const glm::vec3& position, const glm::vec3& normal) const {
+        return index_.nearest(position, normal);
+    }
+
+    /// Starts loading the state's sampling data into cache. Call it as soon as the state is
+    /// known and do other work (a shadow ray) before sample() or pdf(): a cold snapshot is
+    /// several dependent cache misses otherwise.
+    void prefetch(StateId state) const {
+        RLPG_ASSERT(state < index_.size(), "state out of range");
+        detail::prefetch(&snapshots_[state], sizeof(Snapshot));
+    }
+    /// The state's frame at a query's unit normal (see Frames): what its patches mean there.
+    [[nodiscard]] Frame<float> frame(StateId state, const glm::vec3& normal) const {
+        return Frame<float>::about(unit(normal), tangent(state));
+    }
+
+    /// A world direction from the state's distribution, in the hemisphere of `normal`; u in
+    /// [0, 1)^2. Density with respect to solid angle.
+    [[nodiscard]] DirectionSample sample(StateId state, const glm::vec3& normal,
+                                         const glm::vec2& u) const {
+        return sample(state, frame(state, normal), u);
+    }
+
+    /// Density of sample() for a unit world direction, with respect to solid angle; 0 below the
+    /// hemisphere. Equals sample().pdf except on patch borders, a set of measure zero.
+    [[nodiscard]] float pdf(StateId state, const glm::vec3& normal,
+                            const glm::vec3& direction) const {
+        return pdf(state, patch(frame(state, normal), direction));
+    }
+    /// The same for a direction's patch (or no_patch, density 0).
+    [[nodiscard]] float pdf(StateId state, unsigned patch) const {
+        return patch == no_patch ? 0.0f
+                                 : snapshot(state).cdf.probability(patch) * inverse_solid_angle;
+    }
+
+    /// The radiance Q has learned to arrive at the state through a patch (luminance, with the
+    /// row prior of GuideSettings::prior_visits), as of the last refresh: what a path that
+    /// leaves in that patch should expect to find, for Russian roulette and splitting
+    /// (WeightWindow). Read back from the sampling snapshot, so it costs no more cache lines
+    /// than pdf(), and as precise as the snapshot's probabilities: to within 2^-16 of the
+    /// row's weight (Cdf::resolution), about 0.2% of a patch that holds an average share at
+    /// 128 patches. 0 for no_patch, for a row that has learned nothing, and under
+    /// uniform_floor 1 (the snapshot then keeps no trace of Q).
+    [[nodiscard]] float radiance(StateId state, unsigned patch) const {
+        if (patch == no_patch) {
+            return 0.0f;
+        }
+        const Snapshot& s = snapshot(state);
+        const float share = s.cdf.probability(patch) - settings_.uniform_floor / float(patch_count);
+        const float weight = settings_.cosine_product ? mean_cosines<Patches>[patch] : 1.0f;
+        return share > 0.0f && weight > 0.0f ? share * s.radiance_scale / weight : 0.0f;
+    }
+
+    /// The patch a unit world direction falls in at the state, in the normal's hemisphere, or
+    /// no_patch. The direction-taking members map each direction they are given; a renderer
+    /// that needs the same direction's pdf, prefetch and update maps it once here (sample()
+    /// returns its patch) and passes the patch instead.
+    [[nodiscard]] unsigned patch(StateId state, const glm::vec3& normal,
+                                 const glm::vec3& direction) const {
+        return patch(frame(state, normal), direction);
+    }
+
+    /// The bounce term of the update target for a segment ending at state y, from the snapshot:
+    /// expected SARSA: albedo / pi * integral of cos+ Q(y, .); max rule: albedo * max Q(y, .).
+    /// `albedo` is the diffuse reflectance at y (or, for the max rule, any attenuation).
+    [[nodiscard]] float bounce_value(StateId y, float albedo) const {
+        const Snapshot& s = snapshot(y);
+        return settings_.rule == UpdateRule::expected_sarsa
+                   ? albedo * s.cosine_integral * float(1.0 / Patches::pi)
+                   : albedo * s.max_value;
+    }
+
+    /// Expected-SARSA bounce term for any BSDF at y, from the live row (with the same prior
+    /// as the snapshot): sum over patches of bsdf(w_k) cos_k Q(y, w_k) dw, where
+    /// bsdf(world_direction) -> scalar f_s. Costs patch_count BSDF calls; prefer
+    /// bounce_value(y, albedo) for diffuse surfaces.
+    template <class Bsdf>
+    [[nodiscard]] auto bounce_value(StateId y, const glm::vec3& normal, Bsdf&& bsdf) const {
+        float row[patch_count];
+        std::uint32_t visits[patch_count];
+        table_.read_row(y, row, visits);
+        shrink_towards_mean(row, visits);
+        return bsdf_integral<Patches>(row, frame(y, normal), bsdf);
+    }
+
+    /// Teaches Q(x, direction) the target Le(y, -direction) + bounce term at y (0 when the ray
+    /// left the scene). Bad targets are counted and never stored.
+    UpdateStatus update(StateId x, const glm::vec3& normal, const glm::vec3& direction,
+                        float target) {
+        return update(x, patch(x, normal, direction), target);
+    }
+    /// The same for the direction's patch at x (see patch()); no_patch counts as outside.
+    UpdateStatus update(StateId x, unsigned patch, float target) {
+        return learn(x, patch, target, glm::vec3(target));
+    }
+    /// The same for an RGB target: the table learns it reduced (GuideSettings::reduction), the
+    /// state's tint its colour (ColourLearner). A target with a negative or non-finite channel
+    /// is rejected.
+    UpdateStatus update(StateId x, unsigned patch, const glm::vec3& target) {
+        const bool valid = ColourLearner::valid(target);
+        return learn(x, patch, valid ? reduce(target, settings_.reduction) : -1.0f, target);
+    }
+
+    /// One step of the state's share (SelectionSettings::learned) along a gradient estimate,
+    /// SelectionLearner::gradient_factor times the direction's target; PathLearner makes it.
+    /// Seen by sampling after the next refresh().
+    void learn_selection(StateId x, float gradient) {
+        RLPG_ASSERT(x < index_.size(), "state out of range");
+        if (selection_.learn(x, gradient)) {
+            table_.mark_changed(x);
+        }
+    }
+
+    /// Starts loading the table entry that update(state, normal, direction, ...) will change.
+    /// A renderer calls it when it has chosen the direction, before it traces the ray, so
+    /// that the update after the hit finds the entry in cache.
+    void prefetch_update(StateId state, const glm::vec3& normal, const glm::vec3& direction) const {
+        prefetch_update(state, patch(state, normal, direction));
+    }
+    void prefetch_update(StateId state, unsigned patch) const {
+        if (patch != no_patch) {
+            table_.prefetch(state, patch);
+        }
+        selection_.prefetch(state);
+        colours_.prefetch(state);
+    }
+
     [[nodiscard]] const StateIndex& index() const { return index_; }
     [[nodiscard]] const QTable<patch_count>& table() const { return table_; }
     /// Direct table access, for loading a saved table and for tests; call refresh() after.
     [[nodiscard]] QTable<patch_count>& table() { return table_; }
-
-  private:
-    friend class Vertex;
 
     /// update() with the target reduced and its colour.
     UpdateStatus learn(StateId x, unsigned patch, float target, const glm::vec3& colour) {
@@ -1323,5 +1328,98 @@ class Guide<Patches>::Vertex {
     mutable bool framed_ = false;
     mutable Frame<float> frame_; ///< n from the start, s and t once framed_
 };
+
+/// The guide by state: the layer beneath Guide::Vertex, PathLearner and UpdateBuffer, for a
+/// renderer that manages states itself, and for tests and benchmarks; states(guide) makes one.
+/// Each function is the Guide's private one of the same name, documented there: lookup and
+/// prefetch; a state's frame at a normal, sample, pdf (by direction or patch), radiance and
+/// patch; bounce_value, the term an update of the previous vertex needs; update (by direction
+/// or patch, grey or RGB), learn_selection and prefetch_update; the index and the table.
+/// @tparam G a Guide, or a const one, whose view cannot update. Concurrency: as the Guide's.
+template <class G>
+class GuideStates {
+    using Guide = std::remove_const_t<G>;
+    static_assert(std::is_same_v<Guide, rlpg::Guide<typename Guide::PatchLayout>>,
+                  "GuideStates views a Guide");
+    static constexpr bool writable = !std::is_const_v<G>;
+
+  public:
+    explicit GuideStates(G& guide) : guide_(&guide) {}
+
+    [[nodiscard]] StateId lookup(const glm::vec3& position, const glm::vec3& normal) const {
+        return guide_->lookup(position, normal);
+    }
+    void prefetch(StateId state) const { guide_->prefetch(state); }
+    [[nodiscard]] Frame<float> frame(StateId state, const glm::vec3& normal) const {
+        return guide_->frame(state, normal);
+    }
+    [[nodiscard]] DirectionSample sample(StateId state, const glm::vec3& normal,
+                                         const glm::vec2& u) const {
+        return guide_->sample(state, normal, u);
+    }
+    [[nodiscard]] float pdf(StateId state, const glm::vec3& normal,
+                            const glm::vec3& direction) const {
+        return guide_->pdf(state, normal, direction);
+    }
+    [[nodiscard]] float pdf(StateId state, unsigned patch) const {
+        return guide_->pdf(state, patch);
+    }
+    [[nodiscard]] float radiance(StateId state, unsigned patch) const {
+        return guide_->radiance(state, patch);
+    }
+    [[nodiscard]] unsigned patch(StateId state, const glm::vec3& normal,
+                                 const glm::vec3& direction) const {
+        return guide_->patch(state, normal, direction);
+    }
+    [[nodiscard]] float bounce_value(StateId y, float albedo) const {
+        return guide_->bounce_value(y, albedo);
+    }
+    template <class Bsdf>
+    [[nodiscard]] auto bounce_value(StateId y, const glm::vec3& normal, Bsdf&& bsdf) const {
+        return guide_->bounce_value(y, normal, std::forward<Bsdf>(bsdf));
+    }
+    template <class Target>
+    UpdateStatus update(StateId x, const glm::vec3& normal, const glm::vec3& direction,
+                        const Target& target) const {
+        return update(x, guide_->patch(x, normal, direction), target);
+    }
+    template <class Target>
+    UpdateStatus update(StateId x, unsigned patch, const Target& target) const {
+        static_assert(writable, "update() needs a mutable guide");
+        static_assert(std::is_same_v<Target, float> || std::is_same_v<Target, glm::vec3>,
+                      "a target is a float (grey) or a glm::vec3 (RGB)");
+        if constexpr (writable) {
+            return guide_->update(x, patch, target);
+        }
+    }
+    void learn_selection(StateId x, float gradient) const {
+        static_assert(writable, "learn_selection() needs a mutable guide");
+        if constexpr (writable) {
+            guide_->learn_selection(x, gradient);
+        }
+    }
+    void prefetch_update(StateId state, const glm::vec3& normal, const glm::vec3& direction) const {
+        guide_->prefetch_update(state, normal, direction);
+    }
+    void prefetch_update(StateId state, unsigned patch) const {
+        guide_->prefetch_update(state, patch);
+    }
+    [[nodiscard]] const StateIndex& index() const { return guide_->index(); }
+    /// The table itself, for loading a saved one and for tests: refresh() the guide after.
+    [[nodiscard]] auto& table() const { return guide_->table(); }
+
+  private:
+    G* guide_;
+};
+
+/// The guide by state (GuideStates), for reading and, from a mutable guide, for learning.
+template <class Patches>
+[[nodiscard]] GuideStates<Guide<Patches>> states(Guide<Patches>& guide) {
+    return GuideStates<Guide<Patches>>(guide);
+}
+template <class Patches>
+[[nodiscard]] GuideStates<const Guide<Patches>> states(const Guide<Patches>& guide) {
+    return GuideStates<const Guide<Patches>>(guide);
+}
 
 } // namespace rlpg

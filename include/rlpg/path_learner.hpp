@@ -71,8 +71,9 @@ class UpdateBuffer {
     template <class Guide>
     void apply(Guide& guide) {
         for (const Update& u : updates_) {
-            guide.update(u.state, u.patch, u.target);
-            guide.learn_selection(u.state, u.selection_gradient);
+            const auto by_state = states(guide);
+            by_state.update(u.state, u.patch, u.target);
+            by_state.learn_selection(u.state, u.selection_gradient);
         }
         updates_.clear();
     }
@@ -131,7 +132,7 @@ class PathLearner {
         direct_ = light_sampled && guide_->settings().learns != LearnedRadiance::all;
         selection_factor_ = 0.0f;
         pending_ = true;
-        guide_->prefetch_update(state_, patch_);
+        states(*guide_).prefetch_update(state_, patch_);
     }
     /// The same for a direction that x.sample_mixture() drew, whose sampled weight is `weight`
     /// (f_s cos / m.pdf; an RGB weight is reduced): under SelectionSettings::learned the state
@@ -227,8 +228,9 @@ class PathLearner {
         if (buffer_) {
             buffer_->push(state_, patch_, target, selection_gradient);
         } else {
-            guide_->update(state_, patch_, target);
-            guide_->learn_selection(state_, selection_gradient);
+            const auto by_state = states(*guide_);
+            by_state.update(state_, patch_, target);
+            by_state.learn_selection(state_, selection_gradient);
         }
     }
 

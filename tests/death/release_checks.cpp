@@ -22,21 +22,23 @@ int main() {
     const glm::vec3 up(0.0f, 0.0f, 1.0f);
     rlpg::Guide<> guide({{glm::vec3(0.0f), up}});
     for (unsigned k = 0; k < rlpg::Guide<>::patch_count; ++k) {
-        guide.update(0, k, 1.0f + float(k)); // a row whose patches differ
+        rlpg::states(guide).update(0, k, 1.0f + float(k)); // a row whose patches differ
     }
     guide.refresh();
     const glm::vec3 w = glm::normalize(glm::vec3(0.3f, -0.4f, 0.5f));
-    const unsigned patch = guide.patch(0, up, w);
+    const unsigned patch = rlpg::states(guide).patch(0, up, w);
     check(patch != rlpg::Guide<>::no_patch, "a unit direction has a patch");
-    check(guide.patch(0, up, 3.0f * w) == patch, "a long direction is renormalised");
-    check(guide.patch(0, up, 0.2f * w) == patch, "a short direction is renormalised");
-    check(guide.patch(0, up, glm::vec3(0.0f)) == rlpg::Guide<>::no_patch, "no direction, no patch");
+    check(rlpg::states(guide).patch(0, up, 3.0f * w) == patch, "a long direction is renormalised");
+    check(rlpg::states(guide).patch(0, up, 0.2f * w) == patch, "a short direction is renormalised");
+    check(rlpg::states(guide).patch(0, up, glm::vec3(0.0f)) == rlpg::Guide<>::no_patch,
+          "no direction, no patch");
     const float nan = std::numeric_limits<float>::quiet_NaN();
-    check(guide.patch(0, up, glm::vec3(nan, 0.0f, 1.0f)) == rlpg::Guide<>::no_patch,
+    check(rlpg::states(guide).patch(0, up, glm::vec3(nan, 0.0f, 1.0f)) == rlpg::Guide<>::no_patch,
           "a NaN direction, no patch");
-    check(guide.pdf(0, 2.0f * up, w) == guide.pdf(0, up, w), "a long normal is renormalised");
+    check(rlpg::states(guide).pdf(0, 2.0f * up, w) == rlpg::states(guide).pdf(0, up, w),
+          "a long normal is renormalised");
     const rlpg::Guide<>::Vertex v = guide.vertex(glm::vec3(0.0f), 0.5f * up);
     check(v.frame().n == up, "a vertex's short normal is renormalised");
-    check(v.pdf(w) == guide.pdf(0, up, w), "and samples as the unit normal does");
+    check(v.pdf(w) == rlpg::states(guide).pdf(0, up, w), "and samples as the unit normal does");
     return failures == 0 ? 0 : 1;
 }
