@@ -5,7 +5,8 @@
 # build (the library's and the minimal example's tests; the renderer is built, its Debug tests
 # ran in the first), then ASan+UBSan and TSan builds (the five longest statistical renders
 # left to the first stage: docs/robustness.md), the fuzzers for a fixed number of inputs,
-# every public header alone with both compilers and standards, and the formatting check.
+# every public header alone with both compilers and standards, every function within 80 lines,
+# and the formatting check.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/deps.sh
@@ -18,6 +19,8 @@ for preset in dev optimized cxx20 asan tsan fuzz; do
 done
 echo "== headers" >&2
 scripts/check-headers.sh
+echo "== function lengths" >&2
+scripts/check-function-length.py
 echo "== clang-format" >&2
 git ls-files '*.hpp' '*.cpp' | xargs clang-format --dry-run -Werror
 echo "all test builds passed" >&2

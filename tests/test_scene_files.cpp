@@ -392,6 +392,12 @@ TEST_CASE("broken OBJ files fail with a message naming the file", "[pathtracer][
         file_in("rlpg-badobj", "flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\nf 1 3 2\n");
     CHECK_THROWS_WITH(pt::load_obj_scene(flat),
                       rlpg_test::contains("flat.obj: the scene's 2 triangles all have no area"));
+    // Triangles inside a 1e-35 box: their areas underflow (they once crashed the BVH).
+    const std::string speck = file_in("rlpg-badobj", "speck.obj",
+                                      "v 0 0 0\nv 1e-35 0 0\nv 0 1e-35 0\nv 1e-35 1e-35 0\n"
+                                      "f 1 2 3\nf 2 4 3\n");
+    CHECK_THROWS_WITH(pt::load_obj_scene(speck),
+                      rlpg_test::contains("speck.obj: the scene's 2 triangles all have no area"));
     // 2e38 is a finite float, but the square of the scene's diagonal is not.
     const std::string huge =
         file_in("rlpg-badobj", "huge.obj", "v 2e38 2e38 0\nv 0 0 0\nv 1 0 0\nf 1 2 3\n");
