@@ -133,6 +133,8 @@ TEST_CASE("cover_triangles gives a state to each face that placement by area mis
                       rlpg_test::contains("out of range"));
     CHECK_THROWS_WITH(rlpg::cover_triangles({{{0, NAN, 0}, {0, 0, 1}}}, v, floor_and_square),
                       rlpg_test::contains("not finite"));
+    // Large finite coordinates are finite, though their float sum is not.
+    CHECK_NOTHROW(rlpg::cover_triangles({{{3e38f, 3e38f, 0}, {0, 0, 1}}}, v, floor_and_square));
 }
 
 TEST_CASE("both_sides doubles every point with the opposite normal", "[points]") {

@@ -1173,6 +1173,11 @@ TEST_CASE("Mitsuba serialized meshes: versions 3 and 4, either precision, any sh
     CHECK_THROWS_WITH(refused("later", later), rlpg_test::contains("serialized version 5"));
     CHECK_THROWS_WITH(refused("far", serialized_mesh(4, 0x1000, square, {}, {0, 1, 7})),
                       rlpg_test::contains("face 0 refers to vertex 7 of 4"));
+    // Large finite coordinates are finite, though their float sum is not.
+    CHECK(refused("large",
+                  serialized_mesh(4, 0x1000, {3e38, 3e38, 0, 0, 0, 0, 1, 0, 0}, {}, {0, 1, 2}))
+              .positions[0]
+              .x == 3e38f);
     // A header claiming far more data than its stream can hold.
     std::string huge;
     put(huge, std::uint32_t(0x1000));

@@ -32,7 +32,7 @@ void check_faces(const Mesh& mesh, const std::string& path) {
         }
     }
     for (const glm::vec3& p : mesh.positions) {
-        if (!std::isfinite(p.x + p.y + p.z)) {
+        if (!std::isfinite(double(p.x) + p.y + p.z)) { // in double: large ones do not overflow
             fail(path, "a vertex position is not finite");
         }
     }

@@ -234,7 +234,7 @@ cover_triangles(std::vector<StatePoint> points, const std::vector<glm::vec3>& ve
         throw std::invalid_argument("rlpg::cover_triangles: min_normal_cos must be in [-1, 1]");
     }
     for (const StatePoint& p : points) {
-        if (!std::isfinite(p.position.x + p.position.y + p.position.z)) {
+        if (!std::isfinite(double(p.position.x) + p.position.y + p.position.z)) { // no overflow
             throw std::invalid_argument("rlpg::cover_triangles: a point is not finite");
         }
     }
