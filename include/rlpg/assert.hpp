@@ -1,11 +1,9 @@
 #pragma once
 /// @file
-/// RLPG_ASSERT(condition, message) checks programmer errors (a precondition a caller broke).
-/// Data errors (bad targets, empty point sets) never use it: they are returned or thrown.
-///
-/// Define RLPG_ASSERT before including any rlpg header to route failures elsewhere (a throw in
-/// tests, your engine's logger). The default aborts with the message unless NDEBUG is defined,
-/// like assert(); define RLPG_ENABLE_ASSERTS to keep the checks in release builds.
+/// RLPG_ASSERT(condition, message) checks programmer errors (a precondition a caller broke);
+/// data errors are returned or thrown. Define RLPG_ASSERT before any rlpg header to route
+/// failures elsewhere. The default aborts with the message unless NDEBUG is defined, like
+/// assert(); RLPG_ENABLE_ASSERTS keeps the checks in release builds.
 
 #ifndef RLPG_ASSERT
 #if defined(NDEBUG) && !defined(RLPG_ENABLE_ASSERTS)

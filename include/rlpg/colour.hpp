@@ -1,20 +1,13 @@
 #pragma once
 /// @file
-/// The colour of the light that arrives at each state. Q is one number per entry, the
-/// arriving radiance reduced (ColourReduction), but a surface reflects each channel of the
-/// light by its own albedo: the luminance of a red wall's reflection of an orange light is not
-/// the wall's luminance times the light's. Each state therefore keeps the mean RGB of its
-/// targets, and the guide's RGB bounce term is albedo * tint * (the grey term), with tint the
-/// mean over its own reduction: exact where the light arriving at a state has one colour, and
-/// never worse than the grey term, which is tint (1, 1, 1).
+/// The colour of the light that arrives at each state: its targets' mean RGB, so that the RGB
+/// bounce term is albedo * tint * (the grey term), exact where the light arriving at a state
+/// has one colour and never worse than the grey term (docs/design.md, Colour).
 ///
-/// Concurrency: learn(), mean(), weight(), tint() and prefetch() may run concurrently from any
-/// number of threads; two learn() calls on one state at once may lose one of the two, or mix
-/// their channels (each field is a relaxed atomic: no value is torn, every stored one is
-/// finite and >= 0, and each channel stays within its targets' range), as the shares'
-/// optimiser may. restore() is exclusive with learn() on its state. Guide::update
-/// learns the colour before the table's compare-and-swap, whose release publishes it to the
-/// refresh that reads the row (q_table.hpp, "Change flags").
+/// Concurrency: learn(), mean(), weight(), tint() and prefetch() from any number of threads;
+/// two learn() calls on one state at once may lose one of the two or mix their channels (each
+/// field is a relaxed atomic: no value is torn, every stored one is finite and >= 0, and each
+/// channel stays within its targets' range). restore() is exclusive with learn() on its state.
 
 #include <algorithm>
 #include <atomic>

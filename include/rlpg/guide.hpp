@@ -1,36 +1,16 @@
 #pragma once
 /// @file
 /// The guide: state index, Q-table, sampler and learning rule composed into what a path tracer
-/// calls at each vertex.
+/// calls at each vertex (vertex(), and the Vertex it returns), refreshes between passes,
+/// refines, saves and merges; GuideStates, beneath it, works by state (docs/design.md, Layers).
 ///
-/// Frames. A row holds directions in a frame of its state's own: the query's shading normal,
-/// and the state's tangent made orthogonal to it (Frame::about). The hemisphere of a row is
-/// thus exactly the hemisphere above the surface being shaded (a sample never falls below it,
-/// and with uniform_floor > 0 the pdf is positive wherever a reflecting BSDF is), while one
-/// world direction falls in one patch at every normal the state's queries bring, whatever the
-/// renderer's shading frame or the sign of a zero component. A state's tangent is the world
-/// axis after its normal's largest component, made orthogonal to it; a state without a normal
-/// has none, and each query then uses that axis of its own normal.
+/// A row holds directions in its state's own frame about the query's shading normal: the row's
+/// hemisphere is the surface's, and one world direction falls in one patch at every normal the
+/// state's queries bring (design.md, Frames). Sampling reads a snapshot that refresh() rebuilds
+/// for the rows that changed, fixed within a pass; every update lands in the table at once.
 ///
-/// Passes. sample(), pdf(), radiance() and bounce_value() read a snapshot of the table (a CDF,
-/// the cosine integral, the maximum, the weight sum, the share and the tint per state), which
-/// refresh() rebuilds for the rows that changed.
-/// Within a pass the sampling distribution is therefore fixed, which keeps the pdf that MIS
-/// evaluates equal to the one that was sampled, makes results independent of thread timing
-/// within a pass, and turns the cold 128-entry prefix sum into a per-pass cost. Learning itself
-/// is online: every update() lands in the table at once.
-///
-/// Concurrency: lookup(), sample(), pdf(), radiance(), bounce_value(), update() and
-/// learn_selection() may run concurrently from any number of threads (two steps of one state's
-/// share or colour at once may lose one: SelectionLearner, ColourLearner). refresh() and
-/// refresh_range() may run concurrently with update() and learn_selection(), whose every step
-/// the next refresh sees (q_table.hpp, "Change flags"), but not with sample(), pdf(),
-/// radiance(), bounce_value() or what a Vertex reads of its snapshot, which asserting builds
-/// catch; refresh_range() calls on disjoint ranges may run concurrently with each other.
-/// statistics() and bytes_used() may run at any time, validate() at any time but during refresh()
-/// (it reads the snapshots that refresh() writes); during updates they see some recent state.
-/// Construction, refine(), move and destruction are exclusive; a moved-from guide may only be
-/// destroyed or assigned to.
+/// Concurrency (design.md, Concurrency contract): vertices, lookups, samples and updates from
+/// any number of threads; refresh() beside updates, not beside sampling; refine() and moves alone.
 
 #include <algorithm>
 #include <array>

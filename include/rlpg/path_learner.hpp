@@ -1,52 +1,15 @@
 #pragma once
 /// @file
-/// What a path teaches the guide: the targets of the learning rule, built from the events of
-/// a path as the renderer traces it, so that no renderer has to work out what Q means.
+/// What a path teaches the guide: the targets of the learning rule, built from the events of a
+/// path as the renderer traces it (scatter, pass_through, arrive, escape, kill), so that no
+/// renderer has to work out what Q means. The target of Q(x, w) is what reaches the next
+/// guided vertex y through the vertices the guide does not handle, times their weights, plus
+/// y's bounce term and what y's light sample found where Q(y) leaves it out; in RGB, reduced
+/// once (docs/design.md, What a path teaches). Updates go to the guide at once or, given an
+/// UpdateBuffer, wait there until the renderer applies the buffers in a fixed order.
 ///
-/// Q(x, w) is the radiance arriving at guided vertex x from direction w (or, under
-/// LearnedRadiance::unsampled and mis_weighted, what x's light sample leaves to directions).
-/// A path that leaves x along w reaches its next guided vertex y perhaps through vertices the
-/// guide does not handle (glass, mirrors, smooth metal). The target of Q(x, w) is then
-///   carried + carry * (Le(y) + reflected(y) [+ y's light sample]
-///                      + what y's light sample found of delta lights)
-/// where y's light sample enters only where Q(y) leaves it out; under mis_weighted it and the
-/// emission x's light sample could have found (Le(y) with no pass-through vertex between)
-/// enter times their MIS weights, and under unsampled that emission stays out. carry is the
-/// product of the pass-through vertices' sampled weights (f cos / pdf) and carried what they
-/// emitted and what their light samples found of delta lights, each times the carry before
-/// it. Delta lights (point, spot, directional) are the one light no ray finds, so the light
-/// samples of the path's vertices are the only way Q learns them. So the learner holds one
-/// pending update, and a path reports to it, in order:
-///   scatter(x, patch)       the path leaves guided vertex x through a patch (or
-///                           scatter(x, sample, weight) for a mixture's sample, which
-///                           teaches x's share of the mixture too);
-///   pass_through(Le, w)     a vertex the guide does not handle, its emission and weight;
-///   arrive(Le, reflected)   the path reaches a guided vertex y: x's update is made with
-///                           y.reflected(...), the bounce term by the guide's rule (and
-///                           what y's light sample found, where Q(y) cannot hold it);
-///   escape(Le_env)          the path leaves the scene (0 without an environment light);
-///   kill()                  Russian roulette ended the path, or the depth limit did at a
-///                           vertex the guide does not handle: no update, since an estimate
-///                           that ended early knows nothing of what lies beyond (the
-///                           roulette's 1/p on a survivor makes up for it in the image only).
-/// At a guided vertex reached at the depth limit, arrive() with y.reflected(...) completes the
-/// target from what Q knows: the truncation is the renderer's, not Q's.
-///
-/// Colour. carry, carried and every term are RGB, and the target is reduced once, at the end
-/// (GuideSettings::reduction): the reduction of a product is not the product of reductions, so
-/// a red wall under an orange light, or a chain of coloured glass, learns what the light does.
-/// The float overloads are for grey renderers: a float v stands for (v, v, v).
-///
-/// The target that teaches Q(x, w) also teaches x its share (SelectionLearner): times the
-/// gradient factor of w's draw, its reduction is the step's gradient.
-///
-/// Updates go to the guide at once, or, given an UpdateBuffer, wait there until the renderer
-/// applies the buffers in a fixed order (deterministic images, whatever the thread timing).
-///
-/// Concurrency: a PathLearner belongs to one path at a time (copy it when a path splits:
-/// each copy then carries the same pending update, learned once per copy, as each copy's
-/// estimate is its own sample). Learners of different paths may run concurrently when they
-/// apply to the guide; an UpdateBuffer is one thread's at a time.
+/// Concurrency: a PathLearner is one path's at a time (copy it when the path splits); learners
+/// of different paths may update one guide at once; an UpdateBuffer is one thread's at a time.
 
 #include <cstddef>
 #include <vector>

@@ -2,27 +2,13 @@
 /// @file
 /// The Q-table: one row of `Columns` entries per state, each entry a value and its visit count
 /// packed into one 64-bit atomic, so that one compare-and-swap updates both: no update is lost
-/// and the learning rate always matches the count it was computed from.
+/// and the learning rate always matches the count it was computed from. A row's change flag
+/// tells the refresh which rows to rebuild; the flag's store-buffering pattern needs
+/// sequential consistency on both sides (docs/design.md, Concurrency contract).
 ///
-/// Concurrency: update(), value(), visits(), read_row() and take_changed() may run
-/// concurrently from any number of threads. A row read while others write sees each entry
-/// either before or after any one update (never torn), but not one consistent snapshot of the
-/// row. Construction, move and destruction are exclusive.
-///
-/// Change flags. A refresh that takes a row's flag must see every update that the flag stood
-/// for, on any memory model. An update writes its entry, then reads the flag (and sets it if
-/// clear); take_changed() clears the flag, then the caller reads the row. This is the
-/// store-buffering pattern, which acquire and release cannot order: both sides are
-/// sequentially consistent, so in their single total order either the update's flag read
-/// comes after the clear, and it reads the clear (or a later set) and the flag stands for the
-/// next refresh, or it comes before, and then so does the entry's write, which the row's reads
-/// after the clear must see. With relaxed operations the second case could read the old entry
-/// and lose the update until the row changed again. What the guide keeps beside a row rides
-/// on the same argument: the state's share is stored sequentially consistent before
-/// mark_changed() (SelectionLearner), and its colour is stored before the entry's
-/// compare-and-swap, whose release the refresh's load of that entry acquires (ColourLearner).
-/// The cost on x86: the CAS is a locked instruction either way, loads stay plain loads, and
-/// a sequentially consistent store (the flag's set, a share's theta) is an xchg.
+/// Concurrency: update(), value(), visits(), read_row() and take_changed() from any number of
+/// threads; a row read while others write sees each entry before or after any one update,
+/// never torn, but not one consistent row. Construction, move and destruction alone.
 
 #include <algorithm>
 #include <atomic>

@@ -1,16 +1,10 @@
 #pragma once
 /// @file
 /// Spatial refinement: where a guide adds states, so that its size follows the paths that visit
-/// the scene rather than a count fixed up front (a film's pixels, say).
-///
-/// A state that enough updates reached splits in two at the places its queries came from: the
-/// cache cells of Lookup::by_cell that it answers, each with the signed axis it was asked for.
-/// The cells are sorted along their widest axis and halved at the median; each half gets a
-/// child at its cell nearest the half's mean, with the parent's normal. A state without a
-/// normal (a guide started from the scene's bounds) splits by face first, one child a face,
-/// each facing its axis. The first child takes the parent's id, the others are appended, and
-/// every child starts from its parent's row (Guide::refine). The busiest states split first,
-/// as far as the state budget goes.
+/// the scene rather than a count fixed up front. A state that enough updates reached splits at
+/// the median of the cache cells it answers (Lookup::by_cell) along their widest axis; a state
+/// without a normal splits by face. Children start from their parent's row, the busiest states
+/// split first, as far as the budget goes (docs/design.md, Refinement).
 
 #include <algorithm>
 #include <cmath>

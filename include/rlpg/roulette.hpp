@@ -2,32 +2,13 @@
 /// @file
 /// Russian roulette and splitting driven by the learned radiance: a weight window after Vorba
 /// and Krivanek, "Adjoint-driven Russian roulette and splitting in light transport simulation"
-/// (2016), the step the paper names after guiding itself.
+/// (2016). It weighs what a path is expected to bring (its throughput times what Q learned)
+/// against what a path of its pixel brings on average: below the window the path plays
+/// roulette, above it splits, inside it goes on. The copies' expected weight is always 1, so
+/// a poor estimate costs variance, never bias; with the renderer's own survival as the floor
+/// it never kills more often than the renderer would (docs/design.md, Roulette and splitting).
 ///
-/// A renderer's usual roulette looks at the path throughput alone and so kills the long,
-/// dim-looking paths that guiding steers towards light. The window looks instead at what the
-/// path is expected to bring, its throughput times the radiance Q has learned (what a vertex
-/// reflects, Guide::bounce_value, or what arrives through the direction taken,
-/// Guide::radiance), measured against what a path of its pixel brings on average (an
-/// estimate from earlier passes). Relative to that ratio r:
-///   r < lower:          roulette, survival probability max(min_survival, r / lower), a
-///                       survivor's weight 1 / survival;
-///   lower <= r <= upper: the path goes on unchanged;
-///   r > upper:          split into n = min(max_split, stochastic rounding of r / upper)
-///                       independent copies, each of weight 1 / n;
-/// with lower = 2 / (1 + width) and upper = width * lower, so that the window has the given
-/// width and its centre, 1, is where the path brings its pixel's average. Either way the
-/// expected sum of the copies' weights is 1 (roulette: p * 1/p; splitting: n * 1/n), so the
-/// estimator stays unbiased whatever r is: a poor estimate costs variance, never bias.
-///
-/// The renderer passes its own survival probability as min_survival: the window never kills a
-/// path more often than the renderer would, and where Q knows nothing (r is 0, or there is no
-/// pixel estimate yet) the decision is the renderer's own. With min_survival 0 a path whose r
-/// is 0 ends for certain: unbiased only where Q is right that nothing arrives, so a renderer
-/// should keep min_survival above 0.
-///
-/// Concurrency: a WeightWindow is immutable after construction; any number of threads may
-/// call its members at once.
+/// Concurrency: a WeightWindow is immutable; any number of threads may use it at once.
 
 #include <algorithm>
 #include <cmath>

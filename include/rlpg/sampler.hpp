@@ -1,24 +1,13 @@
 #pragma once
 /// @file
-/// Discrete sampling from a row of weights through its cumulative distribution.
+/// Discrete sampling from a row of weights through its cumulative distribution, with a uniform
+/// floor: P(k) = (1 - floor) w_k / sum(w) + floor / Size. Probabilities are whole multiples of
+/// 2^-16 in 16-bit running counts (four cache lines for 128 entries); an entry with any weight
+/// keeps at least one unit, and sample() and probability() report the stored probability,
+/// the one drawn from. A row that is all zero or holds a negative, NaN or infinite weight is
+/// uniform (docs/design.md, Snapshots).
 ///
-/// build() normalizes a row and mixes in a uniform floor: P(k) = (1 - floor) w_k / sum(w) +
-/// floor / Size, so that with floor > 0 every patch keeps a positive probability and a guided
-/// estimator stays unbiased wherever the BSDF is non-zero. A row that is all zero, or holds a
-/// negative, NaN or infinite weight, yields the uniform distribution (and build() says so).
-///
-/// Probabilities are whole multiples of 2^-16 (Cdf::resolution units in all), stored as 16-bit
-/// running counts: a row of 128 entries takes four cache lines, half of what float sums take.
-/// Each entry gets its weight's share to within one unit, and an entry with any weight at all
-/// gets at least one: a direction the distribution can reach stays reachable, so a guided
-/// estimator keeps its support. probability() and sample() report the stored, rounded
-/// probability, which is the one sample() draws from, and every value is exact in float.
-///
-/// sample(u) finds the first k whose running count exceeds u * resolution by counting the
-/// counts at most that (they rise, so the number is k): any u in [0, 1) maps to an index in
-/// range and never to a zero-probability entry.
-///
-/// Concurrency: a built Cdf is immutable; any number of threads may sample it. build() must
+/// Concurrency: a built Cdf is immutable and any number of threads may sample it; build() must
 /// not run while others sample the same object.
 
 #include <algorithm>

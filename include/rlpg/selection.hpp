@@ -1,32 +1,15 @@
 #pragma once
 /// @file
-/// The guide's share of a one-sample mixture with the BSDF, learned per state, after Mueller,
-/// "Practical Path Guiding in Production" (2019): where Q has learned where light comes from, a
-/// larger share pays; where the BSDF finds light that Q has not seen, a smaller one does, since
-/// such a direction is drawn by the BSDF's share alone and weighs 1 / (1 - share) times its
-/// BSDF weight. No fixed share is right for every state of a scene.
+/// The guide's share of a one-sample mixture with the BSDF, learned per state after Mueller,
+/// "Practical Path Guiding in Production" (2019): c = sigmoid(theta), moved by Adam down a
+/// one-sample gradient of the KL divergence from f_s cos L_i to the mixture (docs/design.md,
+/// The share). Sample and pdf use the same share, fixed within a pass: no bias.
 ///
-/// The share is c = sigmoid(theta), theta one parameter per state, moved by Adam (Kingma and
-/// Ba 2015) down the gradient of the Kullback-Leibler divergence from the product
-/// f_s cos L_i to the mixture c p_guide + (1 - c) p_bsdf. For a direction w drawn from that
-/// mixture with density p, a one-sample estimate of that gradient is
-///   -(f_s cos L_i / p) (p_guide(w) - p_bsdf(w)) / p  dc / d theta,  dc / d theta = c (1 - c)
-/// (SelectionLearner::gradient_factor). The divergence's unknown normalisation is a positive
-/// factor per state, which Adam's step, invariant to the gradient's scale, ignores. L_i is
-/// the path learner's target for the direction (PathLearner), so a state learns its share
-/// from the same estimates that teach its Q.
-///
-/// Whatever the share, sample and pdf use the same one (the snapshot's, fixed within a pass):
-/// the estimator stays unbiased, and a poor share costs variance, never bias.
-///
-/// Concurrency: share(), parameter(), prefetch() and learn() may run concurrently from any
-/// number of threads, for any states; restore() is exclusive with learn() on its state. Two
-/// learn() calls on one state at once may lose one of the two steps (each field is an atomic,
-/// so no value is torn and every stored value is finite): a lossy optimiser, as lock-free
-/// stochastic gradient descent is, and unlike the Q-table, whose updates never are lost.
-/// Construction, move and destruction are exclusive. theta is stored and read sequentially
-/// consistent, which is what lets the guide's refresh see every step it was flagged for
-/// (q_table.hpp, "Change flags").
+/// Concurrency: share(), parameter(), prefetch() and learn() from any number of threads, for
+/// any states; two learn() calls on one state at once may lose a step, no value is torn, and
+/// every stored one is finite. restore() is exclusive with learn() on its state. theta is
+/// stored and read sequentially consistent: the guide's refresh sees every step it was flagged
+/// for (design.md, Concurrency contract).
 
 #include <algorithm>
 #include <atomic>

@@ -1,39 +1,14 @@
 #pragma once
 /// @file
-/// The state index: which state point a surface point belongs to.
+/// The state index: which state a surface point belongs to. The nearest state among those whose
+/// normal is compatible with the point's (dot >= min_normal_cos, or either normal zero), else
+/// the nearest of all: a point on one side of a wall never learns in a row facing the other
+/// way. A nanoflann 3D k-d tree answers exactly, behind a sparse grid cache, filled by the
+/// first query in each cell, that is exact too; Lookup::by_cell answers by the grid's cells
+/// instead of the Voronoi cells. Memory follows the cells paths visit (docs/design.md, States).
 ///
-/// A query (position p, normal n) belongs to the nearest state, by Euclidean distance, among
-/// the *compatible* states: those whose normal m has dot(m, n) >= min_normal_cos, or whose normal
-/// or query normal is zero. Only if no state at all is compatible does the nearest state win.
-/// This keeps a point on one side of a thin wall, or on the floor next to a wall, from learning
-/// in the row of a state that faces the other way.
-///
-/// Two structures answer a query, with the same result:
-/// - a nanoflann k-d tree over the 3D positions (exact; a few hundred ns to microseconds a
-///   query, docs/benchmarks.md);
-/// - in front of it, a sparse grid cache whose cells are filled lazily, by the first query that
-///   lands in them, with every state that can be a cell's answer. A cell's candidates are the
-///   states within d + 2h of its centre (d: distance from the centre to its nearest state, h: half
-///   the cell's diagonal); a query at distance t from the centre whose best compatible
-///   candidate is nearer than d + 2h - t provably has no better state outside the list, so the
-///   cache is exact. Otherwise the tree answers: where the nearest states face the other way,
-///   as at edges and on faces with no state of their own (points.hpp, cover_triangles). Memory
-///   follows the cells that paths visit, not the scene's bounding box.
-///   Candidates are kept in order of distance r from the centre, in blocks of four, so that a
-///   scan stops before the first block with r > best + |query - centre|: by the triangle
-///   inequality no later one can be nearer.
-///
-/// StateIndexSettings::lookup = Lookup::by_cell trades the Voronoi cells for the grid's: a
-/// query gets the state its cell holds for the major axis of its normal, computed once per
-/// cell and axis (see Lookup). The cell is the region then, not the state's Voronoi cell.
-///
-/// Concurrency: nearest() and every const member may run concurrently from any number of
-/// threads (the cache is filled lock-free, insert-only). Construction, move and destruction are
-/// exclusive.
-///
-/// Tree search uses a 3D tree and filters by normal rather than a 6D (position + weighted
-/// normal) tree: 6D queries were measured 3-5x slower, and tens of microseconds on
-/// axis-aligned walls, whose normals take few discrete values (docs/design.md).
+/// Concurrency: nearest() and every const member from any number of threads (the cache fills
+/// lock-free, insert-only); construction, move and destruction alone.
 
 #include <algorithm>
 #include <atomic>
