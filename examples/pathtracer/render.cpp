@@ -328,6 +328,15 @@ class Tracer {
     /// there (emplaced when it is needed: a returned one copied in would stall), and what the
     /// light sample found.
     struct At {
+        // Built in place, the surface too: a copy of it costs a vertex dozens of instructions.
+        At(const Tracer& t, const Ray& ray, const Hit& hit, const glm::vec3& hit_point,
+           typename Guide::Location at)
+            : where(at), x(t.surface(ray, hit, hit_point)),
+              emitted(x.front ? t.scene_.materials[t.scene_.material_of[hit.triangle]].emission
+                              : Colour(0.0f)),
+              frame(Frame::from_normal(x.shading)), wo(frame.to_local(-ray.direction)),
+              guided(t.guided_ && x.guidable) {}
+
         typename Guide::Location where;
         Surface x;
         Colour emitted;
@@ -360,17 +369,9 @@ class Tracer {
     /// surface emits counts, weighed against light sampling's.
     At arrive(const Branch<Guide>& b, const Hit& hit, Path& path) const {
         const glm::vec3 hit_point = b.ray.origin + hit.t * b.ray.direction;
-        const typename Guide::Location where =
-            guided_ ? guide_->locate(hit_point) : typename Guide::Location();
-        const Surface x = surface(b.ray, hit, hit_point);
-        const Material& material = scene_.materials[scene_.material_of[hit.triangle]];
-        const Frame frame = Frame::from_normal(x.shading);
-        At at{where,
-              x,
-              x.front ? material.emission : Colour(0.0f),
-              frame,
-              frame.to_local(-b.ray.direction),
-              guided_ && x.guidable};
+        At at(*this, b.ray, hit, hit_point,
+              guided_ ? guide_->locate(hit_point) : typename Guide::Location());
+        const Surface& x = at.x;
         if (at.emitted != Colour(0.0f)) {
             if (settings_.strategy.light_sampling && !b.last_delta) {
                 const float cos_light = -glm::dot(x.geometric, b.ray.direction);
