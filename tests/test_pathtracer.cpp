@@ -229,6 +229,11 @@ TEST_CASE("HDR images survive a round trip - sizes are checked", "[pathtracer]")
                           rlpg_test::contains("rlpg-reference.pfm: 1 of 15 pixels are negative or "
                                               "not finite"));
     }
+    // Large finite radiance is radiance, though its float sum is not finite.
+    pt::Image bright = image;
+    bright.pixels[7] = pt::Colour(3e38f);
+    pt::save_hdr(bright, reference);
+    CHECK(pt::load_reference(reference).pixels[7] == pt::Colour(3e38f));
     // A PFM whose header claims more than the file holds is named, not allocated.
     std::ofstream(reference, std::ios::binary) << "PF\n100000 100000\n-1\n0123";
     CHECK_THROWS_WITH(pt::load_hdr(reference),

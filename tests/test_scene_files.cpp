@@ -187,6 +187,9 @@ TEST_CASE("broken scene files fail with a message that names the problem", "[pat
         {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="diffuse">
            <rgb name="reflectance" value="0.5x"/></bsdf></shape></scene>)",
          "'0.5x' in 'value' is not a number"},
+        {"<scene>" + sensor + R"(<shape type="rectangle"><bsdf type="diffuse">
+           <rgb name="reflectance" value="1e40"/></bsdf></shape></scene>)",
+         "'1e40' in 'value' is out of a float's range"},
         {"<scene>" + sensor + R"(<shape type="rectangle"><ref id="nowhere"/></shape></scene>)",
          "no bsdf or area emitter with id 'nowhere' in the scene"},
         {"<scene>" + sensor + R"(<emitter type="area"><rgb name="radiance" value="1"/></emitter>)" +
@@ -1108,6 +1111,11 @@ TEST_CASE("PLY meshes: ASCII and binary of either byte order read alike", "[path
     CHECK_THROWS_WITH(refused("flat", flat), rlpg_test::contains("needs properties x, y and z"));
     CHECK_THROWS_WITH(refused("not-ply", "plx\n" + ascii_text.substr(4)),
                       rlpg_test::contains("not a PLY file"));
+    // A header claiming more vertices than a mesh may have is refused before any is read.
+    std::string huge = ascii_text;
+    huge.replace(huge.find("element vertex 5"), 16, "element vertex 200000000");
+    CHECK_THROWS_WITH(refused("huge", huge),
+                      rlpg_test::contains("200000000 vertex records: more than the 134217728"));
     std::string float_list = ascii_text;
     float_list.replace(float_list.find("list uchar"), 10, "list float");
     CHECK_THROWS_WITH(refused("float-list", float_list),
@@ -1435,5 +1443,5 @@ TEST_CASE("plastic and roughplastic: Mitsuba's defaults, a coat table, nonlinear
     CHECK_THROWS_WITH(scene_of("plastic-negative", R"(<shape type="rectangle">
         <bsdf type="roughplastic"><rgb name="specular_reflectance" value="-0.5"/></bsdf>
         </shape>)"),
-                      rlpg_test::contains("'specular_reflectance' must not be negative"));
+                      rlpg_test::contains("specular_reflectance must not be negative"));
 }

@@ -118,10 +118,8 @@ Image load_hdr(const std::string& path) {
 
 Image load_reference(const std::string& path) {
     Image reference = load_hdr(path);
-    const auto unusable =
-        std::count_if(reference.pixels.begin(), reference.pixels.end(), [](const Colour& c) {
-            return !(std::isfinite(c.r + c.g + c.b) && c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f);
-        });
+    const auto unusable = std::count_if(reference.pixels.begin(), reference.pixels.end(),
+                                        [](const Colour& c) { return !finite_non_negative(c); });
     if (unusable > 0) {
         throw std::runtime_error(path + ": " + std::to_string(unusable) + " of " +
                                  std::to_string(reference.pixels.size()) +

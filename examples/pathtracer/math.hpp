@@ -26,6 +26,10 @@ struct Ray {
 [[nodiscard]] inline float max_component(const Colour& c) {
     return std::max(c.r, std::max(c.g, c.b));
 }
+/// Every channel finite and at least 0 (which NaN is not), as radiance must be.
+[[nodiscard]] inline bool finite_non_negative(const Colour& c) {
+    return c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f && std::isfinite(max_component(c));
+}
 
 /// An axis-aligned box, empty until it grows.
 struct Bounds {

@@ -130,7 +130,7 @@ class Loader {
         const std::string tag = e->Name();
         const char* type = e->Attribute("type");
         if (tag == "bsdf" && type && std::string(type) == "diffuse") {
-            if (Element* c = named_child(e, "diffuse_reflectance")) {
+            if (Element* c = property(e, nullptr, "diffuse_reflectance")) {
                 c->SetAttribute("name", "reflectance");
             }
         }
@@ -139,7 +139,7 @@ class Loader {
             const std::array<const char*, 4> names{"uoffset", "voffset", "uscale", "vscale"};
             bool any = false;
             for (std::size_t i = 0; i < names.size(); ++i) {
-                if (Element* c = named_child(e, names[i]); c && c->Attribute("value")) {
+                if (Element* c = property(e, nullptr, names[i]); c && c->Attribute("value")) {
                     values[i] = c->Attribute("value");
                     any = true;
                 }
@@ -154,21 +154,12 @@ class Loader {
                     s->SetAttribute("y", values[at + 1]);
                 }
                 for (const char* name : names) {
-                    if (Element* c = named_child(e, name)) {
+                    if (Element* c = property(e, nullptr, name)) {
                         e->DeleteChild(c);
                     }
                 }
             }
         }
-    }
-
-    static Element* named_child(Element* e, const char* name) {
-        for (Element* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) {
-            if (c->Attribute("name") && std::string(c->Attribute("name")) == name) {
-                return c;
-            }
-        }
-        return nullptr;
     }
 
     /// Mitsuba 3's camelCase to snake_case: an underscore where a lower-case letter meets an
@@ -437,9 +428,10 @@ class Loader {
         return {numbers(e, "x", 1)[0], numbers(e, "y", 1)[0], numbers(e, "z", 1)[0]};
     }
 
-    /// A child <tag name="..."> of e, or null.
-    static const Element* property(const Element* e, const char* tag, const char* name) {
-        for (const Element* c = e->FirstChildElement(tag); c; c = c->NextSiblingElement(tag)) {
+    /// A child <tag name="..."> of e (of any tag for a null tag), or null.
+    template <class E> // Element, or a const one
+    static E* property(E* e, const char* tag, const char* name) {
+        for (E* c = e->FirstChildElement(tag); c; c = c->NextSiblingElement(tag)) {
             if (c->Attribute("name") && std::string(c->Attribute("name")) == name) {
                 return c;
             }
@@ -815,7 +807,7 @@ class Loader {
             (coated && textured && name == "diffuse_reflectance")) {
             reflectance(c, m);
         } else if (metal && colour && (name == "eta" || name == "k")) {
-            (name == "eta" ? m.eta : m.k) = non_negative(c, SpectrumOf::index);
+            (name == "eta" ? m.eta : m.k) = non_negative(c, colour_value(c, SpectrumOf::index));
             r.measured = true;
         } else if (metal && tag == "string" && name == "material") {
             const NamedConductor known = conductor(c);
@@ -837,7 +829,7 @@ class Loader {
             r.int_ior = positive(c); // the relative index, in place of int_ior / ext_ior
             r.ext_ior = 1.0f;
         } else if (coated && colour && name == "specular_reflectance") {
-            m.specular = non_negative(c, SpectrumOf::reflectance);
+            m.specular = non_negative(c, colour_value(c, SpectrumOf::reflectance));
         } else if (coated && tag == "boolean" && name == "nonlinear") {
             m.nonlinear = boolean(c);
         } else if (rough && tag == "boolean" && name == "sample_visible") {
@@ -847,11 +839,10 @@ class Loader {
         }
     }
 
-    /// A colour that must not be negative.
-    Colour non_negative(const Element* c, SpectrumOf of) const {
-        const Colour v = colour_value(c, of);
+    /// The colour of property c, which must not be negative.
+    Colour non_negative(const Element* c, const Colour& v) const {
         if (!(v.r >= 0.0f && v.g >= 0.0f && v.b >= 0.0f)) {
-            fail(c, "'" + attribute(c, "name") + "' must not be negative");
+            fail(c, attribute(c, "name") + " must not be negative");
         }
         return v;
     }
@@ -1073,10 +1064,7 @@ class Loader {
             const std::string tag = c->Name();
             const std::string name = c->Attribute("name") ? attribute(c, "name") : "";
             if (type == "constant" && (tag == "rgb" || tag == "spectrum") && name == "radiance") {
-                env.radiance = colour_value(c, SpectrumOf::emission);
-                if (!(env.radiance.r >= 0.0f && env.radiance.g >= 0.0f && env.radiance.b >= 0.0f)) {
-                    fail(c, "radiance must not be negative");
-                }
+                env.radiance = non_negative(c, colour_value(c, SpectrumOf::emission));
             } else if (type == "envmap" && tag == "string" && name == "filename") {
                 filename = attribute(c, "value");
             } else if (type == "envmap" && tag == "float" && name == "scale") {
@@ -1135,12 +1123,9 @@ class Loader {
             const std::string tag = c->Name();
             const std::string name = c->Attribute("name") ? attribute(c, "name") : "";
             if ((tag == "rgb" || tag == "spectrum" || tag == "float") && name == power) {
-                light.intensity = tag == "float" ? Colour(numbers(c, "value", 1)[0])
-                                                 : colour_value(c, SpectrumOf::emission);
-                if (!(light.intensity.r >= 0.0f && light.intensity.g >= 0.0f &&
-                      light.intensity.b >= 0.0f)) {
-                    fail(c, name + " must not be negative");
-                }
+                light.intensity =
+                    non_negative(c, tag == "float" ? Colour(numbers(c, "value", 1)[0])
+                                                   : colour_value(c, SpectrumOf::emission));
             } else if (tag == "transform" && name == "to_world") {
                 to_world = transform(c);
             } else if ((type == "point" && tag == "point" && name == "position") ||
@@ -1201,11 +1186,7 @@ class Loader {
         if (!radiance) {
             fail(e, "an area emitter needs <rgb name=\"radiance\"> or a <spectrum>");
         }
-        const Colour c = colour_value(radiance, SpectrumOf::emission);
-        if (!(c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f)) {
-            fail(radiance, "radiance must not be negative");
-        }
-        return c;
+        return non_negative(radiance, colour_value(radiance, SpectrumOf::emission));
     }
 
     /// A material from the library with the shape's own emission.

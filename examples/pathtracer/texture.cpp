@@ -85,7 +85,7 @@ Image load_radiance_map(const std::string& path) {
         image.pixels = std::move(t.texels);
     }
     for (const Colour& c : image.pixels) {
-        if (!(c.r >= 0.0f && c.g >= 0.0f && c.b >= 0.0f) || !std::isfinite(c.r + c.g + c.b)) {
+        if (!finite_non_negative(c)) {
             throw std::runtime_error(path + ": a texel is negative or not finite");
         }
     }
