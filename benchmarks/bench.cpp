@@ -568,7 +568,7 @@ void ShareStep(benchmark::State& state) {
     std::mt19937 rng(29);
     for (auto _ : state) {
         const auto s = rlpg::StateId(rng() % rlpg::states(guide).index().size());
-        rlpg::states(guide).learn_selection(s, uniform_of(rng) - 0.5f);
+        rlpg::states(guide).learn_share(s, uniform_of(rng) - 0.5f);
     }
     set_rate(state);
 }
@@ -585,8 +585,8 @@ void BounceValue(benchmark::State& state) {
     for (auto _ : state) {
         const auto s = rlpg::StateId(cold ? rng() % rlpg::states(guide).index().size() : 7);
         benchmark::DoNotOptimize(
-            General ? rlpg::states(guide).bounce_value(s, frame.n, rlpg::Lambertian{0.5f})
-                    : rlpg::states(guide).bounce_value(s, 0.5f));
+            General ? rlpg::states(guide).reflected(s, frame.n, rlpg::Lambertian{0.5f})
+                    : rlpg::states(guide).reflected(s, 0.5f));
     }
     set_rate(state);
 }
@@ -610,7 +610,7 @@ void guided_vertex(benchmark::State& state, rlpg::Guide<>& guide, StateOf&& stat
         const auto frame = rlpg::Frame<float>::from_normal(q.normal);
         const rlpg::StateId s = state_of(q);
         rlpg::states(guide).prefetch(s);
-        const float target = 0.5f + rlpg::states(guide).bounce_value(s, 0.5f);
+        const float target = 0.5f + rlpg::states(guide).reflected(s, 0.5f);
         if (learns) {
             benchmark::DoNotOptimize(rlpg::states(guide).update(previous, previous_patch, target));
         } else {
@@ -686,13 +686,13 @@ void GuidedVertexStaged(benchmark::State& state) {
     for (std::size_t k = 0; k < 3; ++k) { // fill the pipeline
         where[(i + k) % depth] = guide.locate(query(i + k).position);
     }
-    guide.prefetch_candidates(where[(i + 1) % depth]);
+    rlpg::states(guide).index().prefetch_candidates(where[(i + 1) % depth]);
     looked_up[i % depth] = rlpg::states(guide).index().nearest(where[i % depth], query(i).normal);
     std::array<rlpg::StateId, depth> sampled_state{};
     std::array<unsigned, depth> sampled_patch{};
     for (auto _ : state) {
         where[(i + 3) % depth] = guide.locate(query(i + 3).position);
-        guide.prefetch_candidates(where[(i + 2) % depth]);
+        rlpg::states(guide).index().prefetch_candidates(where[(i + 2) % depth]);
         const rlpg::StateId next =
             rlpg::states(guide).index().nearest(where[(i + 1) % depth], query(i + 1).normal);
         rlpg::states(guide).prefetch(next);
@@ -701,7 +701,7 @@ void GuidedVertexStaged(benchmark::State& state) {
         const Query& q = query(i);
         const rlpg::StateId s = looked_up[i % depth];
         const auto frame = rlpg::Frame<float>::from_normal(q.normal);
-        const float target = 0.5f + rlpg::states(guide).bounce_value(s, 0.5f);
+        const float target = 0.5f + rlpg::states(guide).reflected(s, 0.5f);
         const std::size_t learner = (i + depth - 2) % depth;
         benchmark::DoNotOptimize(
             rlpg::states(guide).update(sampled_state[learner], sampled_patch[learner], target));

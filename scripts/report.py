@@ -34,7 +34,7 @@ def table_rows_for(quick):
         ("nee rr10", "nee", ["--roulette-depth", "10"]),
         ("nee-guided classic", "nee-guided", ["--roulette", "classic", "--learn", "all"]),
         ("nee-guided", "nee-guided", []),
-        ("nee-guided fixed share", "nee-guided", ["--share", "fixed"]),
+        ("nee-guided fixed share", "nee-guided", ["--fixed-share"]),
         (f"nee-guided train {train} s", "nee-guided", ["--train-time", train]),
         ("nee-guided inverse-variance", "nee-guided", ["--combine", "inverse-variance"]),
         ("nee-guided-pure", "nee-guided-pure", []),
@@ -271,8 +271,8 @@ SWEEPS = [
     ("lookup cell size (state spacings)", "--cell-size", ["0.5", "1", "2"], "1"),
     ("learning rate", "--learning-rate", ["0", "0.1", "0.02"], "0"),
     ("update rule", "--rule", ["sarsa", "max"], "sarsa"),
-    ("guided share of samples", "--guide-fraction", ["0.25", "0.5", "0.75", "1"], "0.75"),
-    ("guide share per state", "--share", ["fixed", "learned"], "learned"),
+    ("guided share of samples", "--share", ["0.25", "0.5", "0.75", "1"], "0.75"),
+    ("guide share per state", "--share", ["0.75 --fixed-share", "0.75"], "0.75"),
     ("conductors guided from alpha", "--min-alpha", ["0.05", "0.3"], "0.05"),
 ]
 

@@ -19,7 +19,7 @@ set(RLPG_TEST_SOURCES
   test_refinement.cpp
   test_path_learner.cpp
   test_roulette.cpp
-  test_selection.cpp
+  test_share.cpp
   test_colour.cpp
   test_umbrella.cpp)
 
@@ -120,9 +120,12 @@ if(TARGET rlpg-minimal-tracer)
             -DSOURCE=${PROJECT_SOURCE_DIR}/examples/minimal/minimal.hpp
             -P ${CMAKE_CURRENT_SOURCE_DIR}/snippet_in_source.cmake)
   set_tests_properties(integration-minimal-snippet PROPERTIES LABELS minimal)
-  add_test(NAME minimal-runs COMMAND rlpg-minimal 2 32 24)
+  add_test(NAME minimal-integration-lines
+    COMMAND ${PROJECT_SOURCE_DIR}/scripts/integration-lines.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(minimal-integration-lines PROPERTIES LABELS minimal)
+  add_test(NAME minimal-runs COMMAND rlpg-minimal 0.2 32 24)
   set_tests_properties(minimal-runs PROPERTIES
-    PASS_REGULAR_EXPRESSION "guided 2 spp in .* mean [0-9]" LABELS minimal)
+    PASS_REGULAR_EXPRESSION "guided / cosine at equal time: relMSE [0-9]" LABELS minimal)
 endif()
 
 # The example renderer.
@@ -245,8 +248,7 @@ if(TARGET rlpg-pathtracer)
   rlpg_cli_refuses(zero-spp "--spp must be at least 1, got 0" --spp 0)
   rlpg_cli_refuses(bad-learning-rate "--learning-rate must be in \\[0, 1\\], got 2"
     --learning-rate 2)
-  rlpg_cli_refuses(bad-guide-fraction "--guide-fraction must be in \\(0, 1\\], got 0"
-    --guide-fraction 0)
+  rlpg_cli_refuses(bad-share "--share must be in \\(0, 1\\], got 0" --share 0)
   rlpg_cli_refuses(unwritable-guide "--save-guide .*: cannot write it"
     --strategy nee-guided --spp 1 --width 8 --height 8
     --save-guide ${CMAKE_CURRENT_BINARY_DIR}/no-such-dir/door.guide)

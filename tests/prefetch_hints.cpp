@@ -18,7 +18,7 @@ void rlpg_hint_guide_locate(const rlpg::Guide<>& guide, const glm::vec3& positio
 }
 
 void rlpg_hint_candidates(const rlpg::Guide<>& guide, const rlpg::Guide<>::Location& where) {
-    guide.prefetch_candidates(where);
+    rlpg::states(guide).index().prefetch_candidates(where);
 }
 
 void rlpg_hint_snapshot(const rlpg::Guide<>& guide, rlpg::StateId state) {

@@ -191,7 +191,7 @@ TEST_CASE("learning a furnace converges to Le / (1 - albedo)", "[guide]") {
             for (unsigned k = 0; k < Guide::patch_count; ++k) {
                 const glm::vec3 w = Patches::centre<float>(k);
                 rlpg::states(guide).update(0, frame.n, w,
-                                           emitted + rlpg::states(guide).bounce_value(0, albedo));
+                                           emitted + rlpg::states(guide).reflected(0, albedo));
             }
             guide.refresh();
         }
@@ -210,8 +210,33 @@ TEST_CASE("the general BSDF path equals the diffuse path for a Lambertian BSDF",
     const rlpg::StateId state = c.state;
     const float albedo = 0.7f;
     const float general =
-        rlpg::states(guide).bounce_value(state, scene.frame.n, rlpg::Lambertian{albedo});
-    CHECK(general == Approx(rlpg::states(guide).bounce_value(state, albedo)).epsilon(1e-5));
+        rlpg::states(guide).reflected(state, scene.frame.n, rlpg::Lambertian{albedo});
+    CHECK(general == Approx(rlpg::states(guide).reflected(state, albedo)).epsilon(1e-5));
+}
+
+TEST_CASE("statistics say when the lookup cache is too small for the cells paths visit",
+          "[guide]") {
+    // 256 states on the floor, lookups and updates all over it: as many cells as states, many
+    // more than a bound of 64 holds, and every lookup learns.
+    for (const std::size_t bound : {std::size_t(0), std::size_t(64)}) {
+        rlpg::GuideSettings settings;
+        settings.index.max_cached_cells = bound;
+        Guide guide(floor_states(256), settings);
+        rlpg_test::Random random(12);
+        const glm::vec3 up(0, 0, 1);
+        for (int pass = 0; pass < 4; ++pass) {
+            for (int i = 0; i < 20000; ++i) {
+                const glm::vec3 p(random.uniform(), random.uniform(), 0.0f);
+                const rlpg::StateId state = rlpg::states(guide).lookup(p, up);
+                (void)rlpg::states(guide).update(state, up, up, 1.0f);
+            }
+        }
+        const rlpg::GuideStatistics stats = guide.statistics();
+        INFO("bound " << bound << ": " << stats.tree_queries << " tree queries, "
+                      << stats.cached_cells << " cached, " << stats.updates << " updates");
+        CHECK(stats.updates == 80000);
+        CHECK(stats.cache_too_small() == (bound != 0));
+    }
 }
 
 TEST_CASE("bad targets are counted and never stored", "[guide]") {
@@ -382,12 +407,12 @@ TEST_CASE("the max rule's bounce term takes the row prior, as sampling does", "[
     rlpg::states(guide).table().store(0, 7, 0.0f, 100);
     guide.refresh();
     const double mean = 10.0 / 101.0;
-    CHECK(rlpg::states(guide).bounce_value(0, 1.0f) == Approx((10.0 + 4.0 * mean) / 5.0));
+    CHECK(rlpg::states(guide).reflected(0, 1.0f) == Approx((10.0 + 4.0 * mean) / 5.0));
     settings.prior_visits = 0.0f;
     Guide raw(floor_states(4), settings);
     rlpg::states(raw).table().store(0, 3, 10.0f, 1);
     raw.refresh();
-    CHECK(rlpg::states(raw).bounce_value(0, 0.5f) == Approx(5.0));
+    CHECK(rlpg::states(raw).reflected(0, 0.5f) == Approx(5.0));
 }
 
 TEST_CASE("a guide moves with what it learned", "[guide]") {
@@ -411,7 +436,9 @@ TEST_CASE("a refresh beside updates loses none: after the last refresh every sna
           "table's",
           "[guide][threads]") {
     const Scene scene;
-    Guide guide(floor_states(32));
+    rlpg::GuideSettings exact; // each state's position finds it (below)
+    exact.index.lookup = rlpg::Lookup::exact;
+    Guide guide(floor_states(32), exact);
     std::atomic<bool> learning{true};
     std::vector<std::thread> learners;
     for (int t = 0; t < 2; ++t) {
@@ -424,7 +451,7 @@ TEST_CASE("a refresh beside updates loses none: after the last refresh every sna
                 const glm::vec3 colour = light * glm::vec3(1.0f, random.uniform(), 0.2f);
                 rlpg::states(guide).update(
                     state, rlpg::states(guide).patch(state, scene.frame.n, w), colour);
-                rlpg::states(guide).learn_selection(state, random.uniform() - 0.5f);
+                rlpg::states(guide).learn_share(state, random.uniform() - 0.5f);
             }
         });
     }
@@ -466,7 +493,7 @@ TEST_CASE("a refresh beside updates loses none: after the last refresh every sna
         const Guide::Vertex v = guide.vertex(p.position, p.normal);
         const Guide::Vertex c = copy->vertex(p.position, p.normal);
         REQUIRE(v.state() == s);
-        REQUIRE(v.guide_probability() == c.guide_probability());
+        REQUIRE(v.share() == c.share());
         REQUIRE(v.tint() == c.tint());
     }
 }
@@ -528,7 +555,7 @@ TEST_CASE("threads learn and sample concurrently without losing updates", "[guid
                 const auto s = rlpg::states(guide).sample(
                     state, scene.frame.n, glm::vec2(random.uniform(), random.uniform()));
                 const float target = cone_light(s.direction, scene.axis) +
-                                     rlpg::states(guide).bounce_value(state, 0.5f);
+                                     rlpg::states(guide).reflected(state, 0.5f);
                 rlpg::states(guide).update(state, scene.frame.n, s.direction, target);
             }
         });
@@ -595,7 +622,7 @@ TEST_CASE("rows a buggy caller filled with NaN or infinity still sample safely",
             CHECK(rlpg::states(guide).pdf(state, scene.frame.n, s.direction) ==
                   Approx(1.0 / (2 * pi)));
         }
-        CHECK(rlpg::states(guide).bounce_value(state, 0.5f) == 0.0f);
+        CHECK(rlpg::states(guide).reflected(state, 0.5f) == 0.0f);
     }
 }
 
@@ -627,10 +654,10 @@ TEST_CASE("entries at the float maximum keep every snapshot finite (found by fuz
         }
         guide.refresh();
         CHECK(guide.validate());
-        const float bounce = rlpg::states(guide).bounce_value(0, 1.0f);
+        const float bounce = rlpg::states(guide).reflected(0, 1.0f);
         CHECK(std::isfinite(bounce));
         CHECK(bounce > 0.1f * biggest);
-        CHECK(std::isfinite(rlpg::states(guide).bounce_value(0, frame.n, rlpg::Lambertian{1.0f})));
+        CHECK(std::isfinite(rlpg::states(guide).reflected(0, frame.n, rlpg::Lambertian{1.0f})));
         const auto s = rlpg::states(guide).sample(0, frame.n, glm::vec2(0.3f, 0.6f));
         CHECK(rlpg::states(guide).pdf(0, frame.n, s.direction) == s.pdf);
     }
@@ -756,12 +783,11 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     settings.uniform_floor = 0.2f;
     settings.learns = rlpg::LearnedRadiance::mis_weighted;
     settings.reduction = rlpg::ColourReduction::max;
-    settings.selection.max = 0.95f;
+    settings.share.max = 0.95f;
     settings.index.lookup = rlpg::Lookup::by_cell;
     settings.scene_fingerprint = 0x0123456789abcdefull;
     LearnedCone learned(8, glm::vec3(0.5f, 0.5f, 0.0f), settings);
-    rlpg::states(learned.guide)
-        .learn_selection(learned.state, -1.0f); // a share above its initial one
+    rlpg::states(learned.guide).learn_share(learned.state, -1.0f); // a share above its initial one
     learned.guide.refresh();
     const std::string bytes = saved(learned.guide);
     std::string error;
@@ -773,14 +799,14 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
     CHECK(copy->settings().uniform_floor == 0.2f);
     CHECK(copy->settings().learns == rlpg::LearnedRadiance::mis_weighted);
     CHECK(copy->settings().reduction == rlpg::ColourReduction::max);
-    CHECK(copy->settings().selection.learned);
-    CHECK(copy->settings().selection.max == 0.95f);
+    CHECK(copy->settings().share.learned);
+    CHECK(copy->settings().share.max == 0.95f);
     CHECK(copy->settings().index.lookup == rlpg::Lookup::by_cell);
     CHECK(copy->settings().scene_fingerprint == settings.scene_fingerprint);
     const auto share = [&](const Guide& g) {
-        return g.vertex(glm::vec3(0.5f, 0.5f, 0.0f), learned.normal).guide_probability();
+        return g.vertex(glm::vec3(0.5f, 0.5f, 0.0f), learned.normal).share();
     };
-    CHECK(share(learned.guide) > settings.selection.initial);
+    CHECK(share(learned.guide) > settings.share.initial);
     CHECK(share(*copy) == share(learned.guide));
     for (unsigned k = 0; k < Patches::count; ++k) {
         CHECK(rlpg::states(*copy).pdf(learned.state, k) ==
@@ -800,7 +826,8 @@ TEST_CASE("version 1 to 5 files load, with the default shares, the exact lookup,
           "[guide][io]") {
     rlpg::GuideSettings settings;
     settings.learns = rlpg::LearnedRadiance::unsampled;
-    settings.selection.initial = 0.5f;
+    settings.share.initial = 0.5f;
+    settings.index.lookup = rlpg::Lookup::exact; // all that versions 1 to 3 knew
     LearnedCone learned(10, glm::vec3(0.5f, 0.5f, 0.0f), settings);
     const std::string bytes = saved(learned.guide);
     const std::size_t lookup_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
@@ -859,7 +886,7 @@ TEST_CASE("version 1 to 5 files load, with the default shares, the exact lookup,
         CHECK(old->settings().learns ==
               (version_1 ? rlpg::LearnedRadiance::all : rlpg::LearnedRadiance::unsampled));
         CHECK(old->settings().reduction == rlpg::ColourReduction::luminance);
-        CHECK(old->settings().selection.initial == rlpg::SelectionSettings{}.initial);
+        CHECK(old->settings().share.initial == rlpg::ShareSettings{}.initial);
         for (unsigned k = 0; k < Patches::count; ++k) {
             CHECK(rlpg::states(*old).pdf(learned.state, k) ==
                   rlpg::states(learned.guide).pdf(learned.state, k));
@@ -952,11 +979,11 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_FALSE(loaded(floor, &error));
     CHECK_THAT(error, rlpg_test::contains("uniform_floor"));
     std::string share_bounds = bytes;
-    const std::size_t selection_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2;
+    const std::size_t share_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2;
     // A bound of 2 (the default learns).
-    std::memcpy(&share_bounds[selection_at + 1 + 2 * 4], &two, 4);
+    std::memcpy(&share_bounds[share_at + 1 + 2 * 4], &two, 4);
     CHECK_FALSE(loaded(share_bounds, &error));
-    CHECK_THAT(error, rlpg_test::contains("SelectionSettings"));
+    CHECK_THAT(error, rlpg_test::contains("ShareSettings"));
 }
 
 TEST_CASE("merging two halves of a run gives the run", "[guide][io]") {
@@ -977,7 +1004,7 @@ TEST_CASE("merging two halves of a run gives the run", "[guide][io]") {
     const auto share = [](Guide& g) {
         g.refresh();
         const rlpg::StatePoint& p = rlpg::states(g).index().point(3);
-        return double(g.vertex(p.position, p.normal).guide_probability());
+        return double(g.vertex(p.position, p.normal).share());
     };
     const auto visits = [](const Guide& g) {
         double n = 0.0;
@@ -987,8 +1014,8 @@ TEST_CASE("merging two halves of a run gives the run", "[guide][io]") {
         return n;
     };
     for (int i = 0; i < 20; ++i) {
-        rlpg::states(first).learn_selection(3, -1.0f);
-        rlpg::states(second).learn_selection(3, 1.0f);
+        rlpg::states(first).learn_share(3, -1.0f);
+        rlpg::states(second).learn_share(3, 1.0f);
     }
     const auto logit = [](double c) { return std::log(c / (1.0 - c)); };
     const double n1 = visits(first);
@@ -1042,13 +1069,13 @@ TEST_CASE("a vertex is its state and frame: it samples, evaluates and reflects a
     CHECK(v.state() == c.state);
     CHECK(c.guide.vertex(p, c.frame.n).state() == c.state);
     const Guide::Location where = c.guide.locate(p); // the lookup in stages: the same state
-    c.guide.prefetch_candidates(where);
+    rlpg::states(c.guide).index().prefetch_candidates(where);
     CHECK(c.guide.vertex(where, c.frame.n).state() == c.state);
     std::optional<Guide::Vertex> in_place; // built where it lives: the same vertex
     in_place.emplace(c.guide, where, c.frame.n);
     CHECK(in_place->state() == c.state);
     CHECK(in_place->frame().n == c.frame.n);
-    CHECK(&in_place->guide() == &c.guide);
+    CHECK(in_place->guide() == &c.guide);
     CHECK(v.frame().n == c.frame.n);
     rlpg_test::Random random(62);
     for (int i = 0; i < 1000; ++i) {
@@ -1062,7 +1089,7 @@ TEST_CASE("a vertex is its state and frame: it samples, evaluates and reflects a
         REQUIRE(v.pdf(a.direction) == rlpg::states(c.guide).pdf(c.state, c.frame.n, a.direction));
         REQUIRE(v.radiance(a.patch) == rlpg::states(c.guide).radiance(c.state, a.patch));
     }
-    CHECK(v.reflected(0.5f) == rlpg::states(c.guide).bounce_value(c.state, 0.5f));
+    CHECK(v.reflected(0.5f) == rlpg::states(c.guide).reflected(c.state, 0.5f));
     // An RGB albedo reflects per channel, times the state's tint: white where grey arrived.
     const glm::vec3 rgb(0.2f, 0.5f, 0.8f);
     CHECK(v.tint() == glm::vec3(1.0f));

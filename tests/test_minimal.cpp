@@ -18,7 +18,7 @@ struct Mean {
 Mean mean_over_seeds(const minimal::Scene& scene, bool guided, int seeds, int spp) {
     std::vector<double> means;
     for (int seed = 1; seed <= seeds; ++seed) {
-        minimal::Guide guide = minimal::make_guide(scene);
+        rlpg::Guide<> guide = minimal::make_guide(scene);
         const minimal::Image image =
             minimal::render(scene, 24, 18, spp, guided ? &guide : nullptr, std::uint64_t(seed));
         double sum = 0;

@@ -252,6 +252,50 @@ TEST_CASE("a default learner, as for a frozen guide, learns nothing", "[learner]
     CHECK(guide.statistics().updates == 0);
 }
 
+TEST_CASE("an empty vertex, for a render without a guide, samples by the BSDF and teaches nothing",
+          "[learner][vertex]") {
+    const Vertex empty;
+    CHECK(empty.guide() == nullptr);
+    CHECK(empty.share() == 0.0f);
+    CHECK(empty.reflected(0.5f) == 0.0f);
+    CHECK(empty.reflected(glm::vec3(0.5f)) == glm::vec3(0.0f));
+    CHECK(empty.reflected([](const glm::vec3&) { return 1.0f; }) == 0.0f);
+    CHECK(empty.reflected([](const glm::vec3&) { return glm::vec3(1.0f); }) == glm::vec3(0.0f));
+    const glm::vec3 w = glm::normalize(glm::vec3(0.3f, 0.1f, 0.9f));
+    int bsdf_pdf_calls = 0;
+    const auto bsdf_pdf = [&](const glm::vec3&) { return float(++bsdf_pdf_calls); };
+    for (const bool delta : {false, true}) {
+        const rlpg::MixtureSample s = empty.sample_mixture(
+            empty.share(), 0.0f, glm::vec2(0.5f),
+            [&] {
+                return rlpg::BsdfDirection{w, 0.7f, delta};
+            },
+            bsdf_pdf);
+        CHECK(s.direction == w);
+        CHECK(s.pdf == 0.7f); // the BSDF's own: nothing mixed in
+        CHECK(s.technique == rlpg::Technique::bsdf);
+        CHECK(s.patch == Guide::no_patch);
+        CHECK(s.delta == delta);
+        Learner frozen;
+        frozen.scatter(empty, s, 1.0f);
+        frozen.arrive(1.0f, 1.0f);
+        CHECK_FALSE(frozen.pending());
+    }
+    CHECK(bsdf_pdf_calls == 0);
+    CHECK(empty.mixture_pdf(0.0f, w, 0.4f) == 0.4f);
+    // Nothing to draw from, and a guide's learner cannot teach through it.
+    CHECK_THROWS_AS(empty.sample_mixture(
+                        0.5f, 0.0f, glm::vec2(0.5f),
+                        [&] {
+                            return rlpg::BsdfDirection{w, 1.0f};
+                        },
+                        bsdf_pdf),
+                    rlpg_test::AssertionFailure);
+    Guide guide = one_state();
+    Learner learner(guide);
+    CHECK_THROWS_AS(learner.scatter(empty, 1), rlpg_test::AssertionFailure);
+}
+
 namespace {
 /// The furnace: every vertex is diffuse with albedo `albedo` and emits `emitted`, and between
 /// two of them lies a lossless glass slab (a pass-through of weight 1). Paths end at a depth
@@ -357,7 +401,7 @@ namespace {
 /// A guide that learns its share, from 0.5.
 Guide learning_share() {
     rlpg::GuideSettings settings;
-    settings.selection.initial = 0.5f;
+    settings.share.initial = 0.5f;
     return one_state(settings);
 }
 
@@ -368,7 +412,7 @@ void teach_share(Learner learner, const Vertex& x, float sky, int draws) {
     const float bsdf_pdf = 0.5f * guide_pdf;
     for (int i = 0; i < draws; ++i) {
         Learner l = learner;
-        const float c = x.guide_probability();
+        const float c = x.share();
         const rlpg::MixtureSample m{glm::vec3(0, 0, 1),
                                     c * guide_pdf + (1 - c) * bsdf_pdf,
                                     rlpg::Technique::guide,
@@ -385,12 +429,12 @@ void teach_share(Learner learner, const Vertex& x, float sky, int draws) {
 TEST_CASE("a mixture's draw teaches its state's share, seen after a refresh", "[learner]") {
     Guide guide = learning_share();
     const Vertex x = guide.vertex(glm::vec3(0.0f), up);
-    REQUIRE(x.guide_probability() == Approx(0.5f));
+    REQUIRE(x.share() == Approx(0.5f));
     teach_share(Learner(guide), x, 1.0f, 100);
-    CHECK(x.guide_probability() == Approx(0.5f)); // sampling sees the last refresh
+    CHECK(x.share() == Approx(0.5f)); // sampling sees the last refresh
     guide.refresh();
-    CHECK(x.guide_probability() > 0.6f);
-    CHECK(x.guide_probability() <= guide.settings().selection.max);
+    CHECK(x.share() > 0.6f);
+    CHECK(x.share() <= guide.settings().share.max);
 
     // Nothing found, a delta lobe's draw, and a guide with a fixed share teach no share.
     Guide dark = learning_share();
@@ -401,15 +445,15 @@ TEST_CASE("a mixture's draw teaches its state's share, seen after a refresh", "[
               1.0f);
     l.escape(1.0f);
     dark.refresh();
-    CHECK(d.guide_probability() == Approx(0.5f));
+    CHECK(d.share() == Approx(0.5f));
     rlpg::GuideSettings fixed;
-    fixed.selection.learned = false;
-    fixed.selection.initial = 0.75f;
+    fixed.share.learned = false;
+    fixed.share.initial = 0.75f;
     Guide fixed_guide = one_state(fixed);
     const Vertex f = fixed_guide.vertex(glm::vec3(0.0f), up);
     teach_share(Learner(fixed_guide), f, 1.0f, 100);
     fixed_guide.refresh();
-    CHECK(f.guide_probability() == 0.75f);
+    CHECK(f.share() == 0.75f);
 }
 
 TEST_CASE("a buffered share learns as one taught at once", "[learner]") {
@@ -421,6 +465,6 @@ TEST_CASE("a buffered share learns as one taught at once", "[learner]") {
     buffer.apply(buffered);
     at_once.refresh();
     buffered.refresh();
-    CHECK(buffered.vertex(glm::vec3(0.0f), up).guide_probability() ==
-          at_once.vertex(glm::vec3(0.0f), up).guide_probability()); // bit for bit
+    CHECK(buffered.vertex(glm::vec3(0.0f), up).share() ==
+          at_once.vertex(glm::vec3(0.0f), up).share()); // bit for bit
 }

@@ -11,6 +11,15 @@
 #include <vector>
 
 namespace {
+constexpr rlpg::Lookup exact_lookup = rlpg::Lookup::exact;
+
+/// The settings of the nearest-state lookup (the default is by cell).
+rlpg::StateIndexSettings exact() {
+    rlpg::StateIndexSettings settings;
+    settings.lookup = exact_lookup;
+    return settings;
+}
+
 /// The definition, by brute force: the squared distance of the nearest compatible state, or of
 /// the nearest state when none is compatible.
 float brute_force_distance2(const std::vector<rlpg::StatePoint>& points, const glm::vec3& p,
@@ -47,7 +56,7 @@ std::vector<rlpg::StatePoint> box_walls(std::size_t count, glm::vec3 offset) {
 
 void check_against_brute_force(const std::vector<rlpg::StatePoint>& points, const glm::vec3& centre,
                                float extent, bool with_normals) {
-    const rlpg::StateIndex index(points);
+    const rlpg::StateIndex index(points, exact());
     rlpg_test::Random random(17);
     for (int i = 0; i < 3000; ++i) {
         const glm::vec3 p =
@@ -97,7 +106,7 @@ TEST_CASE("lookups match brute force", "[state_index]") {
 
 TEST_CASE("any position can be located, and its staged lookup answers as nearest does",
           "[state_index]") {
-    const rlpg::StateIndex index(box_walls(500, glm::vec3(0)));
+    const rlpg::StateIndex index(box_walls(500, glm::vec3(0)), exact());
     const float inf = std::numeric_limits<float>::infinity();
     const float nan = std::numeric_limits<float>::quiet_NaN();
     const glm::vec3 inside(0.5f, 0.5f, 0.01f);
@@ -113,7 +122,7 @@ TEST_CASE("any position can be located, and its staged lookup answers as nearest
     CHECK(id == index.nearest(inside, glm::vec3(0, 0, 1)));
     CHECK(id == index.nearest_uncached(inside, glm::vec3(0, 0, 1)));
     // Another index's Location names a cell of this one's grid by coordinates: exact still.
-    const rlpg::StateIndex other(box_walls(4000, glm::vec3(-3.0f, 2.0f, 0.5f)));
+    const rlpg::StateIndex other(box_walls(4000, glm::vec3(-3.0f, 2.0f, 0.5f)), exact());
     rlpg_test::Random random(5);
     for (int i = 0; i < 500; ++i) {
         const glm::vec3 p(random.uniform(), random.uniform(), random.uniform());
@@ -160,16 +169,17 @@ TEST_CASE("degenerate point sets", "[state_index]") {
 
     // Finite coordinates near the float maximum are finite, whatever their sum.
     const float huge = 3e38f;
-    const rlpg::StateIndex far({{{huge, huge, 0}, {0, 0, 1}}, {{-huge, -huge, 0}, {0, 0, 1}}});
+    const rlpg::StateIndex far({{{huge, huge, 0}, {0, 0, 1}}, {{-huge, -huge, 0}, {0, 0, 1}}},
+                               exact());
     CHECK(far.nearest(glm::vec3(huge, huge, 0), glm::vec3(0, 0, 1)) == 0);
     CHECK(far.nearest(glm::vec3(-huge, -huge, 0), glm::vec3(0, 0, 1)) == 1);
 
-    const rlpg::StateIndex one({{{1, 2, 3}, {0, 0, 1}}});
+    const rlpg::StateIndex one({{{1, 2, 3}, {0, 0, 1}}}, exact());
     CHECK(one.nearest(glm::vec3(100, -5, 7), glm::vec3(0, 0, -1)) == 0);
     CHECK(one.nearest(glm::vec3(1e30f, 0, 0), glm::vec3(0, 0, 1)) == 0); // beyond the grid
 
     const std::vector<rlpg::StatePoint> same(50, {{4, 4, 4}, {0, 1, 0}});
-    const rlpg::StateIndex duplicates(same);
+    const rlpg::StateIndex duplicates(same, exact());
     CHECK(duplicates.nearest(glm::vec3(0.0f), glm::vec3(0, 1, 0)) < 50);
     CHECK(duplicates.cell_size() > 0.0f);
 
@@ -180,7 +190,7 @@ TEST_CASE("degenerate point sets", "[state_index]") {
 
 TEST_CASE("concurrent lookups fill the cache and agree with the tree", "[state_index][threads]") {
     const auto points = box_walls(5000, glm::vec3(0));
-    const rlpg::StateIndex index(points);
+    const rlpg::StateIndex index(points, exact());
     std::vector<int> mismatches(4, 0);
     std::vector<std::thread> threads;
     for (int t = 0; t < 4; ++t) {
@@ -205,7 +215,7 @@ TEST_CASE("concurrent lookups fill the cache and agree with the tree", "[state_i
 
 TEST_CASE("a million states: exact answers, cached or not", "[state_index][hard]") {
     const auto points = box_walls(1000000, glm::vec3(-3.0f, 7.0f, 2.0f));
-    const rlpg::StateIndex index(points);
+    const rlpg::StateIndex index(points, exact());
     rlpg_test::Random random(71);
     for (int i = 0; i < 40; ++i) {
         const glm::vec3 p = glm::vec3(-3.0f, 7.0f, 2.0f) +
@@ -220,9 +230,9 @@ TEST_CASE("a million states: exact answers, cached or not", "[state_index][hard]
 TEST_CASE("the cache holds four cells a state up to 16384 cells (by cell 65536), one a state "
           "beyond",
           "[state_index]") {
-    CHECK(rlpg::default_max_cells(1000) == 4000);
-    CHECK(rlpg::default_max_cells(10000) == 16384);
-    CHECK(rlpg::default_max_cells(57600) == 57600);
+    CHECK(rlpg::default_max_cells(1000, exact_lookup) == 4000);
+    CHECK(rlpg::default_max_cells(10000, exact_lookup) == 16384);
+    CHECK(rlpg::default_max_cells(57600, exact_lookup) == 57600);
     constexpr rlpg::Lookup by_cell = rlpg::Lookup::by_cell;
     CHECK(rlpg::default_max_cells(1000, by_cell) == 4000);
     CHECK(rlpg::default_max_cells(10000, by_cell) == 40000);
@@ -232,7 +242,7 @@ TEST_CASE("the cache holds four cells a state up to 16384 cells (by cell 65536),
     const std::vector<rlpg::StatePoint> points =
         rlpg::points_in_box(glm::vec3(0), glm::vec3(1), 64);
     for (const std::size_t bound : {std::size_t(0), std::size_t(32)}) {
-        rlpg::StateIndexSettings settings;
+        rlpg::StateIndexSettings settings = exact();
         settings.max_cached_cells = bound;
         const rlpg::StateIndex index(points, settings);
         rlpg_test::Random random(29);

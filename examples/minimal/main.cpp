@@ -1,57 +1,53 @@
 // rlpg-minimal: renders the minimal tracer's room with cosine sampling alone and with the guide
-// mixed in, for the same number of samples, and prints each one's mean, time and its distance
-// from the other's mean. Usage: rlpg-minimal [spp] [width] [height]
-#include <algorithm>
-#include <chrono>
-#include <cmath>
+// mixed in, twice each for the same time, and prints the relative mean squared error of one
+// render of each, measured without a reference: both are unbiased, so two independent renders
+// differ by twice the variance. Usage: rlpg-minimal [seconds per render] [width] [height]
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
-#include <string>
 
 #include "minimal.hpp"
 
 namespace {
-double mean(const minimal::Image& image) {
-    double sum = 0;
-    for (const minimal::Vec& p : image.pixels) {
-        sum += (p.r + p.g + p.b) / 3.0;
-    }
-    return sum / double(image.pixels.size());
-}
-
-/// A binary PPM, gamma 2.2 and clamped: enough to look at.
-void write_ppm(const minimal::Image& image, const std::string& path) {
-    std::ofstream out(path, std::ios::binary);
-    out << "P6\n" << image.width << ' ' << image.height << "\n255\n";
-    for (const minimal::Vec& p : image.pixels) {
-        for (int c = 0; c < 3; ++c) {
-            const float v = std::pow(std::min(std::max(p[c], 0.0f), 1.0f), 1 / 2.2f);
-            out.put(char(int(v * 255 + 0.5f)));
-        }
-    }
+double grey(const minimal::Image& image, std::size_t i) {
+    const minimal::Vec& p = image.pixels[i];
+    return (p.r + p.g + p.b) / 3.0;
 }
 } // namespace
 
 int main(int argc, char** argv) {
-    const int spp = argc > 1 ? std::atoi(argv[1]) : 64;
+    const double seconds = argc > 1 ? std::atof(argv[1]) : 5;
     const int width = argc > 2 ? std::atoi(argv[2]) : 160;
     const int height = argc > 3 ? std::atoi(argv[3]) : 120;
-    if (spp < 1 || width < 1 || height < 1) {
-        std::fprintf(stderr, "usage: rlpg-minimal [spp >= 1] [width >= 1] [height >= 1]\n");
+    if (!(seconds > 0) || width < 1 || height < 1) {
+        std::fprintf(stderr, "usage: rlpg-minimal [seconds > 0] [width >= 1] [height >= 1]\n");
         return 1;
     }
     const minimal::Scene scene = minimal::room();
-    for (const bool guided : {false, true}) {
-        const auto start = std::chrono::steady_clock::now();
-        minimal::Guide guide = minimal::make_guide(scene);
-        const minimal::Image image =
-            minimal::render(scene, width, height, spp, guided ? &guide : nullptr);
-        const double seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        const char* name = guided ? "guided" : "cosine";
-        std::printf("%-6s %d spp in %.2f s, mean %.5f\n", name, spp, seconds, mean(image));
-        write_ppm(image, std::string("minimal-") + name + ".ppm");
+    minimal::Image renders[2][2]; // [guided][seed], in turns: a machine that slows slows both
+    for (int seed = 0; seed < 2; ++seed) {
+        for (const bool guided : {false, true}) {
+            rlpg::Guide<> guide = minimal::make_guide(scene);
+            renders[guided][seed] = minimal::render(scene, width, height, 0,
+                                                    guided ? &guide : nullptr, seed + 1, seconds);
+        }
     }
+    const std::size_t pixels = renders[0][0].pixels.size();
+    double error[2] = {0, 0};
+    for (std::size_t i = 0; i < pixels; ++i) {
+        double value = 0; // from all four renders, so that neither technique's noise favours it
+        for (const minimal::Image(&pair)[2] : renders) {
+            value += (grey(pair[0], i) + grey(pair[1], i)) / 4;
+        }
+        for (int guided = 0; guided < 2; ++guided) {
+            const double d = grey(renders[guided][0], i) - grey(renders[guided][1], i);
+            error[guided] += d * d / 2 / (value * value + 0.01) / double(pixels);
+        }
+    }
+    for (int guided = 0; guided < 2; ++guided) {
+        std::printf("%s: %.1f s a render, %d and %d spp, relMSE %.4f\n",
+                    guided ? "guided" : "cosine", seconds, renders[guided][0].spp,
+                    renders[guided][1].spp, error[guided]);
+    }
+    std::printf("guided / cosine at equal time: relMSE %.2fx\n", error[1] / error[0]);
     return 0;
 }

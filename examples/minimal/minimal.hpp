@@ -5,11 +5,12 @@
 // ones that mention rlpg.
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <optional>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include <rlpg/rlpg.hpp>
@@ -77,6 +78,23 @@ inline Scene room() {
     s.look_at = {0, 0, 0};
     s.fov_degrees = 45;
     return s;
+}
+
+/// The box around the scene's quads and spheres.
+inline std::pair<Vec, Vec> bounds(const Scene& scene) {
+    Vec lo(std::numeric_limits<float>::max());
+    Vec hi(std::numeric_limits<float>::lowest());
+    for (const Quad& q : scene.quads) {
+        for (const Vec& corner : {q.corner, q.corner + q.u, q.corner + q.v, q.corner + q.u + q.v}) {
+            lo = glm::min(lo, corner);
+            hi = glm::max(hi, corner);
+        }
+    }
+    for (const Sphere& sphere : scene.spheres) {
+        lo = glm::min(lo, sphere.centre - sphere.radius);
+        hi = glm::max(hi, sphere.centre + sphere.radius);
+    }
+    return {lo, hi};
 }
 
 struct Hit {
@@ -150,12 +168,11 @@ inline float fresnel(float cos_i, float eta) {
     return 0.5f * (rs * rs + rp * rp);
 }
 
-using Guide = rlpg::Guide<>;
-using Learner = rlpg::PathLearner<Guide>;
+using Learner = rlpg::PathLearner<rlpg::Guide<>>;
 
 struct Tracer {
     const Scene& scene;
-    Guide* guide; // null: plain cosine sampling
+    rlpg::Guide<>* guide; // null: plain cosine sampling
     int max_depth = 64;
 
     /// Radiance arriving along the ray; `learner` carries what the path teaches the guide.
@@ -173,8 +190,7 @@ struct Tracer {
 
         if (m.surface == Surface::glass) {
             if (depth + 1 >= max_depth) {
-                learner.kill(); // a truncated path knows nothing of what lies beyond
-                return emitted;
+                return emitted; // what the learner holds is dropped with it: a truncated path
             }
             const float eta = front ? 1.5f : 1 / 1.5f;
             const float reflect = fresnel(-glm::dot(n, ray.direction), eta);
@@ -187,41 +203,29 @@ struct Tracer {
             return emitted + m.albedo * radiance(next, depth + 1, learner, random);
         }
 
-        std::optional<Guide::Vertex> v;
-        if (guide) {
-            v = guide->vertex(p, n);
-            learner.arrive(emitted, v->reflected(m.albedo)); // the previous vertex learns
-        }
+        // Without a guide an empty vertex: the BSDF's sampling alone, nothing learned.
+        const rlpg::Guide<>::Vertex v = guide ? guide->vertex(p, n) : rlpg::Guide<>::Vertex();
+        learner.arrive(emitted, v.reflected(m.albedo)); // the previous vertex learns
         // Russian roulette on the albedo beyond a few bounces, and a hard depth limit.
         const float survive =
             depth < 3 ? 1.0f : std::max(m.albedo.r, std::max(m.albedo.g, m.albedo.b));
         if (depth + 1 >= max_depth || random.uniform() >= survive) {
             return emitted; // nothing pending: the learner made its update above
         }
-        rlpg::BsdfDirection next;
-        rlpg::MixtureSample drawn{};
-        if (v) { // one-sample MIS of the guide, at the state's learned share, and cosine sampling
-            const auto cosine_pdf = [&](const Vec& w) {
-                return std::max(0.0f, glm::dot(w, n)) / pi;
-            };
-            drawn = v->sample_mixture(
-                v->guide_probability(), random.uniform(), random.uniform2(),
-                [&] { return cosine_sample(n, random); }, cosine_pdf);
-            next = {drawn.direction, drawn.pdf};
-        } else {
-            next = cosine_sample(n, random);
-        }
+        // One-sample MIS of the guide, at the state's learned share, and cosine sampling.
+        const auto cosine_pdf = [&](const Vec& w) { return std::max(0.0f, glm::dot(w, n)) / pi; };
+        const rlpg::MixtureSample next = v.sample_mixture(
+            v.share(), random.uniform(), random.uniform2(),
+            [&] { return cosine_sample(n, random); }, cosine_pdf);
         const float cos_theta = glm::dot(next.direction, n);
         if (!(next.pdf > 0) || cos_theta <= 0) {
             return emitted;
         }
         const Vec sampled = m.albedo / pi * cos_theta / next.pdf; // f cos / pdf
-        if (v) {
-            learner.scatter(*v, drawn, sampled); // where the path arrives, x learns Q and its share
-        }
+        learner.scatter(v, next, sampled); // where the path arrives, x learns Q and its share
         const Vec weight = sampled / survive;
-        return emitted +
-               weight * radiance({p + 1e-4f * n, next.direction}, depth + 1, learner, random);
+        const Ray bounce{p + 1e-4f * n, next.direction};
+        return emitted + weight * radiance(bounce, depth + 1, learner, random);
     }
 };
 
@@ -240,55 +244,48 @@ inline Ray camera_ray(const Scene& scene, int width, int height, float x, float 
 
 /// A guide that knows only the scene's bounds: rlpg puts its states where the paths arrive,
 /// as render() refines it, within 4 MiB.
-inline Guide make_guide(const Scene& scene) {
-    Vec lo(std::numeric_limits<float>::max());
-    Vec hi(std::numeric_limits<float>::lowest());
-    for (const Quad& q : scene.quads) {
-        for (const Vec& corner : {q.corner, q.corner + q.u, q.corner + q.v, q.corner + q.u + q.v}) {
-            lo = glm::min(lo, corner);
-            hi = glm::max(hi, corner);
-        }
-    }
-    for (const Sphere& sphere : scene.spheres) {
-        lo = glm::min(lo, sphere.centre - sphere.radius);
-        hi = glm::max(hi, sphere.centre + sphere.radius);
-    }
+inline rlpg::Guide<> make_guide(const Scene& scene) {
     rlpg::GuideSettings settings;
-    settings.index.lookup = rlpg::Lookup::by_cell; // refinement's lookup
     settings.refinement.memory_budget = std::size_t(4) << 20;
-    return Guide(lo, hi, 64, settings);
+    const auto [lo, hi] = bounds(scene);
+    return rlpg::Guide<>(lo, hi, 64, settings);
 }
 
 struct Image {
     int width;
     int height;
     std::vector<Vec> pixels;
+    int spp = 0; // passes rendered
 };
 
-/// `spp` passes of one sample per pixel; a guided render learns throughout, refreshes the
-/// guide after every pass and refines it after passes 1, 2, 4, 8, ...
-inline Image render(const Scene& scene, int width, int height, int spp, Guide* guide,
-                    std::uint64_t seed = 1) {
+/// Passes of one sample per pixel: `spp` of them, or, for seconds > 0, as many as start within
+/// that time. A guided render learns throughout and ends each pass with the guide's end_pass().
+inline Image render(const Scene& scene, int width, int height, int spp, rlpg::Guide<>* guide,
+                    std::uint64_t seed = 1, double seconds = 0) {
     Image image{width, height, std::vector<Vec>(std::size_t(width) * std::size_t(height), Vec(0))};
     const Tracer tracer{scene, guide};
     Random random(seed);
-    for (int pass = 0; pass < spp; ++pass) {
+    const auto start = std::chrono::steady_clock::now();
+    const auto elapsed = [&] {
+        return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    };
+    for (; seconds > 0 ? elapsed() < seconds : image.spp < spp; ++image.spp) {
         for (int y = 0; y < height; ++y) {
             for (int x = 0; x < width; ++x) {
                 const glm::vec2 jitter = random.uniform2();
                 const Ray ray =
                     camera_ray(scene, width, height, float(x) + jitter.x, float(y) + jitter.y);
-                Learner learner = guide ? Learner(*guide) : Learner();
+                Learner learner(guide); // without a guide, one that learns nothing
                 image.pixels[std::size_t(y) * std::size_t(width) + std::size_t(x)] +=
-                    tracer.radiance(ray, 0, learner, random) / float(spp);
+                    tracer.radiance(ray, 0, learner, random);
             }
         }
         if (guide) {
-            guide->refresh();
-            if ((pass & (pass + 1)) == 0) {
-                (void)guide->refine();
-            }
+            guide->end_pass(); // sampling takes in what the pass taught; states refined
         }
+    }
+    for (Vec& p : image.pixels) {
+        p /= float(std::max(image.spp, 1));
     }
     return image;
 }

@@ -48,7 +48,8 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --cell-size X         the lookup's grid cell, in state spacings (default 1)
   --placement P         state points: surfaces (default), box, hits (camera paths' hits)
   --learning-rate X     0: 1 / (1 + visits) (default); in (0, 1]: that constant
-  --guide-fraction X    share of guided samples in guided strategies (default 0.75)
+  --share X             the guide's share of a guided strategy's samples, where each state's
+                        learning starts (default 0.75)
   --min-alpha X         roughness from which conductors are guided (default 0.05)
   --max-depth N         path vertices at most, -1 for no limit, as Mitsuba counts them
                         (1: emitters seen directly; default: the scene file's integrator's
@@ -70,9 +71,8 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
                         directions bring to the image beside the light samples (emission
                         times its MIS weight); unsampled: only what a vertex's light sample
                         cannot find; all: all arriving radiance
-  --share HOW           the guide's share of a guided strategy's samples: learned (default)
-                        by each state, from the strategy's (or --guide-fraction), within
-                        [0.1, 0.9] (rlpg::SelectionSettings); fixed: the strategy's everywhere
+  --fixed-share         every state keeps the strategy's share (or --share), where by
+                        default each learns its own within [0.1, 0.9] (rlpg::ShareSettings)
   --save-guide FILE     saves the guide after the render (rlpg's format, docs/design.md)
   --load-guide FILE     starts from a saved guide: its states, settings and table (refused
                         if it was learned on another scene)
@@ -108,7 +108,7 @@ struct Options {
     float cell_size = pt::RenderSettings{}.guide.index.cell_size_factor;
     std::string placement = "surfaces";
     float learning_rate = 0.0f;
-    float guide_fraction = -1.0f; // the strategy's own
+    float share = -1.0f; // the strategy's own
     float min_alpha = pt::RenderSettings{}.guide_min_alpha;
     int max_depth = unset;
     std::string roulette = "guided";
@@ -120,7 +120,7 @@ struct Options {
     double train_seconds = 0.0;
     bool freeze = false;
     std::string combine = "equal";
-    std::string share = "learned";
+    bool fixed_share = false;
     std::string save_guide;
     std::string load_guide;
     std::string learn = "mis-weighted";
@@ -209,15 +209,14 @@ void check(const Options& o) {
     require(o.refresh_every >= 1, "--refresh-every must be at least 1", o.refresh_every);
     require(o.learning_rate >= 0.0f && o.learning_rate <= 1.0f, "--learning-rate must be in [0, 1]",
             o.learning_rate);
-    require(o.guide_fraction == -1.0f || (o.guide_fraction > 0.0f && o.guide_fraction <= 1.0f),
-            "--guide-fraction must be in (0, 1]", o.guide_fraction);
+    require(o.share == -1.0f || (o.share > 0.0f && o.share <= 1.0f), "--share must be in (0, 1]",
+            o.share);
     require(o.min_alpha >= 0.0f, "--min-alpha must be at least 0", o.min_alpha);
     one_of("--rule", o.rule, {"sarsa", "max"});
     one_of("--placement", o.placement, {"surfaces", "box", "hits"});
     one_of("--lookup", o.lookup, {"exact", "cell"});
     one_of("--roulette", o.roulette, {"guided", "classic"});
     one_of("--learn", o.learn, {"all", "unsampled", "mis-weighted"});
-    one_of("--share", o.share, {"fixed", "learned"});
     one_of("--combine", o.combine, {"equal", "inverse-variance"});
     require(o.cell_size > 0.0f && std::isfinite(o.cell_size), "--cell-size must be above 0",
             o.cell_size);
@@ -269,7 +268,7 @@ std::map<std::string, Setter> setters_of(Options& o) {
         {"--cell-size", numeric(o.cell_size)},
         {"--placement", text(o.placement)},
         {"--learning-rate", numeric(o.learning_rate)},
-        {"--guide-fraction", numeric(o.guide_fraction)},
+        {"--share", numeric(o.share)},
         {"--min-alpha", numeric(o.min_alpha)},
         {"--refresh-every", numeric(o.refresh_every)},
         {"--roulette", text(o.roulette)},
@@ -281,7 +280,6 @@ std::map<std::string, Setter> setters_of(Options& o) {
         {"--train-time", numeric(o.train_seconds)},
         {"--learn", text(o.learn)},
         {"--combine", text(o.combine)},
-        {"--share", text(o.share)},
         {"--save-guide", text(o.save_guide)},
         {"--load-guide", text(o.load_guide)},
         {"--out", text(o.out)},
@@ -296,7 +294,8 @@ Options parse(int argc, char** argv) {
     const std::map<std::string, bool*> flags{{"--deterministic", &o.deterministic},
                                              {"--freeze", &o.freeze},
                                              {"--strict", &o.strict},
-                                             {"--any-guide", &o.any_guide}};
+                                             {"--any-guide", &o.any_guide},
+                                             {"--fixed-share", &o.fixed_share}};
     for (int i = 1; i < argc; ++i) {
         const std::string arg = argv[i];
         if (arg == "--help" || arg == "-h") {
@@ -360,7 +359,7 @@ pt::Scene load_scene(const Options& o) {
         }
     }
     for (const std::string& name : o.strategies) {
-        if (!o.load_guide.empty() && !(pt::parse_strategy(name).guide_fraction > 0.0f)) {
+        if (!o.load_guide.empty() && !(pt::parse_strategy(name).share > 0.0f)) {
             scene.warnings.push_back("--load-guide " + o.load_guide + ": " + name +
                                      " does not guide, and renders without it");
         }
@@ -477,10 +476,10 @@ pt::RenderSettings settings_of(const Options& o, const pt::Scene& scene, const s
                          : o.placement == "hits" ? pt::StatePlacement::hit_points
                                                  : pt::StatePlacement::surfaces;
     settings.guide_min_alpha = o.min_alpha;
-    if (o.guide_fraction > 0.0f && settings.strategy.guide_fraction > 0.0f) {
-        settings.strategy.guide_fraction = o.guide_fraction;
+    if (o.share > 0.0f && settings.strategy.share > 0.0f) {
+        settings.strategy.share = o.share;
     }
-    settings.learned_share = o.share == "learned";
+    settings.learns_share = !o.fixed_share;
     settings.guide.rule =
         o.rule == "max" ? rlpg::UpdateRule::max : rlpg::UpdateRule::expected_sarsa;
     settings.progress = true;
@@ -503,6 +502,9 @@ void print_result(const Options& o, const std::string& name, const pt::RenderRes
                     g.visited_states, result.states, double(result.guide_bytes) / (1 << 20),
                     g.cached_cells, o.lookup == "cell" ? "answers" : "cells",
                     static_cast<unsigned long long>(g.tree_queries));
+        if (g.cache_too_small()) {
+            std::printf(" (warning: the lookup cache is too small for this scene)");
+        }
     }
     if (!o.reference.empty()) {
         std::printf(", relMSE %.5f (without the worst 0.1%% of pixels %.5f), RMSE %.5f, "

@@ -224,10 +224,10 @@ class Tracer {
   public:
     Tracer(const Scene& scene, const RenderSettings& settings, const Bvh& bvh, Guide* guide)
         : scene_(scene), settings_(settings), bvh_(bvh), lights_(scene), guide_(guide),
-          guided_(settings.strategy.guide_fraction > 0.0f),
+          guided_(settings.strategy.share > 0.0f),
           guided_roulette_(guided_ && settings.roulette == Roulette::guided),
-          learned_share_(guided_ && settings.strategy.guide_fraction < 1.0f &&
-                         settings.learned_share && guide->settings().selection.learned),
+          learns_share_(guided_ && settings.strategy.share < 1.0f && settings.learns_share &&
+                        guide->settings().share.learned),
           window_(settings.window) {
         Bounds bounds;
         for (const glm::vec3& v : scene.vertices) {
@@ -263,19 +263,19 @@ class Tracer {
             if (b.depth + 1 >= settings_.max_depth) {
                 if (at.guided) {
                     at.v.emplace(*guide_, at.where, at.x.shading);
-                    b.learner.arrive(at.emitted, reflected_estimate(at, b), Colour(0.0f),
-                                     Colour(0.0f), at.mis);
+                    b.learner.arrive(at.emitted, reflected(at, b), Colour(0.0f), Colour(0.0f),
+                                     at.mis);
                 }
                 continue; // elsewhere the truncated path teaches nothing: the limit is not Q's
             }
             sample_light(at, b, path);
             // The previous vertex learns once the light sample has hidden the load of this
             // state's snapshot.
-            const Colour reflected = reflected_estimate(at, b);
+            const Colour reflected_light = reflected(at, b);
             if (at.guided) {
-                b.learner.arrive(at.emitted, reflected, at.direct, at.direct_delta, at.mis);
+                b.learner.arrive(at.emitted, reflected_light, at.direct, at.direct_delta, at.mis);
             }
-            const int copies = split(at, b, reflected, path);
+            const int copies = split(at, b, reflected_light, path);
             // The renderer's own roulette looks at the throughput BSDF sampling would have: a
             // guided sample heads where light is, and its smaller weight must not get it killed.
             const float survival = b.depth + 1 >= settings_.roulette_depth
@@ -290,8 +290,7 @@ class Tracer {
         return path.result;
     }
 
-    /// From now on the guide only samples: nothing learns, nothing needs a refresh.    /// From now
-    /// on the guide only samples: nothing learns, nothing needs a refresh.
+    /// From now on the guide only samples: nothing learns, nothing needs a refresh.
     void freeze() { frozen_ = true; }
 
   private:
@@ -396,7 +395,7 @@ class Tracer {
     /// What Q expects this vertex to reflect towards wo: the previous vertex's bounce term, and
     /// what the splitting decision weighs; computed only for them (on a rough conductor it
     /// integrates the BSDF over the row).
-    Colour reflected_estimate(At& at, const Branch<Guide>& b) const {
+    Colour reflected(At& at, const Branch<Guide>& b) const {
         return at.guided && (b.learner.pending() || guided_roulette_)
                    ? reflected(*at.v, at.x.bsdf, at.frame, at.wo, [&] { return albedo(at); })
                    : Colour(0.0f);
@@ -410,7 +409,7 @@ class Tracer {
     void sample_light(At& at, const Branch<Guide>& b, Path& path) const {
         const Surface& x = at.x;
         if (at.guided) {
-            guide_->prefetch_candidates(at.where);
+            rlpg::states(*guide_).index().prefetch_candidates(at.where);
         }
         const bool light_sampled =
             settings_.strategy.light_sampling && !lights_.empty() && !x.bsdf.delta();
@@ -435,8 +434,7 @@ class Tracer {
         }
         // At guided vertices; on a plastic the guide takes its share of the base's directions
         // only, the BSDF sampling the coat.
-        const float share = at.guided && learned_share_ ? at.v->guide_probability()
-                                                        : settings_.strategy.guide_fraction;
+        const float share = at.guided && learns_share_ ? at.v->share() : settings_.strategy.share;
         at.guide_share =
             plastic(x.bsdf.kind) ? share * (1.0f - x.bsdf.coat_probability(at.wo)) : share;
         if (light_visible) {
@@ -458,12 +456,13 @@ class Tracer {
 
     /// How many copies the branch goes on as: the weight window's splitting, before directions
     /// are drawn so that every copy draws its own, within the camera sample's budget.
-    int split(const At& at, const Branch<Guide>& b, const Colour& reflected, Path& path) const {
+    int split(const At& at, const Branch<Guide>& b, const Colour& reflected_light,
+              Path& path) const {
         if (!guided_roulette_ || !at.guided) {
             return 1;
         }
         const rlpg::RouletteDecision decision = window_.split(
-            luminance(b.throughput * reflected), path.pixel_estimate, path.rng.uniform());
+            luminance(b.throughput * reflected_light), path.pixel_estimate, path.rng.uniform());
         const int copies = std::min(int(decision.copies), 1 + path.budget);
         path.budget -= copies - 1;
         path.tally.branches += std::uint64_t(copies - 1);
@@ -674,7 +673,7 @@ class Tracer {
     Guide* guide_;
     bool guided_;
     bool guided_roulette_;
-    bool learned_share_; ///< the guide learns each state's share (rlpg::SelectionSettings)
+    bool learns_share_; ///< the guide learns each state's share (rlpg::ShareSettings)
     rlpg::WeightWindow window_;
     bool frozen_ = false;
     float extent_ = 1.0f;
@@ -760,10 +759,9 @@ class PixelEstimate {
 rlpg::GuideSettings guide_settings(const Scene& scene, const RenderSettings& settings) {
     rlpg::GuideSettings g = settings.guide;
     g.scene_fingerprint = fingerprint(scene);
-    const float share = settings.strategy.guide_fraction;
-    g.selection.learned = settings.learned_share && share < 1.0f;
-    g.selection.initial =
-        g.selection.learned ? std::clamp(share, g.selection.min, g.selection.max) : share;
+    const float share = settings.strategy.share;
+    g.share.learned = settings.learns_share && share < 1.0f;
+    g.share.initial = g.share.learned ? std::clamp(share, g.share.min, g.share.max) : share;
     return g;
 }
 
@@ -772,7 +770,7 @@ rlpg::GuideSettings guide_settings(const Scene& scene, const RenderSettings& set
 template <class Guide>
 std::unique_ptr<Guide> starting_guide(const Scene& scene, const RenderSettings& settings,
                                       const Bvh& bvh, const Lens& camera) {
-    if (!(settings.strategy.guide_fraction > 0.0f)) {
+    if (!(settings.strategy.share > 0.0f)) {
         return nullptr;
     }
     if (settings.load_guide.empty()) {
@@ -1078,7 +1076,7 @@ RenderResult render(const Scene& scene, const RenderSettings& settings) {
     }
     if (scene.width <= 0 || scene.height <= 0 || (settings.spp <= 0 && settings.seconds <= 0.0) ||
         settings.max_depth < 1 || settings.refresh_every < 1 ||
-        !(settings.strategy.guide_fraction >= 0.0f && settings.strategy.guide_fraction <= 1.0f)) {
+        !(settings.strategy.share >= 0.0f && settings.strategy.share <= 1.0f)) {
         throw std::invalid_argument("render settings out of range");
     }
     if (settings.max_branches < 1 || settings.max_branches > max_branches_limit) {

@@ -24,7 +24,7 @@ struct Strategy {
     bool light_sampling = false;
     /// Probability of sampling the guide rather than the BSDF (one-sample MIS of the two);
     /// 0 never uses the guide, 1 is the paper's pure guided sampling.
-    float guide_fraction = 0.0f;
+    float share = 0.0f;
 };
 
 /// bsdf, guided, guided-pure, nee, nee-guided, nee-guided-pure. Throws std::invalid_argument.
@@ -148,9 +148,9 @@ struct RenderSettings {
         return g;
     }();
     /// Each state learns its share of a mixture strategy's samples, starting from the
-    /// strategy's (rlpg::SelectionSettings; guide.selection's bounds and rate apply); false
+    /// strategy's (rlpg::ShareSettings; guide.share's bounds and rate apply); false
     /// keeps the strategy's everywhere. A strategy that samples the guide alone keeps it.
-    bool learned_share = true;
+    bool learns_share = true;
     float guide_min_alpha = 0.05f; ///< see guidable()
     unsigned patches = 128;        ///< direction patches per state: 32, 128 or 512
     StatePlacement placement = StatePlacement::surfaces;

@@ -22,8 +22,8 @@ struct GuideSettings;
 struct RefinementSettings;
 struct RefinementPlan;
 struct Arrival;
-struct SelectionSettings;
-class SelectionLearner;
+struct ShareSettings;
+class ShareLearner;
 struct WeightWindowSettings;
 class WeightWindow;
 template <class Patches>

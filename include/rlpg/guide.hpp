@@ -46,7 +46,7 @@
 #include "rlpg/q_table.hpp"
 #include "rlpg/refinement.hpp"
 #include "rlpg/sampler.hpp"
-#include "rlpg/selection.hpp"
+#include "rlpg/share.hpp"
 #include "rlpg/state_index.hpp"
 #include "rlpg/update.hpp"
 
@@ -80,9 +80,9 @@ struct GuideSettings {
     /// carries colour to the end), and what a state's tint is normalised by (ColourLearner).
     ColourReduction reduction = ColourReduction::luminance;
     StateIndexSettings index{};
-    /// The guide's share of the mixture with the BSDF (Vertex::guide_probability), learned
-    /// per state or fixed.
-    SelectionSettings selection{};
+    /// The guide's share of the mixture with the BSDF (Vertex::share), learned per state or
+    /// fixed.
+    ShareSettings share{};
     /// A memory budget within which refine() adds states where paths arrive; needs
     /// Lookup::by_cell.
     RefinementSettings refinement{};
@@ -106,17 +106,17 @@ enum class Technique { guide, bsdf };
 /// A direction drawn by Guide::Vertex::sample_mixture: `pdf` is the mixture's density with
 /// respect to solid angle (0: no sample), `patch` the direction's patch at the vertex (for
 /// radiance() and PathLearner::scatter), `no_patch` below the hemisphere. `delta`: the BSDF
-/// drew it from a delta lobe, and `pdf` is the probability of that draw, (1 - guide
-/// probability) times the BSDF's: the sample's weight is the lobe's factor over it.
-/// `guide_probability` and `guide_pdf` (the guide's own density of the direction) are what
-/// PathLearner::scatter needs to teach the state its share (SelectionSettings).
+/// drew it from a delta lobe, and `pdf` is the probability of that draw, (1 - share) times
+/// the BSDF's: the sample's weight is the lobe's factor over it.
+/// `share` (the one it was drawn with) and `guide_pdf` (the guide's own density of the
+/// direction) are what PathLearner::scatter needs to teach the state its share.
 struct MixtureSample {
     glm::vec3 direction;
     float pdf;
     Technique technique;
     unsigned patch;
     bool delta = false;
-    float guide_probability = 0.0f;
+    float share = 0.0f;
     float guide_pdf = 0.0f;
 };
 
@@ -145,6 +145,13 @@ struct GuideStatistics {
     std::size_t stale_rows = 0;
     std::size_t cached_cells = 0;   ///< StateIndex::cached_cells()
     std::uint64_t tree_queries = 0; ///< lookups the k-d tree answered (StateIndex::tree_queries)
+
+    /// True when the k-d tree answered more than 5% of the lookups (counted as updates) beyond
+    /// the one that fills each cached cell: the cache is too small for the cells paths visit,
+    /// and those lookups cost a tree query each. Raise StateIndexSettings::max_cached_cells.
+    [[nodiscard]] bool cache_too_small() const {
+        return tree_queries > cached_cells + updates / 20;
+    }
 };
 
 /// @tparam Patches a hemisphere patch layout (see is_patch_layout_v), e.g.
@@ -188,21 +195,31 @@ class Guide {
     }
 
     /// The lookup of a surface point in stages, for a renderer that has work to put between
-    /// them: its loads depend on each other (a cache slot, the slot's candidates, the state's
-    /// snapshot) and each misses the cache in a scene of a few thousand states. locate() as
-    /// soon as the hit point is known; prefetch_candidates() after some work (shading the
-    /// hit), since it reads the slot; vertex() after more (drawing a light sample), which
-    /// prefetches the snapshot for the work after it (the shadow ray). The position is hashed
-    /// once, in locate(); the stages are hints, and no result depends on them.
+    /// them: its loads depend on each other (the cell's answer, the state's snapshot) and each
+    /// misses the cache in a scene of a few thousand states. locate() as soon as the hit point
+    /// is known, which starts loading the cell; vertex() after some work (drawing a light
+    /// sample), which starts loading the snapshot for the work after it (the shadow ray). The
+    /// position is hashed once, in locate(); the stages are hints, and no result depends on
+    /// them. Under Lookup::exact a third stage between them loads the cell's candidates
+    /// (StateIndex::prefetch_candidates, through states(guide).index()).
     using Location = StateIndex::Location;
     [[nodiscard]] Location locate(const glm::vec3& position) const {
         return index_.locate(position);
     }
-    void prefetch_candidates(const Location& where) const { index_.prefetch_candidates(where); }
     [[nodiscard]] Vertex vertex(const Location& where, const glm::vec3& normal) const {
         return Vertex(*this, where, normal);
     }
 
+    /// Between passes, alone, in one call: refresh(), then, after the 1st, 2nd, 4th, 8th, ...
+    /// call, refine() (nothing without a memory budget). Returns the states refine() added.
+    /// Refining after every pass instead moves states before their rows have learned
+    /// (docs/design.md, Refinement). A renderer that refreshes from several threads calls
+    /// refresh_range() and refine() on such a schedule itself.
+    std::size_t end_pass() {
+        refresh();
+        ++passes_;
+        return (passes_ & (passes_ - 1)) == 0 ? refine() : 0;
+    }
     /// Rebuilds the snapshot of every row that changed since its last refresh.
     void refresh() { refresh_range(0, index_.size()); }
     /// The same for states [first, last): split the states among threads.
@@ -264,7 +281,7 @@ class Guide {
 
     [[nodiscard]] std::size_t bytes_used() const {
         return sizeof(*this) + index_.bytes_used() + table_.bytes_used() +
-               index_.size() * (sizeof(Snapshot) + SelectionLearner::bytes_per_state() +
+               index_.size() * (sizeof(Snapshot) + ShareLearner::bytes_per_state() +
                                 ColourLearner::bytes_per_state());
     }
     /// The most bytes_used() can reach with `states` states under Lookup::by_cell.
@@ -272,7 +289,7 @@ class Guide {
         return sizeof(Guide) + StateIndex::bytes_for(states, live_index(settings, states, 0.0f)) +
                sizeof(QTable<patch_count>) +
                states * (QTable<patch_count>::row_bytes() + 1 + sizeof(Snapshot) +
-                         SelectionLearner::bytes_per_state() + ColourLearner::bytes_per_state());
+                         ShareLearner::bytes_per_state() + ColourLearner::bytes_per_state());
     }
 
     /// Splits the states whose rows took split_threshold() updates (RefinementSettings), busiest
@@ -316,7 +333,7 @@ class Guide {
         const float cell = scaled > 0.0f && std::isfinite(scaled) ? scaled : 0.0f;
         StateIndex index(plan.points, live_index(settings_, n, cell));
         QTable<patch_count> table(plan.points.size(), settings_.initial_value);
-        SelectionLearner selection(plan.points.size(), settings_.selection);
+        ShareLearner shares(plan.points.size(), settings_.share);
         ColourLearner colours(plan.points.size());
         std::unique_ptr<Snapshot[]> snapshots(new Snapshot[n]);
         for (std::size_t s = 0; s < n; ++s) {
@@ -325,7 +342,7 @@ class Guide {
                 const std::uint32_t visits = table_.visits(from, k);
                 table.store(s, k, table_.value(from, k), plan.child[s] ? visits / 2 : visits);
             }
-            selection.restore(s, selection_.parameter(from));
+            shares.restore(s, shares_.parameter(from));
             colours.restore(s, colours_.mean(from), colours_.weight(from));
             // A child on its parent's plane keeps its parent's frame, as its row does.
             snapshots[s].tangent = plan.points[s].normal == points[from].normal
@@ -334,7 +351,7 @@ class Guide {
         }
         index_ = std::move(index);
         table_ = std::move(table);
-        selection_ = std::move(selection);
+        shares_ = std::move(shares);
         colours_ = std::move(colours);
         snapshots_ = std::move(snapshots);
         for (std::size_t s = 0; s < n; ++s) {
@@ -365,12 +382,12 @@ class Guide {
         w.u8(settings_.cosine_product ? 1 : 0);
         w.u8(std::uint8_t(settings_.learns));
         w.u8(std::uint8_t(settings_.reduction));
-        const SelectionSettings& selection = settings_.selection;
-        w.u8(selection.learned ? 1 : 0);
-        w.f32(selection.initial);
-        w.f32(selection.min);
-        w.f32(selection.max);
-        w.f32(selection.learning_rate);
+        const ShareSettings& share = settings_.share;
+        w.u8(share.learned ? 1 : 0);
+        w.f32(share.initial);
+        w.f32(share.min);
+        w.f32(share.max);
+        w.f32(share.learning_rate);
         const StateIndexSettings& index = index_.settings();
         w.f32(index.min_normal_cos);
         w.f32(index.cell_size_factor);
@@ -398,7 +415,7 @@ class Guide {
             }
         }
         for (std::size_t s = 0; s < index_.size(); ++s) {
-            w.f32(selection_.parameter(s));
+            w.f32(shares_.parameter(s));
         }
         for (std::size_t s = 0; s < index_.size(); ++s) {
             w.vec3(colours_.mean(s));
@@ -529,9 +546,8 @@ class Guide {
     /// leaves in that patch should expect to find, for Russian roulette and splitting
     /// (WeightWindow). Read back from the sampling snapshot, so it costs no more cache lines
     /// than pdf(), and as precise as the snapshot's probabilities: to within 2^-16 of the
-    /// row's weight (Cdf::resolution), about 0.2% of a patch that holds an average share at
-    /// 128 patches. 0 for no_patch, for a row that has learned nothing, and under
-    /// uniform_floor 1 (the snapshot then keeps no trace of Q).
+    /// row's weight (Cdf::resolution). 0 for no_patch, for a row that has learned nothing, and
+    /// under uniform_floor 1 (the snapshot then keeps no trace of Q).
     [[nodiscard]] float radiance(StateId state, unsigned patch) const {
         if (patch == no_patch) {
             return 0.0f;
@@ -554,7 +570,7 @@ class Guide {
     /// The bounce term of the update target for a segment ending at state y, from the snapshot:
     /// expected SARSA: albedo / pi * integral of cos+ Q(y, .); max rule: albedo * max Q(y, .).
     /// `albedo` is the diffuse reflectance at y (or, for the max rule, any attenuation).
-    [[nodiscard]] float bounce_value(StateId y, float albedo) const {
+    [[nodiscard]] float reflected(StateId y, float albedo) const {
         const Snapshot& s = snapshot(y);
         return settings_.rule == UpdateRule::expected_sarsa
                    ? albedo * s.cosine_integral * float(1.0 / Patches::pi)
@@ -564,9 +580,9 @@ class Guide {
     /// Expected-SARSA bounce term for any BSDF at y, from the live row (with the same prior
     /// as the snapshot): sum over patches of bsdf(w_k) cos_k Q(y, w_k) dw, where
     /// bsdf(world_direction) -> scalar f_s. Costs patch_count BSDF calls; prefer
-    /// bounce_value(y, albedo) for diffuse surfaces.
+    /// reflected(y, albedo) for diffuse surfaces.
     template <class Bsdf>
-    [[nodiscard]] auto bounce_value(StateId y, const glm::vec3& normal, Bsdf&& bsdf) const {
+    [[nodiscard]] auto reflected(StateId y, const glm::vec3& normal, Bsdf&& bsdf) const {
         float row[patch_count];
         std::uint32_t visits[patch_count];
         table_.read_row(y, row, visits);
@@ -592,12 +608,12 @@ class Guide {
         return learn(x, patch, valid ? reduce(target, settings_.reduction) : -1.0f, target);
     }
 
-    /// One step of the state's share (SelectionSettings::learned) along a gradient estimate,
-    /// SelectionLearner::gradient_factor times the direction's target; PathLearner makes it.
+    /// One step of the state's share (ShareSettings::learned) along a gradient estimate,
+    /// ShareLearner::gradient_factor times the direction's target; PathLearner makes it.
     /// Seen by sampling after the next refresh().
-    void learn_selection(StateId x, float gradient) {
+    void learn_share(StateId x, float gradient) {
         RLPG_ASSERT(x < index_.size(), "state out of range");
-        if (selection_.learn(x, gradient)) {
+        if (shares_.learn(x, gradient)) {
             table_.mark_changed(x);
         }
     }
@@ -612,7 +628,7 @@ class Guide {
         if (patch != no_patch) {
             table_.prefetch(state, patch);
         }
-        selection_.prefetch(state);
+        shares_.prefetch(state);
         colours_.prefetch(state);
     }
 
@@ -696,9 +712,8 @@ class Guide {
     Guide(std::size_t count, std::vector<StatePoint>&& states, const GuideSettings& settings)
         : settings_(checked(settings, count)),
           index_(std::move(states), live_index(settings, count, settings.index.cell_size)),
-          table_(index_.size(), settings.initial_value),
-          selection_(index_.size(), settings.selection), colours_(index_.size()),
-          snapshots_(new Snapshot[index_.size()]) {
+          table_(index_.size(), settings.initial_value), shares_(index_.size(), settings.share),
+          colours_(index_.size()), snapshots_(new Snapshot[index_.size()]) {
         for (std::size_t s = 0; s < index_.size(); ++s) {
             snapshots_[s].tangent = tangent_of(index_.point(StateId(s)).normal);
             rebuild_snapshot(s);
@@ -712,9 +727,9 @@ class Guide {
         /// The CDF's weight sum over (1 - uniform_floor), so that radiance() can undo the
         /// normalisation; 0 where the CDF fell back to uniform.
         float radiance_scale = 0.0f;
-        float guide_probability = 0.0f; ///< the state's share, SelectionLearner::share
-        glm::vec3 tangent{0.0f};        ///< the state's tangent (see Frames); set once
-        glm::vec3 tint{1.0f};           ///< ColourLearner::tint
+        float share = 0.0f;      ///< the state's share, ShareLearner::share
+        glm::vec3 tangent{0.0f}; ///< the state's tangent (see Frames); set once
+        glm::vec3 tint{1.0f};    ///< ColourLearner::tint
     };
 
     static constexpr float inverse_solid_angle = float(1.0 / Patches::solid_angle);
@@ -805,7 +820,7 @@ class Guide {
             return std::nullopt;
         }
         if (!saved.meaningful) {
-            reason = "rule, cosine_product, learns, reduction, selection.learned or "
+            reason = "rule, cosine_product, learns, reduction, share.learned or "
                      "index.lookup has no meaning";
             return std::nullopt;
         }
@@ -856,11 +871,11 @@ class Guide {
         std::uint8_t learned = 0;
         if (version >= 3) {
             learned = r.u8();
-            settings.selection.learned = learned != 0;
-            settings.selection.initial = r.f32();
-            settings.selection.min = r.f32();
-            settings.selection.max = r.f32();
-            settings.selection.learning_rate = r.f32();
+            settings.share.learned = learned != 0;
+            settings.share.initial = r.f32();
+            settings.share.min = r.f32();
+            settings.share.max = r.f32();
+            settings.share.learning_rate = r.f32();
         }
         settings.index.min_normal_cos = r.f32();
         settings.index.cell_size_factor = r.f32();
@@ -924,7 +939,7 @@ class Guide {
                 reason = "truncated in the shares";
                 return false;
             }
-            if (!selection_.restore(s, parameter)) {
+            if (!shares_.restore(s, parameter)) {
                 reason = "a share's parameter is not finite or outside its bounds";
                 return false;
             }
@@ -960,8 +975,8 @@ class Guide {
     /// The first setting, by name, in which two guides differ (the cell size as the index has
     /// it), or null.
     static const char* first_difference(const GuideSettings& a, const GuideSettings& b) {
-        const SelectionSettings& sa = a.selection;
-        const SelectionSettings& sb = b.selection;
+        const ShareSettings& sa = a.share;
+        const ShareSettings& sb = b.share;
         const StateIndexSettings& ia = a.index;
         const StateIndexSettings& ib = b.index;
         const std::pair<const char*, bool> same[] = {
@@ -974,9 +989,8 @@ class Guide {
             {"cosine_product", a.cosine_product == b.cosine_product},
             {"learns", a.learns == b.learns},
             {"reduction", a.reduction == b.reduction},
-            {"selection", sa.learned == sb.learned && sa.initial == sb.initial &&
-                              sa.min == sb.min && sa.max == sb.max &&
-                              sa.learning_rate == sb.learning_rate},
+            {"share", sa.learned == sb.learned && sa.initial == sb.initial && sa.min == sb.min &&
+                          sa.max == sb.max && sa.learning_rate == sb.learning_rate},
             {"index", ia.min_normal_cos == ib.min_normal_cos &&
                           ia.cell_size_factor == ib.cell_size_factor && ia.lookup == ib.lookup},
             {"refinement", a.refinement.memory_budget == b.refinement.memory_budget &&
@@ -994,7 +1008,7 @@ class Guide {
     /// The shares' thetas of both guides, weighted by the state's visits in each, where both
     /// learn them.
     void pool_shares(const Guide& other, std::size_t state) {
-        if (!settings_.selection.learned || !other.settings_.selection.learned) {
+        if (!settings_.share.learned || !other.settings_.share.learned) {
             return;
         }
         double n1 = 0.0;
@@ -1005,9 +1019,8 @@ class Guide {
         }
         if (n2 > 0.0) {
             const double pooled =
-                (n1 * selection_.parameter(state) + n2 * other.selection_.parameter(state)) /
-                (n1 + n2);
-            selection_.restore(state, float(pooled));
+                (n1 * shares_.parameter(state) + n2 * other.shares_.parameter(state)) / (n1 + n2);
+            shares_.restore(state, float(pooled));
         }
     }
 
@@ -1107,7 +1120,7 @@ class Guide {
         std::uint32_t visits[patch_count];
         table_.read_row(state, row, visits);
         Snapshot& s = snapshots_[state];
-        s.guide_probability = selection_.share(state);
+        s.share = shares_.share(state);
         s.tint = colours_.tint(state, settings_.reduction);
         shrink_towards_mean(row, visits);
         s.max_value = row_max(row, patch_count); // the prior applies to both bounce terms
@@ -1151,7 +1164,7 @@ class Guide {
     GuideSettings settings_;
     StateIndex index_;
     QTable<patch_count> table_;
-    SelectionLearner selection_;
+    ShareLearner shares_;
     ColourLearner colours_;
     std::unique_ptr<Snapshot[]> snapshots_;
     detail::Counter rejected_;
@@ -1159,6 +1172,7 @@ class Guide {
     detail::Counter outside_domain_;
     detail::Counter refreshed_;
     detail::Counter refreshing_; ///< refresh_range() calls under way
+    std::uint64_t passes_ = 0;   ///< end_pass() calls
 };
 
 /// The guide at one surface point, from Guide::vertex(): what a renderer samples, evaluates and
@@ -1169,6 +1183,11 @@ class Guide {
 template <class Patches>
 class Guide<Patches>::Vertex {
   public:
+    /// An empty vertex, for a renderer that renders without a guide through the same code: its
+    /// share() and reflected() are 0, sample_mixture(0, ...) is the BSDF's sampling alone, and
+    /// a PathLearner without a guide takes it. Nothing else may be called on it.
+    Vertex() = default;
+
     [[nodiscard]] StateId state() const { return state_; }
     /// The state's frame at this vertex's normal (see Frames): the guide's, not the renderer's.
     /// Built at the first call, which reads the state's snapshot, and kept.
@@ -1193,57 +1212,54 @@ class Guide<Patches>::Vertex {
     [[nodiscard]] float pdf(const glm::vec3& direction) const { return pdf(patch(direction)); }
     /// The same for a direction's patch (no_patch: 0).
     [[nodiscard]] float pdf(unsigned patch) const { return guide_->pdf(state_, patch); }
-    /// The state's share of the mixture with the BSDF, as of the last refresh: the guide
-    /// probability for sample_mixture() and mixture_pdf() (GuideSettings::selection).
-    [[nodiscard]] float guide_probability() const {
-        return guide_->snapshot(state_).guide_probability;
-    }
+    /// The state's share of the mixture with the BSDF, as of the last refresh: what to pass
+    /// sample_mixture() and mixture_pdf() (GuideSettings::share).
+    [[nodiscard]] float share() const { return guide_ ? guide_->snapshot(state_).share : 0.0f; }
 
     /// One-sample MIS of the guide and the renderer's BSDF sampling: the guide with
-    /// probability guide_probability (in [0, 1]), chosen by u_select, drawing with u; else
+    /// probability `share` (in [0, 1]), chosen by u_select, drawing with u; else
     /// sample_bsdf() -> BsdfDirection, which draws its own numbers. The pdf is the mixture's,
-    /// guide_probability * guide pdf + (1 - guide_probability) * BSDF pdf, whichever drew, with
+    /// share * guide pdf + (1 - share) * BSDF pdf, whichever drew, with
     /// bsdf_pdf(world direction) -> float (the BSDF's density without its delta lobes) called
     /// once for the guide's direction and never for the BSDF's, and sample_bsdf() once for the
     /// BSDF's draws only: a renderer can evaluate f_s in bsdf_pdf, and weigh its own draws by
     /// the weight its sampler computed times its pdf over the mixture's. A delta lobe's draw
     /// keeps its probability (see BsdfDirection).
     template <class SampleBsdf, class BsdfPdf>
-    [[nodiscard]] MixtureSample sample_mixture(float guide_probability, float u_select,
-                                               const glm::vec2& u, SampleBsdf&& sample_bsdf,
-                                               BsdfPdf&& bsdf_pdf) const {
+    [[nodiscard]] MixtureSample sample_mixture(float share, float u_select, const glm::vec2& u,
+                                               SampleBsdf&& sample_bsdf, BsdfPdf&& bsdf_pdf) const {
         static_assert(std::is_convertible_v<std::invoke_result_t<SampleBsdf&>, BsdfDirection>,
                       "sample_bsdf() must return an rlpg::BsdfDirection");
         static_assert(
             std::is_convertible_v<std::invoke_result_t<BsdfPdf&, const glm::vec3&>, float>,
             "bsdf_pdf(direction) must return the BSDF's density as a float");
-        RLPG_ASSERT(guide_probability >= 0.0f && guide_probability <= 1.0f,
-                    "guide probability outside [0, 1]");
-        if (u_select < guide_probability) {
+        RLPG_ASSERT(share >= 0.0f && share <= 1.0f, "share outside [0, 1]");
+        RLPG_ASSERT(guide_ || share == 0.0f, "an empty vertex has no guide to draw from");
+        if (u_select < share) {
             const DirectionSample g = sample(u);
-            const float pdf =
-                guide_probability * g.pdf + (1.0f - guide_probability) * bsdf_pdf(g.direction);
-            return {g.direction, pdf, Technique::guide, g.patch, false, guide_probability, g.pdf};
+            const float pdf = share * g.pdf + (1.0f - share) * bsdf_pdf(g.direction);
+            return {g.direction, pdf, Technique::guide, g.patch, false, share, g.pdf};
         }
         const BsdfDirection b = sample_bsdf();
         if (!(b.pdf > 0.0f)) {
             return {b.direction, 0.0f, Technique::bsdf, no_patch};
         }
+        if (!guide_) {
+            return {b.direction, b.pdf, Technique::bsdf, no_patch, b.delta};
+        }
         const unsigned k = patch(b.direction);
         if (b.delta) {
-            return {b.direction,      (1.0f - guide_probability) * b.pdf, Technique::bsdf, k, true,
-                    guide_probability};
+            return {b.direction, (1.0f - share) * b.pdf, Technique::bsdf, k, true, share};
         }
         const float guided = this->pdf(k);
-        const float pdf = guide_probability * guided + (1.0f - guide_probability) * b.pdf;
-        return {b.direction, pdf, Technique::bsdf, k, false, guide_probability, guided};
+        const float pdf = share * guided + (1.0f - share) * b.pdf;
+        return {b.direction, pdf, Technique::bsdf, k, false, share, guided};
     }
     /// The density of sample_mixture() for a direction whose BSDF density is bsdf_pdf: what MIS
     /// weighs a light sample against.
-    [[nodiscard]] float mixture_pdf(float guide_probability, const glm::vec3& direction,
-                                    float bsdf_pdf) const {
-        const float guided = guide_probability == 0.0f ? 0.0f : pdf(direction);
-        return guide_probability * guided + (1.0f - guide_probability) * bsdf_pdf;
+    [[nodiscard]] float mixture_pdf(float share, const glm::vec3& direction, float bsdf_pdf) const {
+        const float guided = share == 0.0f ? 0.0f : pdf(direction);
+        return share * guided + (1.0f - share) * bsdf_pdf;
     }
 
     /// What Q has learned to arrive through a patch, as Guide::radiance: for Russian roulette.
@@ -1258,16 +1274,22 @@ class Guide<Patches>::Vertex {
     /// splitting decision weighs. For a Lambertian surface of this albedo, from the snapshot;
     /// an RGB albedo gives RGB, the albedo times the tint.
     [[nodiscard]] float reflected(float albedo) const {
-        return guide_->bounce_value(state_, albedo);
+        return guide_ ? guide_->reflected(state_, albedo) : 0.0f;
     }
     [[nodiscard]] glm::vec3 reflected(const glm::vec3& albedo) const {
-        return albedo * tint() * reflected(1.0f);
+        return guide_ ? albedo * tint() * reflected(1.0f) : glm::vec3(0.0f);
     }
     /// The same for any BSDF: bsdf(world direction) -> f_s towards the path (a float, or RGB,
     /// which gives RGB times the tint), from the live row; costs patch_count calls. Under the
     /// max rule the attenuation is the BSDF's albedo summed over the patches.
     template <class Bsdf, class = std::enable_if_t<std::is_invocable_v<Bsdf&, const glm::vec3&>>>
     [[nodiscard]] auto reflected(Bsdf&& bsdf) const {
+        using Value = std::decay_t<std::invoke_result_t<Bsdf&, const glm::vec3&>>;
+        static_assert(std::is_same_v<Value, float> || std::is_same_v<Value, glm::vec3>,
+                      "bsdf(direction) must return f_s as a float or a glm::vec3");
+        if (!guide_) {
+            return Value(0.0f);
+        }
         const auto coloured = [&](const auto& grey) {
             if constexpr (std::is_same_v<std::decay_t<decltype(grey)>, glm::vec3>) {
                 return grey * tint();
@@ -1276,14 +1298,15 @@ class Guide<Patches>::Vertex {
             }
         };
         if (guide_->settings().rule == UpdateRule::expected_sarsa) {
-            return coloured(guide_->bounce_value(state_, frame_.n, bsdf));
+            return coloured(guide_->reflected(state_, frame_.n, bsdf));
         }
         float ones[patch_count];
         std::fill(ones, ones + patch_count, 1.0f);
         return coloured(bsdf_integral<Patches>(ones, frame(), bsdf) * reflected(1.0f));
     }
 
-    [[nodiscard]] const Guide& guide() const { return *guide_; }
+    /// The guide, or null for an empty vertex.
+    [[nodiscard]] const Guide* guide() const { return guide_; }
 
     /// guide.vertex(where, normal), built where it is to live: `v.emplace(guide, where,
     /// normal)` for a std::optional. A vertex returned and then copied into place is written
@@ -1303,7 +1326,7 @@ class Guide<Patches>::Vertex {
         guide.prefetch(state);
     }
 
-    const Guide* guide_;
+    const Guide* guide_ = nullptr;
     StateId state_ = 0;
     mutable bool framed_ = false;
     mutable Frame<float> frame_; ///< n from the start, s and t once framed_
@@ -1313,8 +1336,8 @@ class Guide<Patches>::Vertex {
 /// renderer that manages states itself, and for tests and benchmarks; states(guide) makes one.
 /// Each function is the Guide's private one of the same name, documented there: lookup and
 /// prefetch; a state's frame at a normal, sample, pdf (by direction or patch), radiance and
-/// patch; bounce_value, the term an update of the previous vertex needs; update (by direction
-/// or patch, grey or RGB), learn_selection and prefetch_update; the index and the table.
+/// patch; reflected, the term an update of the previous vertex needs; update (by direction
+/// or patch, grey or RGB), learn_share and prefetch_update; the index and the table.
 /// @tparam G a Guide, or a const one, whose view cannot update. Concurrency: as the Guide's.
 template <class G>
 class GuideStates {
@@ -1351,12 +1374,12 @@ class GuideStates {
                                  const glm::vec3& direction) const {
         return guide_->patch(state, normal, direction);
     }
-    [[nodiscard]] float bounce_value(StateId y, float albedo) const {
-        return guide_->bounce_value(y, albedo);
+    [[nodiscard]] float reflected(StateId y, float albedo) const {
+        return guide_->reflected(y, albedo);
     }
     template <class Bsdf>
-    [[nodiscard]] auto bounce_value(StateId y, const glm::vec3& normal, Bsdf&& bsdf) const {
-        return guide_->bounce_value(y, normal, std::forward<Bsdf>(bsdf));
+    [[nodiscard]] auto reflected(StateId y, const glm::vec3& normal, Bsdf&& bsdf) const {
+        return guide_->reflected(y, normal, std::forward<Bsdf>(bsdf));
     }
     template <class Target>
     UpdateStatus update(StateId x, const glm::vec3& normal, const glm::vec3& direction,
@@ -1372,10 +1395,10 @@ class GuideStates {
             return guide_->update(x, patch, target);
         }
     }
-    void learn_selection(StateId x, float gradient) const {
-        static_assert(writable, "learn_selection() needs a mutable guide");
+    void learn_share(StateId x, float gradient) const {
+        static_assert(writable, "learn_share() needs a mutable guide");
         if constexpr (writable) {
-            guide_->learn_selection(x, gradient);
+            guide_->learn_share(x, gradient);
         }
     }
     void prefetch_update(StateId state, const glm::vec3& normal, const glm::vec3& direction) const {

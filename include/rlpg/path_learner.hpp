@@ -25,9 +25,8 @@ namespace rlpg {
 /// in the work's order after every thread has finished.
 class UpdateBuffer {
   public:
-    void push(StateId state, unsigned patch, const glm::vec3& target,
-              float selection_gradient = 0.0f) {
-        updates_.push_back({state, patch, target, selection_gradient});
+    void push(StateId state, unsigned patch, const glm::vec3& target, float share_gradient = 0.0f) {
+        updates_.push_back({state, patch, target, share_gradient});
     }
     /// Applies the updates in the order they came, then forgets them. Exclusive with other
     /// users of this buffer; may run concurrently with other updates of the guide.
@@ -36,7 +35,7 @@ class UpdateBuffer {
         for (const Update& u : updates_) {
             const auto by_state = states(guide);
             by_state.update(u.state, u.patch, u.target);
-            by_state.learn_selection(u.state, u.selection_gradient);
+            by_state.learn_share(u.state, u.share_gradient);
         }
         updates_.clear();
     }
@@ -47,7 +46,7 @@ class UpdateBuffer {
         StateId state;
         unsigned patch;
         glm::vec3 target;
-        float selection_gradient;
+        float share_gradient;
     };
     std::vector<Update> updates_;
 };
@@ -74,6 +73,8 @@ class PathLearner {
     /// Updates `guide` at once, or appends them to `buffer` if given.
     explicit PathLearner(Guide& guide, UpdateBuffer* buffer = nullptr)
         : guide_(&guide), buffer_(buffer) {}
+    /// Updates `*guide` at once; for a null guide, learns nothing (with empty vertices).
+    explicit PathLearner(Guide* guide) : guide_(guide) {}
 
     /// The path leaves guided vertex x through `patch` (MixtureSample::patch,
     /// DirectionSample::patch or x.patch(direction)). `light_sampled`: x took a light sample,
@@ -87,25 +88,25 @@ class PathLearner {
         }
         RLPG_ASSERT(!pending_, "scatter() with an update pending: arrive(), escape() or kill() "
                                "it at the vertex first");
-        RLPG_ASSERT(&x.guide() == guide_, "a vertex of another guide");
+        RLPG_ASSERT(x.guide() == guide_, "a vertex of another guide, or an empty one");
         state_ = x.state();
         patch_ = patch;
         carry_ = glm::vec3(1.0f);
         carried_ = glm::vec3(0.0f);
         direct_ = light_sampled && guide_->settings().learns != LearnedRadiance::all;
-        selection_factor_ = 0.0f;
+        share_factor_ = 0.0f;
         pending_ = true;
         states(*guide_).prefetch_update(state_, patch_);
     }
     /// The same for a direction that x.sample_mixture() drew, whose sampled weight is `weight`
-    /// (f_s cos / m.pdf; an RGB weight is reduced): under SelectionSettings::learned the state
+    /// (f_s cos / m.pdf; an RGB weight is reduced): under ShareSettings::learned the state
     /// learns its share from it as well. A delta lobe's draw teaches no share.
     void scatter(const Vertex& x, const MixtureSample& m, float weight,
                  bool light_sampled = false) {
         scatter(x, m.patch, light_sampled);
-        if (guide_ && guide_->settings().selection.learned && !m.delta) {
-            selection_factor_ = SelectionLearner::gradient_factor(
-                weight, m.guide_pdf, m.pdf, m.guide_probability, x.guide_probability());
+        if (guide_ && guide_->settings().share.learned && !m.delta) {
+            share_factor_ =
+                ShareLearner::gradient_factor(weight, m.guide_pdf, m.pdf, m.share, x.share());
         }
     }
     void scatter(const Vertex& x, const MixtureSample& m, const glm::vec3& weight,
@@ -144,10 +145,10 @@ class PathLearner {
         if (pending_) {
             add_emission(emitted, mis.emitted);
             const LearnedRadiance learns = guide_->settings().learns;
-            const float light_share = learns == LearnedRadiance::unsampled      ? 1.0f
-                                      : learns == LearnedRadiance::mis_weighted ? mis.light_sample
-                                                                                : 0.0f;
-            finish(carried_ + carry_ * (reflected + light_share * light_sample + delta_light));
+            const float light_weight = learns == LearnedRadiance::unsampled      ? 1.0f
+                                       : learns == LearnedRadiance::mis_weighted ? mis.light_sample
+                                                                                 : 0.0f;
+            finish(carried_ + carry_ * (reflected + light_weight * light_sample + delta_light));
         }
     }
     void arrive(float emitted, float reflected, float light_sample = 0.0f, float delta_light = 0.0f,
@@ -156,9 +157,10 @@ class PathLearner {
                glm::vec3(delta_light), mis);
     }
 
-    /// The path left the scene, where the environment sends `environment` along it (0 for
-    /// none), which the image weighs by `mis_weight`. The environment counts as a light that
-    /// x's light sample finds. Makes the pending update.
+    /// The path ended where nothing after it reflects: it left the scene, where the
+    /// environment sends `environment` along it (0 for none), or met a light that ends it,
+    /// which sends that. The image weighs it by `mis_weight`; it counts as a light that x's
+    /// light sample finds. Makes the pending update.
     void escape(const glm::vec3& environment, float mis_weight = 1.0f) {
         arrive(environment, glm::vec3(0.0f), glm::vec3(0.0f), glm::vec3(0.0f), {mis_weight, 1.0f});
     }
@@ -182,18 +184,18 @@ class PathLearner {
     /// the setting says; any other as it is.
     void add_emission(const glm::vec3& emitted, float mis_weight) {
         const bool weighted = guide_->settings().learns == LearnedRadiance::mis_weighted;
-        const float share = !direct_ ? 1.0f : weighted ? mis_weight : 0.0f;
-        carried_ += carry_ * share * emitted;
+        const float weight = !direct_ ? 1.0f : weighted ? mis_weight : 0.0f;
+        carried_ += carry_ * weight * emitted;
     }
     void finish(const glm::vec3& target) {
         pending_ = false;
-        const float selection_gradient = selection_factor_ * reduced(target);
+        const float share_gradient = share_factor_ * reduced(target);
         if (buffer_) {
-            buffer_->push(state_, patch_, target, selection_gradient);
+            buffer_->push(state_, patch_, target, share_gradient);
         } else {
             const auto by_state = states(*guide_);
             by_state.update(state_, patch_, target);
-            by_state.learn_selection(state_, selection_gradient);
+            by_state.learn_share(state_, share_gradient);
         }
     }
 
@@ -203,7 +205,7 @@ class PathLearner {
     unsigned patch_ = 0;
     glm::vec3 carry_{1.0f};
     glm::vec3 carried_{0.0f};
-    float selection_factor_ = 0.0f; ///< SelectionLearner::gradient_factor, 0 for none
+    float share_factor_ = 0.0f; ///< ShareLearner::gradient_factor, 0 for none
     bool direct_ = false;
     bool pending_ = false;
 };

@@ -14,7 +14,7 @@
 #include "rlpg/refinement.hpp"
 #include "rlpg/roulette.hpp"
 #include "rlpg/sampler.hpp"
-#include "rlpg/selection.hpp"
+#include "rlpg/share.hpp"
 #include "rlpg/state_index.hpp"
 #include "rlpg/update.hpp"
 #include "rlpg/version.hpp"

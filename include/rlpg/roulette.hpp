@@ -64,7 +64,7 @@ class WeightWindow {
     /// The window's upper half alone: 1 copy of weight 1 at or below the upper edge (and
     /// without information), n copies of weight 1 / n above it. A renderer splits before it
     /// draws the next direction, so that every copy draws its own, weighing the path's
-    /// throughput times what Q expects the vertex to reflect (Guide::bounce_value).
+    /// throughput times what Q expects the vertex to reflect (Guide::reflected).
     [[nodiscard]] RouletteDecision split(float expected, float pixel_estimate, float u) const {
         const float r = ratio(expected, pixel_estimate);
         if (!(r > upper_)) {

@@ -118,9 +118,9 @@ class Cdf {
             first += unsigned(ends_[end] <= unit);
         }
         first *= block;
-        // 32-bit lanes, though 16-bit ones sampled 1 ns faster: GCC 12.2 at -O3 added 16-bit
-        // comparisons as their masks (-1 each) in a path it had specialised for u = 0, wrong
-        // code that tests/test_sampler.cpp caught when built with Catch2 v3.
+        // 32-bit lanes, though 16-bit ones are a little faster: GCC at -O3 has added 16-bit
+        // comparisons as their masks (-1 each) in a path it specialised for u = 0, wrong code
+        // that tests/test_sampler.cpp catches.
         unsigned in_block = 0;
         for (unsigned i = 0; i < block; ++i) {
             in_block += unsigned(ends_[first + i] <= unit);

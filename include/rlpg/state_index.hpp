@@ -3,9 +3,10 @@
 /// The state index: which state a surface point belongs to. The nearest state among those whose
 /// normal is compatible with the point's (dot >= min_normal_cos, or either normal zero), else
 /// the nearest of all: a point on one side of a wall never learns in a row facing the other
-/// way. A nanoflann 3D k-d tree answers exactly, behind a sparse grid cache, filled by the
-/// first query in each cell, that is exact too; Lookup::by_cell answers by the grid's cells
-/// instead of the Voronoi cells. Memory follows the cells paths visit (docs/design.md, States).
+/// way. Lookup::by_cell (the default) answers by a grid's cells instead of the Voronoi cells:
+/// a hash and one load. Lookup::exact answers exactly, by a nanoflann 3D k-d tree behind a
+/// sparse grid cache, filled by the first query in each cell, that is exact too. Memory follows
+/// the cells paths visit (docs/design.md, States).
 ///
 /// Concurrency: nearest() and every const member from any number of threads (the cache fills
 /// lock-free, insert-only); construction, move and destruction alone.
@@ -75,19 +76,16 @@ struct StateIndexSettings {
     /// axis asked); 0: default_max_cells(states, lookup). Past it, queries in new cells go to
     /// the tree.
     std::size_t max_cached_cells = 0;
-    Lookup lookup = Lookup::exact;
+    Lookup lookup = Lookup::by_cell;
 };
 
 /// Four cells per state up to 16384 cells (65536 under Lookup::by_cell), and one per state
-/// beyond. A room of a thousand states has paths in more cells than it has states (at one per
-/// state, the `window` scene sent a fifth of its queries to the tree, and 10 000 states on a
-/// box a tenth by cell). The table of two slots a cell must stay small enough to be cached:
-/// a bound of eight per state measured slower on veach-ajar's 57 600 states, and two per state
-/// by cell slower at 100 000 (docs/benchmarks.md, Lookup). An answer by cell is 12 bytes that
-/// the tree query a full cache would make anyway fills, where an exact cell also holds a
-/// candidate list that costs a radius search to build.
-[[nodiscard]] constexpr std::size_t default_max_cells(std::size_t states,
-                                                      Lookup lookup = Lookup::exact) {
+/// beyond. Paths visit more cells than there are states, and at one a state a room sends many
+/// of its queries to the tree; a larger table stops fitting in the caches (docs/defaults.md,
+/// the cache). An answer by cell is 12 bytes that the tree query a full cache would make
+/// anyway fills, where an exact cell also holds a candidate list that costs a radius search
+/// to build.
+[[nodiscard]] constexpr std::size_t default_max_cells(std::size_t states, Lookup lookup) {
     const std::size_t small =
         std::min<std::size_t>(4 * states, lookup == Lookup::by_cell ? 65536 : 16384);
     return states > small ? states : small;
@@ -245,7 +243,7 @@ class StateIndex {
     /// A cell's candidates, four to a block of two cache lines, one array per coordinate: a
     /// block's distances and normal tests are computed together and without a branch per
     /// candidate, which mispredicted often enough to cost more than the arithmetic. Blocks of
-    /// eight were slower where the lists are out of cache (docs/benchmarks.md, Lookup).
+    /// eight are slower where the lists are out of cache (docs/benchmarks.md, Lookup).
     static constexpr unsigned block_size = 4;
     struct alignas(64) CandidateBlock {
         float x[block_size], y[block_size], z[block_size];

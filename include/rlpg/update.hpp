@@ -137,7 +137,7 @@ template <class Patches, class Bsdf>
     return detail::saturate_sum(sum);
 }
 
-/// The Lambertian BSDF as the callable bsdf_integral and Guide::bounce_value take: albedo / pi
+/// The Lambertian BSDF as the callable bsdf_integral and Guide::reflected take: albedo / pi
 /// in every direction.
 struct Lambertian {
     float albedo;

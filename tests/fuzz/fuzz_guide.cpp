@@ -55,7 +55,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         }
         default:
             g.refresh();
-            rlpg_fuzz::require(std::isfinite(rlpg::states(g).bounce_value(state, in.unit())),
+            rlpg_fuzz::require(std::isfinite(rlpg::states(g).reflected(state, in.unit())),
                                "finite bounce");
             break;
         }

@@ -20,7 +20,7 @@ inline void prefetch(const void* begin, std::size_t bytes, bool for_write = fals
     }
     // GCC counts __builtin_prefetch as free of side effects: a function that only reads and
     // prefetches is then taken for `const`, and a call whose result is unused is deleted,
-    // prefetch and all (GCC 12 deleted the lookup's first hint so; tests/prefetch_hints.cpp).
+    // prefetch and all (the lookup's first hint was lost so; tests/prefetch_hints.cpp).
     // An empty volatile asm is a side effect that costs no instruction.
     __asm__ __volatile__("" : : "r"(p));
 #else

@@ -23,7 +23,7 @@
 
 namespace rlpg {
 
-struct SelectionSettings {
+struct ShareSettings {
     /// Learn each state's share (from PathLearner::scatter's mixture samples); false keeps
     /// `initial` everywhere.
     bool learned = true;
@@ -38,11 +38,11 @@ struct SelectionSettings {
     float learning_rate = 0.01f;
 };
 
-class SelectionLearner {
+class ShareLearner {
   public:
     /// Throws std::invalid_argument, naming the setting, when learned and the bounds lie outside
     /// (0, 1), the initial share outside them, or the learning rate is not positive and finite.
-    SelectionLearner(std::size_t states, const SelectionSettings& settings)
+    ShareLearner(std::size_t states, const ShareSettings& settings)
         : settings_(settings.learned ? checked(settings) : settings), lowest_(logit(settings.min)),
           highest_(logit(settings.max)), optimisers_(new Optimiser[states]) {
         const float theta = settings_.learned ? logit(settings.initial) : 0.0f;
@@ -62,19 +62,19 @@ class SelectionLearner {
 
     /// The factor that turns the target L_i of a direction drawn from the mixture into the
     /// gradient's estimate: -weight (guide_pdf / mixture_pdf - 1) c (1 - share) / (1 - c).
-    /// `weight` is the sample's f_s cos / mixture_pdf, `guide_probability` c the share
+    /// `weight` is the sample's f_s cos / mixture_pdf, `drawn_share` c the share
     /// sample_mixture was given (the state's share times whatever the renderer scales it by,
     /// such as a plastic's non-coat probability), `share` the state's. 0 where the mixture
     /// cannot move: c at 0 or 1, or no density.
     [[nodiscard]] static float gradient_factor(float weight, float guide_pdf, float mixture_pdf,
-                                               float guide_probability, float share) {
-        if (!(mixture_pdf > 0.0f) || !(guide_probability > 0.0f && guide_probability < 1.0f) ||
+                                               float drawn_share, float share) {
+        if (!(mixture_pdf > 0.0f) || !(drawn_share > 0.0f && drawn_share < 1.0f) ||
             !std::isfinite(weight) || !std::isfinite(guide_pdf)) {
             return 0.0f;
         }
         // Over one denominator: one division where the path waits on the factor.
-        return -weight * (guide_pdf - mixture_pdf) * guide_probability * (1.0f - share) /
-               (mixture_pdf * (1.0f - guide_probability));
+        return -weight * (guide_pdf - mixture_pdf) * drawn_share * (1.0f - share) /
+               (mixture_pdf * (1.0f - drawn_share));
     }
 
     /// Starts loading the state's optimiser, which learn() will change; nothing unless learned.
@@ -108,7 +108,7 @@ class SelectionLearner {
             std::clamp(o.theta.load(std::memory_order_relaxed) - step, lowest_, highest_);
         o.m.store(m, std::memory_order_relaxed);
         o.v.store(v, std::memory_order_relaxed);
-        o.theta.store(theta, std::memory_order_seq_cst); // before Guide::learn_selection's flag
+        o.theta.store(theta, std::memory_order_seq_cst); // before Guide::learn_share's flag
         return true;
     }
 
@@ -131,7 +131,7 @@ class SelectionLearner {
         return true;
     }
 
-    [[nodiscard]] const SelectionSettings& settings() const { return settings_; }
+    [[nodiscard]] const ShareSettings& settings() const { return settings_; }
     [[nodiscard]] static constexpr std::size_t bytes_per_state() { return sizeof(Optimiser); }
 
   private:
@@ -143,9 +143,9 @@ class SelectionLearner {
 
     static float logit(float c) { return std::log(c / (1.0f - c)); }
 
-    static const SelectionSettings& checked(const SelectionSettings& s) {
+    static const ShareSettings& checked(const ShareSettings& s) {
         const auto refuse = [](const char* what) {
-            throw std::invalid_argument(std::string("rlpg::SelectionSettings: ") + what);
+            throw std::invalid_argument(std::string("rlpg::ShareSettings: ") + what);
         };
         if (!(s.min > 0.0f && s.min <= s.max && s.max < 1.0f)) {
             refuse("min and max must satisfy 0 < min <= max < 1");
@@ -159,7 +159,7 @@ class SelectionLearner {
         return s;
     }
 
-    SelectionSettings settings_;
+    ShareSettings settings_;
     float lowest_;
     float highest_;
     std::unique_ptr<Optimiser[]> optimisers_;
