@@ -255,7 +255,6 @@ TEST_CASE("a default learner, as for a frozen guide, learns nothing", "[learner]
 TEST_CASE("an empty vertex, for a render without a guide, samples by the BSDF and teaches nothing",
           "[learner][vertex]") {
     const Vertex empty;
-    CHECK(empty.guide() == nullptr);
     CHECK(empty.share() == 0.0f);
     CHECK(empty.reflected(0.5f) == 0.0f);
     CHECK(empty.reflected(glm::vec3(0.5f)) == glm::vec3(0.0f));

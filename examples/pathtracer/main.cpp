@@ -321,7 +321,7 @@ Options parse(int argc, char** argv) {
 
 pt::Scene load_scene(const Options& o) {
     pt::Scene scene;
-    if (std::filesystem::exists(o.scene)) {
+    if (pt::file_exists(o.scene, true)) {
         const std::string extension = std::filesystem::path(o.scene).extension().string();
         if (extension == ".xml") {
             scene = pt::load_mitsuba(o.scene);

@@ -76,7 +76,7 @@ class Loader {
     /// Reads `file`, whose root must be <scene>, into a document kept for the whole load, and
     /// upgrades it from its version; `by` is the <include> naming it.
     Element* read(const std::string& file, const Element* by) {
-        if (!std::filesystem::is_regular_file(file)) {
+        if (!file_exists(file)) {
             const std::string what = file + ": not a readable file";
             by ? fail(by, "cannot include " + what) : throw SceneFileError(what);
         }
@@ -601,7 +601,7 @@ class Loader {
     [[nodiscard]] std::string relative(const std::string& name) const {
         const std::string here = (std::filesystem::path(path_).parent_path() / name).string();
         const std::string main = (std::filesystem::path(main_path_).parent_path() / name).string();
-        return std::filesystem::exists(here) || !std::filesystem::exists(main) ? here : main;
+        return file_exists(here, true) || !file_exists(main, true) ? here : main;
     }
 
     /// An <rgb>, or a <spectrum>: a constant (value="0.5") or wavelength:value pairs

@@ -75,7 +75,7 @@ void check_numbers(const std::string& path) {
 
 tinyobj::ObjReader read(const std::string& path, bool with_materials,
                         std::vector<std::string>& warnings) {
-    if (!std::filesystem::is_regular_file(path)) {
+    if (!file_exists(path)) {
         throw SceneFileError(path + ": not a readable file");
     }
     check_numbers(path);

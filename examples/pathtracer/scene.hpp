@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -160,6 +161,15 @@ struct Scene {
 struct SceneFileError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
+
+/// Whether `path` names a regular file (or, with `any`, anything): false, not an exception,
+/// for a name the file system refuses (too long, a bad character).
+inline bool file_exists(const std::string& path, bool any = false) {
+    std::error_code error;
+    const std::filesystem::file_status status = std::filesystem::status(path, error);
+    return !error &&
+           (any ? std::filesystem::exists(status) : std::filesystem::is_regular_file(status));
+}
 
 /// FNV-1a of the scene's geometry (vertex positions, triangles, their materials), bit for
 /// bit: what a saved guide carries (GuideSettings::scene_fingerprint) so that a render can

@@ -1,16 +1,17 @@
 #pragma once
 /// @file
 /// The guide: state index, Q-table, sampler and learning rule composed into what a path tracer
-/// calls at each vertex (vertex(), and the Vertex it returns), refreshes between passes,
-/// refines, saves and merges; GuideStates, beneath it, works by state (docs/design.md, Layers).
+/// calls at each vertex (vertex(), and the Vertex it returns) and between passes (end_pass()),
+/// saves and merges; GuideStates, beneath it, works by state (docs/design.md, Layers).
 ///
-/// A row holds directions in its state's own frame about the query's shading normal: the row's
-/// hemisphere is the surface's, and one world direction falls in one patch at every normal the
-/// state's queries bring (design.md, Frames). Sampling reads a snapshot that refresh() rebuilds
-/// for the rows that changed, fixed within a pass; every update lands in the table at once.
+/// A row holds directions in its state's own frame about the query's shading normal, so one
+/// world direction falls in one patch at every normal the state's queries bring (design.md,
+/// Frames). Sampling reads a snapshot that refresh() rebuilds for the rows that changed, fixed
+/// within a pass; every update lands in the table at once.
 ///
 /// Concurrency (design.md, Concurrency contract): vertices, lookups, samples and updates from
-/// any number of threads; refresh() beside updates, not beside sampling; refine() and moves alone.
+/// any number of threads; refresh() beside updates, not beside sampling; end_pass(), refine()
+/// and moves alone.
 
 #include <algorithm>
 #include <array>
@@ -103,13 +104,10 @@ enum class UpdateStatus { stored, clamped, rejected, outside_domain };
 /// Which technique of a one-sample mixture drew a direction.
 enum class Technique { guide, bsdf };
 
-/// A direction drawn by Guide::Vertex::sample_mixture: `pdf` is the mixture's density with
-/// respect to solid angle (0: no sample), `patch` the direction's patch at the vertex (for
-/// radiance() and PathLearner::scatter), `no_patch` below the hemisphere. `delta`: the BSDF
-/// drew it from a delta lobe, and `pdf` is the probability of that draw, (1 - share) times
-/// the BSDF's: the sample's weight is the lobe's factor over it.
-/// `share` (the one it was drawn with) and `guide_pdf` (the guide's own density of the
-/// direction) are what PathLearner::scatter needs to teach the state its share.
+/// A direction drawn by Guide::Vertex::sample_mixture: `pdf` the mixture's density (solid
+/// angle; 0: no sample), `patch` the direction's (no_patch below the hemisphere). `delta`: a
+/// delta lobe drew it, and `pdf` is that draw's probability, (1 - share) times the BSDF's.
+/// `share` (the one it was drawn with) and `guide_pdf` teach the state its share.
 struct MixtureSample {
     glm::vec3 direction;
     float pdf;
@@ -194,14 +192,10 @@ class Guide {
         return Vertex(*this, lookup(position, n), n);
     }
 
-    /// The lookup of a surface point in stages, for a renderer that has work to put between
-    /// them: its loads depend on each other (the cell's answer, the state's snapshot) and each
-    /// misses the cache in a scene of a few thousand states. locate() as soon as the hit point
-    /// is known, which starts loading the cell; vertex() after some work (drawing a light
-    /// sample), which starts loading the snapshot for the work after it (the shadow ray). The
-    /// position is hashed once, in locate(); the stages are hints, and no result depends on
-    /// them. Under Lookup::exact a third stage between them loads the cell's candidates
-    /// (StateIndex::prefetch_candidates, through states(guide).index()).
+    /// vertex(position, normal) in two stages, to hide two dependent cache misses behind the
+    /// renderer's work: locate() as soon as the hit point is known starts loading the cell;
+    /// vertex(where, normal) after some work starts loading the state's snapshot. The stages
+    /// are hints: the state found is vertex(position, normal)'s (docs/integration.md).
     using Location = StateIndex::Location;
     [[nodiscard]] Location locate(const glm::vec3& position) const {
         return index_.locate(position);
@@ -292,13 +286,10 @@ class Guide {
                          ShareLearner::bytes_per_state() + ColourLearner::bytes_per_state());
     }
 
-    /// Splits the states whose rows took split_threshold() updates (RefinementSettings), busiest
-    /// first, where their lookups landed (refinement.hpp), as far as the memory budget goes;
-    /// each child starts from its parent's row, share and half its visits. Returns the number
-    /// of states added (0 without a budget). Exclusive: nothing else may use the guide
-    /// meanwhile, and StateIds, vertices and locations from before are void after. The new
-    /// states depend on where lookups landed, not on their order, as long as the lookup
-    /// cache has not filled (StateIndexSettings::max_cached_cells).
+    /// Splits the busiest states where their lookups landed, within the memory budget, each
+    /// child starting from its parent's row, share and half its visits (docs/design.md,
+    /// Refinement). Returns the states added (0 without a budget). Exclusive; StateIds,
+    /// vertices and locations from before are void after.
     std::size_t refine() {
         const RefinementSettings& r = settings_.refinement;
         if (r.memory_budget == 0) {
@@ -439,15 +430,11 @@ class Guide {
 
     enum class MergeStatus { merged, different_states, different_settings };
 
-    /// Pools what `other` learned into this guide, entry by entry, weighted by visits: an
-    /// entry seen n1 times with value q1 here and n2 times with q2 there becomes
-    /// (n1 q1 + n2 q2) / (n1 + n2), seen n1 + n2 times (saturating), which under the harmonic
-    /// rate is the mean of both runs' targets; each state's share and colour are pooled the
-    /// same way, by its visits and its colour's weight. The statistics' counters add up. For
-    /// tables learned on several machines over the same states with the same settings; refused
-    /// otherwise (the states' count, positions, normals or tangents differ, bit for bit, or a
-    /// setting does), nothing changed, the first difference named in `difference` if given.
-    /// Call refresh() after. Exclusive: nothing may update either guide meanwhile.
+    /// Pools what `other` learned over the same states with the same settings, entry by entry
+    /// weighted by visits (q = (n1 q1 + n2 q2) / (n1 + n2)), shares and colours alike; other
+    /// states or settings are refused, nothing changed, the first difference named in
+    /// `difference` (docs/design.md, Saved guides). Call refresh() after. Exclusive: nothing
+    /// may update either guide meanwhile.
     MergeStatus merge(const Guide& other, std::string* difference = nullptr) {
         const auto refuse = [&](MergeStatus status, const std::string& what) {
             if (difference) {
@@ -541,13 +528,10 @@ class Guide {
                                  : snapshot(state).cdf.probability(patch) * inverse_solid_angle;
     }
 
-    /// The radiance Q has learned to arrive at the state through a patch (luminance, with the
-    /// row prior of GuideSettings::prior_visits), as of the last refresh: what a path that
-    /// leaves in that patch should expect to find, for Russian roulette and splitting
-    /// (WeightWindow). Read back from the sampling snapshot, so it costs no more cache lines
-    /// than pdf(), and as precise as the snapshot's probabilities: to within 2^-16 of the
-    /// row's weight (Cdf::resolution). 0 for no_patch, for a row that has learned nothing, and
-    /// under uniform_floor 1 (the snapshot then keeps no trace of Q).
+    /// What Q has learned to arrive through a patch (reduced, with the row's prior), as of the
+    /// last refresh: for roulette and splitting (WeightWindow). Read back from the snapshot, so
+    /// it costs no cache line beyond pdf()'s, to within 2^-16 of the row's weight. 0 for
+    /// no_patch, for a row that learned nothing, and under uniform_floor 1.
     [[nodiscard]] float radiance(StateId state, unsigned patch) const {
         if (patch == no_patch) {
             return 0.0f;
@@ -1183,10 +1167,11 @@ class Guide {
 template <class Patches>
 class Guide<Patches>::Vertex {
   public:
-    /// An empty vertex, for a renderer that renders without a guide through the same code: its
-    /// share() and reflected() are 0, sample_mixture(0, ...) is the BSDF's sampling alone, and
-    /// a PathLearner without a guide takes it. Nothing else may be called on it.
-    Vertex() = default;
+    /// An empty vertex, for a renderer that renders without a guide through the same code: a
+    /// vertex of a guide that knows nothing (nowhere()), so that share() and reflected() are 0
+    /// and sample_mixture(share(), ...) returns the BSDF's draw as it is. Only a PathLearner
+    /// without a guide takes it.
+    Vertex() : Vertex(nowhere(), 0, glm::vec3(0.0f, 0.0f, 1.0f)) { empty_ = true; }
 
     [[nodiscard]] StateId state() const { return state_; }
     /// The state's frame at this vertex's normal (see Frames): the guide's, not the renderer's.
@@ -1214,17 +1199,12 @@ class Guide<Patches>::Vertex {
     [[nodiscard]] float pdf(unsigned patch) const { return guide_->pdf(state_, patch); }
     /// The state's share of the mixture with the BSDF, as of the last refresh: what to pass
     /// sample_mixture() and mixture_pdf() (GuideSettings::share).
-    [[nodiscard]] float share() const { return guide_ ? guide_->snapshot(state_).share : 0.0f; }
+    [[nodiscard]] float share() const { return guide_->snapshot(state_).share; }
 
-    /// One-sample MIS of the guide and the renderer's BSDF sampling: the guide with
-    /// probability `share` (in [0, 1]), chosen by u_select, drawing with u; else
-    /// sample_bsdf() -> BsdfDirection, which draws its own numbers. The pdf is the mixture's,
-    /// share * guide pdf + (1 - share) * BSDF pdf, whichever drew, with
-    /// bsdf_pdf(world direction) -> float (the BSDF's density without its delta lobes) called
-    /// once for the guide's direction and never for the BSDF's, and sample_bsdf() once for the
-    /// BSDF's draws only: a renderer can evaluate f_s in bsdf_pdf, and weigh its own draws by
-    /// the weight its sampler computed times its pdf over the mixture's. A delta lobe's draw
-    /// keeps its probability (see BsdfDirection).
+    /// One-sample MIS: the guide with probability `share`, chosen by u_select, drawing with u;
+    /// else sample_bsdf() -> BsdfDirection. The pdf is share * guide pdf + (1 - share) * BSDF
+    /// pdf, with bsdf_pdf(direction) (the smooth lobes' density) called for the guide's draws
+    /// only, and sample_bsdf() for the BSDF's only (docs/integration.md).
     template <class SampleBsdf, class BsdfPdf>
     [[nodiscard]] MixtureSample sample_mixture(float share, float u_select, const glm::vec2& u,
                                                SampleBsdf&& sample_bsdf, BsdfPdf&& bsdf_pdf) const {
@@ -1234,7 +1214,7 @@ class Guide<Patches>::Vertex {
             std::is_convertible_v<std::invoke_result_t<BsdfPdf&, const glm::vec3&>, float>,
             "bsdf_pdf(direction) must return the BSDF's density as a float");
         RLPG_ASSERT(share >= 0.0f && share <= 1.0f, "share outside [0, 1]");
-        RLPG_ASSERT(guide_ || share == 0.0f, "an empty vertex has no guide to draw from");
+        RLPG_ASSERT(share == 0.0f || !empty_, "an empty vertex has nothing to draw");
         if (u_select < share) {
             const DirectionSample g = sample(u);
             const float pdf = share * g.pdf + (1.0f - share) * bsdf_pdf(g.direction);
@@ -1244,7 +1224,7 @@ class Guide<Patches>::Vertex {
         if (!(b.pdf > 0.0f)) {
             return {b.direction, 0.0f, Technique::bsdf, no_patch};
         }
-        if (!guide_) {
+        if (empty_) { // nothing to mix in, nothing to learn through
             return {b.direction, b.pdf, Technique::bsdf, no_patch, b.delta};
         }
         const unsigned k = patch(b.direction);
@@ -1273,23 +1253,15 @@ class Guide<Patches>::Vertex {
     /// of the target that the vertex before it learns (PathLearner::arrive), and what a
     /// splitting decision weighs. For a Lambertian surface of this albedo, from the snapshot;
     /// an RGB albedo gives RGB, the albedo times the tint.
-    [[nodiscard]] float reflected(float albedo) const {
-        return guide_ ? guide_->reflected(state_, albedo) : 0.0f;
-    }
+    [[nodiscard]] float reflected(float albedo) const { return guide_->reflected(state_, albedo); }
     [[nodiscard]] glm::vec3 reflected(const glm::vec3& albedo) const {
-        return guide_ ? albedo * tint() * reflected(1.0f) : glm::vec3(0.0f);
+        return albedo * tint() * reflected(1.0f);
     }
     /// The same for any BSDF: bsdf(world direction) -> f_s towards the path (a float, or RGB,
     /// which gives RGB times the tint), from the live row; costs patch_count calls. Under the
     /// max rule the attenuation is the BSDF's albedo summed over the patches.
     template <class Bsdf, class = std::enable_if_t<std::is_invocable_v<Bsdf&, const glm::vec3&>>>
     [[nodiscard]] auto reflected(Bsdf&& bsdf) const {
-        using Value = std::decay_t<std::invoke_result_t<Bsdf&, const glm::vec3&>>;
-        static_assert(std::is_same_v<Value, float> || std::is_same_v<Value, glm::vec3>,
-                      "bsdf(direction) must return f_s as a float or a glm::vec3");
-        if (!guide_) {
-            return Value(0.0f);
-        }
         const auto coloured = [&](const auto& grey) {
             if constexpr (std::is_same_v<std::decay_t<decltype(grey)>, glm::vec3>) {
                 return grey * tint();
@@ -1305,7 +1277,6 @@ class Guide<Patches>::Vertex {
         return coloured(bsdf_integral<Patches>(ones, frame(), bsdf) * reflected(1.0f));
     }
 
-    /// The guide, or null for an empty vertex.
     [[nodiscard]] const Guide* guide() const { return guide_; }
 
     /// guide.vertex(where, normal), built where it is to live: `v.emplace(guide, where,
@@ -1326,18 +1297,28 @@ class Guide<Patches>::Vertex {
         guide.prefetch(state);
     }
 
-    const Guide* guide_ = nullptr;
+    /// The guide of empty vertices: one state without a normal that has learned nothing (Q 0
+    /// everywhere) and a fixed share of 0.
+    static const Guide& nowhere() {
+        static const Guide guide = [] {
+            GuideSettings settings;
+            settings.share.learned = false;
+            settings.share.initial = 0.0f;
+            return Guide({StatePoint{}}, settings);
+        }();
+        return guide;
+    }
+
+    const Guide* guide_;
     StateId state_ = 0;
+    bool empty_ = false;
     mutable bool framed_ = false;
     mutable Frame<float> frame_; ///< n from the start, s and t once framed_
 };
 
 /// The guide by state: the layer beneath Guide::Vertex, PathLearner and UpdateBuffer, for a
 /// renderer that manages states itself, and for tests and benchmarks; states(guide) makes one.
-/// Each function is the Guide's private one of the same name, documented there: lookup and
-/// prefetch; a state's frame at a normal, sample, pdf (by direction or patch), radiance and
-/// patch; reflected, the term an update of the previous vertex needs; update (by direction
-/// or patch, grey or RGB), learn_share and prefetch_update; the index and the table.
+/// Each function is the Guide's private one of the same name, documented there.
 /// @tparam G a Guide, or a const one, whose view cannot update. Concurrency: as the Guide's.
 template <class G>
 class GuideStates {

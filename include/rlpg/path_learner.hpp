@@ -133,12 +133,9 @@ class PathLearner {
     }
 
     /// The path reached guided vertex y, which emits `emitted` towards it; `reflected` is
-    /// y.reflected(albedo or BSDF), `light_sample` the unweighted estimate of y's light sample
-    /// (f cos Le / pdf, 0 without one), which enters only where Q(y) leaves it out: under
-    /// LearnedRadiance::unsampled, and under mis_weighted times `mis.light_sample`.
-    /// `delta_light` is the same estimate when y's light sample came from a light no ray can
-    /// hit (a point, spot or directional light; then light_sample is 0): no Q can learn that
-    /// light, so it enters under every setting. Makes the pending update.
+    /// y.reflected(...), `light_sample` the unweighted estimate of y's light sample (entering
+    /// where Q(y) leaves it out: LearnedRadiance), `delta_light` that of a light no ray can hit
+    /// (then light_sample is 0; it enters under every setting). Makes the pending update.
     void arrive(const glm::vec3& emitted, const glm::vec3& reflected,
                 const glm::vec3& light_sample = glm::vec3(0.0f),
                 const glm::vec3& delta_light = glm::vec3(0.0f), MisWeights mis = {}) {

@@ -211,17 +211,11 @@ inline std::vector<Face> faces_with_area(const std::vector<glm::vec3>& vertices,
 
 } // namespace detail
 
-/// `points` with a state added at the centroid of every triangle that has none near it: none
-/// within `radius` of the centroid that normals_compatible accepts for the triangle's normal.
-/// Placement by area leaves small
-/// faces (a door's edge, the side of a shelf) without a state of their own; their points then
-/// learn in the row of a state metres away, and their lookups are the ones the cache cannot
-/// prove and the k-d tree answers slowly (docs/benchmarks.md). Larger triangles go first, so
-/// that one state serves a small face of several triangles. The default radius, 0, stands for
-/// sqrt(mesh area / points), the spacing of a placement by area: states are added only where
-/// placement left a hole. Degenerate triangles get none. Throws std::invalid_argument on a
-/// negative or non-finite radius, on radius 0 with no points, on a min_normal_cos outside
-/// [-1, 1], on a non-finite point, and on the meshes points_on_mesh refuses (zero area aside).
+/// `points` with a state added at the centroid of every triangle that has no compatible one
+/// within `radius` (0: the spacing of a placement by area), larger triangles first: the small
+/// faces placement by area misses (docs/design.md, States). Degenerate triangles get none.
+/// Throws std::invalid_argument on a negative or non-finite radius, radius 0 with no points, a
+/// min_normal_cos outside [-1, 1], a non-finite point, or a mesh points_on_mesh refuses.
 [[nodiscard]] inline std::vector<StatePoint>
 cover_triangles(std::vector<StatePoint> points, const std::vector<glm::vec3>& vertices,
                 const std::vector<std::uint32_t>& indices, float radius = 0.0f,

@@ -47,13 +47,11 @@ class WeightWindow {
         }
     }
 
-    /// The whole window at one point of a path, as Vorba and Krivanek apply it: split above
-    /// it, roulette below it. `expected` is what the path is expected to bring if it goes on
-    /// (throughput times learned radiance), `pixel_estimate` what a path of its pixel brings on
-    /// average, in the same units; u is uniform in [0, 1). min_survival in [0, 1] is the least
-    /// survival probability (NaN or above 1 counts as 1, below 0 as 0). A negative, NaN or
-    /// infinite `expected`, or a pixel_estimate that is not positive and finite, carries no
-    /// information: the path then plays roulette with min_survival alone.
+    /// The whole window at one point of a path: split above it, roulette below. `expected` is
+    /// what the path would bring (throughput times learned radiance), `pixel_estimate` what a
+    /// path of its pixel brings on average; u in [0, 1); min_survival the least survival (NaN
+    /// or above 1: 1). A non-finite or negative `expected`, or a pixel_estimate not positive
+    /// and finite, carries no information: roulette with min_survival alone.
     [[nodiscard]] RouletteDecision decide(float expected, float pixel_estimate, float min_survival,
                                           float u) const {
         return ratio(expected, pixel_estimate) > upper_
@@ -76,13 +74,10 @@ class WeightWindow {
     }
 
     /// The window's lower half alone: survival max(min_survival, min(1, r / lower)), weight
-    /// 1 / survival; without information, min_survival alone. A renderer plays it once the
-    /// direction is drawn, weighing the throughput after the vertex times Q of that direction
-    /// (Guide::radiance), so that a path heading where Q saw no light is the one that ends.
-    /// At the vertices after it that the guide does not handle (glass, mirrors) the path is
-    /// still expected to bring what that product said, times the roulette weights it took
-    /// since: Q(x, w) holds what arrives through them (PathLearner). The throughput alone
-    /// would judge it as the renderer's roulette does, lowered by the guided vertex's weight.
+    /// 1 / survival; without information, min_survival alone. Played once the direction is
+    /// drawn, on the throughput after the vertex times Q of that direction (Vertex::radiance),
+    /// so that a path heading where Q saw no light is the one that ends (docs/design.md,
+    /// Roulette and splitting).
     [[nodiscard]] RouletteDecision roulette(float expected, float pixel_estimate,
                                             float min_survival, float u) const {
         const float floor = min_survival >= 0.0f ? std::min(min_survival, 1.0f)

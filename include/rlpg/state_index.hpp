@@ -50,16 +50,10 @@ struct Arrival {
 enum class Lookup : std::uint8_t {
     /// The nearest compatible state: Voronoi cells with the normal rule (see the file comment).
     exact,
-    /// The state the query's cache cell has for the major axis of the query's normal: the
-    /// nearest state to the cell's centre among those compatible with that axis (a unit
-    /// vector along it, signed as the normal's component). A state's region becomes the cells
-    /// whose centre it is nearest to, in voxels of cell_size_factor times the spacing, and
-    /// the normal rule is applied to one of six axes, not to the query's normal. The answer
-    /// depends on the cell and the axis alone, so it is the same for any thread count and
-    /// with or without the cache (a full cache answers from the tree, slowly). A lookup costs
-    /// a hash and one load, the bucket that locate() prefetches, where Lookup::exact also scans
-    /// the cell's candidates. A query with a zero normal, or beyond the grid, gets the exact
-    /// answer.
+    /// The default: the state nearest to the query's cache cell's centre among those
+    /// compatible with the major axis of the query's normal. A hash and one load; the same
+    /// answer for any thread count, cached or not (docs/design.md, Lookup by cell). A query
+    /// with a zero normal, or beyond the grid, gets the exact answer.
     by_cell,
 };
 

@@ -48,16 +48,10 @@ enum class ColourReduction { luminance, mean, max };
 }
 
 /// What Q(x, w) learns. `all`: the radiance arriving at x along w. `unsampled`: all but what
-/// x's own light sample can find, i.e. without the emission that a path leaving x along w
-/// reaches before any pass-through vertex (glass, a mirror), and with the light sample of the
-/// next guided vertex in its place further on. `mis_weighted`: what a direction brings to an
-/// image that combines it with light sampling by multiple importance sampling: that emission
-/// times the MIS weight the renderer gives it, and the next vertex's light sample times its
-/// own. Light a light sample finds well (a large, unoccluded light) then stays out as under
-/// `unsampled`, while light it mostly fails to reach (a sky seen through a window, whose
-/// samples land on the walls) stays in as under `all`. Both are for renderers that sample
-/// lights at every guided vertex: the guide then steers towards the light that light sampling
-/// misses.
+/// x's own light sample can find (the emission reached before any pass-through vertex), with
+/// the next guided vertex's light sample in its place. `mis_weighted`: what a direction
+/// brings beside light sampling, both by their MIS weights. The last two are for renderers
+/// that sample lights at guided vertices (docs/design.md, What a path teaches).
 enum class LearnedRadiance { all, unsampled, mis_weighted };
 
 enum class TargetStatus { accepted, clamped, rejected };

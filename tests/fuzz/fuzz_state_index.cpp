@@ -18,10 +18,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         p.position = offset + scale * glm::vec3(in.unit(), in.unit(), in.unit());
         p.normal = in.byte() % 4 ? in.direction() : glm::vec3(0.0f);
     }
-    const rlpg::StateIndex index(points);
-    rlpg::StateIndexSettings by_cell;
-    by_cell.lookup = rlpg::Lookup::by_cell;
-    const rlpg::StateIndex cells(points, by_cell);
+    rlpg::StateIndexSettings nearest;
+    nearest.lookup = rlpg::Lookup::exact;
+    const rlpg::StateIndex index(points, nearest);
+    const rlpg::StateIndex cells(points); // by cell, the default
     for (int q = 0; q < 16 && !in.empty(); ++q) {
         const glm::vec3 p =
             offset + scale * glm::vec3(2.0f * in.unit() - 0.5f, 2.0f * in.unit() - 0.5f,
