@@ -573,10 +573,11 @@ void ShareStep(benchmark::State& state) {
     set_rate(state);
 }
 
-/// The bounce term of an update: the diffuse fast path (the snapshot's cosine integral) against
-/// the general path (a BSDF call per patch on the live row), both for a Lambertian surface.
+/// What Q says a vertex reflects, the bounce term of an update: the diffuse fast path (the
+/// snapshot's cosine integral) against the general path (a BSDF call per patch on the live
+/// row), both for a Lambertian surface.
 template <bool General>
-void BounceValue(benchmark::State& state) {
+void Reflected(benchmark::State& state) {
     auto& guide = vertex_guide();
     learn_once(guide);
     const auto frame = rlpg::Frame<float>::from_normal(glm::vec3(0.0f, 0.0f, 1.0f));
@@ -785,8 +786,8 @@ BENCHMARK(RefreshRow)->Name("Update/RefreshRow");
 BENCHMARK(DependentLoad)->Name("Memory/DependentLoad")->Arg(1)->Arg(32)->Arg(128)->ArgName("MiB");
 BENCHMARK(IndependentLoads)->Name("Memory/IndependentLoads")->Arg(32)->Arg(128)->ArgName("MiB");
 
-BENCHMARK_TEMPLATE(BounceValue, false)->Name("Bounce/Diffuse")->Arg(0)->Arg(1)->ArgName("cold");
-BENCHMARK_TEMPLATE(BounceValue, true)->Name("Bounce/General")->Arg(0)->Arg(1)->ArgName("cold");
+BENCHMARK_TEMPLATE(Reflected, false)->Name("Reflected/Diffuse")->Arg(0)->Arg(1)->ArgName("cold");
+BENCHMARK_TEMPLATE(Reflected, true)->Name("Reflected/General")->Arg(0)->Arg(1)->ArgName("cold");
 
 // args = coherent order, rlpg::Lookup::by_cell; named GuidedVertex[/Staged]/Random|Coherent
 // [/ByCell]. The staged vertex runs on one thread only: its stream of queries is one path's;
