@@ -193,6 +193,33 @@ TEST_CASE("refinement adds states where paths land, within the budget, each chil
     }
 }
 
+TEST_CASE("end_pass refreshes after every pass and refines after passes 1, 2, 4, 8, ...",
+          "[refinement][guide]") {
+    Guide guide(floor_states(16), refined(4u << 20));
+    // A twin that refreshes every pass and refines when end_pass should: the same states.
+    Guide twin(floor_states(16), refined(4u << 20));
+    for (int pass = 1; pass <= 9; ++pass) {
+        land_on_floor(guide, in_order(20000));
+        land_on_floor(twin, in_order(20000));
+        const std::size_t added = guide.end_pass();
+        twin.refresh();
+        const bool refines = pass == 1 || pass == 2 || pass == 4 || pass == 8;
+        INFO("pass " << pass);
+        CHECK(added == (refines ? twin.refine() : 0));
+        CHECK(guide.statistics().stale_rows == 0);
+        CHECK(same_states(guide, twin));
+        if (pass == 1) {
+            CHECK(added > 0); // the floor's paths split the first states
+        }
+    }
+    // Without a budget it is refresh() alone.
+    Guide fixed(floor_states(16));
+    land_on_floor(fixed, in_order(20000));
+    CHECK(fixed.end_pass() == 0);
+    CHECK(fixed.statistics().stale_rows == 0);
+    CHECK(rlpg::states(fixed).index().size() == 16);
+}
+
 TEST_CASE("a refined guide samples the density it reports (chi-square)", "[refinement][guide]") {
     Guide guide(floor_states(8), refined(4u << 20));
     for (int round = 0; round < 3; ++round) {
