@@ -446,7 +446,7 @@ def main():
 
     if args.sweeps:
         out += ["Sweeps run: " + ", ".join(f"`{label}`" for label in args.sweeps.split(",")) +
-                "; the others were not run for this report (see docs/design.md, Defaults).", ""]
+                "; the others were not run for this report (see docs/defaults.md).", ""]
     if args.sweeps_only:
         (args.out / "sweeps.md").write_text("\n".join(out))
         print(f"report: wrote {args.out / 'sweeps.md'}", file=sys.stderr)
@@ -483,7 +483,7 @@ def main():
                    f"{100 * g['share']:.0f}% | "
                    f"{'yes' if g['share'] <= 0.25 else 'no'} |")
     elapsed = (datetime.datetime.now(datetime.timezone.utc) - started).total_seconds()
-    out += ["", "What the sweeps decided: docs/design.md (Defaults). Where the time goes and "
+    out += ["", "What the sweeps decided: docs/defaults.md. Where the time goes and "
             "what would close the gaps: docs/benchmarks.md.", "",
             f"The run took {elapsed / 60:.1f} minutes.", ""]
     (args.out / "results.md").write_text("\n".join(out))

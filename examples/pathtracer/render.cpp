@@ -29,7 +29,7 @@ namespace pt {
 
 namespace {
 // The guided strategies draw three directions in four from the guide, the rest from the BSDF,
-// which bounds a sample's weight where Q missed light (docs/design.md, Defaults); "-pure"
+// which bounds a sample's weight where Q missed light (docs/defaults.md); "-pure"
 // samples the guide only.
 const std::vector<Strategy> strategies{
     {"bsdf", false, 0.0f}, {"guided", false, 0.75f},    {"guided-pure", false, 1.0f},
