@@ -941,6 +941,34 @@ TEST_CASE("an inverse-variance combination keeps the furnace and the door unbias
                nee.mean_standard_error);
 }
 
+TEST_CASE("the guide's share starts at the strategy's, learned unless fixed (--share, "
+          "--fixed-share)",
+          "[pathtracer][io]") {
+    const auto saved_share = [](float share, bool learns) {
+        const std::string file =
+            (std::filesystem::temp_directory_path() / "rlpg-test-share.guide").string();
+        pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 2);
+        settings.strategy.share = share;
+        settings.learns_share = learns;
+        settings.save_guide = file;
+        (void)tiny_render(pt::builtin_scene("cornell"), settings, 16, 16);
+        std::ifstream in(file, std::ios::binary);
+        std::optional<rlpg::Guide<>> guide = rlpg::Guide<>::load(in);
+        std::filesystem::remove(file);
+        REQUIRE(guide);
+        return guide->settings().share;
+    };
+    const rlpg::ShareSettings learned = saved_share(0.5f, true);
+    CHECK(learned.learned);
+    CHECK(learned.initial == 0.5f);
+    const rlpg::ShareSettings fixed = saved_share(0.6f, false);
+    CHECK_FALSE(fixed.learned);
+    CHECK(fixed.initial == 0.6f);
+    // A learned share starts within its bounds; a fixed one is the strategy's as it is.
+    CHECK(saved_share(0.95f, true).initial == rlpg::ShareSettings{}.max);
+    CHECK(saved_share(0.95f, false).initial == 0.95f);
+}
+
 TEST_CASE("a saved guide starts the next render where the last one stopped", "[pathtracer][io]") {
     const std::string file =
         (std::filesystem::temp_directory_path() / "rlpg-test-door.guide").string();

@@ -1311,7 +1311,7 @@ class Guide<Patches>::Vertex {
 
     const Guide* guide_;
     StateId state_ = 0;
-    bool empty_ = false;
+    bool empty_ = false; ///< guide_ is nowhere(); a flag, so the hot branch tests no static
     mutable bool framed_ = false;
     mutable Frame<float> frame_; ///< n from the start, s and t once framed_
 };
