@@ -5,6 +5,7 @@
 
 #include "rlpg/assert.hpp"
 #include "rlpg/colour.hpp"
+#include "rlpg/fine_patches.hpp"
 #include "rlpg/frame.hpp"
 #include "rlpg/guide.hpp"
 #include "rlpg/patches.hpp"
