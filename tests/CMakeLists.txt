@@ -16,7 +16,6 @@ set(RLPG_TEST_SOURCES
   test_sampler.cpp
   test_update.cpp
   test_guide.cpp
-  test_fine_patches.cpp
   test_refinement.cpp
   test_path_learner.cpp
   test_roulette.cpp

@@ -311,7 +311,7 @@ TEST_CASE("a direction's patch, mapped once, gives what the direction gives", "[
     CHECK(rlpg::states(by_patch).update(1, Guide::no_patch, 1.0f) ==
           rlpg::UpdateStatus::outside_domain);
     CHECK(rlpg::states(by_patch).update(1, 0, NAN) == rlpg::UpdateStatus::rejected);
-    CHECK_THROWS_AS(rlpg::states(by_patch).update(1, Guide::Fine::max_id() + 1, 1.0f),
+    CHECK_THROWS_AS(rlpg::states(by_patch).update(1, Guide::no_patch + 1, 1.0f),
                     rlpg_test::AssertionFailure);
 }
 
@@ -815,14 +815,14 @@ TEST_CASE("a saved guide loads back bit for bit and samples as before", "[guide]
               rlpg::states(learned.guide).radiance(learned.state, k));
     }
     CHECK(copy->validate());
-    // The header's layout: magic, version 7, then the patch count, little-endian.
+    // The header's layout: magic, version 6, then the patch count, little-endian.
     CHECK(bytes.substr(0, 8) == "rlpgQtbl");
-    CHECK(bytes.substr(8, 4) == std::string("\7\0\0\0", 4));
+    CHECK(bytes.substr(8, 4) == std::string("\6\0\0\0", 4));
     CHECK(bytes.substr(12, 4) == std::string("\x80\0\0\0", 4));
 }
 
-TEST_CASE("version 1 to 6 files load, with the default shares, the exact lookup, no "
-          "refinement, no split patches and Duff's frames",
+TEST_CASE("version 1 to 5 files load, with the default shares, the exact lookup, no "
+          "refinement and Duff's frames",
           "[guide][io]") {
     rlpg::GuideSettings settings;
     settings.learns = rlpg::LearnedRadiance::unsampled;
@@ -831,16 +831,8 @@ TEST_CASE("version 1 to 6 files load, with the default shares, the exact lookup,
     LearnedCone learned(10, glm::vec3(0.5f, 0.5f, 0.0f), settings);
     const std::string bytes = saved(learned.guide);
     const std::size_t lookup_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
-    const std::size_t points_at = lookup_at + 1 + 4 + 8 + 4 + 8 + 8; // in version 6
+    const std::size_t points_at = lookup_at + 1 + 4 + 8 + 4 + 8 + 8;
     const std::size_t states = rlpg::states(learned.guide).index().size();
-    // Version 6 is version 7 without the fine patches' settings before the state count and
-    // the split patches at the end (none here: their count).
-    const auto version_6 = [&](std::string file) {
-        file.resize(file.size() - 8);
-        file.erase(points_at - 8, 16);
-        file[8] = 6;
-        return file;
-    };
     // Version 5 is version 6 without the scene's fingerprint before the state count, each
     // state's tangent after its normal, the states' fingerprint after them and the colours at
     // the end.
@@ -854,8 +846,7 @@ TEST_CASE("version 1 to 6 files load, with the default shares, the exact lookup,
         file[8] = 5;
         return file;
     };
-    const std::string v6 = version_6(bytes);
-    const std::string v5 = version_5(v6);
+    const std::string v5 = version_5(bytes);
     // Version 4 is version 5 without the cell size and refinement after the lookup mode, and
     // version 3 is version 4 without the lookup mode after the lookup's other settings.
     std::string v4 = v5;
@@ -874,14 +865,13 @@ TEST_CASE("version 1 to 6 files load, with the default shares, the exact lookup,
     std::string v1 = v2;
     v1.erase(learns_at, 2);
     v1[8] = 1;
-    for (const std::string& file : {v1, v2, v3, v4, v5, v6}) {
+    for (const std::string& file : {v1, v2, v3, v4, v5}) {
         std::string error;
         std::optional<Guide> old = loaded(file, &error);
         INFO(error);
         REQUIRE(old);
         CHECK(old->settings().index.lookup == rlpg::Lookup::exact);
         CHECK(old->settings().refinement.memory_budget == 0);
-        CHECK(old->statistics().split_patches == 0);
         // Their rows were learned in Duff's frame of the query's normal: at a state's normal,
         // they are read in that frame still.
         for (rlpg::StateId s = 0; s < states; ++s) {
@@ -889,7 +879,7 @@ TEST_CASE("version 1 to 6 files load, with the default shares, the exact lookup,
             CHECK(rlpg::states(*old).frame(s, n).s == rlpg::Frame<float>::from_normal(n).s);
         }
         if (file[8] >= 3) {
-            CHECK(version_5(version_6(saved(*old))) == v5);
+            CHECK(version_5(saved(*old)) == v5);
             continue;
         }
         const bool version_1 = file[8] == 1;
@@ -918,9 +908,9 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_FALSE(loaded("not a guide at all, longer than a header would be", &error));
     CHECK_THAT(error, rlpg_test::contains("magic"));
     std::string version = bytes;
-    version[8] = 8;
+    version[8] = 7;
     CHECK_FALSE(loaded(version, &error));
-    CHECK_THAT(error, rlpg_test::contains("version 8"));
+    CHECK_THAT(error, rlpg_test::contains("version 7"));
     version[8] = 0;
     CHECK_FALSE(loaded(version, &error));
     CHECK_THAT(error, rlpg_test::contains("version 0"));
@@ -941,9 +931,8 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_FALSE(rlpg::Guide<rlpg::HemispherePatches<4, 8>>::load(in, &error));
     CHECK_THAT(error, rlpg_test::contains("128 patches (8 x 16)"));
     // A NaN in the table, a negative value, a hostile state count, a bad setting.
-    // After the shares and colours, the count of split patches: none here.
     const std::size_t shares_at =
-        bytes.size() - 8 - (4 + 16) * rlpg::states(learned.guide).index().size();
+        bytes.size() - (4 + 16) * rlpg::states(learned.guide).index().size();
     std::string nan_value = bytes;
     const float nan = std::numeric_limits<float>::quiet_NaN();
     std::memcpy(&nan_value[shares_at - 8], &nan, 4);
@@ -955,7 +944,7 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     CHECK_THAT(error, rlpg_test::contains("share's parameter is not finite"));
     std::string negative_colour = bytes;
     const float minus_one = -1.0f;
-    std::memcpy(&negative_colour[bytes.size() - 8 - 16], &minus_one, 4);
+    std::memcpy(&negative_colour[bytes.size() - 16], &minus_one, 4);
     CHECK_FALSE(loaded(negative_colour, &error));
     CHECK_THAT(error, rlpg_test::contains("colour is negative"));
     const std::size_t lookup_at = 8 + 4 * 4 + 1 + 5 * 4 + 1 + 2 + 1 + 4 * 4 + 2 * 4 + 8;
@@ -963,7 +952,7 @@ TEST_CASE("anything but a saved guide of the same layout is refused with its rea
     meaningless[lookup_at] = 2;
     CHECK_FALSE(loaded(meaningless, &error));
     CHECK_THAT(error, rlpg_test::contains("has no meaning"));
-    const std::size_t states_at = lookup_at + 1 + 4 + 8 + 4 + 8 + 16;
+    const std::size_t states_at = lookup_at + 1 + 4 + 8 + 4 + 8;
     std::string hostile = bytes.substr(0, states_at + 8);
     for (int i = 0; i < 8; ++i) {
         hostile[states_at + std::size_t(i)] = i < 4 ? '\xff' : '\0'; // 2^32 - 1 states

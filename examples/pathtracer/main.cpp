@@ -43,9 +43,6 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
                         arrive (default 16; 0: it keeps the states it starts from)
   --prior-visits X      rlpg's pseudo-visits of a row's mean in each entry (default 4)
   --patches N           direction patches per state: 32, 128 (default) or 512
-  --fine-patches X      rlpg's split patches per state on average, each into 64 fine ones
-                        where its light concentrates (default 0.5; 0: none)
-  --fine-floor X        the uniform share of a split patch's fine patches (default 0.5)
   --lookup L            which state a point learns in: cell (default; its grid cell's,
                         rlpg::Lookup::by_cell) or exact (the nearest: Voronoi cells)
   --cell-size X         the lookup's grid cell, in state spacings (default 1)
@@ -107,8 +104,6 @@ struct Options {
     double guide_memory = double(pt::default_guide_memory) / (1 << 20);
     float prior_visits = rlpg::GuideSettings{}.prior_visits;
     unsigned patches = 128;
-    float fine_patches = rlpg::FinePatchSettings{}.per_state;
-    float fine_floor = rlpg::FinePatchSettings{}.uniform_floor;
     std::string lookup = "cell";
     float cell_size = pt::RenderSettings{}.guide.index.cell_size_factor;
     std::string placement = "surfaces";
@@ -211,10 +206,6 @@ void check(const Options& o) {
     require(o.max_depth == unset || o.max_depth >= 1 || o.max_depth == -1,
             "--max-depth must be -1 (no limit) or at least 1", o.max_depth);
     require(o.prior_visits >= 0.0f, "--prior-visits must be at least 0", o.prior_visits);
-    require(o.fine_patches >= 0.0f && o.fine_patches <= 4.0f, "--fine-patches must be in [0, 4]",
-            o.fine_patches);
-    require(o.fine_floor > 0.0f && o.fine_floor <= 1.0f, "--fine-floor must be in (0, 1]",
-            o.fine_floor);
     require(o.refresh_every >= 1, "--refresh-every must be at least 1", o.refresh_every);
     require(o.learning_rate >= 0.0f && o.learning_rate <= 1.0f, "--learning-rate must be in [0, 1]",
             o.learning_rate);
@@ -273,8 +264,6 @@ std::map<std::string, Setter> setters_of(Options& o) {
         {"--max-depth", numeric(o.max_depth)},
         {"--prior-visits", numeric(o.prior_visits)},
         {"--patches", numeric(o.patches)},
-        {"--fine-patches", numeric(o.fine_patches)},
-        {"--fine-floor", numeric(o.fine_floor)},
         {"--lookup", text(o.lookup)},
         {"--cell-size", numeric(o.cell_size)},
         {"--placement", text(o.placement)},
@@ -480,8 +469,6 @@ pt::RenderSettings settings_of(const Options& o, const pt::Scene& scene, const s
                                        ? rlpg::LearningRate::fixed(o.learning_rate)
                                        : rlpg::LearningRate::harmonic();
     settings.patches = o.patches;
-    settings.guide.fine_patches.per_state = o.fine_patches;
-    settings.guide.fine_patches.uniform_floor = o.fine_floor;
     settings.guide.index.lookup = o.lookup == "cell" ? rlpg::Lookup::by_cell : rlpg::Lookup::exact;
     settings.guide.index.cell_size_factor = o.cell_size;
     settings.guide.refinement.memory_budget = std::size_t(o.guide_memory * (1 << 20));
@@ -510,11 +497,10 @@ void print_result(const Options& o, const std::string& name, const pt::RenderRes
         result.last.vertex_nanoseconds, 100.0 * result.last.upkeep_share);
     if (result.states) {
         const rlpg::GuideStatistics& g = result.guide_statistics;
-        std::printf(", states %zu of %zu visited, %zu split patches, %.1f MiB, lookup cache %zu "
-                    "%s, %llu lookups by the tree",
-                    g.visited_states, result.states, g.split_patches,
-                    double(result.guide_bytes) / (1 << 20), g.cached_cells,
-                    o.lookup == "cell" ? "answers" : "cells",
+        std::printf(", states %zu of %zu visited, %.1f MiB, lookup cache %zu %s, %llu "
+                    "lookups by the tree",
+                    g.visited_states, result.states, double(result.guide_bytes) / (1 << 20),
+                    g.cached_cells, o.lookup == "cell" ? "answers" : "cells",
                     static_cast<unsigned long long>(g.tree_queries));
         if (g.cache_too_small()) {
             std::printf(" (warning: the lookup cache is too small for this scene)");

@@ -41,7 +41,6 @@
 #include "rlpg/detail/hash.hpp"
 #include "rlpg/detail/prefetch.hpp"
 #include "rlpg/detail/sum.hpp"
-#include "rlpg/fine_patches.hpp"
 #include "rlpg/frame.hpp"
 #include "rlpg/patches.hpp"
 #include "rlpg/points.hpp"
@@ -88,9 +87,6 @@ struct GuideSettings {
     /// A memory budget within which refine() adds states where paths arrive; needs
     /// Lookup::by_cell.
     RefinementSettings refinement{};
-    /// Where patches split into fine ones, so that sampling aims at sources smaller than a
-    /// patch; refine() splits and merges them.
-    FinePatchSettings fine_patches{};
     /// The renderer's fingerprint of its scene (0: none), saved with the guide, so that a
     /// renderer loading one can tell a guide learned on another scene; merge() refuses two.
     std::uint64_t scene_fingerprint = 0;
@@ -100,7 +96,7 @@ struct GuideSettings {
 struct DirectionSample {
     glm::vec3 direction;
     float pdf;
-    unsigned patch; ///< the direction's id (its patch or fine patch), for pdf() and update()
+    unsigned patch; ///< the direction's patch, for the patch overloads of pdf() and update()
 };
 
 enum class UpdateStatus { stored, clamped, rejected, outside_domain };
@@ -147,7 +143,6 @@ struct GuideStatistics {
     std::size_t stale_rows = 0;
     std::size_t cached_cells = 0;   ///< StateIndex::cached_cells()
     std::uint64_t tree_queries = 0; ///< lookups the k-d tree answered (StateIndex::tree_queries)
-    std::size_t split_patches = 0;  ///< patches split into fine ones (FinePatchSettings)
 
     /// True when the k-d tree answered more than 5% of the lookups (counted as updates) beyond
     /// the one that fills each cached cell: the cache is too small for the cells paths visit,
@@ -170,7 +165,6 @@ class Guide {
 
   public:
     using PatchLayout = Patches;
-    using Fine = FinePatches<Patches>;
     static constexpr unsigned patch_count = Patches::count;
     /// Marks a direction below the hemisphere of a normal.
     static constexpr unsigned no_patch = patch_count;
@@ -255,7 +249,7 @@ class Guide {
                 return false;
             }
         }
-        return fine_.valid();
+        return true;
     }
 
     [[nodiscard]] GuideStatistics statistics() const {
@@ -276,13 +270,11 @@ class Guide {
         stats.refreshed_rows = std::size_t(refreshed_.load());
         stats.cached_cells = index_.cached_cells();
         stats.tree_queries = index_.tree_queries();
-        stats.split_patches = fine_.used();
         return stats;
     }
 
     [[nodiscard]] std::size_t bytes_used() const {
-        return sizeof(*this) + index_.bytes_used() + table_.bytes_used() + fine_.bytes_used() -
-               sizeof(Fine) +
+        return sizeof(*this) + index_.bytes_used() + table_.bytes_used() +
                index_.size() * (sizeof(Snapshot) + ShareLearner::bytes_per_state() +
                                 ColourLearner::bytes_per_state());
     }
@@ -291,19 +283,73 @@ class Guide {
         return sizeof(Guide) + StateIndex::bytes_for(states, live_index(settings, states, 0.0f)) +
                sizeof(QTable<patch_count>) +
                states * (QTable<patch_count>::row_bytes() + 1 + sizeof(Snapshot) +
-                         ShareLearner::bytes_per_state() + ColourLearner::bytes_per_state()) +
-               fine_rows(states, settings.fine_patches) * Fine::bytes_per_row();
+                         ShareLearner::bytes_per_state() + ColourLearner::bytes_per_state());
     }
 
     /// Splits the busiest states where their lookups landed, within the memory budget, each
     /// child starting from its parent's row, share and half its visits (docs/design.md,
-    /// Refinement); then splits the patches where rows concentrate and merges those that no
-    /// longer do (FinePatchSettings). Returns the states added (0 without a budget).
-    /// Exclusive; StateIds, vertices, locations and direction ids from before are void after.
+    /// Refinement). Returns the states added (0 without a budget). Exclusive; StateIds,
+    /// vertices and locations from before are void after.
     std::size_t refine() {
-        const std::size_t added = refine_states();
-        refine_patches();
-        return added;
+        const RefinementSettings& r = settings_.refinement;
+        if (r.memory_budget == 0) {
+            return 0;
+        }
+        const std::size_t max_states = states_within(r.memory_budget, settings_);
+        std::vector<StatePoint> points(index_.size());
+        std::vector<std::uint64_t> updates(index_.size());
+        std::uint64_t all_updates = 0;
+        for (std::size_t s = 0; s < index_.size(); ++s) {
+            points[s] = index_.point(StateId(s));
+            for (unsigned k = 0; k < patch_count; ++k) {
+                updates[s] += table_.visits(s, k);
+            }
+            all_updates += updates[s];
+        }
+        std::vector<Arrival> arrivals;
+        index_.for_each_answer([&](const Arrival& a) { arrivals.push_back(a); });
+        const std::size_t answered = arrivals.size();
+        const RefinementPlan plan = plan_refinement(points, updates, std::move(arrivals),
+                                                    max_states, split_threshold(r, all_updates));
+        const std::size_t n = plan.points.size();
+        if (answered == 0 || (plan.added() == 0 && answered >= n && answered < 3 * n)) {
+            return 0; // nothing to split, and cells of the right size
+        }
+        // Cells for two answers a state, half what the cache holds, over the surfaces the paths
+        // met: cells shrink as states are added, or where states have too few cells to split
+        // by, and grow where the cache would fill.
+        const float scaled =
+            index_.cell_size() * float(std::sqrt(double(answered) / double(2 * n)));
+        // A scene whose spacing overflows keeps the cell the spacing gives.
+        const float cell = scaled > 0.0f && std::isfinite(scaled) ? scaled : 0.0f;
+        StateIndex index(plan.points, live_index(settings_, n, cell));
+        QTable<patch_count> table(plan.points.size(), settings_.initial_value);
+        ShareLearner shares(plan.points.size(), settings_.share);
+        ColourLearner colours(plan.points.size());
+        std::unique_ptr<Snapshot[]> snapshots(new Snapshot[n]);
+        for (std::size_t s = 0; s < n; ++s) {
+            const StateId from = plan.source[s];
+            for (unsigned k = 0; k < patch_count; ++k) {
+                const std::uint32_t visits = table_.visits(from, k);
+                table.store(s, k, table_.value(from, k), plan.child[s] ? visits / 2 : visits);
+            }
+            shares.restore(s, shares_.parameter(from));
+            colours.restore(s, colours_.mean(from), colours_.weight(from));
+            // A child on its parent's plane keeps its parent's frame, as its row does.
+            snapshots[s].tangent = plan.points[s].normal == points[from].normal
+                                       ? snapshots_[from].tangent
+                                       : tangent_of(plan.points[s].normal);
+        }
+        index_ = std::move(index);
+        table_ = std::move(table);
+        shares_ = std::move(shares);
+        colours_ = std::move(colours);
+        snapshots_ = std::move(snapshots);
+        for (std::size_t s = 0; s < n; ++s) {
+            (void)table_.take_changed(s);
+            rebuild_snapshot(s);
+        }
+        return plan.added();
     }
 
     /// Writes the guide, its patch layout, settings, state points and table (values and visit
@@ -342,10 +388,6 @@ class Guide {
         w.u64(settings_.refinement.memory_budget);
         w.f32(settings_.refinement.split_factor);
         w.u64(settings_.scene_fingerprint);
-        w.f32(settings_.fine_patches.per_state);
-        w.f32(settings_.fine_patches.min_gain);
-        w.u32(settings_.fine_patches.min_visits);
-        w.f32(settings_.fine_patches.uniform_floor);
         w.u64(index_.size());
         for (std::size_t s = 0; s < index_.size(); ++s) {
             const StatePoint& p = index_.point(StateId(s));
@@ -369,17 +411,6 @@ class Guide {
         for (std::size_t s = 0; s < index_.size(); ++s) {
             w.vec3(colours_.mean(s));
             w.f32(colours_.weight(s));
-        }
-        w.u64(fine_.used());
-        for (std::size_t r = 0; r < fine_.rows(); ++r) {
-            if (const auto owner = fine_.owner(r)) {
-                w.u32(owner->first);
-                w.u32(owner->second);
-                for (unsigned j = 0; j < Fine::count; ++j) {
-                    w.f32(fine_.table().value(r, j));
-                    w.u32(fine_.table().visits(r, j));
-                }
-            }
         }
     }
 
@@ -444,7 +475,6 @@ class Guide {
                 table_.store(s, k, float(value), std::uint32_t(visits));
             }
         }
-        merge_fine(other);
         rejected_.add(other.rejected_.load());
         clamped_.add(other.clamped_.load());
         outside_domain_.add(other.outside_domain_.load());
@@ -490,65 +520,35 @@ class Guide {
     /// hemisphere. Equals sample().pdf except on patch borders, a set of measure zero.
     [[nodiscard]] float pdf(StateId state, const glm::vec3& normal,
                             const glm::vec3& direction) const {
-        return pdf(state, patch(state, normal, direction));
+        return pdf(state, patch(frame(state, normal), direction));
     }
-    /// The same for a direction's id (no_patch: density 0).
-    [[nodiscard]] float pdf(StateId state, unsigned id) const {
-        if (id == no_patch) {
-            return 0.0f;
-        }
-        const Snapshot& s = snapshot(state);
-        const unsigned patch = Fine::patch_of(id);
-        const float coarse = s.cdf.probability(patch) * inverse_solid_angle;
-        const unsigned slot = Fine::is_fine(id) ? s.fine.find(patch) : FineSlots::count;
-        return slot == FineSlots::count
-                   ? coarse
-                   : coarse * fine_.cdf(s.fine.row[slot]).probability(Fine::fine_of(id)) *
-                         float(Fine::count);
+    /// The same for a direction's patch (or no_patch, density 0).
+    [[nodiscard]] float pdf(StateId state, unsigned patch) const {
+        return patch == no_patch ? 0.0f
+                                 : snapshot(state).cdf.probability(patch) * inverse_solid_angle;
     }
 
     /// What Q has learned to arrive through a patch (reduced, with the row's prior), as of the
     /// last refresh: for roulette and splitting (WeightWindow). Read back from the snapshot, so
-    /// it costs no cache line beyond pdf()'s, to within 2^-16 of the row's weight (a fine
-    /// patch's, from its split patch's distribution). 0 for no_patch, for a row that learned
-    /// nothing, and under uniform_floor 1.
-    [[nodiscard]] float radiance(StateId state, unsigned id) const {
-        const unsigned patch = Fine::patch_of(id);
+    /// it costs no cache line beyond pdf()'s, to within 2^-16 of the row's weight. 0 for
+    /// no_patch, for a row that learned nothing, and under uniform_floor 1.
+    [[nodiscard]] float radiance(StateId state, unsigned patch) const {
         if (patch == no_patch) {
             return 0.0f;
         }
         const Snapshot& s = snapshot(state);
-        // The patch's weight in the row, over the row's sum, and its mean cosine; for a fine
-        // patch, its share of that weight and its band's cosine.
-        float share = s.cdf.probability(patch) - settings_.uniform_floor / float(patch_count);
-        const bool product = settings_.cosine_product;
-        float cosine = product ? mean_cosines<Patches>[patch] : 1.0f;
-        const unsigned slot = Fine::is_fine(id) ? s.fine.find(patch) : FineSlots::count;
-        if (slot != FineSlots::count) {
-            const unsigned j = Fine::fine_of(id);
-            const float floor = settings_.fine_patches.uniform_floor;
-            const float fine = fine_.cdf(s.fine.row[slot]).probability(j) - floor / Fine::count;
-            share *= floor < 1.0f ? fine * float(Fine::count) / (1.0f - floor) : 1.0f;
-            cosine = product ? Fine::mean_cosine(patch, j / Fine::side) : 1.0f;
-        }
-        return share > 0.0f && cosine > 0.0f ? share * s.radiance_scale / cosine : 0.0f;
+        const float share = s.cdf.probability(patch) - settings_.uniform_floor / float(patch_count);
+        const float weight = settings_.cosine_product ? mean_cosines<Patches>[patch] : 1.0f;
+        return share > 0.0f && weight > 0.0f ? share * s.radiance_scale / weight : 0.0f;
     }
 
-    /// The id of a unit world direction at the state (its fine patch where its patch is split,
-    /// else its patch), in the normal's hemisphere, or no_patch. The direction-taking members
-    /// map each direction they are given; a renderer that needs the same direction's pdf,
-    /// prefetch and update maps it once here (sample() returns its id) and passes the id.
+    /// The patch a unit world direction falls in at the state, in the normal's hemisphere, or
+    /// no_patch. The direction-taking members map each direction they are given; a renderer
+    /// that needs the same direction's pdf, prefetch and update maps it once here (sample()
+    /// returns its patch) and passes the patch instead.
     [[nodiscard]] unsigned patch(StateId state, const glm::vec3& normal,
                                  const glm::vec3& direction) const {
-        return patch(state, frame(state, normal), direction);
-    }
-    unsigned patch(StateId state, const Frame<float>& frame, const glm::vec3& direction) const {
-        const unsigned k = patch(frame, direction);
-        if (k == no_patch || fine_slots(state).find(k) == FineSlots::count) {
-            return k;
-        }
-        const glm::vec3 local = frame.to_local(direction);
-        return Fine::id(k, Fine::locate(local / std::sqrt(glm::dot(local, local))));
+        return patch(frame(state, normal), direction);
     }
 
     /// The bounce term of the update target for a segment ending at state y, from the snapshot:
@@ -608,16 +608,9 @@ class Guide {
     void prefetch_update(StateId state, const glm::vec3& normal, const glm::vec3& direction) const {
         prefetch_update(state, patch(state, normal, direction));
     }
-    void prefetch_update(StateId state, unsigned id) const {
-        if (id != no_patch) {
-            table_.prefetch(state, Fine::patch_of(id));
-        }
-        if (Fine::is_fine(id)) {
-            const FineSlots& slots = fine_slots(state);
-            const unsigned slot = slots.find(Fine::patch_of(id));
-            if (slot != FineSlots::count) {
-                fine_.table().prefetch(slots.row[slot], Fine::fine_of(id));
-            }
+    void prefetch_update(StateId state, unsigned patch) const {
+        if (patch != no_patch) {
+            table_.prefetch(state, patch);
         }
         shares_.prefetch(state);
         colours_.prefetch(state);
@@ -628,174 +621,15 @@ class Guide {
     /// Direct table access, for loading a saved table and for tests; call refresh() after.
     [[nodiscard]] QTable<patch_count>& table() { return table_; }
 
-    /// The states' part of refine().
-    std::size_t refine_states() {
-        const RefinementSettings& r = settings_.refinement;
-        if (r.memory_budget == 0) {
-            return 0;
-        }
-        const std::size_t max_states = states_within(r.memory_budget, settings_);
-        std::vector<StatePoint> points(index_.size());
-        std::vector<std::uint64_t> updates(index_.size());
-        std::uint64_t all_updates = 0;
-        for (std::size_t s = 0; s < index_.size(); ++s) {
-            points[s] = index_.point(StateId(s));
-            for (unsigned k = 0; k < patch_count; ++k) {
-                updates[s] += table_.visits(s, k);
-            }
-            all_updates += updates[s];
-        }
-        std::vector<Arrival> arrivals;
-        index_.for_each_answer([&](const Arrival& a) { arrivals.push_back(a); });
-        const std::size_t answered = arrivals.size();
-        const RefinementPlan plan = plan_refinement(points, updates, std::move(arrivals),
-                                                    max_states, split_threshold(r, all_updates));
-        const std::size_t n = plan.points.size();
-        if (answered == 0 || (plan.added() == 0 && answered >= n && answered < 3 * n)) {
-            return 0; // nothing to split, and cells of the right size
-        }
-        // Cells for two answers a state, half what the cache holds, over the surfaces the paths
-        // met: cells shrink as states are added, or where states have too few cells to split
-        // by, and grow where the cache would fill.
-        const float scaled =
-            index_.cell_size() * float(std::sqrt(double(answered) / double(2 * n)));
-        // A scene whose spacing overflows keeps the cell the spacing gives.
-        const float cell = scaled > 0.0f && std::isfinite(scaled) ? scaled : 0.0f;
-        StateIndex index(plan.points, live_index(settings_, n, cell));
-        QTable<patch_count> table(plan.points.size(), settings_.initial_value);
-        ShareLearner shares(plan.points.size(), settings_.share);
-        ColourLearner colours(plan.points.size());
-        std::unique_ptr<Snapshot[]> snapshots(new Snapshot[n]);
-        for (std::size_t s = 0; s < n; ++s) {
-            const StateId from = plan.source[s];
-            for (unsigned k = 0; k < patch_count; ++k) {
-                const std::uint32_t visits = table_.visits(from, k);
-                table.store(s, k, table_.value(from, k), plan.child[s] ? visits / 2 : visits);
-            }
-            shares.restore(s, shares_.parameter(from));
-            colours.restore(s, colours_.mean(from), colours_.weight(from));
-            // A child on its parent's plane keeps its parent's frame, as its row does.
-            snapshots[s].tangent = plan.points[s].normal == points[from].normal
-                                       ? snapshots_[from].tangent
-                                       : tangent_of(plan.points[s].normal);
-            // The state that keeps its id keeps its split patches (release_orphans).
-            snapshots[s].fine = from == s ? snapshots_[from].fine : FineSlots{};
-        }
-        index_ = std::move(index);
-        table_ = std::move(table);
-        shares_ = std::move(shares);
-        colours_ = std::move(colours);
-        snapshots_ = std::move(snapshots);
-        for (std::size_t s = 0; s < n; ++s) {
-            (void)table_.take_changed(s);
-            rebuild_snapshot(s);
-        }
-        release_orphans(plan);
-        return plan.added();
-    }
-
-    /// Releases the fine rows of states no new state keeps under their id; the rest stay.
-    void release_orphans(const RefinementPlan& plan) {
-        std::vector<bool> kept(plan.points.size(), false);
-        for (std::size_t s = 0; s < plan.points.size(); ++s) {
-            kept[s] = plan.source[s] == s;
-        }
-        for (std::size_t r = 0; r < fine_.rows(); ++r) {
-            const auto owner = fine_.owner(r);
-            if (owner && (owner->first >= kept.size() || !kept[owner->first])) {
-                fine_.release(r);
-            }
-        }
-    }
-
-    /// Splits and merges patches (see refine()), within a pool that follows the states.
-    void refine_patches() {
-        const FinePatchSettings& f = settings_.fine_patches;
-        const std::size_t rows = fine_rows(index_.size(), f);
-        if (rows != fine_.rows()) {
-            fine_.resize(rows);
-            for (std::size_t s = 0; s < index_.size(); ++s) {
-                snapshots_[s].fine = FineSlots{};
-            }
-            for (std::size_t r = 0; r < fine_.rows(); ++r) {
-                if (const auto owner = fine_.owner(r)) {
-                    add_slot(owner->first, owner->second, std::uint16_t(r));
-                }
-            }
-        }
-        const float split_at = f.min_gain / float(patch_count);
-        std::vector<bool> changed(index_.size(), false);
-        for (std::size_t s = 0; s < index_.size(); ++s) {
-            FineSlots& slots = snapshots_[s].fine;
-            for (unsigned i = 0; i < FineSlots::count; ++i) {
-                const unsigned k = slots.patch[i];
-                if (k != FineSlots::empty && snapshots_[s].cdf.probability(k) < split_at / 2) {
-                    fine_.release(slots.row[i]);
-                    slots.patch[i] = FineSlots::empty;
-                    changed[s] = true;
-                }
-            }
-        }
-        for (const auto& [visits, s, k] : split_candidates(split_at, f.min_visits)) {
-            (void)visits;
-            if (snapshots_[s].fine.free() == 0) {
-                continue;
-            }
-            const std::optional<std::uint16_t> row = fine_.split(s, k, table_.value(s, k));
-            if (!row) {
-                break;
-            }
-            add_slot(s, k, *row);
-            changed[s] = true;
-        }
-        for (std::size_t s = 0; s < index_.size(); ++s) {
-            if (changed[s]) {
-                (void)table_.take_changed(s);
-                rebuild_snapshot(s);
-            }
-        }
-    }
-
-    /// Patches that qualify to split, most visited first: (visits, state, patch).
-    std::vector<std::tuple<std::uint32_t, StateId, unsigned>>
-    split_candidates(float split_at, std::uint32_t min_visits) const {
-        std::vector<std::tuple<std::uint32_t, StateId, unsigned>> candidates;
-        for (std::size_t s = 0; fine_.rows() > 0 && s < index_.size(); ++s) {
-            const Snapshot& snap = snapshots_[s];
-            for (unsigned k = 0; snap.fine.free() > 0 && k < patch_count; ++k) {
-                const std::uint32_t visits = table_.visits(s, k);
-                if (visits >= min_visits && snap.cdf.probability(k) >= split_at &&
-                    snap.fine.find(k) == FineSlots::count) {
-                    candidates.emplace_back(visits, StateId(s), k);
-                }
-            }
-        }
-        std::sort(candidates.begin(), candidates.end(), std::greater<>());
-        return candidates;
-    }
-
-    void add_slot(StateId state, unsigned patch, std::uint16_t row) {
-        FineSlots& slots = snapshots_[state].fine;
-        const unsigned slot = slots.find(FineSlots::empty);
-        RLPG_ASSERT(slot < FineSlots::count, "no free slot");
-        slots.patch[slot] = std::uint16_t(patch);
-        slots.row[slot] = row;
-    }
-
-    /// The pool's rows for `states` states.
-    static std::size_t fine_rows(std::size_t states, const FinePatchSettings& f) {
-        return std::min(Fine::max_rows, std::size_t(double(f.per_state) * double(states)));
-    }
-
     /// update() with the target reduced and its colour.
-    UpdateStatus learn(StateId x, unsigned id, float target, const glm::vec3& colour) {
-        RLPG_ASSERT(id <= Fine::max_id(), "direction id out of range");
+    UpdateStatus learn(StateId x, unsigned patch, float target, const glm::vec3& colour) {
+        RLPG_ASSERT(patch <= no_patch, "patch out of range");
         const ScreenedTarget screened = screen_target(target, settings_.max_target);
         if (screened.status == TargetStatus::rejected) {
             rejected_.add(1);
             return UpdateStatus::rejected;
         }
-        if (id == no_patch) {
+        if (patch == no_patch) {
             outside_domain_.add(1);
             return UpdateStatus::outside_domain;
         }
@@ -803,15 +637,6 @@ class Guide {
         colours_.learn(x, screened.status == TargetStatus::clamped
                               ? colour * (screened.value / target)
                               : colour);
-        const unsigned patch = Fine::patch_of(id);
-        if (Fine::is_fine(id)) { // before the patch's entry, whose flag publishes both
-            const FineSlots& slots = fine_slots(x);
-            const unsigned slot = slots.find(patch);
-            if (slot != FineSlots::count) {
-                fine_.table().update(slots.row[slot], Fine::fine_of(id), screened.value,
-                                     settings_.learning_rate);
-            }
-        }
         table_.update(x, patch, screened.value, settings_.learning_rate);
         if (screened.status == TargetStatus::clamped) {
             clamped_.add(1);
@@ -821,20 +646,9 @@ class Guide {
     }
 
     DirectionSample sample(StateId state, const Frame<float>& frame, const glm::vec2& u) const {
-        const Snapshot& s = snapshot(state);
-        const DiscreteSample pick = s.cdf.sample(u.x);
-        const float pdf = pick.probability * inverse_solid_angle;
-        const unsigned slot = s.fine.find(pick.index);
-        if (slot == FineSlots::count) {
-            const glm::vec3 local = Patches::direction(pick.index, glm::vec2(pick.remapped, u.y));
-            return {frame.to_world(local), pdf, pick.index};
-        }
-        // The patch's remapped number picks the fine patch, and what is left of it its z.
-        const DiscreteSample fine = fine_.cdf(s.fine.row[slot]).sample(pick.remapped);
-        const glm::vec3 local =
-            Fine::direction(pick.index, fine.index, glm::vec2(fine.remapped, u.y));
-        return {frame.to_world(local), pdf * fine.probability * float(Fine::count),
-                Fine::id(pick.index, fine.index)};
+        const DiscreteSample pick = snapshot(state).cdf.sample(u.x);
+        const glm::vec3 local = Patches::direction(pick.index, glm::vec2(pick.remapped, u.y));
+        return {frame.to_world(local), pick.probability * inverse_solid_angle, pick.index};
     }
 
     static unsigned patch(const Frame<float>& frame, const glm::vec3& direction) {
@@ -883,8 +697,7 @@ class Guide {
         : settings_(checked(settings, count)),
           index_(std::move(states), live_index(settings, count, settings.index.cell_size)),
           table_(index_.size(), settings.initial_value), shares_(index_.size(), settings.share),
-          colours_(index_.size()), snapshots_(new Snapshot[index_.size()]),
-          fine_(fine_rows(index_.size(), settings.fine_patches)) {
+          colours_(index_.size()), snapshots_(new Snapshot[index_.size()]) {
         for (std::size_t s = 0; s < index_.size(); ++s) {
             snapshots_[s].tangent = tangent_of(index_.point(StateId(s)).normal);
             rebuild_snapshot(s);
@@ -901,13 +714,12 @@ class Guide {
         float share = 0.0f;      ///< the state's share, ShareLearner::share
         glm::vec3 tangent{0.0f}; ///< the state's tangent (see Frames); set once
         glm::vec3 tint{1.0f};    ///< ColourLearner::tint
-        FineSlots fine;          ///< its split patches: set by refine() alone
     };
 
     static constexpr float inverse_solid_angle = float(1.0 / Patches::solid_angle);
 
     static constexpr char file_magic[8] = {'r', 'l', 'p', 'g', 'Q', 't', 'b', 'l'};
-    static constexpr std::uint32_t file_version = 7;
+    static constexpr std::uint32_t file_version = 6;
     static constexpr std::uint64_t max_cells_per_state = 64;
     /// The layout's bands and sectors where it has them (a PatchGrid), else 0 and 0.
     static constexpr std::array<std::uint32_t, 2> layout_grid() {
@@ -1062,13 +874,6 @@ class Guide {
             version >= 5 ? r.f32() : settings.refinement.split_factor;
         // Versions 1 to 5 predate fingerprints.
         settings.scene_fingerprint = version >= 6 ? r.u64() : 0;
-        // Versions 1 to 6 predate fine patches: their guides split with the defaults.
-        if (version >= 7) {
-            settings.fine_patches.per_state = r.f32();
-            settings.fine_patches.min_gain = r.f32();
-            settings.fine_patches.min_visits = r.u32();
-            settings.fine_patches.uniform_floor = r.f32();
-        }
         const bool meaningful = rule <= 1 && cosine_product <= 1 && learns <= 2 && reduction <= 2 &&
                                 learned <= 1 && lookup <= 1;
         return {settings, max_cells, budget, meaningful};
@@ -1135,45 +940,6 @@ class Guide {
                 return false;
             }
         }
-        return version < 7 || read_fine(r, reason);
-    }
-
-    /// The split patches and their fine values, checked.
-    bool read_fine(detail::BinaryReader& r, std::string& reason) {
-        const std::uint64_t used = r.u64();
-        if (r.ok() && used > fine_.rows()) {
-            reason = "more split patches than fine_patches.per_state holds";
-            return false;
-        }
-        for (std::uint64_t i = 0; r.ok() && i < used; ++i) {
-            const std::uint32_t state = r.u32();
-            const std::uint32_t patch = r.u32();
-            if (!r.ok()) {
-                break;
-            }
-            if (state >= index_.size() || patch >= patch_count ||
-                fine_slots(state).find(patch) != FineSlots::count ||
-                fine_slots(state).free() == 0) {
-                reason = "a split patch's state or patch is out of range, repeated, or one of "
-                         "more than a state holds";
-                return false;
-            }
-            const std::uint16_t row = *fine_.split(state, patch, 0.0f);
-            add_slot(state, patch, row);
-            for (unsigned j = 0; j < Fine::count; ++j) {
-                const float value = r.f32();
-                const std::uint32_t visits = r.u32();
-                if (!(value >= 0.0f) || !std::isfinite(value)) {
-                    reason = "a fine value is negative or not finite";
-                    return false;
-                }
-                fine_.table().store(row, j, value, visits);
-            }
-        }
-        if (!r.ok()) {
-            reason = "truncated in the split patches";
-            return false;
-        }
         return true;
     }
 
@@ -1214,10 +980,6 @@ class Guide {
             {"refinement", a.refinement.memory_budget == b.refinement.memory_budget &&
                                a.refinement.split_factor == b.refinement.split_factor},
             {"scene_fingerprint", a.scene_fingerprint == b.scene_fingerprint},
-            {"fine_patches", a.fine_patches.per_state == b.fine_patches.per_state &&
-                                 a.fine_patches.min_gain == b.fine_patches.min_gain &&
-                                 a.fine_patches.min_visits == b.fine_patches.min_visits &&
-                                 a.fine_patches.uniform_floor == b.fine_patches.uniform_floor},
         };
         for (const auto& [name, equal] : same) {
             if (!equal) {
@@ -1255,35 +1017,6 @@ class Guide {
             const glm::vec3 pooled = colours_.mean(state) * (n1 / (n1 + n2)) +
                                      other.colours_.mean(state) * (n2 / (n1 + n2));
             colours_.restore(state, pooled, std::min(n1 + n2, ColourLearner::max_weight));
-        }
-    }
-
-    /// Pools the fine values of the patches both guides split; a patch only `other` split
-    /// keeps this guide's resolution.
-    void merge_fine(const Guide& other) {
-        for (std::size_t r = 0; r < other.fine_.rows(); ++r) {
-            const auto owner = other.fine_.owner(r);
-            if (!owner) {
-                continue;
-            }
-            const FineSlots& slots = fine_slots(owner->first);
-            const unsigned slot = slots.find(owner->second);
-            if (slot == FineSlots::count) {
-                continue;
-            }
-            QTable<Fine::count>& mine = fine_.table();
-            const QTable<Fine::count>& theirs = other.fine_.table();
-            for (unsigned j = 0; j < Fine::count; ++j) {
-                const double n1 = mine.visits(slots.row[slot], j);
-                const double n2 = theirs.visits(r, j);
-                if (n2 > 0.0) {
-                    const double value =
-                        (n1 * mine.value(slots.row[slot], j) + n2 * theirs.value(r, j)) / (n1 + n2);
-                    mine.store(
-                        slots.row[slot], j, float(value),
-                        std::uint32_t(std::min(n1 + n2, double(QTable<Fine::count>::max_visits))));
-                }
-            }
         }
     }
 
@@ -1348,10 +1081,6 @@ class Guide {
         if (!(s.max_target > 0.0f)) {
             refuse("max_target must be > 0 (infinity allowed)");
         }
-        if (!s.fine_patches.valid()) {
-            refuse("fine_patches.per_state must be in [0, 4], min_gain in [1, 1e6] and "
-                   "uniform_floor in (0, 1]");
-        }
         return s;
     }
 
@@ -1369,12 +1098,6 @@ class Guide {
         RLPG_ASSERT(state < index_.size(), "state out of range");
         return snapshots_[state].tangent;
     }
-    /// The state's split patches, which only refine() writes: update() may read them during
-    /// refresh().
-    const FineSlots& fine_slots(StateId state) const {
-        RLPG_ASSERT(state < index_.size(), "state out of range");
-        return snapshots_[state].fine;
-    }
 
     void rebuild_snapshot(std::size_t state) {
         float row[patch_count];
@@ -1384,7 +1107,6 @@ class Guide {
         s.share = shares_.share(state);
         s.tint = colours_.tint(state, settings_.reduction);
         shrink_towards_mean(row, visits);
-        build_fine(s.fine, row);
         s.max_value = row_max(row, patch_count); // the prior applies to both bounce terms
         s.cosine_integral = cosine_integral<Patches>(row);
         if (settings_.cosine_product) {
@@ -1403,22 +1125,6 @@ class Guide {
             // negative entries): sample uniformly and reflect nothing until overwritten.
             s.max_value = 0.0f;
             s.cosine_integral = 0.0f;
-        }
-    }
-
-    /// The distributions of the state's split patches, and each such patch's value in `row`
-    /// (with the prior) replaced by its fine values' mean: sampled more densely where its light
-    /// is, the patch's own entry runs high.
-    void build_fine(const FineSlots& slots, float* row) {
-        for (unsigned i = 0; i < FineSlots::count; ++i) {
-            const unsigned k = slots.patch[i];
-            if (k == FineSlots::empty) {
-                continue;
-            }
-            const bool product = settings_.cosine_product;
-            const float mean = fine_.build(slots.row[i], row[k], settings_.prior_visits, product,
-                                           settings_.fine_patches.uniform_floor);
-            row[k] = product ? mean / mean_cosines<Patches>[k] : mean;
         }
     }
 
@@ -1445,7 +1151,6 @@ class Guide {
     ShareLearner shares_;
     ColourLearner colours_;
     std::unique_ptr<Snapshot[]> snapshots_;
-    Fine fine_;
     detail::Counter rejected_;
     detail::Counter clamped_;
     detail::Counter outside_domain_;
@@ -1486,7 +1191,7 @@ class Guide<Patches>::Vertex {
     }
     /// The direction's patch here, or no_patch below the hemisphere.
     [[nodiscard]] unsigned patch(const glm::vec3& direction) const {
-        return guide_->patch(state_, frame(), direction);
+        return Guide::patch(frame(), direction);
     }
     /// Density of sample(); 0 below the hemisphere.
     [[nodiscard]] float pdf(const glm::vec3& direction) const { return pdf(patch(direction)); }

@@ -5,7 +5,6 @@
 
 #include "rlpg/assert.hpp"
 #include "rlpg/colour.hpp"
-#include "rlpg/fine_patches.hpp"
 #include "rlpg/frame.hpp"
 #include "rlpg/guide.hpp"
 #include "rlpg/patches.hpp"
