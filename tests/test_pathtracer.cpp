@@ -84,6 +84,16 @@ pt::Material metal(float alpha, pt::Microfacet distribution = pt::Microfacet::gg
     return m;
 }
 
+/// A smooth conductor, a delta lobe, of one of the named metals.
+pt::Material mirror(const char* name) {
+    pt::Material m;
+    m.kind = pt::BsdfKind::smooth_conductor;
+    m.albedo = pt::Colour(1.0f);
+    m.eta = pt::named_conductor(name)->eta;
+    m.k = pt::named_conductor(name)->k;
+    return m;
+}
+
 } // namespace
 
 TEST_CASE("the furnace: every strategy and rule sees Le / (1 - albedo) within 3 standard errors",
@@ -547,11 +557,7 @@ TEST_CASE("rough glass, a thin pane and a gold mirror: every strategy agrees wit
     frosted.distribution = pt::Microfacet::ggx;
     pt::Material pane = frosted;
     pane.kind = pt::BsdfKind::thin_dielectric;
-    pt::Material gold;
-    gold.kind = pt::BsdfKind::smooth_conductor;
-    gold.albedo = pt::Colour(1.0f);
-    gold.eta = pt::named_conductor("Au")->eta;
-    gold.k = pt::named_conductor("Au")->k;
+    const pt::Material gold = mirror("Au");
     scene.add_box({0.25f, 0.0f, 0.3f}, {0.75f, 0.45f, 0.8f}, scene.add_material(frosted), 0.2f);
     scene.add_quad({0.2f, 0.75f, 0.2f}, {0.6f, 0.0f, 0.0f}, {0.0f, 0.0f, 0.6f},
                    scene.add_material(pane)); // under the light, which shines through it
@@ -837,7 +843,7 @@ TEST_CASE("the variance breakdown puts each path's light under its number of bou
         pt::RenderSettings settings = rlpg_test::tiny_settings("nee", 16);
         settings.max_depth = depth;
         const pt::RenderResult r = tiny_render(pt::builtin_scene("cornell"), settings, 32, 32);
-        const pt::BounceShares& shares = r.last.variance_by_bounces;
+        const pt::BounceShares& shares = r.last.variance.by_bounces;
         INFO("max_depth " << depth << ": " << shares[0] << " " << shares[1] << " " << shares[2]
                           << " " << shares[3]);
         CHECK(shares[0] + shares[1] + shares[2] + shares[3] == Approx(1.0));
@@ -847,9 +853,31 @@ TEST_CASE("the variance breakdown puts each path's light under its number of bou
         CHECK((depth == 1) == (shares[0] == Approx(1.0)));
         CHECK((depth <= 2) == (shares[2] + shares[3] == 0.0));
         CHECK((depth == 32) == (shares[3] > 0.0));
+        CHECK(r.last.variance.through_delta == 0.0); // no delta lobe in the box
     }
     const pt::RenderResult one = tiny_render(pt::builtin_scene("cornell"), "nee", 1, 8, 8);
-    CHECK(std::isnan(one.last.variance_by_bounces[0])); // one pass has no sample variance
+    CHECK(std::isnan(one.last.variance.by_bounces[0])); // one pass has no sample variance
+    CHECK(std::isnan(one.last.variance.through_delta));
+}
+
+TEST_CASE("the variance breakdown finds the light that only delta lobes reach",
+          "[pathtracer][variance]") {
+    // A mirror box on the floor of the box: under nee, light reflected by it reaches the walls
+    // and the camera only along its delta lobe, which no light sample finds.
+    pt::Scene scene = pt::builtin_scene("cornell");
+    scene.add_box({0.3f, 0.0f, 0.3f}, {0.7f, 0.4f, 0.7f}, scene.add_material(mirror("Ag")), 0.3f);
+    for (const int depth : {1, 32}) {
+        pt::RenderSettings settings = rlpg_test::tiny_settings("nee", 16);
+        settings.max_depth = depth;
+        const pt::RenderResult r = tiny_render(scene, settings, 32, 32);
+        const double through = r.last.variance.through_delta;
+        INFO("max_depth " << depth << ": " << through);
+        CHECK(through >= 0.0);
+        CHECK(through <= 1.0);
+        // One vertex: only the light seen directly; more: the light's image in the mirror,
+        // seen from the walls.
+        CHECK((depth == 1) == (through == 0.0));
+    }
 }
 
 TEST_CASE("the trimmed relMSE leaves out the worst 0.1% of pixels, and only them", "[pathtracer]") {

@@ -18,20 +18,22 @@
 namespace pt {
 
 /// What the passes of the image add up, per pixel: the radiance, its luminance's square, and
-/// the luminance by bounces before light with its square, for the variance breakdown.
+/// the luminance by bounces before light and through delta lobes with their squares, for the
+/// variance breakdown.
 class Film {
   public:
     explicit Film(std::size_t pixels)
-        : sum_(pixels, glm::dvec3(0.0)), sum2_(pixels, 0.0), bounces_(pixels), bounces2_(pixels) {}
+        : sum_(pixels, glm::dvec3(0.0)), sum2_(pixels, 0.0), parts_(pixels), parts2_(pixels) {}
 
     /// Not concurrently for the same pixel.
     void add(std::size_t i, const PathRadiance& l) {
         sum_[i] += glm::dvec3(l.radiance);
         const double y = luminance(l.radiance);
         sum2_[i] += y * y;
-        for (std::size_t b = 0; b < std::size_t(bounce_buckets); ++b) {
-            bounces_[i][b] += l.by_bounces[b];
-            bounces2_[i][b] += double(l.by_bounces[b]) * l.by_bounces[b];
+        for (std::size_t b = 0; b < parts; ++b) {
+            const double part = b < std::size_t(bounce_buckets) ? l.by_bounces[b] : l.through_delta;
+            parts_[i][b] += part;
+            parts2_[i][b] += part * part;
         }
     }
     void clear() { *this = Film(sum_.size()); }
@@ -52,29 +54,28 @@ class Film {
         return image;
     }
 
-    /// See PassReport::variance_by_bounces; `reference` may be null.
-    [[nodiscard]] BounceShares variance_by_bounces(int passes, const Image* reference) const {
-        BounceShares shares;
-        shares.fill(std::nan(""));
+    /// See VarianceShares; `reference` may be null.
+    [[nodiscard]] VarianceShares variance_shares(int passes, const Image* reference) const {
         if (passes < 2) {
-            return shares;
+            const double nan = std::nan("");
+            return {{nan, nan, nan, nan}, nan};
         }
-        shares.fill(0.0);
+        std::array<double, parts> variance{};
         const double n = passes;
         for (std::size_t i = 0; i < sum_.size(); ++i) {
             const double r = reference ? double(luminance(reference->pixels[i]))
                                        : luminance(Colour(sum_[i] / n));
             const double weight = 1.0 / (r * r + 0.01);
-            for (std::size_t b = 0; b < std::size_t(bounce_buckets); ++b) {
-                const double m = bounces_[i][b] / n;
-                shares[b] += weight * std::max(0.0, bounces2_[i][b] / n - m * m);
+            for (std::size_t b = 0; b < parts; ++b) {
+                const double m = parts_[i][b] / n;
+                variance[b] += weight * std::max(0.0, parts2_[i][b] / n - m * m);
             }
         }
-        const double total = shares[0] + shares[1] + shares[2] + shares[3];
-        for (double& s : shares) {
-            s = total > 0.0 ? s / total : 0.0;
-        }
-        return shares;
+        // The buckets split every path's light, the last part only some of it.
+        const double total = variance[0] + variance[1] + variance[2] + variance[3];
+        const auto share = [&](double v) { return total > 0.0 ? v / total : 0.0; };
+        return {{share(variance[0]), share(variance[1]), share(variance[2]), share(variance[3])},
+                share(variance[bounce_buckets])};
     }
 
     /// The image's mean luminance and the standard error of that mean.
@@ -96,8 +97,10 @@ class Film {
   private:
     std::vector<glm::dvec3> sum_;
     std::vector<double> sum2_;
-    std::vector<std::array<double, bounce_buckets>> bounces_;
-    std::vector<std::array<double, bounce_buckets>> bounces2_;
+    /// The bounce buckets, then the light through delta lobes.
+    static constexpr std::size_t parts = bounce_buckets + 1;
+    std::vector<std::array<double, parts>> parts_;
+    std::vector<std::array<double, parts>> parts2_;
 };
 
 /// The image as an inverse-variance combination of iterations of doubling length (2, 4, 8, ...

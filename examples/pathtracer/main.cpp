@@ -412,7 +412,7 @@ std::ofstream csv_of(const Options& o) {
         for (int b = 0; b < pt::bounce_buckets; ++b) {
             csv << ",variance_bounces_" << b;
         }
-        csv << "\n";
+        csv << ",variance_through_delta\n";
     }
     return csv;
 }
@@ -424,10 +424,10 @@ void write_csv_row(std::ostream& csv, const std::string& name, const pt::PassRep
         << r.upkeep_share << "," << r.guide_bytes << "," << r.training << "," << r.branches_per_path
         << "," << r.relmse_trimmed << "," << r.mean_luminance << "," << r.standard_error << ","
         << r.reference_luminance << "," << r.vertex_nanoseconds;
-    for (const double share : r.variance_by_bounces) {
+    for (const double share : r.variance.by_bounces) {
         csv << "," << share;
     }
-    csv << "\n";
+    csv << "," << r.variance.through_delta << "\n";
 }
 
 /// The render settings of strategy `name`: the options, else the scene file's, else the
@@ -514,11 +514,12 @@ void print_result(const Options& o, const std::string& name, const pt::RenderRes
     if (result.training_passes) {
         std::printf(", %d training passes", result.training_passes);
     }
-    const pt::BounceShares& shares = result.last.variance_by_bounces;
+    const pt::BounceShares& shares = result.last.variance.by_bounces;
     if (std::all_of(shares.begin(), shares.end(), [](double v) { return std::isfinite(v); })) {
         std::printf("\n  variance by bounces before light: 0: %.1f%%, 1: %.1f%%, 2: %.1f%%, "
-                    "3+: %.1f%%;",
-                    100 * shares[0], 100 * shares[1], 100 * shares[2], 100 * shares[3]);
+                    "3+: %.1f%%; through a delta lobe (no light sample finds it): %.1f%%;",
+                    100 * shares[0], 100 * shares[1], 100 * shares[2], 100 * shares[3],
+                    100 * result.last.variance.through_delta);
     } else {
         std::printf("\n  variance by bounces before light: none measured (it needs 2 spp "
                     "and light found);");

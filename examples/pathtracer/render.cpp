@@ -317,9 +317,12 @@ class Tracer {
         BranchStack<Guide> pending;
         int budget = 0;
 
-        void add(int bounces, const Colour& c) {
+        /// `through_delta`: the light came along a direction a delta lobe drew.
+        void add(int bounces, const Colour& c, bool through_delta = false) {
             result.radiance += c;
-            result.by_bounces[std::size_t(std::min(bounces, bounce_buckets - 1))] += luminance(c);
+            const float y = luminance(c);
+            result.by_bounces[std::size_t(std::min(bounces, bounce_buckets - 1))] += y;
+            result.through_delta += through_delta ? y : 0.0f;
         }
     };
 
@@ -359,7 +362,7 @@ class Tracer {
             weight = settings_.strategy.light_sampling && !b.last_delta
                          ? power_heuristic(b.last_pdf, lights_.pdf_environment(b.ray.direction))
                          : 1.0f;
-            path.add(b.depth, b.throughput * arriving * weight);
+            path.add(b.depth, b.throughput * arriving * weight, b.last_delta && b.depth > 0);
         }
         b.learner.escape(arriving, weight);
     }
@@ -378,7 +381,8 @@ class Tracer {
                     lights_.pdf_hit(scene_, std::uint32_t(hit.triangle), hit.t, cos_light);
                 at.mis.emitted = power_heuristic(b.last_pdf, light_pdf);
             }
-            path.add(b.depth, b.throughput * at.emitted * at.mis.emitted);
+            path.add(b.depth, b.throughput * at.emitted * at.mis.emitted,
+                     b.last_delta && b.depth > 0);
         }
         return at;
     }
@@ -965,7 +969,7 @@ class Render {
                      guide_ ? guide_->bytes_used() : 0,
                      was_training,
                      double(total_.branches) / paths,
-                     {nan, nan, nan, nan},
+                     {{nan, nan, nan, nan}, nan},
                      thread_seconds_ * 1e9 / double(std::max<std::uint64_t>(1, total_.vertices))};
         r.upkeep_share = thread_seconds_ > 0.0 ? refresh_total_ / thread_seconds_ : 0.0;
         if (settings_.reference || done) {
@@ -998,7 +1002,7 @@ class Render {
             result_.image = film_.image(scene_.width, scene_.height, image_passes);
             std::tie(r.mean_luminance, r.standard_error) = film_.mean_and_error(image_passes);
         }
-        r.variance_by_bounces = film_.variance_by_bounces(image_passes, settings_.reference);
+        r.variance = film_.variance_shares(image_passes, settings_.reference);
         if (settings_.reference) {
             const ErrorMetrics error = compare(result_.image, *settings_.reference);
             r.relmse = error.relmse;

@@ -46,11 +46,22 @@ struct Strategy {
 constexpr int bounce_buckets = 4;
 using BounceShares = std::array<double, bounce_buckets>;
 
-/// One camera sample's estimate, and the luminance of what came in after each bucket's
-/// number of bounces.
+/// One camera sample's estimate, the luminance of what came in after each bucket's number of
+/// bounces, and of what came in along a direction a delta lobe drew (past glass or a mirror,
+/// where no light sample finds it).
 struct PathRadiance {
     Colour radiance{0.0f};
     std::array<float, bounce_buckets> by_bounces{};
+    float through_delta = 0.0f;
+};
+
+/// Of the image's variance (per-pixel sample variance weighted as relMSE weighs a pixel,
+/// 1 / (R^2 + 0.01), R the reference or else the pixel's mean), the share each number of
+/// bounces before light brings (see bounce_buckets), and the share of the light reached along
+/// a delta lobe's direction. NaN before two passes.
+struct VarianceShares {
+    BounceShares by_bounces;
+    double through_delta;
 };
 
 struct PassReport {
@@ -76,10 +87,7 @@ struct PassReport {
     std::size_t guide_bytes;  ///< the guide's memory, 0 unguided
     bool training;            ///< a training pass: learns, stays out of the image
     double branches_per_path; ///< with the copies splitting made, per camera sample
-    /// Of the image's variance (per-pixel sample variance weighted as relMSE weighs a pixel,
-    /// 1 / (R^2 + 0.01), R the reference or else the pixel's mean), the share each number of
-    /// bounces before light brings (see bounce_buckets). NaN before two passes.
-    BounceShares variance_by_bounces;
+    VarianceShares variance;
     /// Thread CPU time (tracing, learning and refreshing) per path vertex so far, in
     /// nanoseconds: what a vertex costs, whatever the path lengths and other jobs.
     double vertex_nanoseconds;
