@@ -467,3 +467,30 @@ TEST_CASE("a buffered share learns as one taught at once", "[learner]") {
     CHECK(buffered.vertex(glm::vec3(0.0f), up).share() ==
           at_once.vertex(glm::vec3(0.0f), up).share()); // bit for bit
 }
+
+TEST_CASE("a light path teaches the light it carried through delta vertices, and only that",
+          "[learner][light]") {
+    Guide guide = one_state();
+    const glm::vec3 towards_light = glm::normalize(glm::vec3(0.3f, -0.2f, 0.9f));
+    const unsigned patch = rlpg::states(guide).patch(0, up, towards_light);
+    // Straight from the light: light sampling finds it, nothing is taught.
+    rlpg::LightPathLearner<Guide> direct(guide, glm::vec3(5.0f));
+    CHECK_FALSE(direct.arrive(glm::vec3(0.0f), up, towards_light));
+    CHECK(guide.statistics().updates == 0);
+    // Through two glass vertices: their weights times the emission, in colour, reduced once.
+    rlpg::LightPathLearner<Guide> caustic(guide, glm::vec3(4.0f, 2.0f, 1.0f));
+    caustic.pass_through(glm::vec3(0.9f));
+    caustic.pass_through(glm::vec3(0.5f, 1.0f, 1.0f));
+    CHECK(caustic.arrive(glm::vec3(0.0f), up, towards_light));
+    const glm::vec3 carried = glm::vec3(4.0f, 2.0f, 1.0f) * glm::vec3(0.45f, 0.9f, 0.9f);
+    CHECK(entry(guide, patch) == Approx(rlpg::reduce(carried, rlpg::ColourReduction::luminance)));
+    CHECK(guide.statistics().updates == 1);
+    // The path ends there: a second arrival teaches nothing.
+    CHECK_FALSE(caustic.arrive(glm::vec3(0.0f), up, towards_light));
+    // A NaN weight is rejected and counted, never stored.
+    rlpg::LightPathLearner<Guide> broken(guide, glm::vec3(1.0f));
+    broken.pass_through(glm::vec3(NAN));
+    CHECK_FALSE(broken.arrive(glm::vec3(0.0f), up, towards_light));
+    CHECK(guide.statistics().rejected_targets == 1);
+    CHECK(guide.validate());
+}

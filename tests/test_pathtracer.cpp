@@ -84,6 +84,14 @@ pt::Material metal(float alpha, pt::Microfacet distribution = pt::Microfacet::gg
     return m;
 }
 
+/// Smooth glass, a delta lobe.
+pt::Material glass() {
+    pt::Material m;
+    m.kind = pt::BsdfKind::dielectric;
+    m.albedo = pt::Colour(1.0f);
+    return m;
+}
+
 /// A smooth conductor, a delta lobe, of one of the named metals.
 pt::Material mirror(const char* name) {
     pt::Material m;
@@ -510,12 +518,9 @@ TEST_CASE("glass and rough metal: guided renders agree with light sampling and k
     // The Cornell box with a glass block in front of the light's reflection and a rough and a
     // smooth metal block: delta and unguided vertices in many paths.
     pt::Scene scene = pt::builtin_scene("cornell");
-    pt::Material glass;
-    glass.kind = pt::BsdfKind::dielectric;
-    glass.albedo = pt::Colour(1.0f);
     const pt::Material rough = metal(0.5f);
     const pt::Material smooth = metal(0.05f, pt::Microfacet::beckmann);
-    scene.add_box({0.1f, 0.0f, 0.6f}, {0.35f, 0.3f, 0.85f}, scene.add_material(glass));
+    scene.add_box({0.1f, 0.0f, 0.6f}, {0.35f, 0.3f, 0.85f}, scene.add_material(glass()));
     scene.add_box({0.6f, 0.0f, 0.6f}, {0.85f, 0.2f, 0.85f}, scene.add_material(rough), 0.3f);
     scene.add_box({0.4f, 0.0f, 0.1f}, {0.6f, 0.4f, 0.3f}, scene.add_material(smooth), -0.2f);
     check_agrees_with_nee(scene, {"nee-guided", "guided", "nee-guided-pure"}, 96, 32);
@@ -1344,4 +1349,26 @@ TEST_CASE("a wall lit only by a sunlit floor learns where the floor is, under bo
         }
     }
     std::filesystem::remove(file);
+}
+
+TEST_CASE("light paths teach the guide what arrives through glass, and it stays unbiased",
+          "[pathtracer][light]") {
+    // A glass slab under the box's light: most of the room is lit through it, which no light
+    // sample finds.
+    pt::Scene scene = pt::builtin_scene("cornell");
+    scene.add_box({0.15f, 0.7f, 0.15f}, {0.85f, 0.75f, 0.85f}, scene.add_material(glass()));
+    const pt::RenderResult nee = tiny_render(scene, rlpg_test::tiny_settings("nee", 256), 24, 24);
+    pt::RenderSettings settings = rlpg_test::tiny_settings("nee-guided", 256);
+    const pt::RenderResult camera_only = tiny_render(scene, settings, 24, 24);
+    settings.light_paths = 256;
+    const pt::RenderResult taught = tiny_render(scene, settings, 24, 24);
+    const Difference d = pixel_difference(taught.image, nee.image);
+    INFO(taught.mean_luminance << ", nee " << nee.mean_luminance << ", difference " << d.mean
+                               << " +- " << d.standard_error);
+    CHECK(3.0 * d.standard_error < 0.1 * nee.mean_luminance);
+    CHECK(std::abs(d.mean) < 3.0 * d.standard_error);
+    CHECK(taught.guide_valid);
+    CHECK(taught.guide_statistics.rejected_targets == 0);
+    // They taught: more updates than the camera's paths alone made.
+    CHECK(taught.guide_statistics.updates > camera_only.guide_statistics.updates);
 }

@@ -62,6 +62,8 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --max-split N         copies one splitting decision makes at most (default 4)
   --max-branches N      paths one camera sample may become by splitting, 1 to 64 (default 16)
   --train-spp N         first N passes learn but stay out of the image (spp counts the rest)
+  --light-paths N       after each learning pass, N paths from the area lights teach rlpg the
+                        light they carry through glass and mirrors (default 0)
   --train-time S        passes that start within S seconds learn but stay out of the image
                         (the --time budget includes them)
   --freeze              the guide stops learning when training ends
@@ -117,6 +119,7 @@ struct Options {
     unsigned max_split = rlpg::WeightWindowSettings{}.max_split;
     int max_branches = pt::RenderSettings{}.max_branches;
     int train_spp = 0;
+    int light_paths = 0;
     double train_seconds = 0.0;
     bool freeze = false;
     std::string combine = "equal";
@@ -229,6 +232,7 @@ void check(const Options& o) {
     require(o.roulette_depth == unset || o.roulette_depth >= 1,
             "--roulette-depth must be at least 1", o.roulette_depth);
     require(o.train_spp >= 0, "--train-spp must be at least 0", o.train_spp);
+    require(o.light_paths >= 0, "--light-paths must be at least 0", o.light_paths);
     require(o.train_seconds >= 0.0, "--train-time must be at least 0", o.train_seconds);
 }
 
@@ -277,6 +281,7 @@ std::map<std::string, Setter> setters_of(Options& o) {
         {"--max-split", numeric(o.max_split)},
         {"--max-branches", numeric(o.max_branches)},
         {"--train-spp", numeric(o.train_spp)},
+        {"--light-paths", numeric(o.light_paths)},
         {"--train-time", numeric(o.train_seconds)},
         {"--learn", text(o.learn)},
         {"--combine", text(o.combine)},
@@ -454,6 +459,7 @@ pt::RenderSettings settings_of(const Options& o, const pt::Scene& scene, const s
     settings.window = {o.window_width, o.max_split};
     settings.max_branches = o.max_branches;
     settings.train_spp = o.train_spp;
+    settings.light_paths = o.light_paths;
     settings.train_seconds = o.train_seconds;
     settings.freeze = o.freeze;
     settings.save_guide = o.save_guide;

@@ -293,6 +293,39 @@ class Tracer {
     /// From now on the guide only samples: nothing learns, nothing needs a refresh.
     void freeze() { frozen_ = true; }
 
+    /// A path from a point of an area light, cosine-distributed, through delta vertices to the
+    /// first other one: a guided vertex learns what it carried (rlpg::LightPathLearner).
+    /// Returns whether it taught.
+    bool teach_from_light(Rng& rng, Guide& guide) const {
+        if (lights_.count() == 0) {
+            return false;
+        }
+        const LightPoint light = lights_.sample_point(scene_, rng.uniform(), rng.uniform2());
+        rlpg::LightPathLearner<Guide> learner(guide, light.emission);
+        const glm::vec3 start =
+            Frame::from_normal(light.normal).to_world(cosine_hemisphere(rng.uniform2()));
+        Ray ray = spawn(light.position, light.normal, start);
+        for (int depth = 0; depth < settings_.max_depth; ++depth) {
+            Hit hit;
+            if (!bvh_.intersect(ray, std::numeric_limits<float>::infinity(), hit)) {
+                return false;
+            }
+            const Surface x = surface(ray, hit, ray.origin + hit.t * ray.direction);
+            if (!x.bsdf.delta()) {
+                return x.guidable && learner.arrive(x.p, x.shading, -ray.direction);
+            }
+            const Frame frame = Frame::from_normal(x.shading);
+            BsdfSample s;
+            if (!x.bsdf.sample(frame.to_local(-ray.direction), rng.uniform(), rng.uniform2(), s)) {
+                return false;
+            }
+            learner.pass_through(s.weight);
+            const bool transmitted = s.wi.z <= 0.0f;
+            ray = spawn(x.p, transmitted ? -x.geometric : x.geometric, frame.to_world(s.wi));
+        }
+        return false;
+    }
+
   private:
     /// A hit point as shading sees it; both normals face the incoming ray's side.
     struct Surface {
@@ -830,6 +863,7 @@ class Render {
                 upkeep(0, [&] { (void)guide_->refine(); });
             }
             trace_pass(pass);
+            teach_from_lights(pass);
             learn_from_pass(pass);
             const bool was_training = end_pass(pass);
             // One image pass at least, even where training took the whole time.
@@ -890,6 +924,19 @@ class Render {
                 estimate_.add(i, l.radiance);
             }
         }
+    }
+
+    /// RenderSettings::light_paths paths from the lights, each pass's own random numbers.
+    void teach_from_lights(int pass) {
+        if (!learning_ || settings_.light_paths == 0) {
+            return;
+        }
+        upkeep(0, [&] {
+            Rng rng(mix(~settings_.seed * 0x9E3779B97F4A7C15ull + std::uint64_t(pass)), 0);
+            for (int i = 0; i < settings_.light_paths; ++i) {
+                (void)tracer_.teach_from_light(rng, *guide_);
+            }
+        });
     }
 
     /// The deterministic mode's updates, in tile order whichever thread traced them, and the

@@ -137,6 +137,9 @@ struct RenderSettings {
     int train_spp = 0;
     double train_seconds = 0.0;
     bool freeze = false;
+    /// Paths traced from the area lights after each learning pass, on one thread, that teach
+    /// the guide the light they carry through glass and mirrors (rlpg::LightPathLearner).
+    int light_paths = 0;
     PassCombination combination = PassCombination::equal;
     /// rlpg state points to start from; 0: default_states. The guide adds states where paths
     /// arrive, within guide.refinement.memory_budget, after passes 1, 2, 4, 8, ...: a film of

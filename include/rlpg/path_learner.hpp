@@ -207,4 +207,46 @@ class PathLearner {
     bool pending_ = false;
 };
 
+/// What a path from a light teaches: the light it carries through delta vertices (glass,
+/// mirrors) to the first guided vertex x, where no light sample finds it, is radiance arriving
+/// at x from where the path came. Camera paths find such light by chance; a light path brings it
+/// to x at once. Its direction is drawn where the light is, not uniformly in the patch, so the
+/// entry it teaches leans towards it, as a guide wants (docs/design.md, Light paths).
+///
+/// Concurrency: one path's at a time; learners of different paths may update one guide at once.
+template <class Guide>
+class LightPathLearner {
+  public:
+    /// A path leaving a light with `emitted` radiance.
+    LightPathLearner(Guide& guide, const glm::vec3& emitted) : guide_(&guide), carried_(emitted) {}
+
+    /// The path went through a delta vertex, which left it `weight` (the lobe's throughput
+    /// factor over its probability).
+    void pass_through(const glm::vec3& weight) {
+        carried_ *= weight;
+        delta_ = true;
+    }
+    /// The path reached guided vertex x (unit shading normal facing the path) from
+    /// `towards_light`, the unit direction back along the path. Teaches Q(x, towards_light)
+    /// what it carries if a delta vertex came before, and ends the path (returns whether it
+    /// taught): light sampling finds the rest.
+    bool arrive(const glm::vec3& position, const glm::vec3& normal,
+                const glm::vec3& towards_light) {
+        if (!delta_ || !guide_) {
+            guide_ = nullptr;
+            return false;
+        }
+        const auto by_state = states(*guide_);
+        const StateId x = by_state.lookup(position, normal);
+        const UpdateStatus status = by_state.update(x, normal, towards_light, carried_);
+        guide_ = nullptr;
+        return status == UpdateStatus::stored || status == UpdateStatus::clamped;
+    }
+
+  private:
+    Guide* guide_;
+    glm::vec3 carried_;
+    bool delta_ = false;
+};
+
 } // namespace rlpg
