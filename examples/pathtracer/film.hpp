@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <numeric>
 #include <utility>
 #include <vector>
 
@@ -72,7 +73,8 @@ class Film {
             }
         }
         // The buckets split every path's light, the last part only some of it.
-        const double total = variance[0] + variance[1] + variance[2] + variance[3];
+        const double total =
+            std::accumulate(variance.begin(), variance.begin() + bounce_buckets, 0.0);
         const auto share = [&](double v) { return total > 0.0 ? v / total : 0.0; };
         return {{share(variance[0]), share(variance[1]), share(variance[2]), share(variance[3])},
                 share(variance[bounce_buckets])};

@@ -62,11 +62,11 @@ constexpr const char* usage = R"(usage: rlpg-render [options]
   --max-split N         copies one splitting decision makes at most (default 4)
   --max-branches N      paths one camera sample may become by splitting, 1 to 64 (default 16)
   --train-spp N         first N passes learn but stay out of the image (spp counts the rest)
-  --light-paths N       after each learning pass, N paths from the area lights teach rlpg the
-                        light they carry through glass and mirrors (default 0)
   --train-time S        passes that start within S seconds learn but stay out of the image
                         (the --time budget includes them)
   --freeze              the guide stops learning when training ends
+  --light-paths N       after each learning pass, N paths from the area lights teach rlpg the
+                        light they carry through glass and mirrors (default 0)
   --combine HOW         how passes add up: equal (default) or inverse-variance (iterations
                         of 2, 4, 8, ... passes weighted by their measured variance)
   --learn WHAT          under light sampling, what Q learns: mis-weighted (default) what

@@ -295,10 +295,9 @@ class Tracer {
 
     /// A path from a point of an area light, cosine-distributed, through delta vertices to the
     /// first other one: a guided vertex learns what it carried (rlpg::LightPathLearner).
-    /// Returns whether it taught.
-    bool teach_from_light(Rng& rng, Guide& guide) const {
+    void teach_from_light(Rng& rng, Guide& guide) const {
         if (lights_.count() == 0) {
-            return false;
+            return;
         }
         const LightPoint light = lights_.sample_point(scene_, rng.uniform(), rng.uniform2());
         rlpg::LightPathLearner<Guide> learner(guide, light.emission);
@@ -308,22 +307,24 @@ class Tracer {
         for (int depth = 0; depth < settings_.max_depth; ++depth) {
             Hit hit;
             if (!bvh_.intersect(ray, std::numeric_limits<float>::infinity(), hit)) {
-                return false;
+                return;
             }
             const Surface x = surface(ray, hit, ray.origin + hit.t * ray.direction);
             if (!x.bsdf.delta()) {
-                return x.guidable && learner.arrive(x.p, x.shading, -ray.direction);
+                if (x.guidable) {
+                    learner.arrive(x.p, x.shading, -ray.direction);
+                }
+                return;
             }
             const Frame frame = Frame::from_normal(x.shading);
             BsdfSample s;
             if (!x.bsdf.sample(frame.to_local(-ray.direction), rng.uniform(), rng.uniform2(), s)) {
-                return false;
+                return;
             }
             learner.pass_through(s.weight);
             const bool transmitted = s.wi.z <= 0.0f;
             ray = spawn(x.p, transmitted ? -x.geometric : x.geometric, frame.to_world(s.wi));
         }
-        return false;
     }
 
   private:
@@ -934,7 +935,7 @@ class Render {
         upkeep(0, [&] {
             Rng rng(mix(~settings_.seed * 0x9E3779B97F4A7C15ull + std::uint64_t(pass)), 0);
             for (int i = 0; i < settings_.light_paths; ++i) {
-                (void)tracer_.teach_from_light(rng, *guide_);
+                tracer_.teach_from_light(rng, *guide_);
             }
         });
     }

@@ -1262,6 +1262,9 @@ class Guide<Patches>::Vertex {
     /// max rule the attenuation is the BSDF's albedo summed over the patches.
     template <class Bsdf, class = std::enable_if_t<std::is_invocable_v<Bsdf&, const glm::vec3&>>>
     [[nodiscard]] auto reflected(Bsdf&& bsdf) const {
+        using Value = std::decay_t<std::invoke_result_t<Bsdf&, const glm::vec3&>>;
+        static_assert(std::is_same_v<Value, float> || std::is_same_v<Value, glm::vec3>,
+                      "bsdf(direction) must return f_s as a float or a glm::vec3");
         const auto coloured = [&](const auto& grey) {
             if constexpr (std::is_same_v<std::decay_t<decltype(grey)>, glm::vec3>) {
                 return grey * tint();

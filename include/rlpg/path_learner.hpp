@@ -12,6 +12,7 @@
 /// of different paths may update one guide at once; an UpdateBuffer is one thread's at a time.
 
 #include <cstddef>
+#include <utility>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -232,14 +233,13 @@ class LightPathLearner {
     /// taught): light sampling finds the rest.
     bool arrive(const glm::vec3& position, const glm::vec3& normal,
                 const glm::vec3& towards_light) {
-        if (!delta_ || !guide_) {
-            guide_ = nullptr;
+        Guide* guide = std::exchange(guide_, nullptr);
+        if (!delta_ || !guide) {
             return false;
         }
-        const auto by_state = states(*guide_);
+        const auto by_state = states(*guide);
         const StateId x = by_state.lookup(position, normal);
         const UpdateStatus status = by_state.update(x, normal, towards_light, carried_);
-        guide_ = nullptr;
         return status == UpdateStatus::stored || status == UpdateStatus::clamped;
     }
 
